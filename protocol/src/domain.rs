@@ -1,0 +1,210 @@
+//! One iceoryx2 domain per run: its own file prefix (shared memory in
+//! /dev/shm) and its own root path (service and node files), so that runs on
+//! one machine never see each other, and removing a run's resources is
+//! removing exactly the files of its domain, whatever state its processes
+//! died in.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU32, Ordering};
+
+use iceoryx2::config::Config;
+use iceoryx2::prelude::{FileName, SemanticString};
+
+/// Where POSIX shared memory lives on Linux.
+pub const SHM_DIR: &str = "/dev/shm";
+
+/// Every run's prefix starts with this, so leftovers are easy to recognise.
+pub const PREFIX_STEM: &str = "iox2_swarm_";
+
+#[derive(Debug, thiserror::Error)]
+pub enum DomainError {
+    #[error("invalid domain prefix {0:?}: use letters, digits and '_' only, at most 48 characters")]
+    InvalidPrefix(String),
+    #[error("invalid domain root {0:?}: it must be an absolute path of at most 200 bytes")]
+    InvalidRoot(PathBuf),
+    #[error("cannot create the domain root {path}: {source}")]
+    CreateRoot {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("cannot remove {path}: {source}")]
+    Remove {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+}
+
+/// A run's domain, as passed to every process of the run.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Domain {
+    prefix: String,
+    root: PathBuf,
+}
+
+impl Domain {
+    /// A domain from its parts, as given on a process's command line.
+    pub fn new(prefix: impl Into<String>, root: impl Into<PathBuf>) -> Result<Self, DomainError> {
+        let prefix = prefix.into();
+        let root = root.into();
+        let prefix_ok = !prefix.is_empty()
+            && prefix.len() <= 48
+            && prefix
+                .bytes()
+                .all(|b| b.is_ascii_alphanumeric() || b == b'_');
+        if !prefix_ok {
+            return Err(DomainError::InvalidPrefix(prefix));
+        }
+        let root_ok = root.is_absolute()
+            && root.as_os_str().len() <= 200
+            && root
+                .to_str()
+                .is_some_and(|s| !s.contains(char::is_whitespace));
+        if !root_ok {
+            return Err(DomainError::InvalidRoot(root));
+        }
+        Ok(Self { prefix, root })
+    }
+
+    /// A fresh domain, unique on this machine: the prefix names this process
+    /// and a counter, the root lives under `base` (the system temp dir when
+    /// `None`). Nothing is created yet.
+    pub fn unique(base: Option<&Path>) -> Self {
+        static COUNTER: AtomicU32 = AtomicU32::new(0);
+        let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+        let nanos = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map(|d| d.subsec_nanos())
+            .unwrap_or(0);
+        let prefix = format!("{PREFIX_STEM}{:x}_{n:x}_{nanos:x}_", std::process::id());
+        let base = base
+            .map(Path::to_path_buf)
+            .unwrap_or_else(std::env::temp_dir)
+            .join("swarm");
+        let root = base.join(prefix.trim_end_matches('_'));
+        Self::new(prefix, root).expect("generated domain names are valid")
+    }
+
+    pub fn prefix(&self) -> &str {
+        &self.prefix
+    }
+
+    pub fn root(&self) -> &Path {
+        &self.root
+    }
+
+    /// Creates the root folder (iceoryx2 would create it too, but an error
+    /// here is clearer than one from deep inside a node).
+    pub fn create_root(&self) -> Result<(), DomainError> {
+        std::fs::create_dir_all(&self.root).map_err(|source| DomainError::CreateRoot {
+            path: self.root.clone(),
+            source,
+        })
+    }
+
+    /// The iceoryx2 configuration of this domain. Dead-node scans on node
+    /// creation, destruction and service open are off: each is a scan over
+    /// every node of the run (quadratic start-up at large N), and the
+    /// orchestrator removes the whole domain at the end instead.
+    pub fn iceoryx_config(&self) -> Config {
+        let mut config = Config::default();
+        config.global.prefix = FileName::new(self.prefix.as_bytes()).expect("prefix was validated");
+        let mut root = self.root.to_string_lossy().into_owned();
+        if !root.ends_with('/') {
+            root.push('/');
+        }
+        config.global.set_root_path(
+            &iceoryx2::prelude::Path::new(root.as_bytes()).expect("root was validated"),
+        );
+        config.global.node.cleanup_dead_nodes_on_creation = false;
+        config.global.node.cleanup_dead_nodes_on_destruction = false;
+        config.global.service.cleanup_dead_nodes_on_open = false;
+        config
+    }
+
+    /// Files this domain has in /dev/shm.
+    pub fn shm_entries(&self) -> Vec<PathBuf> {
+        shm_entries_with_prefix(&self.prefix)
+    }
+
+    /// Removes every resource of the domain: its shared memory (including the
+    /// management file iceoryx2 leaves per prefix on purpose) and its root
+    /// folder. Call it only once no process of the run is left.
+    pub fn remove(&self) -> Result<(), DomainError> {
+        let mut first_error = None;
+        for path in self.shm_entries() {
+            if let Err(source) = std::fs::remove_file(&path)
+                && source.kind() != std::io::ErrorKind::NotFound
+            {
+                first_error.get_or_insert(DomainError::Remove { path, source });
+            }
+        }
+        if let Err(source) = std::fs::remove_dir_all(&self.root)
+            && source.kind() != std::io::ErrorKind::NotFound
+        {
+            first_error.get_or_insert(DomainError::Remove {
+                path: self.root.clone(),
+                source,
+            });
+        }
+        match first_error {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
+    }
+}
+
+/// Entries of /dev/shm whose name starts with `prefix`.
+pub fn shm_entries_with_prefix(prefix: &str) -> Vec<PathBuf> {
+    let Ok(dir) = std::fs::read_dir(SHM_DIR) else {
+        return Vec::new();
+    };
+    let mut found: Vec<PathBuf> = dir
+        .filter_map(Result::ok)
+        .filter(|e| e.file_name().to_string_lossy().starts_with(prefix))
+        .map(|e| e.path())
+        .collect();
+    found.sort();
+    found
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unique_domains_differ() {
+        let a = Domain::unique(None);
+        let b = Domain::unique(None);
+        assert_ne!(a.prefix(), b.prefix());
+        assert_ne!(a.root(), b.root());
+        assert!(a.prefix().starts_with(PREFIX_STEM));
+    }
+
+    #[test]
+    fn bad_parts_are_refused() {
+        assert!(matches!(
+            Domain::new("has space", "/tmp/x"),
+            Err(DomainError::InvalidPrefix(_))
+        ));
+        assert!(matches!(
+            Domain::new("", "/tmp/x"),
+            Err(DomainError::InvalidPrefix(_))
+        ));
+        assert!(matches!(
+            Domain::new("ok_", "relative/path"),
+            Err(DomainError::InvalidRoot(_))
+        ));
+    }
+
+    #[test]
+    fn config_carries_prefix_and_root() {
+        let d = Domain::new("iox2_swarm_test_", "/tmp/swarm/test").unwrap();
+        let c = d.iceoryx_config();
+        assert_eq!(c.global.prefix.as_string().to_string(), "iox2_swarm_test_");
+        assert_eq!(
+            c.global.root_path().as_string().to_string(),
+            "/tmp/swarm/test/"
+        );
+        assert!(!c.global.node.cleanup_dead_nodes_on_creation);
+    }
+}

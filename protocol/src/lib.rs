@@ -1,0 +1,34 @@
+//! What every process of a swarm run agrees on: the plain-data payloads that
+//! travel through iceoryx2 shared memory, the names and sizes of the services
+//! that carry them, the per-run domain, and the keyed random streams that
+//! keep a lockstep run deterministic.
+//!
+//! Payload modules are split by direction of flow, one file per
+//! sender → receiver pair, so that a reader sees at a glance who writes what.
+
+pub mod agent_to_radar;
+pub mod domain;
+pub mod radar_to_agent;
+pub mod radar_to_world;
+pub mod services;
+pub mod streams;
+pub mod world_to_all;
+
+pub use agent_to_radar::Command;
+pub use domain::{Domain, DomainError};
+pub use radar_to_agent::{Detection, DetectionHeader, SenseControl};
+pub use radar_to_world::{CommandStatus, ForwardedCommand, TickHeader};
+pub use services::{ServiceError, Services};
+pub use world_to_all::{BodyState, FrameHeader, RunStatus};
+
+/// Bumped whenever a payload's layout or meaning changes. Every service is
+/// created with this version as an attribute and opened only by processes
+/// that require the same one, so mismatched binaries fail at connect time
+/// instead of misreading shared memory.
+pub const PROTOCOL_VERSION: u32 = 1;
+
+/// A 3D vector as it travels in shared memory (km or km/s).
+pub type Vec3 = [f64; 3];
+
+/// Robot ids are 1..=N, as in the paper.
+pub type RobotId = u32;

@@ -1,0 +1,61 @@
+//! radar-emulator → world-server: the commands of one tick, gathered.
+//!
+//! The radar is busy fanning detections out while the robots answer, so it
+//! gathers their commands and wakes the world once per tick (TICK-FLOOR.md).
+
+use iceoryx2::prelude::*;
+
+use crate::Vec3;
+
+/// Header of a gathered-commands sample; the payload is one
+/// [`ForwardedCommand`] per robot, index = id − 1.
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[repr(C)]
+#[type_name("swarm::TickHeader")]
+pub struct TickHeader {
+    pub tick: u64,
+}
+
+/// Whether the radar got a command for this tick from the robot.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u32)]
+pub enum CommandStatus {
+    Received = 0,
+    /// No command for this tick (the robot is dead, or did not answer).
+    Missing = 1,
+}
+
+/// A robot's command as the radar received it: unvalidated; the world
+/// enforces the speed bound and rejects non-finite values.
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[repr(C)]
+#[type_name("swarm::ForwardedCommand")]
+pub struct ForwardedCommand {
+    pub velocity_km_s: Vec3,
+    pub next_range_km: f64,
+    /// A [`CommandStatus`] as u32.
+    pub status: u32,
+    pub _reserved: u32,
+}
+
+impl ForwardedCommand {
+    pub const MISSING: Self = Self {
+        velocity_km_s: [0.0; 3],
+        next_range_km: f64::NAN,
+        status: CommandStatus::Missing as u32,
+        _reserved: 0,
+    };
+
+    pub fn received(velocity_km_s: Vec3, next_range_km: f64) -> Self {
+        Self {
+            velocity_km_s,
+            next_range_km,
+            status: CommandStatus::Received as u32,
+            _reserved: 0,
+        }
+    }
+
+    pub fn is_received(&self) -> bool {
+        self.status == CommandStatus::Received as u32
+    }
+}

@@ -1,0 +1,94 @@
+//! Keyed random streams.
+//!
+//! Every random number of a run is drawn from a stream named by what it is
+//! for: (seed, purpose, robot or robot pair, tick). No stream is shared, so the
+//! numbers a robot gets never depend on the order in which processes were
+//! scheduled or messages arrived, and a lockstep run is reproducible byte for
+//! byte. The generator is PCG-64 (MCG variant), whose output is fixed by its
+//! specification, seeded through SplitMix64 mixing of the key.
+
+use rand::SeedableRng;
+use rand_distr::{Distribution, StandardNormal};
+use rand_pcg::Pcg64Mcg;
+
+/// What a stream is for. The discriminants are part of the reproducibility
+/// contract: never renumber them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u64)]
+pub enum Purpose {
+    /// Initial position of robot `a`.
+    InitialPosition = 1,
+    /// Process noise of robot `a` at tick `tick`.
+    ProcessNoise = 2,
+    /// Radar noise of observer `a` seeing robot `b` at tick `tick`.
+    RadarNoise = 3,
+    /// Order in which observer `a`'s detections are listed at tick `tick`.
+    DetectionOrder = 4,
+}
+
+/// SplitMix64's finaliser: a bijective 64-bit mix.
+fn mix(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// The generator for one key. `a` and `b` are robot ids (0 when unused).
+pub fn stream(seed: u64, purpose: Purpose, a: u32, b: u32, tick: u64) -> Pcg64Mcg {
+    let mut h = mix(seed);
+    h = mix(h ^ purpose as u64);
+    h = mix(h ^ ((u64::from(a) << 32) | u64::from(b)));
+    h = mix(h ^ tick);
+    let lo = mix(h ^ 0x5EED);
+    let hi = mix(lo ^ h);
+    Pcg64Mcg::from_seed(((u128::from(hi) << 64) | u128::from(lo)).to_le_bytes())
+}
+
+/// Three independent standard-normal draws scaled by `std` (per-axis noise).
+pub fn gaussian3(rng: &mut Pcg64Mcg, std: f64) -> [f64; 3] {
+    let mut draw = || -> f64 { StandardNormal.sample(rng) };
+    [std * draw(), std * draw(), std * draw()]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::RngExt;
+
+    #[test]
+    fn same_key_same_numbers() {
+        let a: u64 = stream(7, Purpose::ProcessNoise, 3, 0, 11).random();
+        let b: u64 = stream(7, Purpose::ProcessNoise, 3, 0, 11).random();
+        assert_eq!(a, b);
+    }
+
+    #[test]
+    fn every_key_part_changes_the_stream() {
+        let base: u64 = stream(7, Purpose::RadarNoise, 3, 4, 11).random();
+        let variants = [
+            stream(8, Purpose::RadarNoise, 3, 4, 11),
+            stream(7, Purpose::ProcessNoise, 3, 4, 11),
+            stream(7, Purpose::RadarNoise, 4, 3, 11),
+            stream(7, Purpose::RadarNoise, 3, 5, 11),
+            stream(7, Purpose::RadarNoise, 3, 4, 12),
+        ];
+        for mut rng in variants {
+            let x: u64 = rng.random();
+            assert_ne!(x, base);
+        }
+    }
+
+    #[test]
+    fn gaussian_has_the_requested_spread() {
+        let mut rng = stream(1, Purpose::ProcessNoise, 1, 0, 0);
+        let n = 20_000;
+        let mut sum_sq = 0.0;
+        for _ in 0..n {
+            let v = gaussian3(&mut rng, 0.5);
+            sum_sq += v.iter().map(|x| x * x).sum::<f64>();
+        }
+        let std = (sum_sq / (3 * n) as f64).sqrt();
+        assert!((std - 0.5).abs() < 0.01, "std {std}");
+    }
+}

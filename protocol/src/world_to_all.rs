@@ -1,0 +1,76 @@
+//! world-server → radar-emulator and orchestrator: the ground truth of one
+//! tick. No robot process ever opens this service.
+
+use iceoryx2::prelude::*;
+
+use crate::Vec3;
+
+/// Where the run stands at this frame's tick (MODEL.md step 0).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u32)]
+pub enum RunStatus {
+    /// Sense, control and move follow.
+    Running = 0,
+    /// All live robots are pairwise closer than δ: success, Tr = tick·dt.
+    Rendezvous = 1,
+    /// The horizon T was reached without rendezvous: failure.
+    Horizon = 2,
+}
+
+impl RunStatus {
+    pub fn from_u32(value: u32) -> Option<Self> {
+        match value {
+            0 => Some(Self::Running),
+            1 => Some(Self::Rendezvous),
+            2 => Some(Self::Horizon),
+            _ => None,
+        }
+    }
+
+    pub fn is_final(self) -> bool {
+        self != Self::Running
+    }
+}
+
+/// Header of a frame sample; the payload is one [`BodyState`] per robot,
+/// index = id − 1.
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[repr(C)]
+#[type_name("swarm::FrameHeader")]
+pub struct FrameHeader {
+    pub tick: u64,
+    /// A [`RunStatus`] as u32.
+    pub status: u32,
+    pub robots: u32,
+}
+
+impl FrameHeader {
+    pub fn status(&self) -> Option<RunStatus> {
+        RunStatus::from_u32(self.status)
+    }
+}
+
+/// One robot's true state at the frame's tick, and the world's running count
+/// of the commands it had to correct.
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[repr(C)]
+#[type_name("swarm::BodyState")]
+pub struct BodyState {
+    pub position_km: Vec3,
+    /// S_i(k): the radar range in force at this tick.
+    pub range_km: f64,
+    /// 1 alive, 0 destroyed.
+    pub alive: u32,
+    /// Commands with a non-finite velocity, applied as zero velocity.
+    pub nonfinite_commands: u32,
+    /// Commands faster than Ms, scaled down to Ms.
+    pub overspeed_commands: u32,
+    /// Commands with a non-finite or out-of-range power setting, clamped.
+    pub invalid_range_commands: u32,
+}
+
+impl BodyState {
+    pub fn is_alive(&self) -> bool {
+        self.alive != 0
+    }
+}
