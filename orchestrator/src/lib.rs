@@ -1,1 +1,13 @@
-//! stub
+//! The swarm orchestrator: scenarios, supervision, runs and scoring.
+//!
+//! `swarm run` is [`run::run`] over a [`scenario::Scenario`]; the processes
+//! it starts are this same binary under another name (see `main.rs`).
+
+pub mod bench;
+pub mod cli;
+pub mod exit_codes;
+pub mod output;
+pub mod run;
+pub mod scenario;
+pub mod score;
+pub mod supervisor;

@@ -14,11 +14,35 @@ use iceoryx2::prelude::{FileName, SemanticString};
 pub const SHM_DIR: &str = "/dev/shm";
 
 /// Every run's prefix starts with this, so leftovers are easy to recognise.
-pub const PREFIX_STEM: &str = "iox2_swarm_";
+pub const PREFIX_STEM: &str = "iox2_sw_";
+
+/// iceoryx2 names a listener's Unix socket root + prefix + a 39-digit id +
+/// ".event", and a socket path has at most 107 bytes: root and prefix
+/// together must stay within this.
+const MAX_ROOT_AND_PREFIX: usize = 60;
+
+/// A domain tag: 1 to 10 lowercase letters, digits or '_'.
+pub fn valid_tag(tag: &str) -> bool {
+    (1..=10).contains(&tag.len())
+        && tag
+            .bytes()
+            .all(|b| b.is_ascii_lowercase() || b.is_ascii_digit() || b == b'_')
+}
 
 #[derive(Debug, thiserror::Error)]
 pub enum DomainError {
-    #[error("invalid domain prefix {0:?}: use letters, digits and '_' only, at most 48 characters")]
+    #[error("invalid domain tag {0:?}: use 1 to 10 lowercase letters, digits or '_'")]
+    InvalidTag(String),
+    #[error(
+        "domain root {root:?} and prefix {prefix:?} are {len} bytes together, more than the {MAX_ROOT_AND_PREFIX} \
+         iceoryx2's socket paths allow: use a shorter TMPDIR"
+    )]
+    TooLong {
+        root: PathBuf,
+        prefix: String,
+        len: usize,
+    },
+    #[error("invalid domain prefix {0:?}: use letters, digits and '_' only, at most 64 characters")]
     InvalidPrefix(String),
     #[error("invalid domain root {0:?}: it must be an absolute path of at most 200 bytes")]
     InvalidRoot(PathBuf),
@@ -47,7 +71,7 @@ impl Domain {
         let prefix = prefix.into();
         let root = root.into();
         let prefix_ok = !prefix.is_empty()
-            && prefix.len() <= 48
+            && prefix.len() <= 64
             && prefix
                 .bytes()
                 .all(|b| b.is_ascii_alphanumeric() || b == b'_');
@@ -62,26 +86,40 @@ impl Domain {
         if !root_ok {
             return Err(DomainError::InvalidRoot(root));
         }
+        let len = root.as_os_str().len() + 1 + prefix.len();
+        if len > MAX_ROOT_AND_PREFIX {
+            return Err(DomainError::TooLong { root, prefix, len });
+        }
         Ok(Self { prefix, root })
     }
 
-    /// A fresh domain, unique on this machine: the prefix names this process
-    /// and a counter, the root lives under `base` (the system temp dir when
-    /// `None`). Nothing is created yet.
-    pub fn unique(base: Option<&Path>) -> Self {
+    /// A fresh domain, unique on this machine. Its id is this process's pid
+    /// and a counter, skipping any id whose files still exist (a dead run of
+    /// a recycled pid). `tag`, when given, goes into both names so that a
+    /// test or a user can find the run's resources. The root lives under
+    /// `base` (the system temp dir when `None`). Nothing is created yet.
+    pub fn unique(base: Option<&Path>, tag: Option<&str>) -> Result<Self, DomainError> {
         static COUNTER: AtomicU32 = AtomicU32::new(0);
-        let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-        let nanos = std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .map(|d| d.subsec_nanos())
-            .unwrap_or(0);
-        let prefix = format!("{PREFIX_STEM}{:x}_{n:x}_{nanos:x}_", std::process::id());
+        let tag = match tag {
+            Some(t) if !valid_tag(t) => return Err(DomainError::InvalidTag(t.to_string())),
+            Some(t) => format!("{t}_"),
+            None => String::new(),
+        };
         let base = base
             .map(Path::to_path_buf)
             .unwrap_or_else(std::env::temp_dir)
             .join("swarm");
-        let root = base.join(prefix.trim_end_matches('_'));
-        Self::new(prefix, root).expect("generated domain names are valid")
+        loop {
+            let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+            let id = format!("{:x}{n:x}", std::process::id());
+            let domain = Self::new(
+                format!("{PREFIX_STEM}{tag}{id}_"),
+                base.join(format!("{tag}{id}")),
+            )?;
+            if domain.shm_entries().is_empty() && !domain.root.exists() {
+                return Ok(domain);
+            }
+        }
     }
 
     pub fn prefix(&self) -> &str {
@@ -173,8 +211,17 @@ mod tests {
 
     #[test]
     fn unique_domains_differ() {
-        let a = Domain::unique(None);
-        let b = Domain::unique(None);
+        let a = Domain::unique(None, None).unwrap();
+        let b = Domain::unique(None, Some("t1")).unwrap();
+        assert!(b.prefix().starts_with("iox2_sw_t1_"));
+        assert!(
+            b.root().ends_with(
+                b.prefix()
+                    .trim_start_matches(PREFIX_STEM)
+                    .trim_end_matches('_')
+            )
+        );
+        assert!(Domain::unique(None, Some("Bad Tag")).is_err());
         assert_ne!(a.prefix(), b.prefix());
         assert_ne!(a.root(), b.root());
         assert!(a.prefix().starts_with(PREFIX_STEM));
@@ -194,13 +241,20 @@ mod tests {
             Domain::new("ok_", "relative/path"),
             Err(DomainError::InvalidRoot(_))
         ));
+        assert!(matches!(
+            Domain::new(
+                "iox2_sw_a_long_prefix_",
+                "/a/rather/long/temporary/folder/x"
+            ),
+            Err(DomainError::TooLong { .. })
+        ));
     }
 
     #[test]
     fn config_carries_prefix_and_root() {
-        let d = Domain::new("iox2_swarm_test_", "/tmp/swarm/test").unwrap();
+        let d = Domain::new("iox2_sw_test_", "/tmp/swarm/test").unwrap();
         let c = d.iceoryx_config();
-        assert_eq!(c.global.prefix.as_string().to_string(), "iox2_swarm_test_");
+        assert_eq!(c.global.prefix.as_string().to_string(), "iox2_sw_test_");
         assert_eq!(
             c.global.root_path().as_string().to_string(),
             "/tmp/swarm/test/"

@@ -16,7 +16,7 @@ pub enum SenseControl {
 }
 
 /// Header of a detection sample; the payload is a slice of [`Detection`].
-#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
 #[repr(C)]
 #[type_name("swarm::DetectionHeader")]
 pub struct DetectionHeader {

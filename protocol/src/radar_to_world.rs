@@ -9,7 +9,7 @@ use crate::Vec3;
 
 /// Header of a gathered-commands sample; the payload is one
 /// [`ForwardedCommand`] per robot, index = id − 1.
-#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
 #[repr(C)]
 #[type_name("swarm::TickHeader")]
 pub struct TickHeader {

@@ -34,11 +34,14 @@ impl RunStatus {
 
 /// Header of a frame sample; the payload is one [`BodyState`] per robot,
 /// index = id − 1.
-#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
 #[repr(C)]
 #[type_name("swarm::FrameHeader")]
 pub struct FrameHeader {
     pub tick: u64,
+    /// CLOCK_MONOTONIC when the world published the frame (ns): for latency
+    /// figures only, never for results.
+    pub published_ns: u64,
     /// A [`RunStatus`] as u32.
     pub status: u32,
     pub robots: u32,
@@ -73,4 +76,11 @@ impl BodyState {
     pub fn is_alive(&self) -> bool {
         self.alive != 0
     }
+}
+
+/// CLOCK_MONOTONIC now, in ns: one clock shared by every process of the
+/// machine, so stamps from different processes compare.
+pub fn monotonic_ns() -> u64 {
+    let t = rustix::time::clock_gettime(rustix::time::ClockId::Monotonic);
+    t.tv_sec as u64 * 1_000_000_000 + t.tv_nsec as u64
 }

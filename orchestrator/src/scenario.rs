@@ -1,0 +1,801 @@
+//! The typed configuration of one run: a TOML scenario file whose every key
+//! defaults to the paper's value (see `scenarios/paper.toml`), `--set
+//! KEY=VALUE` overrides, and a validation that names the key, the value and
+//! the reason of every refusal.
+//!
+//! Loading goes file → `toml::Table` → overrides → serde → [`Scenario::validate`],
+//! so an override is checked by exactly the same code as a line of the file.
+
+use std::fmt::Display;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Deserializer, Serialize};
+use toml::{Table, Value};
+
+/// Most robots in one run: every robot is a process, and one machine's
+/// process and file-descriptor limits bound how many can run side by side.
+pub const MAX_ROBOTS: u32 = 1000;
+/// Most line-search candidates per step; more only slows every control step.
+pub const MAX_LAMBDA_STEPS: u32 = 10_000;
+/// Most ticks in one run (`max_time_s / dt_s`), to keep a run and its records bounded.
+pub const MAX_HORIZON_TICKS: u64 = 1_000_000;
+
+// Float fields need no helper to accept TOML integers (`noise_km = 1`):
+// serde's own `f64` visitor takes integers too (tested below).
+
+/// One run. Every key is optional; the defaults are the paper's.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Scenario {
+    /// N: number of robots, ids 1..=N.
+    pub robots: u32,
+    /// Seed of every random draw of the run.
+    pub seed: u64,
+    /// dt: sampling interval (s).
+    pub dt_s: f64,
+    /// T: horizon (s); a run that has not rendezvoused by then failed.
+    pub max_time_s: f64,
+    /// δ: rendezvous when all pairwise distances are below it (km).
+    pub rendezvous_km: f64,
+    pub workspace: Workspace,
+    pub dynamics: Dynamics,
+    pub radar: Radar,
+    pub controller: Controller,
+    pub clock: Clock,
+    /// Robots placed by hand (`[[robot]]`); the others start uniformly at random.
+    pub robot: Vec<Placement>,
+}
+
+/// Where robots start.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Workspace {
+    /// Initial positions are uniform in the cube [0, size_km]^3 (km).
+    pub size_km: f64,
+}
+
+/// Ground-truth motion, applied by the world server.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Dynamics {
+    /// Ms: maximum speed, enforced by the world (km/s).
+    pub max_speed_km_s: f64,
+    /// D: process noise std per axis and step (km).
+    pub noise_km: f64,
+    /// Id of the static robot (no controller, still noisy); 0 = none.
+    pub anchor: u32,
+}
+
+/// The radar emulator.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Radar {
+    /// S_i(0): initial range of every robot (km).
+    pub initial_range_km: f64,
+    /// S_u: upper bound of any range (km).
+    pub max_range_km: f64,
+    /// D_R: measurement noise std per axis (km).
+    pub noise_km: f64,
+}
+
+/// The robots' controller.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Controller {
+    pub kind: ControllerKind,
+    /// N_min: [P] grows the range while fewer neighbours are seen; 0 = never grow.
+    pub n_min: u32,
+    /// β: range increment (km).
+    pub range_step_km: f64,
+    /// M: line-search grid, λ ∈ {1/M, 2/M, ..., 1}.
+    pub lambda_steps: u32,
+    /// false: the paper's Q = Ms·dt·T/‖T‖, which overshoots T when ‖T‖ < Ms·dt;
+    /// true: the step is clamped to T.
+    pub clamp_to_target: bool,
+}
+
+/// Which controller the robots run; serialized as "P" / "R".
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum ControllerKind {
+    /// The paper's proposal: parallel circumcenter with adaptive range.
+    #[default]
+    P,
+    /// The reference: the same controller with the range fixed at S_i(0).
+    R,
+}
+
+impl ControllerKind {
+    /// The name used in files, records and reports.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Self::P => "P",
+            Self::R => "R",
+        }
+    }
+}
+
+/// How the processes' time advances.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Clock {
+    pub mode: ClockMode,
+}
+
+/// Serialized "lockstep".
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ClockMode {
+    /// Every process advances one tick together.
+    #[default]
+    Lockstep,
+}
+
+// By hand rather than derived, to refuse the planned "wallclock" mode with a
+// clearer message than "unknown variant".
+impl<'de> Deserialize<'de> for ClockMode {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        use serde::de::Error;
+        let mode = String::deserialize(deserializer)?;
+        match mode.as_str() {
+            "lockstep" => Ok(Self::Lockstep),
+            "wallclock" => Err(D::Error::custom(
+                "clock mode `wallclock` is not supported yet; use `lockstep`",
+            )),
+            other => Err(D::Error::unknown_variant(other, &["lockstep"])),
+        }
+    }
+}
+
+/// A robot placed by hand, for designed deployments.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Placement {
+    pub id: u32,
+    pub position_km: [f64; 3],
+}
+
+impl Default for Scenario {
+    fn default() -> Self {
+        Self {
+            robots: 10,
+            seed: 1,
+            dt_s: 1.0,
+            max_time_s: 300.0,
+            rendezvous_km: 3.0,
+            workspace: Workspace::default(),
+            dynamics: Dynamics::default(),
+            radar: Radar::default(),
+            controller: Controller::default(),
+            clock: Clock::default(),
+            robot: Vec::new(),
+        }
+    }
+}
+
+impl Default for Workspace {
+    fn default() -> Self {
+        Self { size_km: 20.0 }
+    }
+}
+
+impl Default for Dynamics {
+    fn default() -> Self {
+        Self {
+            max_speed_km_s: 0.2,
+            noise_km: 0.05,
+            anchor: 1,
+        }
+    }
+}
+
+impl Default for Radar {
+    fn default() -> Self {
+        Self {
+            initial_range_km: 5.0,
+            max_range_km: 50.0,
+            noise_km: 0.01,
+        }
+    }
+}
+
+impl Default for Controller {
+    fn default() -> Self {
+        Self {
+            kind: ControllerKind::P,
+            n_min: 5,
+            range_step_km: 5.0,
+            lambda_steps: 10,
+            clamp_to_target: false,
+        }
+    }
+}
+
+/// Why a scenario was refused.
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    #[error("cannot read scenario file {}: {source}", path.display())]
+    Read {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// Bad TOML syntax, an unknown key or a wrong type; `detail` is the toml
+    /// crate's message, which names the key (and the line, for a file).
+    #[error("{origin}: {detail}")]
+    Parse { origin: String, detail: String },
+    /// A `--set` argument that is not `KEY=VALUE` or cannot be applied.
+    #[error("--set `{arg}`: {reason}")]
+    Set { arg: String, reason: String },
+    /// A well-typed value out of its range; `key` is a dotted path such as
+    /// `radar.initial_range_km` or `robot[2].id` (index in the list, from 0).
+    #[error("{origin}: {key} = {value}: {reason}")]
+    Invalid {
+        origin: String,
+        key: String,
+        value: String,
+        reason: String,
+    },
+}
+
+impl ScenarioError {
+    fn parse(origin: &str, error: &toml::de::Error) -> Self {
+        Self::Parse {
+            origin: origin.to_owned(),
+            detail: error.to_string().trim_end().to_owned(),
+        }
+    }
+
+    fn set(arg: &str, reason: impl Into<String>) -> Self {
+        Self::Set {
+            arg: arg.to_owned(),
+            reason: reason.into(),
+        }
+    }
+
+    /// Says where an out-of-range value came from (`validate` cannot know).
+    fn with_origin(self, new_origin: String) -> Self {
+        match self {
+            Self::Invalid {
+                key, value, reason, ..
+            } => Self::Invalid {
+                origin: new_origin,
+                key,
+                value,
+                reason,
+            },
+            other => other,
+        }
+    }
+}
+
+/// Reads the file (None = paper defaults), applies `--set` overrides in order,
+/// then `--seed` (overrides `seed`), then validates.
+pub fn load(
+    path: Option<&Path>,
+    sets: &[String],
+    seed: Option<u64>,
+) -> Result<Scenario, ScenarioError> {
+    let text = match path {
+        Some(path) => std::fs::read_to_string(path).map_err(|source| ScenarioError::Read {
+            path: path.to_owned(),
+            source,
+        })?,
+        None => String::new(),
+    };
+    let file_origin = path.map_or_else(|| "scenario".to_owned(), |p| p.display().to_string());
+    let mut table: Table =
+        toml::from_str(&text).map_err(|e| ScenarioError::parse(&file_origin, &e))?;
+    for arg in sets {
+        apply_set(&mut table, arg)?;
+    }
+    let mut scenario: Scenario = match table.try_into() {
+        Ok(scenario) => scenario,
+        // Blame the file if it is wrong on its own (its message then has the
+        // line), else the overrides.
+        Err(merged) => {
+            return Err(match toml::from_str::<Scenario>(&text) {
+                Err(in_file) => ScenarioError::parse(&file_origin, &in_file),
+                Ok(_) => ScenarioError::parse("--set overrides", &merged),
+            });
+        }
+    };
+    if let Some(seed) = seed {
+        scenario.seed = seed;
+    }
+    let origin = if sets.is_empty() {
+        file_origin
+    } else {
+        format!("{file_origin} with --set overrides")
+    };
+    scenario.validate().map_err(|e| e.with_origin(origin))?;
+    Ok(scenario)
+}
+
+/// Parses and validates a scenario text, with no overrides.
+pub fn from_toml_str(text: &str) -> Result<Scenario, ScenarioError> {
+    let scenario: Scenario =
+        toml::from_str(text).map_err(|e| ScenarioError::parse("scenario", &e))?;
+    scenario.validate()?;
+    Ok(scenario)
+}
+
+/// Applies one `a.b.c=value`, creating the tables on the way. The value is
+/// TOML (`20`, `0.1`, `true`, `"x"`); anything else is taken as a string, so
+/// `controller.kind=R` needs no quotes.
+fn apply_set(table: &mut Table, arg: &str) -> Result<(), ScenarioError> {
+    let (key, raw) = arg
+        .split_once('=')
+        .ok_or_else(|| ScenarioError::set(arg, "expected KEY=VALUE"))?;
+    let parts: Vec<&str> = key.trim().split('.').map(str::trim).collect();
+    if parts.iter().any(|part| part.is_empty()) {
+        return Err(ScenarioError::set(arg, "empty key"));
+    }
+    let (last, parents) = parts.split_last().expect("split yields at least one part");
+    // The defaults know which keys are values, for keys the file leaves out.
+    let defaults = Table::try_from(Scenario::default()).expect("defaults serialize to a table");
+    let mut default_at = Some(&defaults);
+    let mut current = table;
+    for (depth, part) in parents.iter().enumerate() {
+        let default_value = default_at.and_then(|t| t.get(*part));
+        default_at = default_value.and_then(Value::as_table);
+        let is_value = match current.get(*part) {
+            Some(value) => !value.is_table(),
+            None => default_value.is_some_and(|value| !value.is_table()),
+        };
+        if is_value {
+            return Err(ScenarioError::set(
+                arg,
+                format!(
+                    "`{}` is not a table, so `{}` cannot be set",
+                    parts[..=depth].join("."),
+                    key.trim()
+                ),
+            ));
+        }
+        current = current
+            .entry(part.to_string())
+            .or_insert_with(|| Value::Table(Table::new()))
+            .as_table_mut()
+            .expect("checked above to be a table");
+    }
+    let raw = raw.trim();
+    let value = raw
+        .parse::<Value>()
+        .unwrap_or_else(|_| Value::String(raw.to_owned()));
+    current.insert(last.to_string(), value);
+    Ok(())
+}
+
+/// A refusal of `value` at `key` unless `ok`.
+fn ensure(
+    ok: bool,
+    key: &str,
+    value: impl Display,
+    reason: impl Into<String>,
+) -> Result<(), ScenarioError> {
+    if ok {
+        return Ok(());
+    }
+    Err(ScenarioError::Invalid {
+        origin: "scenario".to_owned(),
+        key: key.to_owned(),
+        value: value.to_string(),
+        reason: reason.into(),
+    })
+}
+
+fn positive(key: &str, value: f64) -> Result<(), ScenarioError> {
+    ensure(value > 0.0, key, value, "must be > 0")
+}
+
+fn non_negative(key: &str, value: f64) -> Result<(), ScenarioError> {
+    ensure(value >= 0.0, key, value, "must be >= 0")
+}
+
+impl Scenario {
+    /// Number of steps in the horizon, T / dt rounded (meaningful once validated).
+    pub fn horizon_ticks(&self) -> u64 {
+        (self.max_time_s / self.dt_s).round() as u64
+    }
+
+    /// Refuses values the emulator cannot run or that make no physical sense.
+    pub fn validate(&self) -> Result<(), ScenarioError> {
+        // Finiteness first: NaN slips through every range comparison.
+        let floats = [
+            ("dt_s", self.dt_s),
+            ("max_time_s", self.max_time_s),
+            ("rendezvous_km", self.rendezvous_km),
+            ("workspace.size_km", self.workspace.size_km),
+            ("dynamics.max_speed_km_s", self.dynamics.max_speed_km_s),
+            ("dynamics.noise_km", self.dynamics.noise_km),
+            ("radar.initial_range_km", self.radar.initial_range_km),
+            ("radar.max_range_km", self.radar.max_range_km),
+            ("radar.noise_km", self.radar.noise_km),
+            ("controller.range_step_km", self.controller.range_step_km),
+        ];
+        for (key, value) in floats {
+            ensure(value.is_finite(), key, value, "must be a finite number")?;
+        }
+
+        let n = self.robots;
+        ensure(n >= 1, "robots", n, "at least one robot is needed")?;
+        ensure(
+            n <= MAX_ROBOTS,
+            "robots",
+            n,
+            format!(
+                "at most {MAX_ROBOTS}: every robot is a process, and one machine's process limit bounds them"
+            ),
+        )?;
+        positive("dt_s", self.dt_s)?;
+        positive("max_time_s", self.max_time_s)?;
+        ensure(
+            self.max_time_s >= self.dt_s,
+            "max_time_s",
+            self.max_time_s,
+            format!("shorter than one step (dt_s = {})", self.dt_s),
+        )?;
+        ensure(
+            self.horizon_ticks() <= MAX_HORIZON_TICKS,
+            "max_time_s",
+            self.max_time_s,
+            format!(
+                "{} ticks of dt_s = {} exceed the limit of {MAX_HORIZON_TICKS}",
+                self.horizon_ticks(),
+                self.dt_s
+            ),
+        )?;
+        positive("rendezvous_km", self.rendezvous_km)?;
+        positive("workspace.size_km", self.workspace.size_km)?;
+
+        let dynamics = &self.dynamics;
+        positive("dynamics.max_speed_km_s", dynamics.max_speed_km_s)?;
+        non_negative("dynamics.noise_km", dynamics.noise_km)?;
+        ensure(
+            dynamics.anchor <= n,
+            "dynamics.anchor",
+            dynamics.anchor,
+            format!("names no robot: ids are 1..={n} (0 = no anchor)"),
+        )?;
+
+        let radar = &self.radar;
+        non_negative("radar.initial_range_km", radar.initial_range_km)?;
+        positive("radar.max_range_km", radar.max_range_km)?;
+        ensure(
+            radar.initial_range_km <= radar.max_range_km,
+            "radar.initial_range_km",
+            radar.initial_range_km,
+            format!(
+                "initial range above the maximum (radar.max_range_km = {})",
+                radar.max_range_km
+            ),
+        )?;
+        non_negative("radar.noise_km", radar.noise_km)?;
+
+        let controller = &self.controller;
+        non_negative("controller.range_step_km", controller.range_step_km)?;
+        ensure(
+            (1..=MAX_LAMBDA_STEPS).contains(&controller.lambda_steps),
+            "controller.lambda_steps",
+            controller.lambda_steps,
+            format!("the line search needs 1..={MAX_LAMBDA_STEPS} candidates"),
+        )?;
+
+        self.validate_placements()
+    }
+
+    fn validate_placements(&self) -> Result<(), ScenarioError> {
+        let (n, size) = (self.robots, self.workspace.size_km);
+        for (index, placement) in self.robot.iter().enumerate() {
+            let id_key = format!("robot[{index}].id");
+            ensure(
+                (1..=n).contains(&placement.id),
+                &id_key,
+                placement.id,
+                format!("no such robot: ids are 1..={n}"),
+            )?;
+            if let Some(first) = self.robot[..index]
+                .iter()
+                .position(|other| other.id == placement.id)
+            {
+                ensure(
+                    false,
+                    &id_key,
+                    placement.id,
+                    format!("duplicate: robot[{first}] already places this robot"),
+                )?;
+            }
+            let position = placement.position_km;
+            let position_key = format!("robot[{index}].position_km");
+            let shown = format!("{position:?}");
+            ensure(
+                position.iter().all(|c| c.is_finite()),
+                &position_key,
+                &shown,
+                "every coordinate must be a finite number",
+            )?;
+            ensure(
+                position.iter().all(|c| (0.0..=size).contains(c)),
+                &position_key,
+                &shown,
+                format!("outside the workspace [0, {size}]^3 (workspace.size_km)"),
+            )?;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const PAPER_PATH: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../scenarios/paper.toml");
+    const PAPER_TEXT: &str = include_str!(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../scenarios/paper.toml"
+    ));
+
+    fn strings(items: &[&str]) -> Vec<String> {
+        items.iter().map(|s| s.to_string()).collect()
+    }
+
+    /// Asserts that `result` failed with a message containing every `needle`.
+    fn assert_refused(case: &str, result: Result<Scenario, ScenarioError>, needles: &[&str]) {
+        let message = match result {
+            Ok(scenario) => panic!("{case}: accepted as {scenario:?}"),
+            Err(error) => error.to_string(),
+        };
+        for needle in needles {
+            assert!(
+                message.contains(needle),
+                "{case}: message lacks {needle:?}:\n{message}"
+            );
+        }
+    }
+
+    #[test]
+    fn valid_texts_parse_to_the_expected_scenario() {
+        type Edit = fn(&mut Scenario);
+        let cases: &[(&str, &str, Edit)] = &[
+            ("empty text is the defaults", "", |_| {}),
+            ("paper.toml is the defaults", PAPER_TEXT, |_| {}),
+            (
+                "integer for a float field",
+                "dt_s = 2\n[radar]\nnoise_km = 1",
+                |s| {
+                    s.dt_s = 2.0;
+                    s.radar.noise_km = 1.0;
+                },
+            ),
+            ("reference controller", "[controller]\nkind = \"R\"", |s| {
+                s.controller.kind = ControllerKind::R
+            }),
+            (
+                "n_min = 0 means never grow",
+                "[controller]\nn_min = 0",
+                |s| s.controller.n_min = 0,
+            ),
+            ("no anchor", "[dynamics]\nanchor = 0", |s| {
+                s.dynamics.anchor = 0
+            }),
+            (
+                "placements, integer and edge coordinates",
+                "[[robot]]\nid = 3\nposition_km = [1.0, 2.0, 3.0]\n\
+                 [[robot]]\nid = 10\nposition_km = [0, 20, 20.0]",
+                |s| {
+                    s.robot = vec![
+                        Placement {
+                            id: 3,
+                            position_km: [1.0, 2.0, 3.0],
+                        },
+                        Placement {
+                            id: 10,
+                            position_km: [0.0, 20.0, 20.0],
+                        },
+                    ]
+                },
+            ),
+        ];
+        for (case, text, edit) in cases {
+            let mut expected = Scenario::default();
+            edit(&mut expected);
+            match from_toml_str(text) {
+                Ok(scenario) => assert_eq!(scenario, expected, "{case}"),
+                Err(error) => panic!("{case}: refused: {error}"),
+            }
+        }
+    }
+
+    #[test]
+    fn invalid_texts_are_refused_naming_key_and_value() {
+        let cases: &[(&str, &[&str])] = &[
+            ("robts = 10", &["robts", "unknown field"]),
+            ("[radar]\nrnage_km = 3", &["rnage_km", "unknown field"]),
+            ("robots = \"ten\"", &["robots", "ten", "invalid type"]),
+            ("robots = 0", &["robots = 0", "at least one"]),
+            ("robots = 1001", &["robots = 1001", "process"]),
+            ("dt_s = 0", &["dt_s = 0", "> 0"]),
+            ("dt_s = -1", &["dt_s = -1", "> 0"]),
+            ("dt_s = nan", &["dt_s = NaN", "finite"]),
+            ("max_time_s = inf", &["max_time_s = inf", "finite"]),
+            ("max_time_s = 0.5", &["max_time_s = 0.5", "one step"]),
+            ("dt_s = 0.0001", &["max_time_s = 300", "ticks"]),
+            ("rendezvous_km = 0", &["rendezvous_km = 0"]),
+            ("[workspace]\nsize_km = -2", &["workspace.size_km = -2"]),
+            (
+                "[dynamics]\nmax_speed_km_s = 0",
+                &["dynamics.max_speed_km_s = 0"],
+            ),
+            ("[dynamics]\nnoise_km = -0.1", &["dynamics.noise_km = -0.1"]),
+            ("[radar]\nnoise_km = -1", &["radar.noise_km = -1"]),
+            (
+                "[radar]\ninitial_range_km = 60",
+                &["radar.initial_range_km = 60", "above the maximum"],
+            ),
+            (
+                "[dynamics]\nanchor = 11",
+                &["dynamics.anchor = 11", "1..=10"],
+            ),
+            (
+                "[controller]\nlambda_steps = 0",
+                &["controller.lambda_steps = 0"],
+            ),
+            (
+                "[controller]\nrange_step_km = -5",
+                &["controller.range_step_km = -5"],
+            ),
+            (
+                "[[robot]]\nid = 0\nposition_km = [1, 1, 1]",
+                &["robot[0].id = 0", "no such robot"],
+            ),
+            (
+                "[[robot]]\nid = 11\nposition_km = [1, 1, 1]",
+                &["robot[0].id = 11", "no such robot"],
+            ),
+            (
+                "[[robot]]\nid = 2\nposition_km = [1, 1, 1]\n\
+                 [[robot]]\nid = 2\nposition_km = [2, 2, 2]",
+                &["robot[1].id = 2", "duplicate"],
+            ),
+            (
+                "[[robot]]\nid = 2\nposition_km = [1, 21, 1]",
+                &["robot[0].position_km", "21", "outside the workspace"],
+            ),
+            (
+                "[[robot]]\nid = 2\nposition_km = [1, nan, 1]",
+                &["robot[0].position_km", "NaN", "finite"],
+            ),
+            ("[[robot]]\nid = 2", &["position_km", "missing field"]),
+            (
+                "[clock]\nmode = \"wallclock\"",
+                &["mode", "wallclock", "not supported yet"],
+            ),
+            (
+                "[controller]\nkind = \"Q\"",
+                &["kind", "Q", "unknown variant"],
+            ),
+        ];
+        for (text, needles) in cases {
+            assert_refused(text, from_toml_str(text), needles);
+        }
+    }
+
+    #[test]
+    fn set_overrides_are_applied_in_order() {
+        type Edit = fn(&mut Scenario);
+        let cases: &[(&[&str], Edit)] = &[
+            (&["robots=20"], |s| s.robots = 20),
+            (&["controller.kind=R"], |s| {
+                s.controller.kind = ControllerKind::R
+            }),
+            (&["controller.kind=\"R\""], |s| {
+                s.controller.kind = ControllerKind::R
+            }),
+            (&["radar.noise_km=1"], |s| s.radar.noise_km = 1.0),
+            (&["workspace.size_km=10"], |s| s.workspace.size_km = 10.0),
+            (&["dynamics.noise_km = 0.1"], |s| s.dynamics.noise_km = 0.1),
+            (&["controller.clamp_to_target=true"], |s| {
+                s.controller.clamp_to_target = true
+            }),
+            (&["robots=20", "robots=30"], |s| s.robots = 30),
+        ];
+        for (sets, edit) in cases {
+            let mut expected = Scenario::default();
+            edit(&mut expected);
+            match load(None, &strings(sets), None) {
+                Ok(scenario) => assert_eq!(scenario, expected, "{sets:?}"),
+                Err(error) => panic!("{sets:?}: refused: {error}"),
+            }
+        }
+    }
+
+    #[test]
+    fn invalid_set_overrides_are_refused_naming_the_key() {
+        let cases: &[(&[&str], &[&str])] = &[
+            (&["nokey=1"], &["--set overrides", "nokey", "unknown field"]),
+            (&["radar.rnage_km=1"], &["rnage_km", "unknown field"]),
+            (&["robots"], &["--set `robots`", "KEY=VALUE"]),
+            (&["=3"], &["--set `=3`", "empty key"]),
+            (&["radar..noise_km=3"], &["empty key"]),
+            (&["robots=abc"], &["robots", "abc", "invalid type"]),
+            (&["robots.x=1"], &["robots.x", "`robots` is not a table"]),
+            (&["robots=3", "robots.x=1"], &["`robots` is not a table"]),
+            (&["robots=0"], &["with --set overrides", "robots = 0"]),
+            (&["clock.mode=wallclock"], &["not supported yet"]),
+        ];
+        for (sets, needles) in cases {
+            assert_refused(
+                &format!("{sets:?}"),
+                load(None, &strings(sets), None),
+                needles,
+            );
+        }
+    }
+
+    #[test]
+    fn paper_toml_loads_as_the_defaults() {
+        let scenario = load(Some(Path::new(PAPER_PATH)), &[], None).expect("paper.toml loads");
+        assert_eq!(scenario, Scenario::default());
+        assert_eq!(scenario.horizon_ticks(), 300);
+        assert_eq!(scenario.controller.kind.as_str(), "P");
+        assert_eq!(ControllerKind::R.as_str(), "R");
+    }
+
+    #[test]
+    fn seed_option_overrides_file_and_set() {
+        let sets = strings(&["seed=7"]);
+        let scenario = load(Some(Path::new(PAPER_PATH)), &sets, Some(42)).expect("loads");
+        assert_eq!(scenario.seed, 42);
+        assert_eq!(load(None, &sets, None).expect("loads").seed, 7);
+    }
+
+    #[test]
+    fn set_overrides_a_file_value_and_can_repair_it() {
+        let path = temp_file("repair", "robots = \"ten\"\n");
+        let repaired = load(Some(&path), &strings(&["robots=4"]), None);
+        let broken = load(Some(&path), &[], None);
+        std::fs::remove_file(&path).expect("remove temp file");
+        assert_eq!(repaired.expect("override repairs the file").robots, 4);
+        let shown = path.display().to_string();
+        assert_refused("broken file", broken, &[&shown, "robots", "line 1"]);
+    }
+
+    #[test]
+    fn unreadable_or_malformed_files_are_refused_naming_the_path() {
+        let missing = Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../scenarios/no-such-file.toml"
+        ));
+        assert_refused(
+            "missing file",
+            load(Some(missing), &[], None),
+            &["cannot read", "no-such-file.toml"],
+        );
+
+        let path = temp_file("syntax", "robots = = 3\n");
+        let result = load(Some(&path), &[], None);
+        std::fs::remove_file(&path).expect("remove temp file");
+        let shown = path.display().to_string();
+        assert_refused("bad syntax", result, &[&shown, "line 1"]);
+    }
+
+    #[test]
+    fn serialized_scenario_reads_back_equal() {
+        let mut scenario = Scenario::default();
+        scenario.controller.kind = ControllerKind::R;
+        scenario.robot.push(Placement {
+            id: 2,
+            position_km: [1.5, 0.0, 20.0],
+        });
+        let text = toml::to_string(&scenario).expect("serializes");
+        assert_eq!(from_toml_str(&text).expect("reads back"), scenario);
+    }
+
+    /// A file under the system temp dir, unique to this process and test.
+    fn temp_file(name: &str, contents: &str) -> PathBuf {
+        let path =
+            std::env::temp_dir().join(format!("swarm-scenario-{}-{name}.toml", std::process::id()));
+        std::fs::write(&path, contents).expect("write temp file");
+        path
+    }
+}

@@ -1,0 +1,3 @@
+fn main() -> std::process::ExitCode {
+    radar_emulator::cli::main(std::env::args_os())
+}

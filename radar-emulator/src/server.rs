@@ -1,0 +1,273 @@
+//! The radar process: each tick it senses for every live robot and fans the
+//! detections out, then gathers the robots' commands and wakes the world
+//! once. It is the process that is busy while the robots answer, so it is
+//! the one that gathers (TICK-FLOOR.md: an idle gatherer is woken by almost
+//! every reply).
+
+use std::time::Duration;
+
+use iceoryx2::port::listener::Listener;
+use iceoryx2::port::notifier::Notifier;
+use iceoryx2::prelude::EventId;
+use swarm_protocol::services::{
+    CommandSubscriber, CommandsPublisher, DetectionPublisher, FrameSubscriber, Ipc,
+};
+use swarm_protocol::{
+    BodyState, Detection, DetectionHeader, Domain, ForwardedCommand, RobotId, RunStatus,
+    SenseControl, ServiceError, Services, TickHeader,
+};
+
+use crate::model::{RadarParams, detect};
+
+/// How long one wait for commands lasts before the radar looks again at
+/// every robot still owed (a notification is never lost, but a look is cheap).
+const GATHER_POLL: Duration = Duration::from_millis(50);
+
+#[derive(Debug, thiserror::Error)]
+pub enum RadarError {
+    #[error(transparent)]
+    Service(#[from] ServiceError),
+    #[error("radar: {what} failed: {detail}")]
+    Io { what: &'static str, detail: String },
+    #[error("radar: frame of tick {tick} has {got} robots, expected {expected}")]
+    FrameSize {
+        tick: u64,
+        got: usize,
+        expected: usize,
+    },
+}
+
+fn failed(what: &'static str, e: impl std::fmt::Debug) -> RadarError {
+    RadarError::Io {
+        what,
+        detail: format!("{e:?}"),
+    }
+}
+
+#[derive(Debug, Clone)]
+pub struct RadarConfig {
+    pub robots: u32,
+    pub params: RadarParams,
+}
+
+struct RobotLink {
+    detections: DetectionPublisher,
+    wake: Notifier<Ipc>,
+    commands: CommandSubscriber,
+}
+
+struct Radar {
+    config: RadarConfig,
+    links: Vec<RobotLink>,
+    frames: FrameSubscriber,
+    frame_ready: Listener<Ipc>,
+    command_ready: Listener<Ipc>,
+    gathered: CommandsPublisher,
+    gathered_ready: Notifier<Ipc>,
+    scratch: Vec<[f64; 3]>,
+}
+
+/// Runs until the world publishes a final frame; returns the ticks sensed.
+pub fn run(domain: &Domain, config: &RadarConfig) -> Result<u64, RadarError> {
+    let services = Services::new("radar", &domain.iceoryx_config(), config.robots)?;
+    let links = (1..=config.robots)
+        .map(|id| {
+            Ok(RobotLink {
+                detections: services.detections_publisher(id)?,
+                wake: services.detections_ready_notifier(id)?,
+                commands: services.command_subscriber(id)?,
+            })
+        })
+        .collect::<Result<Vec<_>, ServiceError>>()?;
+    let mut radar = Radar {
+        config: config.clone(),
+        links,
+        frames: services.frame_subscriber(2)?,
+        frame_ready: services.frame_ready_listener()?,
+        command_ready: services.command_ready_listener()?,
+        gathered: services.commands_publisher()?,
+        gathered_ready: services.commands_ready_notifier()?,
+        scratch: Vec::with_capacity(config.robots as usize),
+    };
+    services
+        .ready_notifier()?
+        .notify_with_custom_event_id(EventId::new(swarm_protocol::services::radar_ready_id(
+            config.robots,
+        )))
+        .map_err(|e| failed("ready notification", e))?;
+    radar.serve()
+}
+
+impl Radar {
+    fn serve(&mut self) -> Result<u64, RadarError> {
+        let mut sensed = 0;
+        loop {
+            self.frame_ready
+                .blocking_wait(|_| {})
+                .map_err(|e| failed("waiting for a frame", e))?;
+            // Lockstep: at most one frame is new; take the newest regardless.
+            let mut newest = None;
+            while let Some(sample) = self
+                .frames
+                .receive()
+                .map_err(|e| failed("receiving a frame", e))?
+            {
+                newest = Some(sample);
+            }
+            let Some(frame) = newest else { continue };
+            let header = *frame.user_header();
+            if frame.payload().len() != self.links.len() {
+                return Err(RadarError::FrameSize {
+                    tick: header.tick,
+                    got: frame.payload().len(),
+                    expected: self.links.len(),
+                });
+            }
+            if header.status().is_none_or(RunStatus::is_final) {
+                self.stop_robots(header.tick)?;
+                return Ok(sensed);
+            }
+            let owed = self.sense(header.tick, frame.payload())?;
+            drop(frame);
+            let commands = self.gather(header.tick, owed)?;
+            self.forward(header.tick, &commands)?;
+            sensed += 1;
+        }
+    }
+
+    /// Publishes every live robot's detections and wakes it. Returns which
+    /// robots now owe a command.
+    fn sense(&mut self, tick: u64, bodies: &[BodyState]) -> Result<Vec<bool>, RadarError> {
+        let mut owed = vec![false; self.links.len()];
+        for (index, link) in self.links.iter().enumerate() {
+            let body = &bodies[index];
+            if !body.is_alive() {
+                continue;
+            }
+            let id = index as RobotId + 1;
+            detect(&self.config.params, id, tick, bodies, &mut self.scratch);
+            let scratch = &self.scratch;
+            let mut sample = link
+                .detections
+                .loan_slice_uninit(scratch.len())
+                .map_err(|e| failed("loaning a detection sample", e))?;
+            *sample.user_header_mut() = DetectionHeader {
+                tick,
+                range_km: body.range_km,
+                control: SenseControl::Sense as u32,
+                _reserved: 0,
+            };
+            let sample = sample.write_from_fn(|i| Detection {
+                relative_km: scratch[i],
+            });
+            sample.send().map_err(|e| failed("sending detections", e))?;
+            link.wake
+                .notify()
+                .map_err(|e| failed("waking a robot", e))?;
+            owed[index] = true;
+        }
+        Ok(owed)
+    }
+
+    /// Waits until every robot owed has answered for `tick`. Commands for
+    /// another tick are ignored: a late or confused robot cannot make the
+    /// world apply a stale decision.
+    fn gather(
+        &mut self,
+        tick: u64,
+        mut owed: Vec<bool>,
+    ) -> Result<Vec<ForwardedCommand>, RadarError> {
+        let mut commands = vec![ForwardedCommand::MISSING; self.links.len()];
+        let mut remaining = owed.iter().filter(|o| **o).count();
+        let mut notified = Vec::with_capacity(self.links.len());
+        let mut first = true;
+        while remaining > 0 {
+            notified.clear();
+            let woke = self
+                .command_ready
+                .timed_wait(
+                    |activation| notified.push(activation.id.as_value()),
+                    GATHER_POLL,
+                )
+                .map_err(|e| failed("waiting for commands", e))?;
+            // After a quiet poll (or on the first pass, for answers that came
+            // before we listened) look at every robot still owed.
+            if woke == 0 || first {
+                notified.extend((1..=self.links.len()).filter(|id| owed[id - 1]));
+            }
+            first = false;
+            for &id in &notified {
+                let Some(index) = id.checked_sub(1).filter(|i| *i < owed.len()) else {
+                    continue;
+                };
+                if !owed[index] {
+                    continue;
+                }
+                if let Some(command) = self.latest_for(index, tick)? {
+                    commands[index] = command;
+                    owed[index] = false;
+                    remaining -= 1;
+                }
+            }
+        }
+        Ok(commands)
+    }
+
+    fn latest_for(&self, index: usize, tick: u64) -> Result<Option<ForwardedCommand>, RadarError> {
+        let mut found = None;
+        while let Some(sample) = self.links[index]
+            .commands
+            .receive()
+            .map_err(|e| failed("receiving a command", e))?
+        {
+            let command = *sample.payload();
+            if command.tick == tick {
+                found = Some(ForwardedCommand::received(
+                    command.velocity_km_s,
+                    command.next_range_km,
+                ));
+            }
+        }
+        Ok(found)
+    }
+
+    fn forward(&self, tick: u64, commands: &[ForwardedCommand]) -> Result<(), RadarError> {
+        let mut sample = self
+            .gathered
+            .loan_slice_uninit(commands.len())
+            .map_err(|e| failed("loaning the gathered commands", e))?;
+        *sample.user_header_mut() = TickHeader { tick };
+        let sample = sample.write_from_slice(commands);
+        sample
+            .send()
+            .map_err(|e| failed("forwarding commands", e))?;
+        self.gathered_ready
+            .notify()
+            .map_err(|e| failed("waking the world", e))?;
+        Ok(())
+    }
+
+    /// Tells every robot the run is over, so each leaves cleanly.
+    fn stop_robots(&self, tick: u64) -> Result<(), RadarError> {
+        for link in &self.links {
+            let mut sample = link
+                .detections
+                .loan_slice_uninit(0)
+                .map_err(|e| failed("loaning a stop sample", e))?;
+            *sample.user_header_mut() = DetectionHeader {
+                tick,
+                range_km: 0.0,
+                control: SenseControl::Stop as u32,
+                _reserved: 0,
+            };
+            // A robot that already died simply never reads it.
+            let _ = sample
+                .write_from_fn(|_| Detection {
+                    relative_km: [0.0; 3],
+                })
+                .send();
+            let _ = link.wake.notify();
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,96 @@
+//! The robot process's loop: wake on its own detections, decide, answer.
+//!
+//! One wake-up per tick: the detection sample is also the tick signal, and
+//! the power setting for tick k+1 travels with the command for tick k.
+
+use glam::DVec3;
+use iceoryx2::prelude::EventId;
+use swarm_protocol::{Command, Domain, RobotId, SenseControl, ServiceError, Services};
+
+use crate::controllers::{ControllerParams, decide};
+
+#[derive(Debug, thiserror::Error)]
+pub enum AgentError {
+    #[error(transparent)]
+    Service(#[from] ServiceError),
+    #[error("robot {id}: {what} failed: {detail}")]
+    Io {
+        id: RobotId,
+        what: &'static str,
+        detail: String,
+    },
+}
+
+fn failed(id: RobotId, what: &'static str, e: impl std::fmt::Debug) -> AgentError {
+    AgentError::Io {
+        id,
+        what,
+        detail: format!("{e:?}"),
+    }
+}
+
+/// What one robot process needs to know; nothing about the others.
+#[derive(Debug, Clone)]
+pub struct AgentConfig {
+    pub id: RobotId,
+    /// N, only to size the services it opens like every other process.
+    pub robots: u32,
+    pub controller: ControllerParams,
+}
+
+/// Runs until the radar says the run is over; returns the ticks answered.
+pub fn run(domain: &Domain, config: &AgentConfig) -> Result<u64, AgentError> {
+    let id = config.id;
+    let services = Services::new(
+        &format!("robot-{id}"),
+        &domain.iceoryx_config(),
+        config.robots,
+    )?;
+    let detections = services.detections_subscriber(id)?;
+    let wake = services.detections_ready_listener(id)?;
+    let command = services.command_publisher(id)?;
+    let command_ready = services.command_ready_notifier()?;
+    services
+        .ready_notifier()?
+        .notify_with_custom_event_id(EventId::new(id as usize))
+        .map_err(|e| failed(id, "ready notification", e))?;
+
+    let mut relative = Vec::with_capacity(config.robots as usize);
+    let mut answered = 0;
+    loop {
+        wake.blocking_wait(|_| {})
+            .map_err(|e| failed(id, "waiting for detections", e))?;
+        while let Some(sample) = detections
+            .receive()
+            .map_err(|e| failed(id, "receiving detections", e))?
+        {
+            let header = *sample.user_header();
+            match header.control() {
+                Some(SenseControl::Stop) => return Ok(answered),
+                // A header we do not understand is not ours to act on.
+                None => continue,
+                Some(SenseControl::Sense) => {}
+            }
+            relative.clear();
+            relative.extend(
+                sample
+                    .payload()
+                    .iter()
+                    .map(|d| DVec3::from_array(d.relative_km)),
+            );
+            drop(sample);
+            let decision = decide(&config.controller, &relative, header.range_km);
+            command
+                .send_copy(Command {
+                    tick: header.tick,
+                    velocity_km_s: decision.velocity_km_s.to_array(),
+                    next_range_km: decision.next_range_km,
+                })
+                .map_err(|e| failed(id, "sending the command", e))?;
+            command_ready
+                .notify_with_custom_event_id(EventId::new(id as usize))
+                .map_err(|e| failed(id, "notifying the radar", e))?;
+            answered += 1;
+        }
+    }
+}

@@ -1,0 +1,86 @@
+//! `robot-agent`: one robot, started by the orchestrator (or by hand).
+
+use std::ffi::OsString;
+use std::process::ExitCode;
+
+use clap::Parser;
+use swarm_protocol::Domain;
+
+use crate::agent::{AgentConfig, run};
+use crate::controllers::{ControllerKind, ControllerParams};
+
+/// One robot of a swarm run: reads its own detections, runs its controller,
+/// sends its command, all over iceoryx2 shared memory.
+#[derive(Debug, Parser)]
+#[command(name = "robot-agent", version)]
+pub struct Args {
+    /// The run's iceoryx2 domain prefix.
+    #[arg(long)]
+    pub domain: String,
+    /// The run's iceoryx2 root path.
+    #[arg(long)]
+    pub root: String,
+    /// This robot's id, 1..=robots.
+    #[arg(long)]
+    pub id: u32,
+    /// N, the run's robot count.
+    #[arg(long)]
+    pub robots: u32,
+    /// P (adaptive range), R (fixed range) or static (the anchor).
+    #[arg(long)]
+    pub controller: ControllerKind,
+    #[arg(long)]
+    pub max_speed_km_s: f64,
+    #[arg(long)]
+    pub dt_s: f64,
+    #[arg(long)]
+    pub lambda_steps: u32,
+    #[arg(long)]
+    pub clamp_to_target: bool,
+    #[arg(long)]
+    pub n_min: u32,
+    #[arg(long)]
+    pub range_step_km: f64,
+    #[arg(long)]
+    pub max_range_km: f64,
+}
+
+pub fn main(args: impl IntoIterator<Item = OsString>) -> ExitCode {
+    let _ = rustix::thread::set_name(c"robot-agent");
+    let args = Args::parse_from(args);
+    let domain = match Domain::new(args.domain, args.root) {
+        Ok(d) => d,
+        Err(e) => {
+            eprintln!("robot-agent: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    if args.id == 0 || args.id > args.robots {
+        eprintln!(
+            "robot-agent: --id {} is outside 1..={}",
+            args.id, args.robots
+        );
+        return ExitCode::from(2);
+    }
+    let config = AgentConfig {
+        id: args.id,
+        robots: args.robots,
+        controller: ControllerParams {
+            kind: args.controller,
+            max_speed_km_s: args.max_speed_km_s,
+            dt_s: args.dt_s,
+            lambda_steps: args.lambda_steps,
+            clamp_to_target: args.clamp_to_target,
+            n_min: args.n_min,
+            range_step_km: args.range_step_km,
+            max_range_km: args.max_range_km,
+        },
+    };
+    match run(&domain, &config) {
+        Ok(_) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("robot-agent {}: {e}", args.id);
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,194 @@
+//! The robot's controllers: pure functions from its own detections and its
+//! current radar range to a velocity and the range for the next step.
+//!
+//! Nothing here knows about processes or shared memory, so every rule of
+//! MODEL.md ("Controllers") is tested directly; the agent loop only calls
+//! [`decide`].
+
+pub mod adaptive_range;
+pub mod parallel_circumcenter;
+
+pub use glam::DVec3;
+
+/// Which controller a robot runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ControllerKind {
+    /// The paper's proposal: parallel circumcenter plus adaptive range.
+    P,
+    /// The paper's reference: parallel circumcenter with a fixed range.
+    R,
+    /// The anchor: never moves, never changes its range.
+    Static,
+}
+
+/// A controller name that is not one of `P`, `R`, `static`.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown controller {0:?}: expected one of \"P\", \"R\", \"static\"")]
+pub struct UnknownController(pub String);
+
+impl std::str::FromStr for ControllerKind {
+    type Err = UnknownController;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "P" => Ok(Self::P),
+            "R" => Ok(Self::R),
+            "static" => Ok(Self::Static),
+            other => Err(UnknownController(other.to_owned())),
+        }
+    }
+}
+
+impl ControllerKind {
+    /// The name [`FromStr`](std::str::FromStr) accepts.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Self::P => "P",
+            Self::R => "R",
+            Self::Static => "static",
+        }
+    }
+}
+
+/// Everything a controller needs besides its detections (MODEL.md symbols:
+/// Ms, dt, M, N_min, β, S_u).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ControllerParams {
+    pub kind: ControllerKind,
+    /// Ms.
+    pub max_speed_km_s: f64,
+    /// dt, > 0.
+    pub dt_s: f64,
+    /// M: the line search tries λ ∈ {1/M, …, 1}.
+    pub lambda_steps: u32,
+    /// Aim at T instead of overshooting it when ‖T‖ < Ms·dt (off in the paper).
+    pub clamp_to_target: bool,
+    /// N_min.
+    pub n_min: u32,
+    /// β.
+    pub range_step_km: f64,
+    /// S_u.
+    pub max_range_km: f64,
+}
+
+/// What a robot sends for step k: v_i(k) and S_i(k+1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Decision {
+    pub velocity_km_s: DVec3,
+    pub next_range_km: f64,
+}
+
+/// One robot's step-k decision from its own detections (relative positions,
+/// self at the origin) and its current range S_i(k).
+pub fn decide(params: &ControllerParams, detections: &[DVec3], range_km: f64) -> Decision {
+    let circumcenter_velocity = || {
+        parallel_circumcenter::velocity(
+            detections,
+            range_km,
+            params.max_speed_km_s,
+            params.dt_s,
+            params.lambda_steps,
+            params.clamp_to_target,
+        )
+    };
+    match params.kind {
+        ControllerKind::P => Decision {
+            velocity_km_s: circumcenter_velocity(),
+            next_range_km: adaptive_range::next_range(
+                detections.len(),
+                range_km,
+                params.n_min,
+                params.range_step_km,
+                params.max_range_km,
+            ),
+        },
+        ControllerKind::R => Decision {
+            velocity_km_s: circumcenter_velocity(),
+            next_range_km: range_km,
+        },
+        ControllerKind::Static => Decision {
+            velocity_km_s: DVec3::ZERO,
+            next_range_km: range_km,
+        },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn params(kind: ControllerKind) -> ControllerParams {
+        ControllerParams {
+            kind,
+            max_speed_km_s: 0.2,
+            dt_s: 1.0,
+            lambda_steps: 10,
+            clamp_to_target: false,
+            n_min: 5,
+            range_step_km: 5.0,
+            max_range_km: 50.0,
+        }
+    }
+
+    #[test]
+    fn kinds_parse_and_print() {
+        for kind in [ControllerKind::P, ControllerKind::R, ControllerKind::Static] {
+            assert_eq!(kind.as_str().parse::<ControllerKind>(), Ok(kind));
+        }
+    }
+
+    #[test]
+    fn unknown_kind_lists_the_accepted_names() {
+        let err = "p".parse::<ControllerKind>().unwrap_err();
+        let msg = err.to_string();
+        assert!(msg.contains("\"p\""), "{msg}");
+        for name in ["\"P\"", "\"R\"", "\"static\""] {
+            assert!(msg.contains(name), "{msg}");
+        }
+    }
+
+    #[test]
+    fn p_moves_and_grows_its_range_when_lonely() {
+        let d = decide(
+            &params(ControllerKind::P),
+            &[DVec3::new(4.0, 0.0, 0.0)],
+            5.0,
+        );
+        assert_eq!(d.velocity_km_s, DVec3::new(0.2, 0.0, 0.0));
+        assert_eq!(d.next_range_km, 10.0);
+    }
+
+    #[test]
+    fn p_keeps_its_range_with_enough_neighbours() {
+        let dets = [DVec3::new(1.0, 0.0, 0.0); 5];
+        let d = decide(&params(ControllerKind::P), &dets, 5.0);
+        assert_eq!(d.next_range_km, 5.0);
+    }
+
+    #[test]
+    fn p_grows_its_range_without_neighbours_but_stays_put() {
+        let d = decide(&params(ControllerKind::P), &[], 5.0);
+        assert_eq!(d.velocity_km_s, DVec3::ZERO);
+        assert_eq!(d.next_range_km, 10.0);
+    }
+
+    #[test]
+    fn r_moves_like_p_but_keeps_its_range() {
+        let dets = [DVec3::new(4.0, 0.0, 0.0)];
+        let p = decide(&params(ControllerKind::P), &dets, 5.0);
+        let r = decide(&params(ControllerKind::R), &dets, 5.0);
+        assert_eq!(r.velocity_km_s, p.velocity_km_s);
+        assert_eq!(r.next_range_km, 5.0);
+    }
+
+    #[test]
+    fn static_never_moves_nor_changes_range() {
+        let d = decide(
+            &params(ControllerKind::Static),
+            &[DVec3::new(4.0, 0.0, 0.0)],
+            5.0,
+        );
+        assert_eq!(d.velocity_km_s, DVec3::ZERO);
+        assert_eq!(d.next_range_km, 5.0);
+    }
+}

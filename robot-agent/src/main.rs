@@ -1,0 +1,3 @@
+fn main() -> std::process::ExitCode {
+    robot_agent::cli::main(std::env::args_os())
+}

@@ -1,0 +1,8 @@
+//! End-to-end tests of `swarm run`: real processes, real shared memory,
+//! real signals. Each run has its own iceoryx2 domain, and every test checks
+//! that nothing of its runs survives them.
+
+mod harness;
+mod lifecycle;
+mod runs;
+mod scenarios;

@@ -1,0 +1,3 @@
+fn main() -> std::process::ExitCode {
+    world_server::cli::main(std::env::args_os())
+}
