@@ -14,6 +14,9 @@ use crate::scenario::{ControllerKind, Scenario};
 use crate::score::{Frame, Summary, summarize};
 use crate::supervisor::{Death, Role, Supervisor};
 
+/// How often the orchestrator drains frames and checks its children.
+const FRAME_POLL: Duration = Duration::from_millis(2);
+
 /// How the orchestrator runs processes; not part of the scenario.
 #[derive(Debug, Clone)]
 pub struct RunOptions {
@@ -241,7 +244,9 @@ pub fn run(
                 seconds: last_progress.elapsed().as_secs_f64(),
             });
         }
-        std::thread::sleep(Duration::from_micros(500));
+        // Frames wait in the subscriber's buffer: draining them in batches
+        // keeps the orchestrator from competing with the tick for a core.
+        std::thread::sleep(FRAME_POLL);
     }
     let wall_s = ticking.elapsed().as_secs_f64();
 

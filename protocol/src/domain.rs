@@ -244,7 +244,7 @@ mod tests {
         assert!(matches!(
             Domain::new(
                 "iox2_sw_a_long_prefix_",
-                "/a/rather/long/temporary/folder/x"
+                "/a/rather/long/temporary/folder/for/swarm/x"
             ),
             Err(DomainError::TooLong { .. })
         ));

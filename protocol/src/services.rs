@@ -474,7 +474,7 @@ mod tests {
         );
         assert_eq!(
             (size_of::<FrameHeader>(), align_of::<FrameHeader>()),
-            (16, 8)
+            (24, 8)
         );
         assert_eq!((size_of::<BodyState>(), align_of::<BodyState>()), (48, 8));
     }
@@ -487,6 +487,30 @@ mod tests {
             assert_eq!(<BodyState as ZeroCopySend>::type_name(), "swarm::BodyState");
             assert_eq!(<Detection as ZeroCopySend>::type_name(), "swarm::Detection");
         }
+    }
+
+    #[test]
+    fn a_different_protocol_version_is_refused_at_connect() {
+        let domain = crate::Domain::unique(None, Some("ptest")).unwrap();
+        domain.create_root().unwrap();
+        {
+            let services = Services::new("versions", &domain.iceoryx_config(), 3).unwrap();
+            let _publisher = services.command_publisher(1).unwrap();
+            let key = AttributeKey::new(b"swarm-protocol").unwrap();
+            let future = AttributeValue::new(b"999").unwrap();
+            let opened = services
+                .node()
+                .service_builder(&name(&command_service(1)).unwrap())
+                .publish_subscribe::<Command>()
+                .open_with_attributes(&AttributeVerifier::new().require(&key, &future).unwrap());
+            assert!(opened.is_err(), "a version-999 opener was let in");
+            // The same version connects.
+            assert!(services.command_subscriber(1).is_ok());
+            assert!(!domain.shm_entries().is_empty());
+        }
+        domain.remove().unwrap();
+        assert!(domain.shm_entries().is_empty());
+        assert!(!domain.root().exists());
     }
 
     #[test]

@@ -4,7 +4,7 @@
 //! the one that gathers (TICK-FLOOR.md: an idle gatherer is woken by almost
 //! every reply).
 
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
@@ -22,6 +22,9 @@ use crate::model::{RadarParams, detect};
 /// How long one wait for commands lasts before the radar looks again at
 /// every robot still owed (a notification is never lost, but a look is cheap).
 const GATHER_POLL: Duration = Duration::from_millis(50);
+
+/// How long the radar polls for the next frame before it blocks.
+const FRAME_SPIN: Duration = Duration::from_micros(40);
 
 #[derive(Debug, thiserror::Error)]
 pub enum RadarError {
@@ -102,19 +105,9 @@ impl Radar {
     fn serve(&mut self) -> Result<u64, RadarError> {
         let mut sensed = 0;
         loop {
-            self.frame_ready
-                .blocking_wait(|_| {})
-                .map_err(|e| failed("waiting for a frame", e))?;
-            // Lockstep: at most one frame is new; take the newest regardless.
-            let mut newest = None;
-            while let Some(sample) = self
-                .frames
-                .receive()
-                .map_err(|e| failed("receiving a frame", e))?
-            {
-                newest = Some(sample);
-            }
-            let Some(frame) = newest else { continue };
+            let Some(frame) = self.next_frame()? else {
+                continue;
+            };
             let header = *frame.user_header();
             if frame.payload().len() != self.links.len() {
                 return Err(RadarError::FrameSize {
@@ -133,6 +126,51 @@ impl Radar {
             self.forward(header.tick, &commands)?;
             sensed += 1;
         }
+    }
+
+    /// The newest frame, if one came. The world answers the gathered
+    /// commands within tens of microseconds, so the radar first polls for a
+    /// short while: blocking would cost a wake-up on the tick's critical
+    /// path, and no robot needs the core at that moment.
+    fn next_frame(
+        &self,
+    ) -> Result<
+        Option<iceoryx2::sample::Sample<Ipc, [BodyState], swarm_protocol::FrameHeader>>,
+        RadarError,
+    > {
+        let spin_until = Instant::now() + FRAME_SPIN;
+        let mut newest = None;
+        loop {
+            while let Some(sample) = self
+                .frames
+                .receive()
+                .map_err(|e| failed("receiving a frame", e))?
+            {
+                newest = Some(sample);
+            }
+            if newest.is_some() {
+                // Clear the notification that came with it.
+                self.frame_ready
+                    .try_wait(|_| {})
+                    .map_err(|e| failed("clearing a frame notification", e))?;
+                return Ok(newest);
+            }
+            if Instant::now() >= spin_until {
+                break;
+            }
+            std::hint::spin_loop();
+        }
+        self.frame_ready
+            .blocking_wait(|_| {})
+            .map_err(|e| failed("waiting for a frame", e))?;
+        while let Some(sample) = self
+            .frames
+            .receive()
+            .map_err(|e| failed("receiving a frame", e))?
+        {
+            newest = Some(sample);
+        }
+        Ok(newest)
     }
 
     /// Publishes every live robot's detections and wakes it. Returns which

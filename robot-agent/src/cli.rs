@@ -45,8 +45,19 @@ pub struct Args {
     pub max_range_km: f64,
 }
 
+/// Robots run under SCHED_BATCH: a woken robot then no longer preempts the
+/// radar in the middle of its fan-out, which made a lockstep tick markedly
+/// cheaper on 2 cores (TICK-FLOOR.md, BENCHMARKS.md). It needs no privilege;
+/// if it fails the robot runs as it is.
+fn prefer_batch_scheduling() {
+    let param = libc::sched_param { sched_priority: 0 };
+    // SAFETY: plain system call on this process with a valid parameter.
+    let _ = unsafe { libc::sched_setscheduler(0, libc::SCHED_BATCH, &param) };
+}
+
 pub fn main(args: impl IntoIterator<Item = OsString>) -> ExitCode {
     let _ = rustix::thread::set_name(c"robot-agent");
+    prefer_batch_scheduling();
     let args = Args::parse_from(args);
     let domain = match Domain::new(args.domain, args.root) {
         Ok(d) => d,
