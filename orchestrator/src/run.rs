@@ -1,14 +1,16 @@
 //! One run: a fresh domain, the processes, the start signal, the frames,
 //! the score, and a cleanup that happens however the run ends.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
+use iceoryx2::port::notifier::Notifier;
 use iceoryx2::prelude::EventId;
-use swarm_protocol::services::{FRAME_BUFFER, control, radar_ready_id, world_ready_id};
-use swarm_protocol::{Domain, RunStatus, Services};
-use world_server::world::WorldParams;
+use swarm_protocol::services::{
+    ConfigPublisher, FRAME_BUFFER, FrameSubscriber, Ipc, control, radar_ready_id, world_ready_id,
+};
+use swarm_protocol::{ControllerCode, Domain, Placement, RunConfig, RunStatus, Services};
 
 use crate::scenario::{ControllerKind, Scenario};
 use crate::score::{Frame, Summary, summarize};
@@ -74,78 +76,53 @@ pub struct RunOutcome {
     pub frames: Vec<Frame>,
 }
 
-/// The world's parameters, from the scenario.
-pub fn world_params(s: &Scenario) -> WorldParams {
-    WorldParams {
-        robots: s.robots,
+/// The run config sample of a scenario: everything any process needs to
+/// know about the run.
+pub fn run_config(s: &Scenario, run: u64) -> RunConfig {
+    RunConfig {
+        run,
         seed: s.seed,
+        robots: s.robots,
+        anchor: s.dynamics.anchor,
         dt_s: s.dt_s,
         max_time_s: s.max_time_s,
         rendezvous_km: s.rendezvous_km,
+        workspace_km: s.workspace.size_km,
         max_speed_km_s: s.dynamics.max_speed_km_s,
-        noise_km: s.dynamics.noise_km,
-        anchor: s.dynamics.anchor,
+        process_noise_km: s.dynamics.noise_km,
         initial_range_km: s.radar.initial_range_km,
         max_range_km: s.radar.max_range_km,
-        workspace_km: s.workspace.size_km,
-        placements: s.robot.iter().map(|p| (p.id, p.position_km)).collect(),
+        radar_noise_km: s.radar.noise_km,
+        range_step_km: s.controller.range_step_km,
+        controller: match s.controller.kind {
+            ControllerKind::P => ControllerCode::P as u32,
+            ControllerKind::R => ControllerCode::R as u32,
+        },
+        n_min: s.controller.n_min,
+        lambda_steps: s.controller.lambda_steps,
+        clamp_to_target: u32::from(s.controller.clamp_to_target),
     }
 }
 
-fn domain_args(domain: &Domain) -> Vec<String> {
+fn domain_args(domain: &Domain, robots: u32) -> Vec<String> {
     vec![
         "--domain".into(),
         domain.prefix().into(),
         "--root".into(),
         domain.root().display().to_string(),
+        "--robots".into(),
+        robots.to_string(),
     ]
 }
 
-fn robot_args(s: &Scenario, domain: &Domain, id: u32) -> Vec<String> {
-    let kind = if id == s.dynamics.anchor {
-        "static"
-    } else {
-        match s.controller.kind {
-            ControllerKind::P => "P",
-            ControllerKind::R => "R",
-        }
-    };
-    let mut args = domain_args(domain);
-    args.extend([
-        "--id".into(),
-        id.to_string(),
-        "--robots".into(),
-        s.robots.to_string(),
-        "--controller".into(),
-        kind.into(),
-        "--max-speed-km-s".into(),
-        s.dynamics.max_speed_km_s.to_string(),
-        "--dt-s".into(),
-        s.dt_s.to_string(),
-        "--lambda-steps".into(),
-        s.controller.lambda_steps.to_string(),
-        "--n-min".into(),
-        s.controller.n_min.to_string(),
-        "--range-step-km".into(),
-        s.controller.range_step_km.to_string(),
-        "--max-range-km".into(),
-        s.radar.max_range_km.to_string(),
-    ]);
-    if s.controller.clamp_to_target {
-        args.push("--clamp-to-target".into());
-    }
-    args
-}
-
-/// Cleans up a run however it ends: every child terminated and reaped,
-/// then the domain's files removed. Dropped last, after the orchestrator's
-/// own ports.
-struct RunResources {
+/// Cleans up however the processes end: every child terminated and reaped,
+/// then the domain's files removed.
+struct Resources {
     supervisor: Supervisor,
     domain: Domain,
 }
 
-impl Drop for RunResources {
+impl Drop for Resources {
     fn drop(&mut self) {
         self.supervisor.terminate_all(Duration::from_millis(500));
         if let Err(e) = self.domain.remove() {
@@ -154,152 +131,229 @@ impl Drop for RunResources {
     }
 }
 
-/// Runs one scenario to completion. `interrupted` is checked throughout;
-/// when it becomes true the run is stopped and cleaned up.
+/// The processes of N robots in one domain, ready to serve runs one after
+/// another. A run that fails leaves the pool unusable: drop it and start a
+/// new one.
+pub struct Pool {
+    // Fields drop in this order: the orchestrator's ports, then its node,
+    // then the children and the domain's files.
+    frames_in: FrameSubscriber,
+    control: Notifier<Ipc>,
+    configs: ConfigPublisher,
+    /// Owns the orchestrator's node: kept for as long as its ports.
+    _services: Services,
+    resources: Resources,
+    robots: u32,
+    runs: u64,
+    startup_s: f64,
+    usable: bool,
+}
+
+impl Pool {
+    /// Creates a fresh domain, spawns the world, the radar and `robots`
+    /// robots, and waits until all are ready.
+    pub fn start(
+        robots: u32,
+        options: &RunOptions,
+        interrupted: &AtomicBool,
+    ) -> Result<Self, RunError> {
+        let domain = Domain::unique(
+            options.domain_base.as_deref(),
+            options.domain_tag.as_deref(),
+        )
+        .map_err(|e| RunError::Start(e.to_string()))?;
+        let mut resources = Resources {
+            supervisor: Supervisor::new(),
+            domain,
+        };
+        let domain = resources.domain.clone();
+        domain
+            .create_root()
+            .map_err(|e| RunError::Start(e.to_string()))?;
+        // The orchestrator's ports exist before any child, so the world's
+        // first frame always has a reader.
+        let start_err = |e: swarm_protocol::ServiceError| RunError::Start(e.to_string());
+        let services =
+            Services::new("orchestrator", &domain.iceoryx_config(), robots).map_err(start_err)?;
+        let frames_in = services.frame_subscriber(FRAME_BUFFER).map_err(start_err)?;
+        let ready = services.ready_listener().map_err(start_err)?;
+        let control = services.control_notifier().map_err(start_err)?;
+        let configs = services.config_publisher().map_err(start_err)?;
+
+        let started = Instant::now();
+        spawn_all(&mut resources.supervisor, robots, options, &domain)?;
+        wait_until_ready(
+            &mut resources.supervisor,
+            &ready,
+            robots,
+            options,
+            interrupted,
+        )?;
+        Ok(Self {
+            frames_in,
+            control,
+            configs,
+            _services: services,
+            resources,
+            robots,
+            runs: 0,
+            startup_s: started.elapsed().as_secs_f64(),
+            usable: true,
+        })
+    }
+
+    pub fn robots(&self) -> u32 {
+        self.robots
+    }
+
+    /// Whether the pool can serve another run (its last one completed).
+    pub fn is_usable(&self) -> bool {
+        self.usable
+    }
+
+    /// Runs one scenario (of this pool's N) to completion.
+    pub fn run(
+        &mut self,
+        scenario: &Scenario,
+        options: &RunOptions,
+        interrupted: &AtomicBool,
+    ) -> Result<RunOutcome, RunError> {
+        assert_eq!(
+            scenario.robots, self.robots,
+            "a pool serves runs of its own N"
+        );
+        assert!(self.usable, "a failed pool serves no more runs");
+        self.usable = false;
+        self.runs += 1;
+        let run = self.runs;
+        let placements: Vec<Placement> = scenario
+            .robot
+            .iter()
+            .map(|p| Placement {
+                position_km: p.position_km,
+                id: p.id,
+                _reserved: 0,
+            })
+            .collect();
+        let sample = self
+            .configs
+            .loan_slice_uninit(placements.len())
+            .map_err(|e| RunError::Start(format!("cannot loan the run config: {e:?}")))?;
+        let mut sample = sample.write_from_slice(&placements);
+        *sample.user_header_mut() = run_config(scenario, run);
+        sample
+            .send()
+            .map_err(|e| RunError::Start(format!("cannot publish the run config: {e:?}")))?;
+        self.control
+            .notify_with_custom_event_id(EventId::new(control::START))
+            .map_err(|e| RunError::Start(format!("cannot signal the start: {e:?}")))?;
+
+        let ticking = Instant::now();
+        let mut frames: Vec<Frame> = Vec::with_capacity(scenario.horizon_ticks() as usize + 1);
+        let mut last_progress = Instant::now();
+        loop {
+            let mut progressed = false;
+            while let Ok(Some(sample)) = self.frames_in.receive() {
+                let header = *sample.user_header();
+                if header.run != run {
+                    continue;
+                }
+                frames.push(Frame {
+                    tick: header.tick,
+                    published_ns: header.published_ns,
+                    status: header.status().unwrap_or(RunStatus::Running),
+                    bodies: sample.payload().to_vec(),
+                });
+                progressed = true;
+            }
+            let tick = frames.last().map_or(0, |f| f.tick);
+            if frames.last().is_some_and(|f| f.status.is_final()) {
+                break;
+            }
+            if let Some(death) = self.resources.supervisor.poll().into_iter().next() {
+                return Err(RunError::ProcessDied { death, tick });
+            }
+            if interrupted.load(Ordering::Relaxed) {
+                return Err(RunError::Interrupted { tick });
+            }
+            if progressed {
+                last_progress = Instant::now();
+            } else if last_progress.elapsed() > options.stall_timeout {
+                return Err(RunError::Stalled {
+                    tick,
+                    seconds: last_progress.elapsed().as_secs_f64(),
+                });
+            }
+            // Frames wait in the subscriber's buffer: draining them in batches
+            // keeps the orchestrator from competing with the tick for a core.
+            std::thread::sleep(FRAME_POLL);
+        }
+        let wall_s = ticking.elapsed().as_secs_f64();
+        // Start-up is this run's only if it started the pool.
+        let startup_s = if run == 1 { self.startup_s } else { 0.0 };
+        self.usable = true;
+        Ok(RunOutcome {
+            summary: summarize(scenario, &frames, wall_s, startup_s),
+            frames,
+        })
+    }
+
+    /// Lets every process leave by itself (the world on SHUTDOWN, the radar
+    /// and the robots after it), then terminates what is left and removes
+    /// the domain.
+    pub fn close(mut self) {
+        if self.usable {
+            let _ = self
+                .control
+                .notify_with_custom_event_id(EventId::new(control::SHUTDOWN));
+            if !self.resources.supervisor.wait_all(Duration::from_secs(2)) {
+                for (role, pid) in self.resources.supervisor.running() {
+                    eprintln!("swarm: warning: {role} (pid {pid}) did not leave in time");
+                }
+            }
+        }
+        // Dropping terminates whatever is left and removes the domain.
+    }
+}
+
+/// Runs one scenario in processes of its own.
 pub fn run(
     scenario: &Scenario,
     options: &RunOptions,
     interrupted: &AtomicBool,
 ) -> Result<RunOutcome, RunError> {
-    let robots = scenario.robots;
-    let domain = Domain::unique(
-        options.domain_base.as_deref(),
-        options.domain_tag.as_deref(),
-    )
-    .map_err(|e| RunError::Start(e.to_string()))?;
-    let mut resources = RunResources {
-        supervisor: Supervisor::new(),
-        domain,
-    };
-    let domain = resources.domain.clone();
-    domain
-        .create_root()
-        .map_err(|e| RunError::Start(e.to_string()))?;
-    let world_config = domain.root().join("world.json");
-    std::fs::write(
-        &world_config,
-        serde_json::to_string(&world_params(scenario)).expect("params serialise"),
-    )
-    .map_err(|e| RunError::Start(format!("cannot write {}: {e}", world_config.display())))?;
-
-    // The orchestrator's ports exist before any child, so the world's first
-    // frame always has a reader.
-    let start_err = |e: swarm_protocol::ServiceError| RunError::Start(e.to_string());
-    let services =
-        Services::new("orchestrator", &domain.iceoryx_config(), robots).map_err(start_err)?;
-    let frames_in = services.frame_subscriber(FRAME_BUFFER).map_err(start_err)?;
-    let ready = services.ready_listener().map_err(start_err)?;
-    let control = services.control_notifier().map_err(start_err)?;
-
-    let started = Instant::now();
-    spawn_all(
-        &mut resources.supervisor,
-        scenario,
-        options,
-        &domain,
-        &world_config,
-    )?;
-    wait_until_ready(
-        &mut resources.supervisor,
-        &ready,
-        robots,
-        options,
-        interrupted,
-    )?;
-    let startup_s = started.elapsed().as_secs_f64();
-
-    control
-        .notify_with_custom_event_id(EventId::new(control::START))
-        .map_err(|e| RunError::Start(format!("cannot signal the start: {e:?}")))?;
-    let ticking = Instant::now();
-    let mut frames: Vec<Frame> = Vec::with_capacity(scenario.horizon_ticks() as usize + 1);
-    let mut last_progress = Instant::now();
-    loop {
-        let mut progressed = false;
-        while let Ok(Some(sample)) = frames_in.receive() {
-            let header = *sample.user_header();
-            frames.push(Frame {
-                tick: header.tick,
-                published_ns: header.published_ns,
-                status: header.status().unwrap_or(RunStatus::Running),
-                bodies: sample.payload().to_vec(),
-            });
-            progressed = true;
-        }
-        let tick = frames.last().map_or(0, |f| f.tick);
-        if frames.last().is_some_and(|f| f.status.is_final()) {
-            break;
-        }
-        if let Some(death) = resources.supervisor.poll().into_iter().next() {
-            return Err(RunError::ProcessDied { death, tick });
-        }
-        if interrupted.load(Ordering::Relaxed) {
-            return Err(RunError::Interrupted { tick });
-        }
-        if progressed {
-            last_progress = Instant::now();
-        } else if last_progress.elapsed() > options.stall_timeout {
-            return Err(RunError::Stalled {
-                tick,
-                seconds: last_progress.elapsed().as_secs_f64(),
-            });
-        }
-        // Frames wait in the subscriber's buffer: draining them in batches
-        // keeps the orchestrator from competing with the tick for a core.
-        std::thread::sleep(FRAME_POLL);
-    }
-    let wall_s = ticking.elapsed().as_secs_f64();
-
-    // Every frame is in: let the world go; the radar and the robots leave
-    // by themselves on the final frame.
-    let _ = control.notify_with_custom_event_id(EventId::new(control::SHUTDOWN));
-    if !resources.supervisor.wait_all(Duration::from_secs(2)) {
-        for (role, pid) in resources.supervisor.running() {
-            eprintln!("swarm: warning: {role} (pid {pid}) did not leave in time");
-        }
-    }
-    drop((frames_in, ready, control, services));
-    let summary = summarize(scenario, &frames, wall_s, startup_s);
-    drop(resources);
-    Ok(RunOutcome { summary, frames })
+    let mut pool = Pool::start(scenario.robots, options, interrupted)?;
+    let outcome = pool.run(scenario, options, interrupted);
+    pool.close();
+    outcome
 }
 
 fn spawn_all(
     supervisor: &mut Supervisor,
-    scenario: &Scenario,
+    robots: u32,
     options: &RunOptions,
     domain: &Domain,
-    world_config: &Path,
 ) -> Result<(), RunError> {
     let exe = &options.executable;
     let spawn_err = |role: Role, e: std::io::Error| {
         RunError::Start(format!("cannot start {role} from {}: {e}", exe.display()))
     };
-    let mut world = domain_args(domain);
-    world.extend(["--config".into(), world_config.display().to_string()]);
+    let common = domain_args(domain, robots);
     supervisor
-        .spawn(Role::World, exe, &world)
+        .spawn(Role::World, exe, &common)
         .map_err(|e| spawn_err(Role::World, e))?;
-    let mut radar = domain_args(domain);
-    radar.extend([
-        "--robots".into(),
-        scenario.robots.to_string(),
-        "--seed".into(),
-        scenario.seed.to_string(),
-        "--noise-km".into(),
-        scenario.radar.noise_km.to_string(),
-    ]);
     supervisor
-        .spawn(Role::Radar, exe, &radar)
+        .spawn(Role::Radar, exe, &common)
         .map_err(|e| spawn_err(Role::Radar, e))?;
-    for id in 1..=scenario.robots {
+    for id in 1..=robots {
+        let mut args = common.clone();
+        args.extend(["--id".into(), id.to_string()]);
         supervisor
-            .spawn(Role::Robot(id), exe, &robot_args(scenario, domain, id))
+            .spawn(Role::Robot(id), exe, &args)
             .map_err(|e| spawn_err(Role::Robot(id), e))?;
     }
     Ok(())
 }
-
 fn wait_until_ready(
     supervisor: &mut Supervisor,
     ready: &iceoryx2::port::listener::Listener<swarm_protocol::services::Ipc>,

@@ -12,6 +12,7 @@ use crate::Vec3;
 #[repr(C)]
 #[type_name("swarm::Command")]
 pub struct Command {
+    pub run: u64,
     pub tick: u64,
     pub velocity_km_s: Vec3,
     pub next_range_km: f64,

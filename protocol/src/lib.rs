@@ -8,6 +8,7 @@
 
 pub mod agent_to_radar;
 pub mod domain;
+pub mod orchestrator_to_all;
 pub mod radar_to_agent;
 pub mod radar_to_world;
 pub mod services;
@@ -16,6 +17,7 @@ pub mod world_to_all;
 
 pub use agent_to_radar::Command;
 pub use domain::{Domain, DomainError};
+pub use orchestrator_to_all::{ControllerCode, Placement, RunConfig};
 pub use radar_to_agent::{Detection, DetectionHeader, SenseControl};
 pub use radar_to_world::{CommandStatus, ForwardedCommand, TickHeader};
 pub use services::{ServiceError, Services};
@@ -25,7 +27,7 @@ pub use world_to_all::{BodyState, FrameHeader, RunStatus};
 /// created with this version as an attribute and opened only by processes
 /// that require the same one, so mismatched binaries fail at connect time
 /// instead of misreading shared memory.
-pub const PROTOCOL_VERSION: u32 = 1;
+pub const PROTOCOL_VERSION: u32 = 2;
 
 /// A 3D vector as it travels in shared memory (km or km/s).
 pub type Vec3 = [f64; 3];

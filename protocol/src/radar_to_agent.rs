@@ -11,7 +11,7 @@ use crate::Vec3;
 pub enum SenseControl {
     /// Detections of tick `tick`: decide and answer with a [`Command`](crate::Command).
     Sense = 0,
-    /// The run is over: leave cleanly.
+    /// The processes are shutting down: leave cleanly.
     Stop = 1,
 }
 
@@ -20,6 +20,7 @@ pub enum SenseControl {
 #[repr(C)]
 #[type_name("swarm::DetectionHeader")]
 pub struct DetectionHeader {
+    pub run: u64,
     pub tick: u64,
     /// S_i(k), the range the radar sensed with (after clamping to [0, S_u]).
     pub range_km: f64,

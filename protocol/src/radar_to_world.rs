@@ -13,6 +13,7 @@ use crate::Vec3;
 #[repr(C)]
 #[type_name("swarm::TickHeader")]
 pub struct TickHeader {
+    pub run: u64,
     pub tick: u64,
 }
 

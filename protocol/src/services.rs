@@ -20,7 +20,7 @@ use iceoryx2::service::attribute::{AttributeKey, AttributeValue};
 
 use crate::{
     BodyState, Command, Detection, DetectionHeader, ForwardedCommand, FrameHeader,
-    PROTOCOL_VERSION, RobotId, TickHeader,
+    PROTOCOL_VERSION, Placement, RobotId, RunConfig, TickHeader,
 };
 
 /// The service type of every port: inter-process, shared memory.
@@ -34,6 +34,8 @@ pub type DetectionPublisher = Publisher<Ipc, [Detection], DetectionHeader>;
 pub type DetectionSubscriber = Subscriber<Ipc, [Detection], DetectionHeader>;
 pub type CommandPublisher = Publisher<Ipc, Command, ()>;
 pub type CommandSubscriber = Subscriber<Ipc, Command, ()>;
+pub type ConfigPublisher = Publisher<Ipc, [Placement], RunConfig>;
+pub type ConfigSubscriber = Subscriber<Ipc, [Placement], RunConfig>;
 
 /// Event ids on the `run/control` service (orchestrator → world).
 pub mod control {
@@ -109,6 +111,9 @@ pub fn ready_service() -> &'static str {
 }
 pub fn control_service() -> &'static str {
     "swarm/run/control"
+}
+pub fn config_service() -> &'static str {
+    "swarm/run/config"
 }
 pub fn command_service(id: RobotId) -> String {
     format!("swarm/robot/{id}/command")
@@ -420,6 +425,52 @@ impl Services {
         self.listener(&detections_ready_service(id), 1, 1, 1)
     }
 
+    // --- run config: orchestrator → everyone -----------------------------
+
+    fn config_factory(
+        &self,
+    ) -> Result<
+        iceoryx2::service::port_factory::publish_subscribe::PortFactory<
+            Ipc,
+            [Placement],
+            RunConfig,
+        >,
+        ServiceError,
+    > {
+        let service = config_service();
+        let readers = self.n() + 2;
+        self.node
+            .service_builder(&name(service)?)
+            .publish_subscribe::<[Placement]>()
+            .user_header::<RunConfig>()
+            .max_publishers(1)
+            .max_subscribers(readers)
+            .max_nodes(readers + 1)
+            .subscriber_max_buffer_size(2)
+            .history_size(0)
+            .enable_safe_overflow(true)
+            .open_or_create_with_attributes(&version_attribute())
+            .map_err(|e| open_err(service, e))
+    }
+
+    /// Sized for a placement of every robot.
+    pub fn config_publisher(&self) -> Result<ConfigPublisher, ServiceError> {
+        self.config_factory()?
+            .publisher_builder()
+            .initial_max_slice_len(self.n().max(1))
+            .allocation_strategy(AllocationStrategy::Static)
+            .create()
+            .map_err(|e| port_err(config_service(), e))
+    }
+
+    pub fn config_subscriber(&self) -> Result<ConfigSubscriber, ServiceError> {
+        self.config_factory()?
+            .subscriber_builder()
+            .buffer_size(2)
+            .create()
+            .map_err(|e| port_err(config_service(), e))
+    }
+
     // --- run lifecycle: children → orchestrator, orchestrator → world -----
 
     pub fn ready_notifier(&self) -> Result<Notifier<Ipc>, ServiceError> {
@@ -458,13 +509,15 @@ mod tests {
     // PROTOCOL_VERSION.
     #[test]
     fn payload_layouts_are_fixed() {
-        assert_eq!((size_of::<Command>(), align_of::<Command>()), (40, 8));
+        assert_eq!((size_of::<Command>(), align_of::<Command>()), (48, 8));
+        assert_eq!((size_of::<RunConfig>(), align_of::<RunConfig>()), (120, 8));
+        assert_eq!((size_of::<Placement>(), align_of::<Placement>()), (32, 8));
         assert_eq!((size_of::<Detection>(), align_of::<Detection>()), (24, 8));
         assert_eq!(
             (size_of::<DetectionHeader>(), align_of::<DetectionHeader>()),
-            (24, 8)
+            (32, 8)
         );
-        assert_eq!((size_of::<TickHeader>(), align_of::<TickHeader>()), (8, 8));
+        assert_eq!((size_of::<TickHeader>(), align_of::<TickHeader>()), (16, 8));
         assert_eq!(
             (
                 size_of::<ForwardedCommand>(),
@@ -474,7 +527,7 @@ mod tests {
         );
         assert_eq!(
             (size_of::<FrameHeader>(), align_of::<FrameHeader>()),
-            (24, 8)
+            (32, 8)
         );
         assert_eq!((size_of::<BodyState>(), align_of::<BodyState>()), (48, 8));
     }

@@ -15,6 +15,8 @@ pub enum RunStatus {
     Rendezvous = 1,
     /// The horizon T was reached without rendezvous: failure.
     Horizon = 2,
+    /// Not a run: the processes are being shut down and leave.
+    Shutdown = 3,
 }
 
 impl RunStatus {
@@ -23,10 +25,12 @@ impl RunStatus {
             0 => Some(Self::Running),
             1 => Some(Self::Rendezvous),
             2 => Some(Self::Horizon),
+            3 => Some(Self::Shutdown),
             _ => None,
         }
     }
 
+    /// The run ends at this frame (or there is no run).
     pub fn is_final(self) -> bool {
         self != Self::Running
     }
@@ -38,6 +42,8 @@ impl RunStatus {
 #[repr(C)]
 #[type_name("swarm::FrameHeader")]
 pub struct FrameHeader {
+    /// The run this frame belongs to ([`RunConfig::run`](crate::RunConfig)).
+    pub run: u64,
     pub tick: u64,
     /// CLOCK_MONOTONIC when the world published the frame (ns): for latency
     /// figures only, never for results.

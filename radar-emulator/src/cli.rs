@@ -6,8 +6,7 @@ use std::process::ExitCode;
 use clap::Parser;
 use swarm_protocol::Domain;
 
-use crate::model::RadarParams;
-use crate::server::{RadarConfig, run};
+use crate::server::run;
 
 /// The variable-range radars of a swarm run: noisy, anonymous relative
 /// positions for each robot, over iceoryx2 shared memory.
@@ -20,15 +19,10 @@ pub struct Args {
     /// The run's iceoryx2 root path.
     #[arg(long)]
     pub root: String,
-    /// N, the run's robot count.
+    /// N, the run's robot count (each run's settings come from the
+    /// orchestrator's run config).
     #[arg(long)]
     pub robots: u32,
-    /// The run's seed (radar noise streams are keyed by it).
-    #[arg(long)]
-    pub seed: u64,
-    /// D_R, radar noise std per axis (km).
-    #[arg(long)]
-    pub noise_km: f64,
 }
 
 pub fn main(args: impl IntoIterator<Item = OsString>) -> ExitCode {
@@ -41,14 +35,7 @@ pub fn main(args: impl IntoIterator<Item = OsString>) -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    let config = RadarConfig {
-        robots: args.robots,
-        params: RadarParams {
-            seed: args.seed,
-            noise_km: args.noise_km,
-        },
-    };
-    match run(&domain, &config) {
+    match run(&domain, args.robots) {
         Ok(_) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("{e}");

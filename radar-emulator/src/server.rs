@@ -10,7 +10,8 @@ use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::prelude::EventId;
 use swarm_protocol::services::{
-    CommandSubscriber, CommandsPublisher, DetectionPublisher, FrameSubscriber, Ipc,
+    CommandSubscriber, CommandsPublisher, ConfigSubscriber, DetectionPublisher, FrameSubscriber,
+    Ipc,
 };
 use swarm_protocol::{
     BodyState, Detection, DetectionHeader, Domain, ForwardedCommand, RobotId, RunStatus,
@@ -32,6 +33,8 @@ pub enum RadarError {
     Service(#[from] ServiceError),
     #[error("radar: {what} failed: {detail}")]
     Io { what: &'static str, detail: String },
+    #[error("radar: frame of run {run} came without that run's config")]
+    NoConfig { run: u64 },
     #[error("radar: frame of tick {tick} has {got} robots, expected {expected}")]
     FrameSize {
         tick: u64,
@@ -47,12 +50,6 @@ fn failed(what: &'static str, e: impl std::fmt::Debug) -> RadarError {
     }
 }
 
-#[derive(Debug, Clone)]
-pub struct RadarConfig {
-    pub robots: u32,
-    pub params: RadarParams,
-}
-
 struct RobotLink {
     detections: DetectionPublisher,
     wake: Notifier<Ipc>,
@@ -60,7 +57,10 @@ struct RobotLink {
 }
 
 struct Radar {
-    config: RadarConfig,
+    /// The current run and its radar settings.
+    run: u64,
+    params: RadarParams,
+    configs: ConfigSubscriber,
     links: Vec<RobotLink>,
     frames: FrameSubscriber,
     frame_ready: Listener<Ipc>,
@@ -70,10 +70,10 @@ struct Radar {
     scratch: Vec<[f64; 3]>,
 }
 
-/// Runs until the world publishes a final frame; returns the ticks sensed.
-pub fn run(domain: &Domain, config: &RadarConfig) -> Result<u64, RadarError> {
-    let services = Services::new("radar", &domain.iceoryx_config(), config.robots)?;
-    let links = (1..=config.robots)
+/// Serves runs until the world shuts down; returns the ticks sensed.
+pub fn run(domain: &Domain, robots: u32) -> Result<u64, RadarError> {
+    let services = Services::new("radar", &domain.iceoryx_config(), robots)?;
+    let links = (1..=robots)
         .map(|id| {
             Ok(RobotLink {
                 detections: services.detections_publisher(id)?,
@@ -83,19 +83,24 @@ pub fn run(domain: &Domain, config: &RadarConfig) -> Result<u64, RadarError> {
         })
         .collect::<Result<Vec<_>, ServiceError>>()?;
     let mut radar = Radar {
-        config: config.clone(),
+        run: 0,
+        params: RadarParams {
+            seed: 0,
+            noise_km: 0.0,
+        },
+        configs: services.config_subscriber()?,
         links,
         frames: services.frame_subscriber(2)?,
         frame_ready: services.frame_ready_listener()?,
         command_ready: services.command_ready_listener()?,
         gathered: services.commands_publisher()?,
         gathered_ready: services.commands_ready_notifier()?,
-        scratch: Vec::with_capacity(config.robots as usize),
+        scratch: Vec::with_capacity(robots as usize),
     };
     services
         .ready_notifier()?
         .notify_with_custom_event_id(EventId::new(swarm_protocol::services::radar_ready_id(
-            config.robots,
+            robots,
         )))
         .map_err(|e| failed("ready notification", e))?;
     radar.serve()
@@ -109,6 +114,15 @@ impl Radar {
                 continue;
             };
             let header = *frame.user_header();
+            match header.status() {
+                Some(RunStatus::Running) => {}
+                Some(RunStatus::Shutdown) | None => {
+                    self.stop_robots()?;
+                    return Ok(sensed);
+                }
+                // The run is over; the robots wait for the next one.
+                Some(_) => continue,
+            }
             if frame.payload().len() != self.links.len() {
                 return Err(RadarError::FrameSize {
                     tick: header.tick,
@@ -116,9 +130,8 @@ impl Radar {
                     expected: self.links.len(),
                 });
             }
-            if header.status().is_none_or(RunStatus::is_final) {
-                self.stop_robots(header.tick)?;
-                return Ok(sensed);
+            if header.run != self.run {
+                self.start_run(header.run)?;
             }
             let owed = self.sense(header.tick, frame.payload())?;
             drop(frame);
@@ -126,6 +139,27 @@ impl Radar {
             self.forward(header.tick, &commands)?;
             sensed += 1;
         }
+    }
+
+    /// Takes the radar settings of `run` from its config sample.
+    fn start_run(&mut self, run: u64) -> Result<(), RadarError> {
+        let mut found = None;
+        while let Some(sample) = self
+            .configs
+            .receive()
+            .map_err(|e| failed("receiving the run config", e))?
+        {
+            if sample.user_header().run == run {
+                found = Some(*sample.user_header());
+            }
+        }
+        let config = found.ok_or(RadarError::NoConfig { run })?;
+        self.run = run;
+        self.params = RadarParams {
+            seed: config.seed,
+            noise_km: config.radar_noise_km,
+        };
+        Ok(())
     }
 
     /// The newest frame, if one came. The world answers the gathered
@@ -183,13 +217,14 @@ impl Radar {
                 continue;
             }
             let id = index as RobotId + 1;
-            detect(&self.config.params, id, tick, bodies, &mut self.scratch);
+            detect(&self.params, id, tick, bodies, &mut self.scratch);
             let scratch = &self.scratch;
             let mut sample = link
                 .detections
                 .loan_slice_uninit(scratch.len())
                 .map_err(|e| failed("loaning a detection sample", e))?;
             *sample.user_header_mut() = DetectionHeader {
+                run: self.run,
                 tick,
                 range_km: body.range_km,
                 control: SenseControl::Sense as u32,
@@ -259,7 +294,7 @@ impl Radar {
             .map_err(|e| failed("receiving a command", e))?
         {
             let command = *sample.payload();
-            if command.tick == tick {
+            if command.run == self.run && command.tick == tick {
                 found = Some(ForwardedCommand::received(
                     command.velocity_km_s,
                     command.next_range_km,
@@ -274,7 +309,10 @@ impl Radar {
             .gathered
             .loan_slice_uninit(commands.len())
             .map_err(|e| failed("loaning the gathered commands", e))?;
-        *sample.user_header_mut() = TickHeader { tick };
+        *sample.user_header_mut() = TickHeader {
+            run: self.run,
+            tick,
+        };
         let sample = sample.write_from_slice(commands);
         sample
             .send()
@@ -285,15 +323,16 @@ impl Radar {
         Ok(())
     }
 
-    /// Tells every robot the run is over, so each leaves cleanly.
-    fn stop_robots(&self, tick: u64) -> Result<(), RadarError> {
+    /// Tells every robot to leave cleanly: the processes are shutting down.
+    fn stop_robots(&self) -> Result<(), RadarError> {
         for link in &self.links {
             let mut sample = link
                 .detections
                 .loan_slice_uninit(0)
                 .map_err(|e| failed("loaning a stop sample", e))?;
             *sample.user_header_mut() = DetectionHeader {
-                tick,
+                run: self.run,
+                tick: 0,
                 range_km: 0.0,
                 control: SenseControl::Stop as u32,
                 _reserved: 0,

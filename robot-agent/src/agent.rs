@@ -5,14 +5,18 @@
 
 use glam::DVec3;
 use iceoryx2::prelude::EventId;
-use swarm_protocol::{Command, Domain, RobotId, SenseControl, ServiceError, Services};
+use swarm_protocol::{
+    Command, ControllerCode, Domain, RobotId, RunConfig, SenseControl, ServiceError, Services,
+};
 
-use crate::controllers::{ControllerParams, decide};
+use crate::controllers::{ControllerKind, ControllerParams, decide};
 
 #[derive(Debug, thiserror::Error)]
 pub enum AgentError {
     #[error(transparent)]
     Service(#[from] ServiceError),
+    #[error("robot {id}: detections of run {run} came without that run's config")]
+    NoConfig { id: RobotId, run: u64 },
     #[error("robot {id}: {what} failed: {detail}")]
     Io {
         id: RobotId,
@@ -35,10 +39,32 @@ pub struct AgentConfig {
     pub id: RobotId,
     /// N, only to size the services it opens like every other process.
     pub robots: u32,
-    pub controller: ControllerParams,
 }
 
-/// Runs until the radar says the run is over; returns the ticks answered.
+/// Robot `id`'s controller for a run, from the run's config alone (the
+/// anchor runs none).
+pub fn controller_of(id: RobotId, config: &RunConfig) -> ControllerParams {
+    let kind = match config.controller() {
+        _ if id == config.anchor => ControllerKind::Static,
+        Some(ControllerCode::P) => ControllerKind::P,
+        Some(ControllerCode::R) => ControllerKind::R,
+        // An unknown code is not ours to guess: stay put.
+        None => ControllerKind::Static,
+    };
+    ControllerParams {
+        kind,
+        max_speed_km_s: config.max_speed_km_s,
+        dt_s: config.dt_s,
+        lambda_steps: config.lambda_steps,
+        clamp_to_target: config.clamp_to_target != 0,
+        n_min: config.n_min,
+        range_step_km: config.range_step_km,
+        max_range_km: config.max_range_km,
+    }
+}
+
+/// Serves runs until the radar says the processes are shutting down;
+/// returns the ticks answered.
 pub fn run(domain: &Domain, config: &AgentConfig) -> Result<u64, AgentError> {
     let id = config.id;
     let services = Services::new(
@@ -50,6 +76,7 @@ pub fn run(domain: &Domain, config: &AgentConfig) -> Result<u64, AgentError> {
     let wake = services.detections_ready_listener(id)?;
     let command = services.command_publisher(id)?;
     let command_ready = services.command_ready_notifier()?;
+    let configs = services.config_subscriber()?;
     services
         .ready_notifier()?
         .notify_with_custom_event_id(EventId::new(id as usize))
@@ -57,6 +84,8 @@ pub fn run(domain: &Domain, config: &AgentConfig) -> Result<u64, AgentError> {
 
     let mut relative = Vec::with_capacity(config.robots as usize);
     let mut answered = 0;
+    let mut run = 0;
+    let mut controller = controller_of(id, &RunConfig::default());
     loop {
         wake.blocking_wait(|_| {})
             .map_err(|e| failed(id, "waiting for detections", e))?;
@@ -71,6 +100,26 @@ pub fn run(domain: &Domain, config: &AgentConfig) -> Result<u64, AgentError> {
                 None => continue,
                 Some(SenseControl::Sense) => {}
             }
+            if header.run != run {
+                // A new run: everything this robot knows comes from its config.
+                let mut found = None;
+                while let Some(c) = configs
+                    .receive()
+                    .map_err(|e| failed(id, "receiving the run config", e))?
+                {
+                    if c.user_header().run == header.run {
+                        found = Some(*c.user_header());
+                    }
+                }
+                let Some(new) = found else {
+                    return Err(AgentError::NoConfig {
+                        id,
+                        run: header.run,
+                    });
+                };
+                run = header.run;
+                controller = controller_of(id, &new);
+            }
             relative.clear();
             relative.extend(
                 sample
@@ -79,9 +128,10 @@ pub fn run(domain: &Domain, config: &AgentConfig) -> Result<u64, AgentError> {
                     .map(|d| DVec3::from_array(d.relative_km)),
             );
             drop(sample);
-            let decision = decide(&config.controller, &relative, header.range_km);
+            let decision = decide(&controller, &relative, header.range_km);
             command
                 .send_copy(Command {
+                    run,
                     tick: header.tick,
                     velocity_km_s: decision.velocity_km_s.to_array(),
                     next_range_km: decision.next_range_km,

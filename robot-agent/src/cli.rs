@@ -7,7 +7,6 @@ use clap::Parser;
 use swarm_protocol::Domain;
 
 use crate::agent::{AgentConfig, run};
-use crate::controllers::{ControllerKind, ControllerParams};
 
 /// One robot of a swarm run: reads its own detections, runs its controller,
 /// sends its command, all over iceoryx2 shared memory.
@@ -23,26 +22,10 @@ pub struct Args {
     /// This robot's id, 1..=robots.
     #[arg(long)]
     pub id: u32,
-    /// N, the run's robot count.
+    /// N, the run's robot count (each run's settings come from the
+    /// orchestrator's run config).
     #[arg(long)]
     pub robots: u32,
-    /// P (adaptive range), R (fixed range) or static (the anchor).
-    #[arg(long)]
-    pub controller: ControllerKind,
-    #[arg(long)]
-    pub max_speed_km_s: f64,
-    #[arg(long)]
-    pub dt_s: f64,
-    #[arg(long)]
-    pub lambda_steps: u32,
-    #[arg(long)]
-    pub clamp_to_target: bool,
-    #[arg(long)]
-    pub n_min: u32,
-    #[arg(long)]
-    pub range_step_km: f64,
-    #[arg(long)]
-    pub max_range_km: f64,
 }
 
 /// Robots run under SCHED_BATCH: a woken robot then no longer preempts the
@@ -76,16 +59,6 @@ pub fn main(args: impl IntoIterator<Item = OsString>) -> ExitCode {
     let config = AgentConfig {
         id: args.id,
         robots: args.robots,
-        controller: ControllerParams {
-            kind: args.controller,
-            max_speed_km_s: args.max_speed_km_s,
-            dt_s: args.dt_s,
-            lambda_steps: args.lambda_steps,
-            clamp_to_target: args.clamp_to_target,
-            n_min: args.n_min,
-            range_step_km: args.range_step_km,
-            max_range_km: args.max_range_km,
-        },
     };
     match run(&domain, &config) {
         Ok(_) => ExitCode::SUCCESS,

@@ -1,14 +1,12 @@
 //! `world-server`: the run's ground truth, started by the orchestrator (or by hand).
 
 use std::ffi::OsString;
-use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Parser;
 use swarm_protocol::Domain;
 
 use crate::server::run;
-use crate::world::WorldParams;
 
 /// Ground truth of a swarm run: applies the dynamics and the noise and
 /// publishes each tick's frame over iceoryx2 shared memory.
@@ -21,9 +19,10 @@ pub struct Args {
     /// The run's iceoryx2 root path.
     #[arg(long)]
     pub root: String,
-    /// The world's parameters, as JSON (see `WorldParams`).
+    /// N, the run's robot count (each run's settings come from the
+    /// orchestrator's run config).
     #[arg(long)]
-    pub config: PathBuf,
+    pub robots: u32,
 }
 
 pub fn main(args: impl IntoIterator<Item = OsString>) -> ExitCode {
@@ -36,17 +35,7 @@ pub fn main(args: impl IntoIterator<Item = OsString>) -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    let params: WorldParams = match std::fs::read_to_string(&args.config)
-        .map_err(|e| e.to_string())
-        .and_then(|text| serde_json::from_str(&text).map_err(|e| e.to_string()))
-    {
-        Ok(p) => p,
-        Err(e) => {
-            eprintln!("world-server: cannot read {}: {e}", args.config.display());
-            return ExitCode::from(2);
-        }
-    };
-    match run(&domain, params) {
+    match run(&domain, args.robots) {
         Ok(_) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("{e}");

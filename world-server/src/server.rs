@@ -5,18 +5,16 @@
 //! for every live robot) and a wall-clock mode (wait until the tick's
 //! deadline) are two drivers of one loop.
 
-use std::time::{Duration, Instant};
-
 use iceoryx2::port::listener::Listener;
+use iceoryx2::port::notifier::Notifier;
 use iceoryx2::prelude::EventId;
-use swarm_protocol::services::{CommandsSubscriber, Ipc, control, world_ready_id};
-use swarm_protocol::{BodyState, Domain, ForwardedCommand, FrameHeader, ServiceError, Services};
+use swarm_protocol::services::{CommandsSubscriber, FramePublisher, Ipc, control, world_ready_id};
+use swarm_protocol::{
+    BodyState, Domain, ForwardedCommand, FrameHeader, Placement, RunConfig, RunStatus,
+    ServiceError, Services,
+};
 
-use crate::world::{World, WorldParams};
-
-/// How long the world keeps its last frame available for the orchestrator
-/// when no shutdown comes (the orchestrator died): then it leaves anyway.
-const LINGER: Duration = Duration::from_secs(30);
+use crate::world::{Body, World, WorldParams};
 
 #[derive(Debug, thiserror::Error)]
 pub enum WorldError {
@@ -30,8 +28,10 @@ pub enum WorldError {
         got: usize,
         expected: usize,
     },
-    #[error("world: shut down before the run started")]
-    ShutdownBeforeStart,
+    #[error("world: told to start a run but no new run config arrived")]
+    NoConfig,
+    #[error("world: run config is for {got} robots, this world serves {expected}")]
+    WrongSize { got: u32, expected: u32 },
 }
 
 fn failed(what: &'static str, e: impl std::fmt::Debug) -> WorldError {
@@ -43,8 +43,8 @@ fn failed(what: &'static str, e: impl std::fmt::Debug) -> WorldError {
 
 /// Where the commands of a tick come from.
 pub trait TickDriver {
-    /// The commands for `tick`, one per robot (index = id − 1).
-    fn commands(&mut self, tick: u64) -> Result<&[ForwardedCommand], WorldError>;
+    /// The commands for `tick` of `run`, one per robot (index = id − 1).
+    fn commands(&mut self, run: u64, tick: u64) -> Result<&[ForwardedCommand], WorldError>;
 }
 
 /// Lockstep: the radar gathers every live robot's command and wakes the
@@ -66,7 +66,7 @@ impl Lockstep {
 }
 
 impl TickDriver for Lockstep {
-    fn commands(&mut self, tick: u64) -> Result<&[ForwardedCommand], WorldError> {
+    fn commands(&mut self, run: u64, tick: u64) -> Result<&[ForwardedCommand], WorldError> {
         loop {
             self.ready
                 .blocking_wait(|_| {})
@@ -76,7 +76,8 @@ impl TickDriver for Lockstep {
                 .receive()
                 .map_err(|e| failed("receiving commands", e))?
             {
-                if sample.user_header().tick == tick {
+                let header = sample.user_header();
+                if header.run == run && header.tick == tick {
                     self.buffer.clear();
                     self.buffer.extend_from_slice(sample.payload());
                     return Ok(&self.buffer);
@@ -86,90 +87,137 @@ impl TickDriver for Lockstep {
     }
 }
 
-/// Runs one run: waits for the orchestrator's start, then ticks until the
-/// rendezvous test passes or the horizon is reached, then waits for the
-/// orchestrator's shutdown. Returns the final tick.
-pub fn run(domain: &Domain, params: WorldParams) -> Result<u64, WorldError> {
-    let robots = params.robots;
+/// The world's parameters for one run, from its config sample alone.
+pub fn params_of(config: &RunConfig, placements: &[Placement]) -> WorldParams {
+    WorldParams {
+        robots: config.robots,
+        seed: config.seed,
+        dt_s: config.dt_s,
+        max_time_s: config.max_time_s,
+        rendezvous_km: config.rendezvous_km,
+        max_speed_km_s: config.max_speed_km_s,
+        noise_km: config.process_noise_km,
+        anchor: config.anchor,
+        initial_range_km: config.initial_range_km,
+        max_range_km: config.max_range_km,
+        workspace_km: config.workspace_km,
+        placements: placements.iter().map(|p| (p.id, p.position_km)).collect(),
+    }
+}
+
+/// The world process: waits for the orchestrator's start, runs the run
+/// its config sample describes, and again, until told to shut down.
+/// Returns the number of runs.
+pub fn run(domain: &Domain, robots: u32) -> Result<u64, WorldError> {
     let services = Services::new("world", &domain.iceoryx_config(), robots)?;
     let frames = services.frame_publisher()?;
     let frame_ready = services.frame_ready_notifier()?;
     let control = services.control_listener()?;
+    let configs = services.config_subscriber()?;
     let mut driver = Lockstep::new(&services)?;
-    let mut world = World::new(params);
     services
         .ready_notifier()?
         .notify_with_custom_event_id(EventId::new(world_ready_id(robots)))
         .map_err(|e| failed("ready notification", e))?;
 
-    if wait_for_control(&control, control::START, None)? != control::START {
-        return Err(WorldError::ShutdownBeforeStart);
+    let mut runs = 0;
+    let mut last_run = 0;
+    while wait_for_control(&control)? == control::START {
+        let mut config = None;
+        while let Some(sample) = configs
+            .receive()
+            .map_err(|e| failed("receiving the run config", e))?
+        {
+            config = Some((*sample.user_header(), sample.payload().to_vec()));
+        }
+        let Some((config, placements)) = config.filter(|(c, _)| c.run > last_run) else {
+            return Err(WorldError::NoConfig);
+        };
+        if config.robots != robots {
+            return Err(WorldError::WrongSize {
+                got: config.robots,
+                expected: robots,
+            });
+        }
+        last_run = config.run;
+        let world = World::new(params_of(&config, &placements));
+        run_one(config.run, world, &frames, &frame_ready, &mut driver)?;
+        runs += 1;
     }
+    // Tell the radar (and through it the robots) to leave too.
+    publish(&frames, last_run, 0, RunStatus::Shutdown, &[])?;
+    frame_ready
+        .notify()
+        .map_err(|e| failed("notifying the radar", e))?;
+    Ok(runs)
+}
 
+fn publish(
+    frames: &FramePublisher,
+    run: u64,
+    tick: u64,
+    status: RunStatus,
+    bodies: &[Body],
+) -> Result<(), WorldError> {
+    let sample = frames
+        .loan_slice_uninit(bodies.len())
+        .map_err(|e| failed("loaning a frame", e))?;
+    let mut sample = sample.write_from_fn(|i| BodyState::from(&bodies[i]));
+    *sample.user_header_mut() = FrameHeader {
+        run,
+        tick,
+        published_ns: swarm_protocol::world_to_all::monotonic_ns(),
+        status: status as u32,
+        robots: bodies.len() as u32,
+    };
+    sample.send().map_err(|e| failed("publishing a frame", e))?;
+    Ok(())
+}
+
+/// Ticks one run until the rendezvous test passes or the horizon is reached.
+fn run_one(
+    run: u64,
+    mut world: World,
+    frames: &FramePublisher,
+    frame_ready: &Notifier<Ipc>,
+    driver: &mut impl TickDriver,
+) -> Result<(), WorldError> {
+    let robots = world.params().robots as usize;
     loop {
         let status = world.status();
-        let mut sample = frames
-            .loan_slice_uninit(robots as usize)
-            .map_err(|e| failed("loaning a frame", e))?;
-        *sample.user_header_mut() = FrameHeader {
-            tick: world.tick(),
-            published_ns: swarm_protocol::world_to_all::monotonic_ns(),
-            status: status as u32,
-            robots,
-        };
-        let bodies = world.bodies();
-        let sample = sample.write_from_fn(|i| BodyState::from(&bodies[i]));
-        sample.send().map_err(|e| failed("publishing a frame", e))?;
+        publish(frames, run, world.tick(), status, world.bodies())?;
         frame_ready
             .notify()
             .map_err(|e| failed("notifying the radar", e))?;
         if status.is_final() {
-            break;
+            return Ok(());
         }
         let tick = world.tick();
-        let commands = driver.commands(tick)?;
-        if commands.len() != robots as usize {
+        let commands = driver.commands(run, tick)?;
+        if commands.len() != robots {
             return Err(WorldError::CommandsSize {
                 tick,
                 got: commands.len(),
-                expected: robots as usize,
+                expected: robots,
             });
         }
         world.step(commands);
     }
-    // The orchestrator reads the final frame from our publisher: keep it
-    // until told to go.
-    wait_for_control(&control, control::SHUTDOWN, Some(LINGER))?;
-    Ok(world.tick())
 }
 
-/// Waits for `wanted` (or SHUTDOWN, which always ends a wait); returns the
-/// id seen, or SHUTDOWN after `timeout`.
-fn wait_for_control(
-    control: &Listener<Ipc>,
-    wanted: usize,
-    timeout: Option<Duration>,
-) -> Result<usize, WorldError> {
-    let deadline = timeout.map(|t| Instant::now() + t);
+/// Waits for START or SHUTDOWN from the orchestrator; returns which.
+fn wait_for_control(control: &Listener<Ipc>) -> Result<usize, WorldError> {
     loop {
         let mut seen = None;
-        let record = |a: iceoryx2::prelude::EventActivation| {
-            let id = a.id.as_value();
-            if id == wanted || id == control::SHUTDOWN {
-                seen = Some(id);
-            }
-        };
-        match deadline {
-            None => control.blocking_wait(record),
-            Some(d) => {
-                let left = d.saturating_duration_since(Instant::now());
-                if left.is_zero() {
-                    return Ok(control::SHUTDOWN);
+        control
+            .blocking_wait(|a| {
+                let id = a.id.as_value();
+                if id == control::START || id == control::SHUTDOWN {
+                    // SHUTDOWN wins if both are pending.
+                    seen = Some(seen.map_or(id, |s: usize| s.max(id)));
                 }
-                control.timed_wait(record, left)
-            }
-        }
-        .map_err(|e| failed("waiting for the orchestrator", e))?;
+            })
+            .map_err(|e| failed("waiting for the orchestrator", e))?;
         if let Some(id) = seen {
             return Ok(id);
         }

@@ -1,0 +1,70 @@
+//! orchestrator → world, radar and robots: the settings of the next run.
+//!
+//! Processes are started once per domain and can serve many runs one after
+//! another (a campaign reuses them). Each run begins with one of these
+//! samples: every process rebuilds its state from it alone, so a reused
+//! process starts every run from the same clean state as a fresh one.
+
+use iceoryx2::prelude::*;
+
+use crate::Vec3;
+
+/// Which controller the robots run (the anchor always runs none).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u32)]
+pub enum ControllerCode {
+    /// Parallel circumcenter with adaptive range.
+    P = 0,
+    /// Parallel circumcenter with fixed range.
+    R = 1,
+}
+
+/// Header of a run-config sample; the payload is the `[[robot]]` placements.
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[repr(C)]
+#[type_name("swarm::RunConfig")]
+pub struct RunConfig {
+    /// The run's number in this domain, from 1; frames, detections and
+    /// commands carry it, so nothing of one run is taken for another's.
+    pub run: u64,
+    pub seed: u64,
+    pub robots: u32,
+    /// The static robot's id, 0 for none.
+    pub anchor: u32,
+    pub dt_s: f64,
+    pub max_time_s: f64,
+    pub rendezvous_km: f64,
+    pub workspace_km: f64,
+    pub max_speed_km_s: f64,
+    pub process_noise_km: f64,
+    pub initial_range_km: f64,
+    pub max_range_km: f64,
+    pub radar_noise_km: f64,
+    pub range_step_km: f64,
+    /// A [`ControllerCode`] as u32.
+    pub controller: u32,
+    pub n_min: u32,
+    pub lambda_steps: u32,
+    /// 1: clamp the circumcenter step to the target (MODEL.md option).
+    pub clamp_to_target: u32,
+}
+
+impl RunConfig {
+    pub fn controller(&self) -> Option<ControllerCode> {
+        match self.controller {
+            0 => Some(ControllerCode::P),
+            1 => Some(ControllerCode::R),
+            _ => None,
+        }
+    }
+}
+
+/// A robot placed by hand.
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[repr(C)]
+#[type_name("swarm::Placement")]
+pub struct Placement {
+    pub position_km: Vec3,
+    pub id: u32,
+    pub _reserved: u32,
+}
