@@ -29,6 +29,8 @@ pub struct Cli {
 pub enum Commands {
     /// Run one scenario (the paper's defaults without a file) and score it.
     Run(RunArgs),
+    /// Run a Monte-Carlo campaign: J seeded runs per cell of a grid, tables.
+    Campaign(crate::campaign::runner::CampaignArgs),
     /// Measure tick latency, start-up time and robot memory (see BENCHMARKS.md).
     Bench(crate::bench::BenchArgs),
 }
@@ -69,6 +71,7 @@ pub fn main() -> ExitCode {
     let code = match cli.command {
         Some(Commands::Run(args)) => run_command(&args),
         None => run_command(&cli.run),
+        Some(Commands::Campaign(args)) => crate::campaign::runner::main(&args),
         Some(Commands::Bench(args)) => crate::bench::main(&args),
     };
     ExitCode::from(code)

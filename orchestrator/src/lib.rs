@@ -4,6 +4,7 @@
 //! it starts are this same binary under another name (see `main.rs`).
 
 pub mod bench;
+pub mod campaign;
 pub mod cli;
 pub mod exit_codes;
 pub mod output;

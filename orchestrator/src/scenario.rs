@@ -276,10 +276,7 @@ pub fn load(
     seed: Option<u64>,
 ) -> Result<Scenario, ScenarioError> {
     let text = match path {
-        Some(path) => std::fs::read_to_string(path).map_err(|source| ScenarioError::Read {
-            path: path.to_owned(),
-            source,
-        })?,
+        Some(path) => read_text(path)?,
         None => String::new(),
     };
     let file_origin = path.map_or_else(|| "scenario".to_owned(), |p| p.display().to_string());
@@ -311,6 +308,31 @@ pub fn load(
     Ok(scenario)
 }
 
+/// Reads and parses a scenario file into a table, unvalidated, so that a
+/// caller (a campaign) can set keys in it before [`from_table`].
+pub fn read_table(path: &Path) -> Result<Table, ScenarioError> {
+    let text = read_text(path)?;
+    toml::from_str(&text).map_err(|e| ScenarioError::parse(&path.display().to_string(), &e))
+}
+
+/// Deserializes and validates a scenario table; every error says `origin`.
+pub fn from_table(table: Table, origin: &str) -> Result<Scenario, ScenarioError> {
+    let scenario: Scenario = table
+        .try_into()
+        .map_err(|e| ScenarioError::parse(origin, &e))?;
+    scenario
+        .validate()
+        .map_err(|e| e.with_origin(origin.to_owned()))?;
+    Ok(scenario)
+}
+
+fn read_text(path: &Path) -> Result<String, ScenarioError> {
+    std::fs::read_to_string(path).map_err(|source| ScenarioError::Read {
+        path: path.to_owned(),
+        source,
+    })
+}
+
 /// Parses and validates a scenario text, with no overrides.
 pub fn from_toml_str(text: &str) -> Result<Scenario, ScenarioError> {
     let scenario: Scenario =
@@ -319,16 +341,31 @@ pub fn from_toml_str(text: &str) -> Result<Scenario, ScenarioError> {
     Ok(scenario)
 }
 
-/// Applies one `a.b.c=value`, creating the tables on the way. The value is
-/// TOML (`20`, `0.1`, `true`, `"x"`); anything else is taken as a string, so
+/// Applies one `a.b.c=value` with [`set_key`]. The value is TOML (`20`,
+/// `0.1`, `true`, `"x"`); anything else is taken as a string, so
 /// `controller.kind=R` needs no quotes.
 fn apply_set(table: &mut Table, arg: &str) -> Result<(), ScenarioError> {
     let (key, raw) = arg
         .split_once('=')
         .ok_or_else(|| ScenarioError::set(arg, "expected KEY=VALUE"))?;
+    let raw = raw.trim();
+    let value = raw
+        .parse::<Value>()
+        .unwrap_or_else(|_| Value::String(raw.to_owned()));
+    set_key(table, key, value).map_err(|e| match e {
+        ScenarioError::Set { reason, .. } => ScenarioError::set(arg, reason),
+        other => other,
+    })
+}
+
+/// Sets the dotted key `a.b.c` to `value`, creating the tables on the way.
+/// Refuses (as [`ScenarioError::Set`] with `arg` = the key) an empty part
+/// and a path through a key that is a value, in the table or in the
+/// defaults; whether the key exists is left to deserialization.
+pub fn set_key(table: &mut Table, key: &str, value: Value) -> Result<(), ScenarioError> {
     let parts: Vec<&str> = key.trim().split('.').map(str::trim).collect();
     if parts.iter().any(|part| part.is_empty()) {
-        return Err(ScenarioError::set(arg, "empty key"));
+        return Err(ScenarioError::set(key, "empty key"));
     }
     let (last, parents) = parts.split_last().expect("split yields at least one part");
     // The defaults know which keys are values, for keys the file leaves out.
@@ -344,7 +381,7 @@ fn apply_set(table: &mut Table, arg: &str) -> Result<(), ScenarioError> {
         };
         if is_value {
             return Err(ScenarioError::set(
-                arg,
+                key,
                 format!(
                     "`{}` is not a table, so `{}` cannot be set",
                     parts[..=depth].join("."),
@@ -358,10 +395,6 @@ fn apply_set(table: &mut Table, arg: &str) -> Result<(), ScenarioError> {
             .as_table_mut()
             .expect("checked above to be a table");
     }
-    let raw = raw.trim();
-    let value = raw
-        .parse::<Value>()
-        .unwrap_or_else(|_| Value::String(raw.to_owned()));
     current.insert(last.to_string(), value);
     Ok(())
 }
@@ -789,6 +822,50 @@ mod tests {
         });
         let text = toml::to_string(&scenario).expect("serializes");
         assert_eq!(from_toml_str(&text).expect("reads back"), scenario);
+    }
+
+    #[test]
+    fn set_key_and_from_table_build_a_scenario_from_a_table() {
+        let mut table = read_table(Path::new(PAPER_PATH)).expect("paper.toml reads");
+        set_key(&mut table, "controller.kind", Value::from("R")).expect("sets");
+        set_key(&mut table, "robots", Value::from(20)).expect("sets");
+        let scenario = from_table(table, "cell").expect("valid");
+        assert_eq!(scenario.controller.kind, ControllerKind::R);
+        assert_eq!(scenario.robots, 20);
+
+        let mut table = Table::new();
+        let error = set_key(&mut table, "robots.x", Value::from(1)).expect_err("robots is a value");
+        assert!(
+            error.to_string().contains("`robots` is not a table"),
+            "{error}"
+        );
+
+        let cases: &[(&str, Value, &[&str])] = &[
+            (
+                "robots",
+                Value::from(0),
+                &["cell a: robots = 0", "at least one"],
+            ),
+            (
+                "robots",
+                Value::from("ten"),
+                &["cell a", "robots", "invalid type"],
+            ),
+            (
+                "radar.rnage_km",
+                Value::from(1),
+                &["cell a", "rnage_km", "unknown field"],
+            ),
+        ];
+        for (key, value, needles) in cases {
+            let mut table = Table::new();
+            set_key(&mut table, key, value.clone()).expect("sets");
+            assert_refused(key, from_table(table, "cell a"), needles);
+        }
+
+        let missing = Path::new("/no/such/dir/x.toml");
+        let error = read_table(missing).expect_err("missing");
+        assert!(error.to_string().contains("/no/such/dir/x.toml"), "{error}");
     }
 
     /// A file under the system temp dir, unique to this process and test.

@@ -1,7 +1,8 @@
-//! End-to-end tests of `swarm run`: real processes, real shared memory,
-//! real signals. Each run has its own iceoryx2 domain, and every test checks
+//! End-to-end tests of `swarm`: real processes, real shared memory, real
+//! signals. Each run has its own iceoryx2 domain, and every test checks
 //! that nothing of its runs survives them.
 
+mod campaigns;
 mod harness;
 mod lifecycle;
 mod runs;
