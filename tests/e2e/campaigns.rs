@@ -276,3 +276,45 @@ fn bad_campaigns_are_refused_with_exit_2() {
     assert_eq!(r.status.code(), Some(2), "{}", stderr(&r));
     assert!(stderr(&r).contains("different campaign"), "{}", stderr(&r));
 }
+
+#[test]
+fn a_run_whose_robot_dies_is_recorded_as_failed_and_the_campaign_goes_on() {
+    let out = TempDir::new("death");
+    let child = campaign("two-n-campaign.toml", out.path(), &["--jobs", "1"])
+        .spawn()
+        .unwrap();
+    let victim = wait_for(Duration::from_secs(30), || {
+        children_of(child.id())
+            .into_iter()
+            .find(|(_, c)| c.starts_with("robot-agent ") && c.contains(" --id 2"))
+            .map(|(p, _)| p)
+            .ok_or(())
+    })
+    .expect("a robot of the campaign appeared");
+    send("KILL", victim);
+    let result = wait_with_deadline(child, Duration::from_secs(120));
+    assert!(result.status.success(), "{}", stderr(&result));
+    let records = lines(&out.path().join("runs.jsonl"));
+    assert_eq!(records.len(), 48, "every run recorded once");
+    let failed: Vec<_> = records.iter().filter(|r| r["status"] == "failed").collect();
+    assert_eq!(
+        failed.len(),
+        1,
+        "exactly the run that lost its robot: {failed:?}"
+    );
+    let reason = failed[0]["reason"].as_str().unwrap();
+    assert!(
+        reason.contains("robot-agent 2") && reason.contains("SIGKILL"),
+        "{reason}"
+    );
+    let csv = std::fs::read_to_string(out.path().join("table.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let col = header.iter().position(|h| *h == "failed").unwrap();
+    let total_failed: u32 = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(col).unwrap().parse::<u32>().unwrap())
+        .sum();
+    assert_eq!(total_failed, 1);
+    assert_clean(&campaign_tag(&stderr(&result)));
+}

@@ -35,6 +35,10 @@ pub struct CampaignArgs {
     /// Finish the campaign recorded in --out DIR, skipping its finished runs.
     #[arg(long, requires = "out")]
     pub resume: bool,
+    /// Start fresh processes for every run instead of reusing a job's
+    /// processes across its runs of the same N (slower; for comparison).
+    #[arg(long)]
+    pub fresh_processes: bool,
 }
 
 /// A bad campaign invocation: exit 2, nothing started.
@@ -81,6 +85,7 @@ pub fn main(args: &CampaignArgs) -> u8 {
 }
 
 struct Prepared {
+    fresh_processes: bool,
     campaign: Campaign,
     dir: PathBuf,
     jobs: usize,
@@ -136,6 +141,7 @@ fn start(args: &CampaignArgs) -> Result<Prepared, CampaignStartError> {
         clean_up_dead_campaign(&tag);
     }
     Ok(Prepared {
+        fresh_processes: args.fresh_processes,
         campaign,
         dir,
         jobs,
@@ -283,6 +289,7 @@ fn read_records(path: &Path, campaign: &Campaign) -> Result<Vec<RunRecord>, Stri
 
 fn run_campaign(prepared: Prepared, interrupted: &AtomicBool) -> u8 {
     let Prepared {
+        fresh_processes,
         campaign,
         dir,
         jobs,
@@ -337,7 +344,16 @@ fn run_campaign(prepared: Prepared, interrupted: &AtomicBool) -> u8 {
         for _ in 0..jobs.min(total.max(1)) {
             let (task_rx, done_tx) = (task_rx.clone(), done_tx.clone());
             let (campaign, options) = (&campaign, &options);
-            scope.spawn(move || worker(campaign, options, &task_rx, &done_tx, interrupted));
+            scope.spawn(move || {
+                worker(
+                    campaign,
+                    options,
+                    fresh_processes,
+                    &task_rx,
+                    &done_tx,
+                    interrupted,
+                )
+            });
         }
         drop(done_tx);
         for finished in done_rx.iter() {
@@ -397,10 +413,12 @@ fn run_campaign(prepared: Prepared, interrupted: &AtomicBool) -> u8 {
     let _ = std::fs::remove_file(dir.join(".lock"));
     print!("{md}");
     if ran > 0 {
+        let outside_s = (running_s - ticking_s).max(0.0);
         eprintln!(
-            "swarm campaign: {ran} runs in {elapsed:.1} s ({:.1} runs/s); {:.0} % of run time outside ticks (start-up, configuration, shutdown)",
+            "swarm campaign: {ran} runs in {elapsed:.1} s ({:.1} runs/s); outside ticks (start-up, configuration, shutdown): {:.1} ms per run, {:.0} % of run time",
             ran as f64 / elapsed,
-            100.0 * (1.0 - ticking_s / running_s.max(f64::MIN_POSITIVE)),
+            1e3 * outside_s / ran as f64,
+            100.0 * outside_s / running_s.max(f64::MIN_POSITIVE),
         );
     }
     exit_codes::OK
@@ -411,6 +429,7 @@ fn run_campaign(prepared: Prepared, interrupted: &AtomicBool) -> u8 {
 fn worker(
     campaign: &Campaign,
     options: &RunOptions,
+    fresh_processes: bool,
     tasks: &channel::Receiver<Task>,
     done: &channel::Sender<Done>,
     interrupted: &AtomicBool,
@@ -425,7 +444,7 @@ fn worker(
         let scenario = cell.scenario_for_run(run_seed(campaign.seed, task.run));
         if pool
             .as_ref()
-            .is_some_and(|p| p.robots() != scenario.robots || !p.is_usable())
+            .is_some_and(|p| fresh_processes || p.robots() != scenario.robots || !p.is_usable())
             && let Some(old) = pool.take()
         {
             old.close();
