@@ -67,28 +67,18 @@ fn memory_kb(pid: u32) -> Option<(u64, u64)> {
     Some((field(&status, "VmRSS:")?, field(&rollup, "Pss:")?))
 }
 
-/// Watches the tagged run's robot 1 and keeps the largest RSS/PSS seen.
+/// Watches the tagged run's robot 2 and keeps the largest RSS/PSS seen.
 fn watch_robot_memory(tag: String, stop: Arc<AtomicBool>, peak: Arc<Mutex<(u64, u64)>>) {
-    let needle = format!("{}{tag}_", swarm_protocol::domain::PREFIX_STEM);
+    let stem = format!("{}{tag}_", swarm_protocol::domain::PREFIX_STEM);
     while !stop.load(Ordering::Relaxed) {
-        if let Ok(dir) = std::fs::read_dir("/proc") {
-            for entry in dir.filter_map(Result::ok) {
-                let Ok(pid) = entry.file_name().to_string_lossy().parse::<u32>() else {
-                    continue;
-                };
-                let Ok(cmd) = std::fs::read(entry.path().join("cmdline")) else {
-                    continue;
-                };
-                let cmd = String::from_utf8_lossy(&cmd).replace('\0', " ");
-                if cmd.starts_with("robot-agent ")
-                    && cmd.contains(&needle)
-                    && cmd.contains(" --id 2 ")
-                    && let Some((rss, pss)) = memory_kb(pid)
-                {
-                    let mut p = peak.lock().unwrap();
-                    p.0 = p.0.max(rss);
-                    p.1 = p.1.max(pss);
-                }
+        for p in crate::procs::in_domains(&stem) {
+            if p.cmdline.starts_with("robot-agent ")
+                && p.cmdline.contains(" --id 2 ")
+                && let Some((rss, pss)) = memory_kb(p.pid)
+            {
+                let mut peak = peak.lock().unwrap();
+                peak.0 = peak.0.max(rss);
+                peak.1 = peak.1.max(pss);
             }
         }
         std::thread::sleep(Duration::from_millis(20));

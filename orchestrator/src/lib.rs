@@ -8,6 +8,7 @@ pub mod campaign;
 pub mod cli;
 pub mod exit_codes;
 pub mod output;
+pub mod procs;
 pub mod run;
 pub mod scenario;
 pub mod score;

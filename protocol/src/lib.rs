@@ -9,6 +9,7 @@
 pub mod agent_to_radar;
 pub mod domain;
 pub mod orchestrator_to_all;
+pub mod process_args;
 pub mod radar_to_agent;
 pub mod radar_to_world;
 pub mod services;
@@ -18,6 +19,7 @@ pub mod world_to_all;
 pub use agent_to_radar::Command;
 pub use domain::{Domain, DomainError};
 pub use orchestrator_to_all::{ControllerCode, Placement, RunConfig};
+pub use process_args::ProcessArgs;
 pub use radar_to_agent::{Detection, DetectionHeader, SenseControl};
 pub use radar_to_world::{CommandStatus, ForwardedCommand, TickHeader};
 pub use services::{ServiceError, Services};

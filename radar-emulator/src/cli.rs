@@ -4,7 +4,7 @@ use std::ffi::OsString;
 use std::process::ExitCode;
 
 use clap::Parser;
-use swarm_protocol::Domain;
+use swarm_protocol::ProcessArgs;
 
 use crate::server::run;
 
@@ -13,29 +13,21 @@ use crate::server::run;
 #[derive(Debug, Parser)]
 #[command(name = "radar-emulator", version)]
 pub struct Args {
-    /// The run's iceoryx2 domain prefix.
-    #[arg(long)]
-    pub domain: String,
-    /// The run's iceoryx2 root path.
-    #[arg(long)]
-    pub root: String,
-    /// N, the run's robot count (each run's settings come from the
-    /// orchestrator's run config).
-    #[arg(long)]
-    pub robots: u32,
+    #[command(flatten)]
+    pub process: ProcessArgs,
 }
 
 pub fn main(args: impl IntoIterator<Item = OsString>) -> ExitCode {
     let _ = rustix::thread::set_name(c"radar-emulator");
     let args = Args::parse_from(args);
-    let domain = match Domain::new(args.domain, args.root) {
+    let domain = match args.process.domain() {
         Ok(d) => d,
         Err(e) => {
             eprintln!("radar-emulator: {e}");
             return ExitCode::from(2);
         }
     };
-    match run(&domain, args.robots) {
+    match run(&domain, args.process.robots) {
         Ok(_) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("{e}");

@@ -4,7 +4,7 @@ use std::ffi::OsString;
 use std::process::ExitCode;
 
 use clap::Parser;
-use swarm_protocol::Domain;
+use swarm_protocol::ProcessArgs;
 
 use crate::agent::{AgentConfig, run};
 
@@ -13,19 +13,11 @@ use crate::agent::{AgentConfig, run};
 #[derive(Debug, Parser)]
 #[command(name = "robot-agent", version)]
 pub struct Args {
-    /// The run's iceoryx2 domain prefix.
-    #[arg(long)]
-    pub domain: String,
-    /// The run's iceoryx2 root path.
-    #[arg(long)]
-    pub root: String,
+    #[command(flatten)]
+    pub process: ProcessArgs,
     /// This robot's id, 1..=robots.
     #[arg(long)]
     pub id: u32,
-    /// N, the run's robot count (each run's settings come from the
-    /// orchestrator's run config).
-    #[arg(long)]
-    pub robots: u32,
 }
 
 /// Robots run under SCHED_BATCH: a woken robot then no longer preempts the
@@ -42,23 +34,23 @@ pub fn main(args: impl IntoIterator<Item = OsString>) -> ExitCode {
     let _ = rustix::thread::set_name(c"robot-agent");
     prefer_batch_scheduling();
     let args = Args::parse_from(args);
-    let domain = match Domain::new(args.domain, args.root) {
+    let domain = match args.process.domain() {
         Ok(d) => d,
         Err(e) => {
             eprintln!("robot-agent: {e}");
             return ExitCode::from(2);
         }
     };
-    if args.id == 0 || args.id > args.robots {
+    if args.id == 0 || args.id > args.process.robots {
         eprintln!(
             "robot-agent: --id {} is outside 1..={}",
-            args.id, args.robots
+            args.id, args.process.robots
         );
         return ExitCode::from(2);
     }
     let config = AgentConfig {
         id: args.id,
-        robots: args.robots,
+        robots: args.process.robots,
     };
     match run(&domain, &config) {
         Ok(_) => ExitCode::SUCCESS,

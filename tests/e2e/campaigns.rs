@@ -286,7 +286,7 @@ fn a_run_whose_robot_dies_is_recorded_as_failed_and_the_campaign_goes_on() {
     let victim = wait_for(Duration::from_secs(30), || {
         children_of(child.id())
             .into_iter()
-            .find(|(_, c)| c.starts_with("robot-agent ") && c.contains(" --id 2"))
+            .find(|(_, c)| c.starts_with("robot-agent ") && c.contains(" --id 2 "))
             .map(|(p, _)| p)
             .ok_or(())
     })

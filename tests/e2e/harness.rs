@@ -89,28 +89,12 @@ pub fn json_of(o: &Output) -> serde_json::Value {
     })
 }
 
-/// Processes whose command line mentions `tag` (the run's domain).
+/// Live processes of the tagged runs (their command lines name the domain).
 pub fn processes_with(tag: &str) -> Vec<(u32, String)> {
-    let mut found = Vec::new();
-    let Ok(dir) = std::fs::read_dir("/proc") else {
-        return found;
-    };
-    for entry in dir.filter_map(Result::ok) {
-        let Ok(pid) = entry.file_name().to_string_lossy().parse::<u32>() else {
-            continue;
-        };
-        let Ok(cmdline) = std::fs::read(entry.path().join("cmdline")) else {
-            continue;
-        };
-        let cmdline = String::from_utf8_lossy(&cmdline).replace('\0', " ");
-        // Our own harness passes the tag to `swarm` itself: skip the
-        // orchestrator, look for its children (which name the domain).
-        if cmdline.contains(&format!("iox2_sw_{tag}_")) {
-            // A zombie has an empty cmdline, so anything here is alive.
-            found.push((pid, cmdline));
-        }
-    }
-    found
+    orchestrator::procs::in_domains(&format!("iox2_sw_{tag}_"))
+        .into_iter()
+        .map(|p| (p.pid, p.cmdline))
+        .collect()
 }
 
 /// iceoryx2 files of the tagged domain(s): shared memory in /dev/shm and
@@ -212,28 +196,9 @@ pub fn send(signal: &str, pid: u32) {
 
 /// Live children of `parent`, with their command lines.
 pub fn children_of(parent: u32) -> Vec<(u32, String)> {
-    let mut found = Vec::new();
-    let Ok(dir) = std::fs::read_dir("/proc") else {
-        return found;
-    };
-    for entry in dir.filter_map(Result::ok) {
-        let Ok(pid) = entry.file_name().to_string_lossy().parse::<u32>() else {
-            continue;
-        };
-        let Ok(stat) = std::fs::read_to_string(entry.path().join("stat")) else {
-            continue;
-        };
-        // Fields after the parenthesised name: state, ppid, ...
-        let Some(rest) = stat.rsplit_once(')').map(|(_, r)| r) else {
-            continue;
-        };
-        let ppid: Option<u32> = rest.split_whitespace().nth(1).and_then(|p| p.parse().ok());
-        if ppid == Some(parent)
-            && let Ok(cmd) = std::fs::read(entry.path().join("cmdline"))
-            && !cmd.is_empty()
-        {
-            found.push((pid, String::from_utf8_lossy(&cmd).replace('\0', " ")));
-        }
-    }
-    found
+    orchestrator::procs::processes()
+        .into_iter()
+        .filter(|p| orchestrator::procs::parent_of(p.pid) == Some(parent))
+        .map(|p| (p.pid, p.cmdline))
+        .collect()
 }

@@ -213,19 +213,9 @@ fn check_not_running(dir: &Path) -> Result<(), String> {
 /// already).
 fn clean_up_dead_campaign(tag: &str) {
     let stem = format!("{}{tag}_", swarm_protocol::domain::PREFIX_STEM);
-    if let Ok(dir) = std::fs::read_dir("/proc") {
-        for entry in dir.filter_map(Result::ok) {
-            let Ok(pid) = entry.file_name().to_string_lossy().parse::<i32>() else {
-                continue;
-            };
-            let Ok(cmd) = std::fs::read(entry.path().join("cmdline")) else {
-                continue;
-            };
-            if String::from_utf8_lossy(&cmd).contains(&stem)
-                && let Some(pid) = rustix::process::Pid::from_raw(pid)
-            {
-                let _ = rustix::process::kill_process(pid, rustix::process::Signal::KILL);
-            }
+    for p in crate::procs::in_domains(&stem) {
+        if let Some(pid) = rustix::process::Pid::from_raw(p.pid as i32) {
+            let _ = rustix::process::kill_process(pid, rustix::process::Signal::KILL);
         }
     }
     for path in swarm_protocol::domain::shm_entries_with_prefix(&stem) {
