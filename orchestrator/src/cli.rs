@@ -164,10 +164,29 @@ pub fn readable(s: &Summary) -> String {
         ranges.join(" "),
     );
     let c = s.corrected_commands;
-    if c.nonfinite + c.overspeed + c.invalid_range > 0 {
+    if c.nonfinite + c.overspeed + c.invalid_range + c.wrong_tick + c.flood > 0 {
         text.push_str(&format!(
-            "  corrected      {} non-finite, {} over-speed, {} bad range commands\n",
-            c.nonfinite, c.overspeed, c.invalid_range
+            "  corrected      {} non-finite, {} over-speed, {} bad range, {} wrong-tick, {} flood commands\n",
+            c.nonfinite, c.overspeed, c.invalid_range, c.wrong_tick, c.flood
+        ));
+    }
+    for d in &s.deaths {
+        text.push_str(&format!(
+            "  destroyed      robot {} at tick {} ({}): {}\n",
+            d.robot, d.tick, d.cause, d.how
+        ));
+    }
+    for t in &s.no_cut_vertex_ticks {
+        text.push_str(&format!("  no cut vertex  at tick {t}: nobody killed\n"));
+    }
+    if s.split {
+        let recovery = match s.time_to_recover_s {
+            Some(t) if s.recovered => format!("recovered, the last after {t:.1} s"),
+            _ => "not recovered".into(),
+        };
+        text.push_str(&format!(
+            "  network        split {} time(s), {recovery}\n",
+            s.splits.len()
         ));
     }
     text

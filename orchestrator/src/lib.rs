@@ -6,7 +6,9 @@
 pub mod bench;
 pub mod campaign;
 pub mod cli;
+pub mod connectivity;
 pub mod exit_codes;
+pub mod failures;
 pub mod output;
 pub mod procs;
 pub mod run;

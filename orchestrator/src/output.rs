@@ -74,9 +74,15 @@ pub fn write_file(dir: &Path, name: &str, contents: &str) -> Result<PathBuf, Out
     Ok(path)
 }
 
-/// Writes a run's two files into `dir`.
+/// Writes a run's files into `dir`.
 pub fn write_run(dir: &Path, summary: &Summary, frames: &[Frame]) -> Result<(), OutputError> {
     write_file(dir, "trajectory.csv", &trajectory_csv(frames))?;
+    let timeline = crate::connectivity::timeline(frames);
+    write_file(
+        dir,
+        "connectivity.csv",
+        &crate::connectivity::connectivity_csv(&timeline),
+    )?;
     write_file(dir, "summary.json", &summary_json(summary))?;
     Ok(())
 }
@@ -95,17 +101,23 @@ mod tests {
             nonfinite_commands: 0,
             overspeed_commands: 0,
             invalid_range_commands: 0,
+            wrong_tick_commands: 0,
+            flood_commands: 0,
+            death_cause: 0,
+            _reserved: 0,
         };
         let frames = vec![
             Frame {
                 tick: 0,
                 published_ns: 0,
+                no_cut_vertex: 0,
                 status: RunStatus::Running,
                 bodies: vec![b, b],
             },
             Frame {
                 tick: 1,
                 published_ns: 0,
+                no_cut_vertex: 0,
                 status: RunStatus::Horizon,
                 bodies: vec![b, BodyState { alive: 0, ..b }],
             },

@@ -5,16 +5,24 @@ use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
+use std::collections::BTreeMap;
+
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::prelude::EventId;
 use swarm_protocol::services::{
-    ConfigPublisher, FRAME_BUFFER, FrameSubscriber, Ipc, control, radar_ready_id, world_ready_id,
+    AllServices, ConfigPublisher, DeathsPublisher, FRAME_BUFFER, FailuresPublisher,
+    FrameSubscriber, Ipc, control, deaths_event_id, radar_ready_id, world_ready_id,
 };
-use swarm_protocol::{ControllerCode, Domain, Placement, RunConfig, RunStatus, Services};
+use swarm_protocol::{
+    ControllerCode, DeathCause, DeathNotice, Domain, Placement, RunConfig, RunStatus, RunTag,
+    Services,
+};
+
+use crate::failures::Agent;
 
 use crate::scenario::{ControllerKind, Scenario};
 use crate::score::{Frame, Summary, summarize};
-use crate::supervisor::{Death, Role, Supervisor};
+use crate::supervisor::{Death, Role, Supervisor, describe};
 
 /// How often the orchestrator drains frames and checks its children.
 const FRAME_POLL: Duration = Duration::from_millis(2);
@@ -101,6 +109,8 @@ pub fn run_config(s: &Scenario, run: u64) -> RunConfig {
         n_min: s.controller.n_min,
         lambda_steps: s.controller.lambda_steps,
         clamp_to_target: u32::from(s.controller.clamp_to_target),
+        robot_timeout_ms: s.clock.robot_timeout_ms,
+        _reserved: 0,
     }
 }
 
@@ -140,20 +150,33 @@ pub struct Pool {
     frames_in: FrameSubscriber,
     control: Notifier<Ipc>,
     configs: ConfigPublisher,
+    failures_out: FailuresPublisher,
+    deaths_out: DeathsPublisher,
+    radar_news: Notifier<Ipc>,
+    /// Every service of the run, created before any child started.
+    _all_services: AllServices,
     /// Owns the orchestrator's node: kept for as long as its ports.
     _services: Services,
     resources: Resources,
     robots: u32,
+    agents: Vec<Agent>,
     runs: u64,
     startup_s: f64,
+    /// The last run completed: the processes can be shut down in order.
     usable: bool,
+    /// A robot died in the last run: the pool needs new robots.
+    lost_robots: bool,
+    /// Robots whose processes died before the first run started, and how.
+    died_at_start: BTreeMap<u32, String>,
 }
 
 impl Pool {
     /// Creates a fresh domain, spawns the world, the radar and `robots`
-    /// robots, and waits until all are ready.
+    /// robots (`robot-agent`, or the program an `[[agent]]` names), and
+    /// waits until all are ready.
     pub fn start(
         robots: u32,
+        agents: &[Agent],
         options: &RunOptions,
         interrupted: &AtomicBool,
     ) -> Result<Self, RunError> {
@@ -175,14 +198,18 @@ impl Pool {
         let start_err = |e: swarm_protocol::ServiceError| RunError::Start(e.to_string());
         let services =
             Services::new("orchestrator", &domain.iceoryx_config(), robots).map_err(start_err)?;
+        let all_services = services.create_all().map_err(start_err)?;
         let frames_in = services.frame_subscriber(FRAME_BUFFER).map_err(start_err)?;
         let ready = services.ready_listener().map_err(start_err)?;
         let control = services.control_notifier().map_err(start_err)?;
         let configs = services.config_publisher().map_err(start_err)?;
+        let failures_out = services.failures_publisher().map_err(start_err)?;
+        let deaths_out = services.deaths_publisher().map_err(start_err)?;
+        let radar_news = services.command_ready_notifier().map_err(start_err)?;
 
         let started = Instant::now();
-        spawn_all(&mut resources.supervisor, robots, options, &domain)?;
-        wait_until_ready(
+        spawn_all(&mut resources.supervisor, robots, agents, options, &domain)?;
+        let died_at_start = wait_until_ready(
             &mut resources.supervisor,
             &ready,
             robots,
@@ -193,22 +220,29 @@ impl Pool {
             frames_in,
             control,
             configs,
+            failures_out,
+            deaths_out,
+            radar_news,
+            _all_services: all_services,
             _services: services,
             resources,
             robots,
+            agents: agents.to_vec(),
             runs: 0,
             startup_s: started.elapsed().as_secs_f64(),
             usable: true,
+            lost_robots: false,
+            died_at_start,
         })
     }
 
-    pub fn robots(&self) -> u32 {
-        self.robots
-    }
-
-    /// Whether the pool can serve another run (its last one completed).
-    pub fn is_usable(&self) -> bool {
+    /// Whether the pool can serve `scenario` next: its last run completed
+    /// with every robot alive, and it has the scenario's N and agents.
+    pub fn serves(&self, scenario: &Scenario) -> bool {
         self.usable
+            && !self.lost_robots
+            && self.robots == scenario.robots
+            && self.agents == scenario.agent
     }
 
     /// Runs one scenario (of this pool's N) to completion.
@@ -218,11 +252,10 @@ impl Pool {
         options: &RunOptions,
         interrupted: &AtomicBool,
     ) -> Result<RunOutcome, RunError> {
-        assert_eq!(
-            scenario.robots, self.robots,
-            "a pool serves runs of its own N"
+        assert!(
+            self.serves(scenario),
+            "a pool serves only runs it was made for"
         );
-        assert!(self.usable, "a failed pool serves no more runs");
         self.usable = false;
         self.runs += 1;
         let run = self.runs;
@@ -235,6 +268,16 @@ impl Pool {
                 _reserved: 0,
             })
             .collect();
+        let specs = crate::failures::specs(scenario);
+        let sample = self
+            .failures_out
+            .loan_slice_uninit(specs.len())
+            .map_err(|e| RunError::Start(format!("cannot loan the failure schedule: {e:?}")))?;
+        let mut sample = sample.write_from_slice(&specs);
+        *sample.user_header_mut() = RunTag { run };
+        sample
+            .send()
+            .map_err(|e| RunError::Start(format!("cannot publish the failure schedule: {e:?}")))?;
         let sample = self
             .configs
             .loan_slice_uninit(placements.len())
@@ -250,6 +293,13 @@ impl Pool {
 
         let ticking = Instant::now();
         let mut frames: Vec<Frame> = Vec::with_capacity(scenario.horizon_ticks() as usize + 1);
+        // What the world has destroyed so far, and how robots died that the
+        // world had not destroyed (reported to the radar).
+        let mut destroyed = vec![false; self.robots as usize];
+        let mut how_died = std::mem::take(&mut self.died_at_start);
+        for &id in how_died.keys() {
+            self.report_death(run, id)?;
+        }
         let mut last_progress = Instant::now();
         loop {
             let mut progressed = false;
@@ -258,20 +308,46 @@ impl Pool {
                 if header.run != run {
                     continue;
                 }
-                frames.push(Frame {
+                let frame = Frame {
                     tick: header.tick,
                     published_ns: header.published_ns,
                     status: header.status().unwrap_or(RunStatus::Running),
+                    no_cut_vertex: header.no_cut_vertex,
                     bodies: sample.payload().to_vec(),
-                });
+                };
+                drop(sample);
+                // The world decided these deaths (a schedule, a deadline):
+                // the processes die for real now.
+                for (index, body) in frame.bodies.iter().enumerate() {
+                    if !body.is_alive() && !destroyed[index] {
+                        destroyed[index] = true;
+                        let cause = DeathCause::from_u32(body.death_cause);
+                        if cause.is_some_and(DeathCause::needs_kill) {
+                            self.resources
+                                .supervisor
+                                .kill(Role::Robot(index as u32 + 1));
+                        }
+                    }
+                }
+                frames.push(frame);
                 progressed = true;
             }
             let tick = frames.last().map_or(0, |f| f.tick);
             if frames.last().is_some_and(|f| f.status.is_final()) {
                 break;
             }
-            if let Some(death) = self.resources.supervisor.poll().into_iter().next() {
-                return Err(RunError::ProcessDied { death, tick });
+            for death in self.resources.supervisor.poll() {
+                let Role::Robot(id) = death.role else {
+                    // The world or the radar: the run cannot go on.
+                    return Err(RunError::ProcessDied { death, tick });
+                };
+                if destroyed[id as usize - 1] {
+                    continue;
+                }
+                // A death nobody scheduled: the radar stops waiting for the
+                // robot and the world destroys it at once.
+                how_died.insert(id, describe(death.status));
+                self.report_death(run, id)?;
             }
             if interrupted.load(Ordering::Relaxed) {
                 return Err(RunError::Interrupted { tick });
@@ -291,11 +367,27 @@ impl Pool {
         let wall_s = ticking.elapsed().as_secs_f64();
         // Start-up is this run's only if it started the pool.
         let startup_s = if run == 1 { self.startup_s } else { 0.0 };
+        // A pool that lost robots needs new ones: it serves no more runs.
+        self.lost_robots = destroyed.iter().any(|d| *d);
         self.usable = true;
-        Ok(RunOutcome {
-            summary: summarize(scenario, &frames, wall_s, startup_s),
-            frames,
-        })
+        let summary = summarize(scenario, &frames, wall_s, startup_s, &how_died);
+        Ok(RunOutcome { summary, frames })
+    }
+
+    /// Tells the radar that robot `id`'s process died.
+    fn report_death(&self, run: u64, id: u32) -> Result<(), RunError> {
+        let notice = DeathNotice {
+            run,
+            robot: id,
+            _reserved: 0,
+        };
+        self.deaths_out
+            .send_copy(notice)
+            .map_err(|e| RunError::Start(format!("cannot report robot {id}'s death: {e:?}")))?;
+        self.radar_news
+            .notify_with_custom_event_id(EventId::new(deaths_event_id(self.robots)))
+            .map_err(|e| RunError::Start(format!("cannot report robot {id}'s death: {e:?}")))?;
+        Ok(())
     }
 
     /// Lets every process leave by itself (the world on SHUTDOWN, the radar
@@ -322,7 +414,7 @@ pub fn run(
     options: &RunOptions,
     interrupted: &AtomicBool,
 ) -> Result<RunOutcome, RunError> {
-    let mut pool = Pool::start(scenario.robots, options, interrupted)?;
+    let mut pool = Pool::start(scenario.robots, &scenario.agent, options, interrupted)?;
     let outcome = pool.run(scenario, options, interrupted);
     pool.close();
     outcome
@@ -331,6 +423,7 @@ pub fn run(
 fn spawn_all(
     supervisor: &mut Supervisor,
     robots: u32,
+    agents: &[Agent],
     options: &RunOptions,
     domain: &Domain,
 ) -> Result<(), RunError> {
@@ -348,9 +441,25 @@ fn spawn_all(
     for id in 1..=robots {
         let mut args = common.clone();
         args.extend(["--id".into(), id.to_string()]);
-        supervisor
-            .spawn(Role::Robot(id), exe, &args)
-            .map_err(|e| spawn_err(Role::Robot(id), e))?;
+        let role = Role::Robot(id);
+        match agents.iter().find(|a| a.id == id) {
+            None => supervisor.spawn(role, exe, &args),
+            Some(agent) => {
+                args.extend(agent.args.iter().cloned());
+                let arg0 = agent.program.file_name().map_or_else(
+                    || agent.program.display().to_string(),
+                    |n| n.to_string_lossy().into_owned(),
+                );
+                supervisor.spawn_named(role, &agent.program, &arg0, &args)
+            }
+        }
+        .map_err(|e| match agents.iter().find(|a| a.id == id) {
+            Some(agent) => RunError::Start(format!(
+                "cannot start robot {id}'s agent {}: {e}",
+                agent.program.display()
+            )),
+            None => spawn_err(role, e),
+        })?;
     }
     Ok(())
 }
@@ -360,8 +469,11 @@ fn wait_until_ready(
     robots: u32,
     options: &RunOptions,
     interrupted: &AtomicBool,
-) -> Result<(), RunError> {
-    let expected = robots as usize + 2;
+) -> Result<BTreeMap<u32, String>, RunError> {
+    let mut expected = robots as usize + 2;
+    // Robots that die before the start are destroyed at the first tick;
+    // the world or the radar dying ends the start.
+    let mut died = BTreeMap::new();
     let mut seen = vec![false; radar_ready_id(robots) + 1];
     let mut count = 0;
     let deadline = Instant::now() + options.startup_timeout;
@@ -376,15 +488,26 @@ fn wait_until_ready(
             },
             Duration::from_millis(5),
         );
-        if let Some(death) = supervisor.poll().into_iter().next() {
-            return Err(RunError::DiedAtStart { death });
+        for death in supervisor.poll() {
+            match death.role {
+                Role::Robot(id) => {
+                    died.insert(id, describe(death.status));
+                    if !seen[id as usize] {
+                        expected -= 1;
+                    } else {
+                        count -= 1;
+                        expected -= 1;
+                    }
+                }
+                _ => return Err(RunError::DiedAtStart { death }),
+            }
         }
         if interrupted.load(Ordering::Relaxed) {
             return Err(RunError::Interrupted { tick: 0 });
         }
         if Instant::now() > deadline {
             let mut missing: Vec<String> = (1..=robots)
-                .filter(|id| !seen[*id as usize])
+                .filter(|id| !seen[*id as usize] && !died.contains_key(id))
                 .map(|id| format!("robot-agent {id}"))
                 .collect();
             if !seen[world_ready_id(robots)] {
@@ -400,5 +523,5 @@ fn wait_until_ready(
             )));
         }
     }
-    Ok(())
+    Ok(died)
 }

@@ -44,6 +44,10 @@ pub struct Scenario {
     pub clock: Clock,
     /// Robots placed by hand (`[[robot]]`); the others start uniformly at random.
     pub robot: Vec<Placement>,
+    /// Scheduled kills (`[[failure]]`).
+    pub failure: Vec<crate::failures::Failure>,
+    /// Robots run by another program (`[[agent]]`).
+    pub agent: Vec<crate::failures::Agent>,
 }
 
 /// Where robots start.
@@ -115,10 +119,22 @@ impl ControllerKind {
 }
 
 /// How the processes' time advances.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Clock {
     pub mode: ClockMode,
+    /// A robot that has not answered this long after its detections were
+    /// sent is destroyed, and its process killed (ms).
+    pub robot_timeout_ms: u32,
+}
+
+impl Default for Clock {
+    fn default() -> Self {
+        Self {
+            mode: ClockMode::Lockstep,
+            robot_timeout_ms: 1000,
+        }
+    }
 }
 
 /// Serialized "lockstep".
@@ -168,6 +184,8 @@ impl Default for Scenario {
             controller: Controller::default(),
             clock: Clock::default(),
             robot: Vec::new(),
+            failure: Vec::new(),
+            agent: Vec::new(),
         }
     }
 }
@@ -514,7 +532,8 @@ impl Scenario {
             format!("the line search needs 1..={MAX_LAMBDA_STEPS} candidates"),
         )?;
 
-        self.validate_placements()
+        self.validate_placements()?;
+        crate::failures::validate(self)
     }
 
     fn validate_placements(&self) -> Result<(), ScenarioError> {

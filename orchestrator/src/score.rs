@@ -5,7 +5,7 @@
 use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
-use swarm_protocol::{BodyState, RunStatus};
+use swarm_protocol::{BodyState, DeathCause, RunStatus};
 
 use crate::scenario::Scenario;
 
@@ -16,6 +16,8 @@ pub struct Frame {
     /// When the world published it (CLOCK_MONOTONIC ns); latency only.
     pub published_ns: u64,
     pub status: RunStatus,
+    /// Cut-vertex kills at this tick that found no cut vertex.
+    pub no_cut_vertex: u32,
     pub bodies: Vec<BodyState>,
 }
 
@@ -28,6 +30,10 @@ pub struct Corrections {
     pub overspeed: u32,
     /// Non-finite or out-of-range power setting, clamped.
     pub invalid_range: u32,
+    /// For another tick or run, ignored.
+    pub wrong_tick: u32,
+    /// Commands beyond one per tick (flooding), ignored.
+    pub flood: u32,
 }
 
 impl Corrections {
@@ -36,12 +42,35 @@ impl Corrections {
             nonfinite: body.nonfinite_commands,
             overspeed: body.overspeed_commands,
             invalid_range: body.invalid_range_commands,
+            wrong_tick: body.wrong_tick_commands,
+            flood: body.flood_commands,
         }
+    }
+
+    fn add(&mut self, other: Self) {
+        self.nonfinite += other.nonfinite;
+        self.overspeed += other.overspeed;
+        self.invalid_range += other.invalid_range;
+        self.wrong_tick += other.wrong_tick;
+        self.flood += other.flood;
     }
 
     fn is_zero(&self) -> bool {
         *self == Self::default()
     }
+}
+
+/// A robot destroyed during the run.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct DeathEvent {
+    /// The first tick at which it was dead.
+    pub tick: u64,
+    pub robot: u32,
+    /// "scheduled", "cut-vertex", "random" (the schedule), "died" (its
+    /// process ended on its own or was killed from outside), "timeout".
+    pub cause: String,
+    /// How the process ended, as far as the orchestrator knows.
+    pub how: String,
 }
 
 /// The result of one run: `swarm run --json` prints exactly this object.
@@ -72,13 +101,73 @@ pub struct Summary {
     pub corrected_commands: Corrections,
     /// The same, for each robot that needed any correction.
     pub corrected_commands_by_robot: BTreeMap<String, Corrections>,
+    /// Robots destroyed, in order of tick then id.
+    pub deaths: Vec<DeathEvent>,
+    /// Ticks at which a scheduled cut-vertex kill found no cut vertex.
+    pub no_cut_vertex_ticks: Vec<u64>,
+    /// Whether the true graph's weak components ever grew (MODEL.md).
+    pub split: bool,
+    /// Whether every split was followed by one component again.
+    pub recovered: bool,
+    /// The last split's time to recover, null if none or never.
+    pub time_to_recover_s: Option<f64>,
+    pub splits: Vec<crate::connectivity::Split>,
+}
+
+/// The robots destroyed during the run, from the frames: the first frame
+/// at which each is dead, with the world's cause. `how_died` says how the
+/// processes that died on their own ended; the others were killed by the
+/// orchestrator on the world's word.
+pub fn deaths(
+    scenario: &Scenario,
+    frames: &[Frame],
+    how_died: &BTreeMap<u32, String>,
+) -> Vec<DeathEvent> {
+    let mut events = Vec::new();
+    let mut dead = vec![false; frames.first().map_or(0, |f| f.bodies.len())];
+    for frame in frames {
+        for (index, body) in frame.bodies.iter().enumerate() {
+            if body.is_alive() || dead[index] {
+                continue;
+            }
+            dead[index] = true;
+            let id = index as u32 + 1;
+            let cause = DeathCause::from_u32(body.death_cause).unwrap_or(DeathCause::Died);
+            let how = match cause {
+                DeathCause::Died => how_died
+                    .get(&id)
+                    .cloned()
+                    .unwrap_or_else(|| "its process ended".into()),
+                DeathCause::TimedOut => format!(
+                    "no command within {} ms; killed by the orchestrator (SIGKILL)",
+                    scenario.clock.robot_timeout_ms
+                ),
+                _ => "killed by the orchestrator (SIGKILL)".into(),
+            };
+            events.push(DeathEvent {
+                tick: frame.tick,
+                robot: id,
+                cause: cause.as_str().into(),
+                how,
+            });
+        }
+    }
+    events
 }
 
 /// Scores a run from its frames (ticks 0..=final, in order). `frames` must
 /// not be empty.
-pub fn summarize(scenario: &Scenario, frames: &[Frame], wall_s: f64, startup_s: f64) -> Summary {
+pub fn summarize(
+    scenario: &Scenario,
+    frames: &[Frame],
+    wall_s: f64,
+    startup_s: f64,
+    how_died: &BTreeMap<u32, String>,
+) -> Summary {
     let last = frames.last().expect("a run has at least its first frame");
     let success = last.status == RunStatus::Rendezvous;
+    let timeline = crate::connectivity::timeline(frames);
+    let scores = crate::connectivity::split_scores(&timeline, scenario.dt_s);
     let mut radar_energy = BTreeMap::new();
     let mut final_ranges_km = BTreeMap::new();
     let mut corrected_commands = Corrections::default();
@@ -95,9 +184,7 @@ pub fn summarize(scenario: &Scenario, frames: &[Frame], wall_s: f64, startup_s: 
         radar_energy.insert(id.clone(), energy);
         final_ranges_km.insert(id.clone(), body.range_km);
         let c = Corrections::of(body);
-        corrected_commands.nonfinite += c.nonfinite;
-        corrected_commands.overspeed += c.overspeed;
-        corrected_commands.invalid_range += c.invalid_range;
+        corrected_commands.add(c);
         if !c.is_zero() {
             corrected_commands_by_robot.insert(id, c);
         }
@@ -117,6 +204,16 @@ pub fn summarize(scenario: &Scenario, frames: &[Frame], wall_s: f64, startup_s: 
         radar_energy,
         corrected_commands,
         corrected_commands_by_robot,
+        deaths: deaths(scenario, frames, how_died),
+        no_cut_vertex_ticks: frames
+            .iter()
+            .filter(|f| f.no_cut_vertex > 0)
+            .map(|f| f.tick)
+            .collect(),
+        split: scores.split,
+        recovered: scores.recovered,
+        time_to_recover_s: scores.time_to_recover_s,
+        splits: scores.splits,
     }
 }
 
@@ -132,6 +229,14 @@ mod tests {
             nonfinite_commands: 0,
             overspeed_commands: 0,
             invalid_range_commands: 0,
+            wrong_tick_commands: 0,
+            flood_commands: 0,
+            death_cause: if alive {
+                0
+            } else {
+                DeathCause::Scheduled as u32
+            },
+            _reserved: 0,
         }
     }
 
@@ -140,6 +245,7 @@ mod tests {
             tick,
             published_ns: 0,
             status,
+            no_cut_vertex: 0,
             bodies,
         }
     }
@@ -168,7 +274,7 @@ mod tests {
                 vec![body(15.0, true), body(5.0, true)],
             ),
         ];
-        let sum = summarize(&s, &frames, 0.1, 0.0);
+        let sum = summarize(&s, &frames, 0.1, 0.0, &BTreeMap::new());
         assert!(sum.success);
         assert_eq!(sum.rendezvous_time_s, Some(1.0));
         assert_eq!(sum.ticks, 2);
@@ -197,7 +303,7 @@ mod tests {
                 vec![body(5.0, true), body(5.0, false)],
             ),
         ];
-        let sum = summarize(&s, &frames, 0.1, 0.0);
+        let sum = summarize(&s, &frames, 0.1, 0.0, &BTreeMap::new());
         assert!(!sum.success);
         assert_eq!(sum.rendezvous_time_s, None);
         assert_eq!(sum.alive, 1);
@@ -216,7 +322,7 @@ mod tests {
             frame(0, RunStatus::Running, vec![body(50.0, false), troubled]),
             frame(1, RunStatus::Horizon, vec![body(50.0, false), troubled]),
         ];
-        let sum = summarize(&s, &frames, 0.1, 0.0);
+        let sum = summarize(&s, &frames, 0.1, 0.0, &BTreeMap::new());
         assert_eq!(sum.radar_energy["1"], 0.0);
         assert_eq!(sum.corrected_commands.nonfinite, 2);
         assert_eq!(sum.corrected_commands.overspeed, 1);

@@ -112,10 +112,21 @@ impl Supervisor {
         executable: &Path,
         args: &[String],
     ) -> std::io::Result<u32> {
+        self.spawn_named(role, executable, role.program_name(), args)
+    }
+
+    /// [`spawn`](Self::spawn) with another argv[0].
+    pub fn spawn_named(
+        &mut self,
+        role: Role,
+        executable: &Path,
+        arg0: &str,
+        args: &[String],
+    ) -> std::io::Result<u32> {
         mark_descriptors_close_on_exec();
         let mut command = Command::new(executable);
         command
-            .arg0(role.program_name())
+            .arg0(arg0)
             .args(args)
             .stdin(Stdio::null())
             .stdout(Stdio::null())
@@ -171,6 +182,18 @@ impl Supervisor {
             }
         }
         deaths
+    }
+
+    /// Sends SIGKILL to the child `role` if it is still running.
+    pub fn kill(&mut self, role: Role) {
+        for c in &self.children {
+            if c.role == role
+                && c.status.is_none()
+                && let Some(pid) = Pid::from_raw(c.child.id() as i32)
+            {
+                let _ = rustix::process::kill_process(pid, Signal::KILL);
+            }
+        }
     }
 
     /// Waits until every child has ended by itself, or `timeout` passes.

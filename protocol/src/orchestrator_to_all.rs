@@ -47,6 +47,10 @@ pub struct RunConfig {
     pub lambda_steps: u32,
     /// 1: clamp the circumcenter step to the target (MODEL.md option).
     pub clamp_to_target: u32,
+    /// A robot that has not answered this long after its detections were
+    /// sent is destroyed.
+    pub robot_timeout_ms: u32,
+    pub _reserved: u32,
 }
 
 impl RunConfig {
@@ -66,5 +70,64 @@ impl RunConfig {
 pub struct Placement {
     pub position_km: Vec3,
     pub id: u32,
+    pub _reserved: u32,
+}
+
+/// What a scheduled failure kills.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u32)]
+pub enum FailureKind {
+    /// The robot `target`.
+    Robot = 0,
+    /// The live robot whose removal most increases the number of weak
+    /// components of the true graph.
+    CutVertex = 1,
+    /// `count` random live robots.
+    Random = 2,
+}
+
+/// One scheduled failure (the payload of `run/failures`, header
+/// [`RunTag`]). The world applies it at the start of `tick`.
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[repr(C)]
+#[type_name("swarm::FailureSpec")]
+pub struct FailureSpec {
+    pub tick: u64,
+    /// A [`FailureKind`] as u32.
+    pub kind: u32,
+    /// The robot id, for [`FailureKind::Robot`].
+    pub target: u32,
+    /// How many, for [`FailureKind::Random`].
+    pub count: u32,
+    /// 1: a cut-vertex kill that finds none kills a random robot instead.
+    pub fallback_random: u32,
+}
+
+impl FailureSpec {
+    pub fn kind(&self) -> Option<FailureKind> {
+        match self.kind {
+            0 => Some(FailureKind::Robot),
+            1 => Some(FailureKind::CutVertex),
+            2 => Some(FailureKind::Random),
+            _ => None,
+        }
+    }
+}
+
+/// Which run a sample belongs to.
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[repr(C)]
+#[type_name("swarm::RunTag")]
+pub struct RunTag {
+    pub run: u64,
+}
+
+/// orchestrator → radar: robot `robot`'s process died during run `run`.
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[repr(C)]
+#[type_name("swarm::DeathNotice")]
+pub struct DeathNotice {
+    pub run: u64,
+    pub robot: u32,
     pub _reserved: u32,
 }

@@ -22,8 +22,13 @@ pub struct TickHeader {
 #[repr(u32)]
 pub enum CommandStatus {
     Received = 0,
-    /// No command for this tick (the robot is dead, or did not answer).
+    /// No command for this tick (the robot is already dead).
     Missing = 1,
+    /// The robot's process died (the orchestrator said so): destroy it.
+    Died = 2,
+    /// The robot did not answer within `robot_timeout_ms`: destroy it (the
+    /// orchestrator then kills its process).
+    TimedOut = 3,
 }
 
 /// A robot's command as the radar received it: unvalidated; the world
@@ -36,27 +41,47 @@ pub struct ForwardedCommand {
     pub next_range_km: f64,
     /// A [`CommandStatus`] as u32.
     pub status: u32,
+    /// Commands for another run or tick the radar ignored this tick.
+    pub wrong_tick: u32,
+    /// Commands for this tick beyond the first (a flooding robot).
+    pub extra: u32,
     pub _reserved: u32,
 }
 
 impl ForwardedCommand {
-    pub const MISSING: Self = Self {
-        velocity_km_s: [0.0; 3],
-        next_range_km: f64::NAN,
-        status: CommandStatus::Missing as u32,
-        _reserved: 0,
-    };
+    pub const MISSING: Self = Self::without_command(CommandStatus::Missing);
+
+    /// No command, for the given reason.
+    pub const fn without_command(status: CommandStatus) -> Self {
+        Self {
+            velocity_km_s: [0.0; 3],
+            next_range_km: f64::NAN,
+            status: status as u32,
+            wrong_tick: 0,
+            extra: 0,
+            _reserved: 0,
+        }
+    }
 
     pub fn received(velocity_km_s: Vec3, next_range_km: f64) -> Self {
         Self {
             velocity_km_s,
             next_range_km,
-            status: CommandStatus::Received as u32,
-            _reserved: 0,
+            ..Self::without_command(CommandStatus::Received)
         }
     }
 
     pub fn is_received(&self) -> bool {
         self.status == CommandStatus::Received as u32
+    }
+
+    pub fn status(&self) -> Option<CommandStatus> {
+        match self.status {
+            0 => Some(CommandStatus::Received),
+            1 => Some(CommandStatus::Missing),
+            2 => Some(CommandStatus::Died),
+            3 => Some(CommandStatus::TimedOut),
+            _ => None,
+        }
     }
 }

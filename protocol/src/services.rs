@@ -19,8 +19,8 @@ use iceoryx2::prelude::*;
 use iceoryx2::service::attribute::{AttributeKey, AttributeValue};
 
 use crate::{
-    BodyState, Command, Detection, DetectionHeader, ForwardedCommand, FrameHeader,
-    PROTOCOL_VERSION, Placement, RobotId, RunConfig, TickHeader,
+    BodyState, Command, DeathNotice, Detection, DetectionHeader, FailureSpec, ForwardedCommand,
+    FrameHeader, PROTOCOL_VERSION, Placement, RobotId, RunConfig, RunTag, TickHeader,
 };
 
 /// The service type of every port: inter-process, shared memory.
@@ -36,6 +36,13 @@ pub type CommandPublisher = Publisher<Ipc, Command, ()>;
 pub type CommandSubscriber = Subscriber<Ipc, Command, ()>;
 pub type ConfigPublisher = Publisher<Ipc, [Placement], RunConfig>;
 pub type ConfigSubscriber = Subscriber<Ipc, [Placement], RunConfig>;
+pub type FailuresPublisher = Publisher<Ipc, [FailureSpec], RunTag>;
+pub type FailuresSubscriber = Subscriber<Ipc, [FailureSpec], RunTag>;
+pub type DeathsPublisher = Publisher<Ipc, DeathNotice, ()>;
+pub type DeathsSubscriber = Subscriber<Ipc, DeathNotice, ()>;
+
+/// Most scheduled failures a run may have.
+pub const MAX_FAILURES: usize = 1024;
 
 /// Event ids on the `run/control` service (orchestrator → world).
 pub mod control {
@@ -56,6 +63,22 @@ pub enum ServiceError {
     #[error("cannot create a port on service {service:?}: {detail}")]
     Port { service: String, detail: String },
 }
+
+type PubSub<P, H> = iceoryx2::service::port_factory::publish_subscribe::PortFactory<Ipc, P, H>;
+
+/// Every service of a run, held open (see [`Services::create_all`]).
+pub struct AllServices {
+    _frame: PubSub<[BodyState], FrameHeader>,
+    _commands: PubSub<[ForwardedCommand], TickHeader>,
+    _config: PubSub<[Placement], RunConfig>,
+    _failures: PubSub<[FailureSpec], RunTag>,
+    _deaths: PubSub<DeathNotice, ()>,
+    _events: Vec<iceoryx2::service::port_factory::event::PortFactory<Ipc>>,
+    _robots: Vec<RobotServices>,
+}
+
+/// One robot's command and detection services.
+type RobotServices = (PubSub<Command, ()>, PubSub<[Detection], DetectionHeader>);
 
 /// Opens a run's services for one process. Every process constructs it
 /// with the same robot count, so every service is sized identically
@@ -114,6 +137,18 @@ pub fn control_service() -> &'static str {
 }
 pub fn config_service() -> &'static str {
     "swarm/run/config"
+}
+pub fn failures_service() -> &'static str {
+    "swarm/run/failures"
+}
+pub fn deaths_service() -> &'static str {
+    "swarm/run/deaths"
+}
+
+/// Event id on `robots/command-ready` with which the orchestrator tells the
+/// radar to look at `run/deaths`.
+pub fn deaths_event_id(robots: u32) -> usize {
+    robots as usize + 1
 }
 pub fn command_service(id: RobotId) -> String {
     format!("swarm/robot/{id}/command")
@@ -209,6 +244,36 @@ impl Services {
             .listener_builder()
             .create()
             .map_err(|e| port_err(service, e))
+    }
+
+    /// Creates every service of the run, sized for it, and keeps them open
+    /// for as long as the returned value lives. The orchestrator does this
+    /// before starting any process, so no service is ever half-created by
+    /// a process that gets killed while creating it (others would then
+    /// find it "hanging in creation").
+    pub fn create_all(&self) -> Result<AllServices, ServiceError> {
+        let n = self.n();
+        let mut events = vec![
+            self.event(frame_ready_service(), 1, 1, 1)?,
+            self.event(commands_ready_service(), 1, 1, 1)?,
+            self.event(command_ready_service(), n + 1, 1, n + 1)?,
+            self.event(ready_service(), n + 2, 1, radar_ready_id(self.robots))?,
+            self.event(control_service(), 1, 1, control::SHUTDOWN)?,
+        ];
+        let mut robots = Vec::with_capacity(n);
+        for id in 1..=self.robots {
+            events.push(self.event(&detections_ready_service(id), 1, 1, 1)?);
+            robots.push((self.command_factory(id)?, self.detections_factory(id)?));
+        }
+        Ok(AllServices {
+            _frame: self.frame_factory()?,
+            _commands: self.commands_factory()?,
+            _config: self.config_factory()?,
+            _failures: self.failures_factory()?,
+            _deaths: self.deaths_factory()?,
+            _events: events,
+            _robots: robots,
+        })
     }
 
     // --- world frame: world → radar, orchestrator -------------------------
@@ -360,13 +425,14 @@ impl Services {
 
     /// Robots → radar: "my command is in", event id = robot id. One listener
     /// for all robots, so the radar never scans N subscribers to find who
-    /// answered.
+    /// answered. The orchestrator notifies it too, with
+    /// [`deaths_event_id`], when a robot's process died.
     pub fn command_ready_notifier(&self) -> Result<Notifier<Ipc>, ServiceError> {
-        self.notifier(command_ready_service(), self.n(), 1, self.n())
+        self.notifier(command_ready_service(), self.n() + 1, 1, self.n() + 1)
     }
 
     pub fn command_ready_listener(&self) -> Result<Listener<Ipc>, ServiceError> {
-        self.listener(command_ready_service(), self.n(), 1, self.n())
+        self.listener(command_ready_service(), self.n() + 1, 1, self.n() + 1)
     }
 
     // --- per robot: detections (radar → robot) ----------------------------
@@ -389,7 +455,7 @@ impl Services {
             .user_header::<DetectionHeader>()
             .max_publishers(1)
             .max_subscribers(1)
-            .max_nodes(2)
+            .max_nodes(3)
             .subscriber_max_buffer_size(2)
             .history_size(0)
             .enable_safe_overflow(true)
@@ -471,6 +537,82 @@ impl Services {
             .map_err(|e| port_err(config_service(), e))
     }
 
+    // --- failures: orchestrator → world; deaths: orchestrator → radar ------
+
+    fn failures_factory(
+        &self,
+    ) -> Result<
+        iceoryx2::service::port_factory::publish_subscribe::PortFactory<Ipc, [FailureSpec], RunTag>,
+        ServiceError,
+    > {
+        let service = failures_service();
+        self.node
+            .service_builder(&name(service)?)
+            .publish_subscribe::<[FailureSpec]>()
+            .user_header::<RunTag>()
+            .max_publishers(1)
+            .max_subscribers(2)
+            .max_nodes(3)
+            .subscriber_max_buffer_size(2)
+            .history_size(0)
+            .enable_safe_overflow(true)
+            .open_or_create_with_attributes(&version_attribute())
+            .map_err(|e| open_err(service, e))
+    }
+
+    pub fn failures_publisher(&self) -> Result<FailuresPublisher, ServiceError> {
+        self.failures_factory()?
+            .publisher_builder()
+            .initial_max_slice_len(MAX_FAILURES)
+            .allocation_strategy(AllocationStrategy::Static)
+            .create()
+            .map_err(|e| port_err(failures_service(), e))
+    }
+
+    pub fn failures_subscriber(&self) -> Result<FailuresSubscriber, ServiceError> {
+        self.failures_factory()?
+            .subscriber_builder()
+            .buffer_size(2)
+            .create()
+            .map_err(|e| port_err(failures_service(), e))
+    }
+
+    fn deaths_factory(
+        &self,
+    ) -> Result<
+        iceoryx2::service::port_factory::publish_subscribe::PortFactory<Ipc, DeathNotice, ()>,
+        ServiceError,
+    > {
+        let service = deaths_service();
+        let buffer = self.n().max(1);
+        self.node
+            .service_builder(&name(service)?)
+            .publish_subscribe::<DeathNotice>()
+            .max_publishers(1)
+            .max_subscribers(2)
+            .max_nodes(3)
+            .subscriber_max_buffer_size(buffer)
+            .history_size(0)
+            .enable_safe_overflow(true)
+            .open_or_create_with_attributes(&version_attribute())
+            .map_err(|e| open_err(service, e))
+    }
+
+    pub fn deaths_publisher(&self) -> Result<DeathsPublisher, ServiceError> {
+        self.deaths_factory()?
+            .publisher_builder()
+            .create()
+            .map_err(|e| port_err(deaths_service(), e))
+    }
+
+    pub fn deaths_subscriber(&self) -> Result<DeathsSubscriber, ServiceError> {
+        self.deaths_factory()?
+            .subscriber_builder()
+            .buffer_size(self.n().max(1))
+            .create()
+            .map_err(|e| port_err(deaths_service(), e))
+    }
+
     // --- run lifecycle: children → orchestrator, orchestrator → world -----
 
     pub fn ready_notifier(&self) -> Result<Notifier<Ipc>, ServiceError> {
@@ -510,7 +652,15 @@ mod tests {
     #[test]
     fn payload_layouts_are_fixed() {
         assert_eq!((size_of::<Command>(), align_of::<Command>()), (48, 8));
-        assert_eq!((size_of::<RunConfig>(), align_of::<RunConfig>()), (120, 8));
+        assert_eq!((size_of::<RunConfig>(), align_of::<RunConfig>()), (128, 8));
+        assert_eq!(
+            (size_of::<FailureSpec>(), align_of::<FailureSpec>()),
+            (24, 8)
+        );
+        assert_eq!(
+            (size_of::<DeathNotice>(), align_of::<DeathNotice>()),
+            (16, 8)
+        );
         assert_eq!((size_of::<Placement>(), align_of::<Placement>()), (32, 8));
         assert_eq!((size_of::<Detection>(), align_of::<Detection>()), (24, 8));
         assert_eq!(
@@ -523,13 +673,13 @@ mod tests {
                 size_of::<ForwardedCommand>(),
                 align_of::<ForwardedCommand>()
             ),
-            (40, 8)
+            (48, 8)
         );
         assert_eq!(
             (size_of::<FrameHeader>(), align_of::<FrameHeader>()),
-            (32, 8)
+            (40, 8)
         );
-        assert_eq!((size_of::<BodyState>(), align_of::<BodyState>()), (48, 8));
+        assert_eq!((size_of::<BodyState>(), align_of::<BodyState>()), (64, 8));
     }
 
     #[test]

@@ -24,6 +24,11 @@ pub enum Purpose {
     RadarNoise = 3,
     /// Order in which observer `a`'s detections are listed at tick `tick`.
     DetectionOrder = 4,
+    /// Choice of the robots a failure destroys at tick `tick` (`a` tells
+    /// the kinds of choice apart: 0 a cut-vertex tie, 1 random victims).
+    Victim = 5,
+    /// When scheduled failure `a` (its index) happens, when given a window.
+    FailureTime = 6,
 }
 
 /// SplitMix64's finaliser: a bijective 64-bit mix.

@@ -51,6 +51,10 @@ pub struct FrameHeader {
     /// A [`RunStatus`] as u32.
     pub status: u32,
     pub robots: u32,
+    /// Scheduled cut-vertex kills at this tick that found no cut vertex
+    /// (and killed nobody).
+    pub no_cut_vertex: u32,
+    pub _reserved: u32,
 }
 
 impl FrameHeader {
@@ -61,7 +65,7 @@ impl FrameHeader {
 
 /// One robot's true state at the frame's tick, and the world's running count
 /// of the commands it had to correct.
-#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
 #[repr(C)]
 #[type_name("swarm::BodyState")]
 pub struct BodyState {
@@ -76,6 +80,64 @@ pub struct BodyState {
     pub overspeed_commands: u32,
     /// Commands with a non-finite or out-of-range power setting, clamped.
     pub invalid_range_commands: u32,
+    /// Commands for another tick or run, ignored.
+    pub wrong_tick_commands: u32,
+    /// Commands beyond one per tick (flooding), ignored.
+    pub flood_commands: u32,
+    /// Why the robot is dead: a [`DeathCause`] as u32 (0 while alive).
+    pub death_cause: u32,
+    pub _reserved: u32,
+}
+
+/// Why a robot was destroyed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u32)]
+pub enum DeathCause {
+    Alive = 0,
+    /// A scheduled kill of this robot by id.
+    Scheduled = 1,
+    /// A scheduled kill of the cut vertex of the true graph.
+    CutVertex = 2,
+    /// A scheduled kill of a random robot.
+    Random = 3,
+    /// Its process died without being told to (crash, exit, a kill from
+    /// outside).
+    Died = 4,
+    /// It did not answer within the tick's deadline.
+    TimedOut = 5,
+}
+
+impl DeathCause {
+    pub fn from_u32(value: u32) -> Option<Self> {
+        Some(match value {
+            0 => Self::Alive,
+            1 => Self::Scheduled,
+            2 => Self::CutVertex,
+            3 => Self::Random,
+            4 => Self::Died,
+            5 => Self::TimedOut,
+            _ => return None,
+        })
+    }
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Alive => "alive",
+            Self::Scheduled => "scheduled",
+            Self::CutVertex => "cut-vertex",
+            Self::Random => "random",
+            Self::Died => "died",
+            Self::TimedOut => "timeout",
+        }
+    }
+
+    /// Kills the orchestrator must carry out (the world decided them).
+    pub fn needs_kill(self) -> bool {
+        matches!(
+            self,
+            Self::Scheduled | Self::CutVertex | Self::Random | Self::TimedOut
+        )
+    }
 }
 
 impl BodyState {

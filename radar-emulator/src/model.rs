@@ -82,9 +82,7 @@ mod tests {
             position_km: position,
             range_km,
             alive: 1,
-            nonfinite_commands: 0,
-            overspeed_commands: 0,
-            invalid_range_commands: 0,
+            ..BodyState::default()
         }
     }
 

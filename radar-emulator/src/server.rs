@@ -10,12 +10,12 @@ use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::prelude::EventId;
 use swarm_protocol::services::{
-    CommandSubscriber, CommandsPublisher, ConfigSubscriber, DetectionPublisher, FrameSubscriber,
-    Ipc,
+    CommandSubscriber, CommandsPublisher, ConfigSubscriber, DeathsSubscriber, DetectionPublisher,
+    FrameSubscriber, Ipc, deaths_event_id,
 };
 use swarm_protocol::{
-    BodyState, Detection, DetectionHeader, Domain, ForwardedCommand, RobotId, RunStatus,
-    SenseControl, ServiceError, Services, TickHeader,
+    BodyState, CommandStatus, Detection, DetectionHeader, Domain, ForwardedCommand, RobotId,
+    RunStatus, SenseControl, ServiceError, Services, TickHeader,
 };
 
 use crate::model::{RadarParams, detect};
@@ -60,7 +60,11 @@ struct Radar {
     /// The current run and its radar settings.
     run: u64,
     params: RadarParams,
+    robot_timeout: Duration,
+    /// Robots whose processes died in this run (the orchestrator said so).
+    dead: Vec<bool>,
     configs: ConfigSubscriber,
+    deaths: DeathsSubscriber,
     links: Vec<RobotLink>,
     frames: FrameSubscriber,
     frame_ready: Listener<Ipc>,
@@ -88,7 +92,10 @@ pub fn run(domain: &Domain, robots: u32) -> Result<u64, RadarError> {
             seed: 0,
             noise_km: 0.0,
         },
+        robot_timeout: Duration::from_secs(1),
+        dead: vec![false; robots as usize],
         configs: services.config_subscriber()?,
+        deaths: services.deaths_subscriber()?,
         links,
         frames: services.frame_subscriber(2)?,
         frame_ready: services.frame_ready_listener()?,
@@ -159,6 +166,8 @@ impl Radar {
             seed: config.seed,
             noise_km: config.radar_noise_km,
         };
+        self.robot_timeout = Duration::from_millis(u64::from(config.robot_timeout_ms.max(1)));
+        self.dead.fill(false);
         Ok(())
     }
 
@@ -213,7 +222,7 @@ impl Radar {
         let mut owed = vec![false; self.links.len()];
         for (index, link) in self.links.iter().enumerate() {
             let body = &bodies[index];
-            if !body.is_alive() {
+            if !body.is_alive() || self.dead[index] {
                 continue;
             }
             let id = index as RobotId + 1;
@@ -250,44 +259,117 @@ impl Radar {
         tick: u64,
         mut owed: Vec<bool>,
     ) -> Result<Vec<ForwardedCommand>, RadarError> {
-        let mut commands = vec![ForwardedCommand::MISSING; self.links.len()];
+        let n = self.links.len();
+        let mut commands = vec![ForwardedCommand::MISSING; n];
+        let mut extra = vec![0u32; n];
+        let mut wrong_tick = vec![0u32; n];
         let mut remaining = owed.iter().filter(|o| **o).count();
-        let mut notified = Vec::with_capacity(self.links.len());
+        let mut notified = Vec::with_capacity(n);
+        let deadline = Instant::now() + self.robot_timeout;
+        let deaths_id = deaths_event_id(n as u32);
+        let mut look_at_deaths = true;
         let mut first = true;
-        while remaining > 0 {
+        loop {
+            // A robot whose process died is owed nothing: the world destroys it.
+            if look_at_deaths {
+                self.read_deaths()?;
+                look_at_deaths = false;
+            }
+            for index in 0..n {
+                if self.dead[index] {
+                    commands[index] = ForwardedCommand::without_command(CommandStatus::Died);
+                    if owed[index] {
+                        owed[index] = false;
+                        remaining -= 1;
+                    }
+                }
+            }
+            if remaining == 0 {
+                break;
+            }
+            let now = Instant::now();
+            if now >= deadline {
+                // Past the deadline: the world destroys the silent ones and
+                // the orchestrator kills their processes.
+                for index in (0..n).filter(|i| owed[*i]) {
+                    commands[index] = ForwardedCommand::without_command(CommandStatus::TimedOut);
+                }
+                break;
+            }
             notified.clear();
             let woke = self
                 .command_ready
                 .timed_wait(
-                    |activation| notified.push(activation.id.as_value()),
-                    GATHER_POLL,
+                    |activation| {
+                        let id = activation.id.as_value();
+                        if id == deaths_id {
+                            look_at_deaths = true;
+                        } else if (1..=n).contains(&id) {
+                            notified.push(id);
+                        }
+                    },
+                    GATHER_POLL.min(deadline - now),
                 )
                 .map_err(|e| failed("waiting for commands", e))?;
             // After a quiet poll (or on the first pass, for answers that came
             // before we listened) look at every robot still owed.
             if woke == 0 || first {
-                notified.extend((1..=self.links.len()).filter(|id| owed[id - 1]));
+                notified.extend((1..=n).filter(|id| owed[id - 1]));
             }
             first = false;
             for &id in &notified {
-                let Some(index) = id.checked_sub(1).filter(|i| *i < owed.len()) else {
-                    continue;
-                };
+                let index = id - 1;
                 if !owed[index] {
                     continue;
                 }
-                if let Some(command) = self.latest_for(index, tick)? {
+                let (command, wrong, duplicates) = self.latest_for(index, tick)?;
+                wrong_tick[index] += wrong;
+                extra[index] += duplicates;
+                if let Some(command) = command {
                     commands[index] = command;
                     owed[index] = false;
                     remaining -= 1;
                 }
             }
         }
+        for (index, command) in commands.iter_mut().enumerate() {
+            command.wrong_tick = wrong_tick[index];
+            command.extra = extra[index];
+        }
         Ok(commands)
     }
 
-    fn latest_for(&self, index: usize, tick: u64) -> Result<Option<ForwardedCommand>, RadarError> {
+    /// Marks the robots the orchestrator reported dead in this run.
+    fn read_deaths(&mut self) -> Result<(), RadarError> {
+        while let Some(sample) = self
+            .deaths
+            .receive()
+            .map_err(|e| failed("receiving a death notice", e))?
+        {
+            let notice = *sample.payload();
+            if notice.run == self.run
+                && let Some(dead) = (notice.robot as usize)
+                    .checked_sub(1)
+                    .and_then(|i| self.dead.get_mut(i))
+            {
+                *dead = true;
+            }
+        }
+        Ok(())
+    }
+
+    /// The robot's command for this tick, if it sent one; how many commands
+    /// for another run or tick it sent; and how many more for this tick
+    /// than the one the protocol allows (a flood: the command service keeps
+    /// the newest few, so this counts at most that many per look).
+    fn latest_for(
+        &self,
+        index: usize,
+        tick: u64,
+    ) -> Result<(Option<ForwardedCommand>, u32, u32), RadarError> {
         let mut found = None;
+        let mut wrong = 0;
+        let mut duplicates = 0;
         while let Some(sample) = self.links[index]
             .commands
             .receive()
@@ -295,13 +377,18 @@ impl Radar {
         {
             let command = *sample.payload();
             if command.run == self.run && command.tick == tick {
+                if found.is_some() {
+                    duplicates += 1;
+                }
                 found = Some(ForwardedCommand::received(
                     command.velocity_km_s,
                     command.next_range_km,
                 ));
+            } else {
+                wrong += 1;
             }
         }
-        Ok(found)
+        Ok((found, wrong, duplicates))
     }
 
     fn forward(&self, tick: u64, commands: &[ForwardedCommand]) -> Result<(), RadarError> {

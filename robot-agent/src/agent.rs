@@ -63,9 +63,28 @@ pub fn controller_of(id: RobotId, config: &RunConfig) -> ControllerParams {
     }
 }
 
+/// What a robot does with the command its controller decided. A real
+/// robot sends it; the test fixtures (tests/fixtures/agents/) misbehave.
+pub enum Act {
+    Send(Command),
+    /// Send this command and then these too, all for the same tick or not.
+    Flood(Command, Vec<Command>),
+    /// Stay alive and never answer again.
+    Hang,
+}
+
 /// Serves runs until the radar says the processes are shutting down;
 /// returns the ticks answered.
 pub fn run(domain: &Domain, config: &AgentConfig) -> Result<u64, AgentError> {
+    run_with(domain, config, Act::Send)
+}
+
+/// [`run`], with `act` deciding what becomes of each command.
+pub fn run_with(
+    domain: &Domain,
+    config: &AgentConfig,
+    mut act: impl FnMut(Command) -> Act,
+) -> Result<u64, AgentError> {
     let id = config.id;
     let services = Services::new(
         &format!("robot-{id}"),
@@ -129,14 +148,24 @@ pub fn run(domain: &Domain, config: &AgentConfig) -> Result<u64, AgentError> {
             );
             drop(sample);
             let decision = decide(&controller, &relative, header.range_km);
-            command
-                .send_copy(Command {
-                    run,
-                    tick: header.tick,
-                    velocity_km_s: decision.velocity_km_s.to_array(),
-                    next_range_km: decision.next_range_km,
-                })
-                .map_err(|e| failed(id, "sending the command", e))?;
+            let decided = Command {
+                run,
+                tick: header.tick,
+                velocity_km_s: decision.velocity_km_s.to_array(),
+                next_range_km: decision.next_range_km,
+            };
+            let (first, more) = match act(decided) {
+                Act::Send(c) => (c, Vec::new()),
+                Act::Flood(c, more) => (c, more),
+                Act::Hang => loop {
+                    std::thread::sleep(std::time::Duration::from_secs(3600));
+                },
+            };
+            for c in std::iter::once(first).chain(more) {
+                command
+                    .send_copy(c)
+                    .map_err(|e| failed(id, "sending the command", e))?;
+            }
             command_ready
                 .notify_with_custom_event_id(EventId::new(id as usize))
                 .map_err(|e| failed(id, "notifying the radar", e))?;

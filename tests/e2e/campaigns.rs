@@ -278,7 +278,7 @@ fn bad_campaigns_are_refused_with_exit_2() {
 }
 
 #[test]
-fn a_run_whose_robot_dies_is_recorded_as_failed_and_the_campaign_goes_on() {
+fn a_run_whose_radar_dies_is_recorded_as_failed_and_the_campaign_goes_on() {
     let out = TempDir::new("death");
     let child = campaign("two-n-campaign.toml", out.path(), &["--jobs", "1"])
         .spawn()
@@ -286,11 +286,11 @@ fn a_run_whose_robot_dies_is_recorded_as_failed_and_the_campaign_goes_on() {
     let victim = wait_for(Duration::from_secs(30), || {
         children_of(child.id())
             .into_iter()
-            .find(|(_, c)| c.starts_with("robot-agent ") && c.contains(" --id 2 "))
+            .find(|(_, c)| c.starts_with("radar-emulator "))
             .map(|(p, _)| p)
             .ok_or(())
     })
-    .expect("a robot of the campaign appeared");
+    .expect("a radar of the campaign appeared");
     send("KILL", victim);
     let result = wait_with_deadline(child, Duration::from_secs(120));
     assert!(result.status.success(), "{}", stderr(&result));
@@ -300,11 +300,11 @@ fn a_run_whose_robot_dies_is_recorded_as_failed_and_the_campaign_goes_on() {
     assert_eq!(
         failed.len(),
         1,
-        "exactly the run that lost its robot: {failed:?}"
+        "exactly the run that lost its radar: {failed:?}"
     );
     let reason = failed[0]["reason"].as_str().unwrap();
     assert!(
-        reason.contains("robot-agent 2") && reason.contains("SIGKILL"),
+        reason.contains("radar-emulator") && reason.contains("SIGKILL"),
         "{reason}"
     );
     let csv = std::fs::read_to_string(out.path().join("table.csv")).unwrap();

@@ -50,25 +50,6 @@ fn every_robot_is_its_own_named_process() {
 }
 
 #[test]
-fn a_robot_killed_mid_run_ends_the_run_with_exit_3_and_no_leak() {
-    let tag = fresh_tag("kill");
-    let long = fixture_path("long.toml");
-    let child = swarm(&tag, &["run", long.to_str().unwrap(), "--json"])
-        .spawn()
-        .unwrap();
-    let pid = robot_pid(&tag, 2);
-    std::thread::sleep(Duration::from_millis(300));
-    send("KILL", pid);
-    let out = wait_with_deadline(child, Duration::from_secs(30));
-    assert_eq!(out.status.code(), Some(3), "{}", stderr(&out));
-    let err = stderr(&out);
-    assert!(err.contains("robot-agent 2"), "{err}");
-    assert!(err.contains("SIGKILL"), "{err}");
-    assert!(out.stdout.is_empty(), "a failed run printed a result");
-    assert_clean(&tag);
-}
-
-#[test]
 fn the_world_dying_ends_the_run_naming_it() {
     let tag = fresh_tag("world");
     let long = fixture_path("long.toml");

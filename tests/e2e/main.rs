@@ -3,6 +3,7 @@
 //! that nothing of its runs survives them.
 
 mod campaigns;
+mod failures;
 mod harness;
 mod lifecycle;
 mod runs;

@@ -3,5 +3,6 @@
 //! publishes frames and gathers commands.
 
 pub mod cli;
+pub mod graph;
 pub mod server;
 pub mod world;

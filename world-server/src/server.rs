@@ -10,7 +10,7 @@ use iceoryx2::port::notifier::Notifier;
 use iceoryx2::prelude::EventId;
 use swarm_protocol::services::{CommandsSubscriber, FramePublisher, Ipc, control, world_ready_id};
 use swarm_protocol::{
-    BodyState, Domain, ForwardedCommand, FrameHeader, Placement, RunConfig, RunStatus,
+    BodyState, Domain, FailureSpec, ForwardedCommand, FrameHeader, Placement, RunConfig, RunStatus,
     ServiceError, Services,
 };
 
@@ -114,6 +114,7 @@ pub fn run(domain: &Domain, robots: u32) -> Result<u64, WorldError> {
     let frame_ready = services.frame_ready_notifier()?;
     let control = services.control_listener()?;
     let configs = services.config_subscriber()?;
+    let failures_in = services.failures_subscriber()?;
     let mut driver = Lockstep::new(&services)?;
     services
         .ready_notifier()?
@@ -140,12 +141,29 @@ pub fn run(domain: &Domain, robots: u32) -> Result<u64, WorldError> {
             });
         }
         last_run = config.run;
+        // The run's failure schedule, published with its config.
+        let mut failures = Vec::new();
+        while let Some(sample) = failures_in
+            .receive()
+            .map_err(|e| failed("receiving the failure schedule", e))?
+        {
+            if sample.user_header().run == config.run {
+                failures = sample.payload().to_vec();
+            }
+        }
         let world = World::new(params_of(&config, &placements));
-        run_one(config.run, world, &frames, &frame_ready, &mut driver)?;
+        run_one(
+            config.run,
+            world,
+            &failures,
+            &frames,
+            &frame_ready,
+            &mut driver,
+        )?;
         runs += 1;
     }
     // Tell the radar (and through it the robots) to leave too.
-    publish(&frames, last_run, 0, RunStatus::Shutdown, &[])?;
+    publish(&frames, last_run, 0, RunStatus::Shutdown, &[], 0)?;
     frame_ready
         .notify()
         .map_err(|e| failed("notifying the radar", e))?;
@@ -158,6 +176,7 @@ fn publish(
     tick: u64,
     status: RunStatus,
     bodies: &[Body],
+    no_cut_vertex: u32,
 ) -> Result<(), WorldError> {
     let sample = frames
         .loan_slice_uninit(bodies.len())
@@ -169,6 +188,8 @@ fn publish(
         published_ns: swarm_protocol::world_to_all::monotonic_ns(),
         status: status as u32,
         robots: bodies.len() as u32,
+        no_cut_vertex,
+        _reserved: 0,
     };
     sample.send().map_err(|e| failed("publishing a frame", e))?;
     Ok(())
@@ -178,14 +199,24 @@ fn publish(
 fn run_one(
     run: u64,
     mut world: World,
+    failures: &[FailureSpec],
     frames: &FramePublisher,
     frame_ready: &Notifier<Ipc>,
     driver: &mut impl TickDriver,
 ) -> Result<(), WorldError> {
     let robots = world.params().robots as usize;
     loop {
+        // Scheduled kills take effect at the start of their tick.
+        let no_cut_vertex = world.apply_failures(failures);
         let status = world.status();
-        publish(frames, run, world.tick(), status, world.bodies())?;
+        publish(
+            frames,
+            run,
+            world.tick(),
+            status,
+            world.bodies(),
+            no_cut_vertex,
+        )?;
         frame_ready
             .notify()
             .map_err(|e| failed("notifying the radar", e))?;

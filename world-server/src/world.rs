@@ -11,7 +11,9 @@
 use glam::DVec3;
 use rand::RngExt;
 use swarm_protocol::streams::{Purpose, gaussian3, stream};
-use swarm_protocol::{BodyState, ForwardedCommand, RunStatus};
+use swarm_protocol::{
+    BodyState, CommandStatus, DeathCause, FailureKind, FailureSpec, ForwardedCommand, RunStatus,
+};
 
 /// Relative slack on the speed bound, so that a command of exactly Ms that
 /// picked up rounding on its way is not counted as over-speed.
@@ -96,6 +98,10 @@ pub struct Body {
     pub nonfinite_commands: u32,
     pub overspeed_commands: u32,
     pub invalid_range_commands: u32,
+    pub wrong_tick_commands: u32,
+    pub flood_commands: u32,
+    /// Why it is dead ([`DeathCause::Alive`] while it is not).
+    pub death_cause: DeathCause,
 }
 
 impl From<&Body> for BodyState {
@@ -107,11 +113,35 @@ impl From<&Body> for BodyState {
             nonfinite_commands: body.nonfinite_commands,
             overspeed_commands: body.overspeed_commands,
             invalid_range_commands: body.invalid_range_commands,
+            wrong_tick_commands: body.wrong_tick_commands,
+            flood_commands: body.flood_commands,
+            death_cause: body.death_cause as u32,
+            _reserved: 0,
         }
     }
 }
 
 impl Body {
+    fn destroy(&mut self, cause: DeathCause) {
+        self.alive = false;
+        self.death_cause = cause;
+    }
+
+    /// A live robot at `position` with range `range_km` and clean counters.
+    pub fn new(position: DVec3, range_km: f64) -> Self {
+        Self {
+            position,
+            range_km,
+            alive: true,
+            nonfinite_commands: 0,
+            overspeed_commands: 0,
+            invalid_range_commands: 0,
+            wrong_tick_commands: 0,
+            flood_commands: 0,
+            death_cause: DeathCause::Alive,
+        }
+    }
+
     /// The velocity the world applies for `command`: zero when missing or
     /// non-finite, scaled down to `max_speed` when too fast.
     fn accept_velocity(&mut self, command: &ForwardedCommand, max_speed: f64) -> DVec3 {
@@ -165,14 +195,7 @@ impl World {
     pub fn new(params: WorldParams) -> World {
         let bodies = initial_positions(&params)
             .into_iter()
-            .map(|position| Body {
-                position,
-                range_km: params.initial_range_km,
-                alive: true,
-                nonfinite_commands: 0,
-                overspeed_commands: 0,
-                invalid_range_commands: 0,
-            })
+            .map(|position| Body::new(position, params.initial_range_km))
             .collect();
         World {
             params,
@@ -220,6 +243,21 @@ impl World {
                 .get(index)
                 .copied()
                 .unwrap_or(ForwardedCommand::MISSING);
+            body.wrong_tick_commands += command.wrong_tick;
+            body.flood_commands += command.extra;
+            // A robot whose process died, or that missed its deadline, is
+            // destroyed now: it moves no more.
+            match command.status() {
+                Some(CommandStatus::Died) => {
+                    body.destroy(DeathCause::Died);
+                    continue;
+                }
+                Some(CommandStatus::TimedOut) => {
+                    body.destroy(DeathCause::TimedOut);
+                    continue;
+                }
+                _ => {}
+            }
             // The anchor's command is ignored altogether (MODEL.md: it runs
             // no controller), but the world's noise still moves it (eq. 10).
             let velocity = if id == p.anchor {
@@ -238,12 +276,48 @@ impl World {
 
     /// Marks robot `id` destroyed: it no longer moves, is no longer detected
     /// and no longer counts for rendezvous. Unknown ids are ignored.
-    pub fn kill(&mut self, id: u32) {
+    pub fn kill(&mut self, id: u32, cause: DeathCause) {
         if let Some(body) = (id as usize)
             .checked_sub(1)
             .and_then(|i| self.bodies.get_mut(i))
+            && body.alive
         {
-            body.alive = false;
+            body.destroy(cause);
+        }
+    }
+
+    /// Applies the failures scheduled for the current tick, at its start
+    /// (before the rendezvous test): victims are chosen from the true graph
+    /// and the seed alone, so a lockstep run kills the same robots every
+    /// time. Returns how many cut-vertex kills found no cut vertex.
+    pub fn apply_failures(&mut self, failures: &[FailureSpec]) -> u32 {
+        let (seed, tick) = (self.params.seed, self.tick);
+        let mut no_cut_vertex = 0;
+        for f in failures.iter().filter(|f| f.tick == tick) {
+            match f.kind() {
+                Some(FailureKind::Robot) => self.kill(f.target, DeathCause::Scheduled),
+                Some(FailureKind::CutVertex) => {
+                    match crate::graph::choose_cut_vertex(&self.bodies, seed, tick) {
+                        Some(index) => self.kill(index as u32 + 1, DeathCause::CutVertex),
+                        None => {
+                            no_cut_vertex += 1;
+                            if f.fallback_random != 0 {
+                                self.kill_random(1, DeathCause::Random);
+                            }
+                        }
+                    }
+                }
+                Some(FailureKind::Random) => self.kill_random(f.count as usize, DeathCause::Random),
+                None => {}
+            }
+        }
+        no_cut_vertex
+    }
+
+    fn kill_random(&mut self, count: usize, cause: DeathCause) {
+        let alive: Vec<bool> = self.bodies.iter().map(|b| b.alive).collect();
+        for index in crate::graph::choose_random(&alive, count, self.params.seed, self.tick, &[]) {
+            self.kill(index as u32 + 1, cause);
         }
     }
 
@@ -550,9 +624,9 @@ mod tests {
             ..params(3)
         });
         assert_eq!(w.status(), RunStatus::Running);
-        w.kill(3);
-        w.kill(0); // unknown ids are ignored
-        w.kill(99);
+        w.kill(3, DeathCause::Scheduled);
+        w.kill(0, DeathCause::Scheduled); // unknown ids are ignored
+        w.kill(99, DeathCause::Scheduled);
         assert_eq!(w.status(), RunStatus::Rendezvous);
         let frozen = w.bodies()[2];
         w.step(&[
@@ -567,15 +641,13 @@ mod tests {
     #[test]
     fn states_mirror_the_bodies() {
         let mut w = World::new(params(3));
-        w.kill(2);
+        w.kill(2, DeathCause::Scheduled);
         w.step(&[go([f64::NAN; 3], 60.0); 3]);
         let mut out = [BodyState {
             position_km: [0.0; 3],
             range_km: 0.0,
             alive: 7,
-            nonfinite_commands: 0,
-            overspeed_commands: 0,
-            invalid_range_commands: 0,
+            ..BodyState::default()
         }; 3];
         w.write_states(&mut out);
         for (s, b) in out.iter().zip(w.bodies()) {

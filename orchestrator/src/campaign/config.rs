@@ -7,6 +7,7 @@
 //! A grid key is a dotted scenario key, set with [`scenario::set_key`], the
 //! same code as `swarm run --set`.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
@@ -63,6 +64,8 @@ pub struct Campaign {
     pub seed: u64,
     /// The grid's keys in file order, each with its values in file order.
     pub axes: Vec<(String, Vec<Value>)>,
+    /// Names for some axes' values (`[labels]`).
+    pub labels: BTreeMap<String, Vec<String>>,
     /// The grid's product, the first axis varying slowest.
     pub cells: Vec<Cell>,
     /// The base scenario table (the file's or the inline one) before any
@@ -77,6 +80,8 @@ pub struct Cell {
     pub index: usize,
     /// One (key, value) per axis, in axis order.
     pub settings: Vec<(String, Value)>,
+    /// Each setting as the tables show it (its `[labels]` name, or the value).
+    pub shown: Vec<String>,
     /// Base + settings, validated; the runner replaces the seed per run.
     pub scenario: Scenario,
     pub paper: Option<PaperValues>,
@@ -98,7 +103,15 @@ impl Cell {
     pub fn label(&self) -> String {
         self.settings
             .iter()
-            .map(|(key, value)| format!("{key}={}", value_text(value)))
+            .enumerate()
+            .map(|(i, (key, value))| {
+                let shown = self
+                    .shown
+                    .get(i)
+                    .cloned()
+                    .unwrap_or_else(|| value_text(value));
+                format!("{key}={shown}")
+            })
             .collect::<Vec<_>>()
             .join(" ")
     }
@@ -166,6 +179,10 @@ struct CampaignFile {
     base: Option<Table>,
     #[serde(default)]
     grid: Table,
+    /// Names for a grid axis's values in the tables, e.g. `failure =
+    /// ["none", "1 random"]`: one per value.
+    #[serde(default)]
+    labels: BTreeMap<String, Vec<String>>,
     #[serde(default)]
     paper: Vec<PaperRow>,
 }
@@ -245,6 +262,38 @@ pub fn from_toml_str(
     let axes = axes(&file.grid, &base, &invalid, &scenario_error)?;
     let mut cells = cells(&axes, &base, &base_origin, &invalid, &scenario_error)?;
     attach_paper(&file.paper, &mut cells, &invalid)?;
+    for (key, names) in &file.labels {
+        let Some((_, values)) = axes.iter().find(|(k, _)| k == key) else {
+            return Err(invalid(
+                &format!("labels.{key}"),
+                &"…",
+                "no such grid key".into(),
+            ));
+        };
+        if names.len() != values.len() {
+            return Err(invalid(
+                &format!("labels.{key}"),
+                &names.len(),
+                format!("needs one name per grid value ({})", values.len()),
+            ));
+        }
+    }
+    for cell in &mut cells {
+        cell.shown = cell
+            .settings
+            .iter()
+            .map(|(key, value)| {
+                let position = axes
+                    .iter()
+                    .find(|(k, _)| k == key)
+                    .and_then(|(_, values)| values.iter().position(|v| v == value));
+                match (file.labels.get(key), position) {
+                    (Some(names), Some(i)) => names[i].clone(),
+                    _ => value_text(value),
+                }
+            })
+            .collect();
+    }
 
     Ok(Campaign {
         name,
@@ -252,6 +301,7 @@ pub fn from_toml_str(
         runs,
         seed: file.seed.unwrap_or(1),
         axes,
+        labels: file.labels,
         cells,
         base,
     })
@@ -395,6 +445,7 @@ fn cells(
             }
             let mut cell = Cell {
                 index,
+                shown: Vec::new(),
                 settings,
                 scenario: Scenario::default(),
                 paper: None,
@@ -504,6 +555,19 @@ impl Campaign {
             .map(|(key, values)| (key.clone(), Value::Array(values.clone())))
             .collect();
         root.insert("grid".into(), Value::Table(grid));
+        if !self.labels.is_empty() {
+            let labels: Table = self
+                .labels
+                .iter()
+                .map(|(k, v)| {
+                    (
+                        k.clone(),
+                        Value::Array(v.iter().map(|s| Value::from(s.as_str())).collect()),
+                    )
+                })
+                .collect();
+            root.insert("labels".into(), Value::Table(labels));
+        }
         let paper: Vec<Value> = self
             .cells
             .iter()

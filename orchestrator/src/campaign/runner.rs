@@ -434,18 +434,20 @@ fn worker(
         let scenario = cell.scenario_for_run(run_seed(campaign.seed, task.run));
         if pool
             .as_ref()
-            .is_some_and(|p| fresh_processes || p.robots() != scenario.robots || !p.is_usable())
+            .is_some_and(|p| fresh_processes || !p.serves(&scenario))
             && let Some(old) = pool.take()
         {
             old.close();
         }
         let result = match pool.as_mut() {
             Some(p) => p.run(&scenario, options, interrupted),
-            None => Pool::start(scenario.robots, options, interrupted).and_then(|mut p| {
-                let r = p.run(&scenario, options, interrupted);
-                pool = Some(p);
-                r
-            }),
+            None => Pool::start(scenario.robots, &scenario.agent, options, interrupted).and_then(
+                |mut p| {
+                    let r = p.run(&scenario, options, interrupted);
+                    pool = Some(p);
+                    r
+                },
+            ),
         };
         if matches!(result, Err(RunError::Interrupted { .. })) {
             break;

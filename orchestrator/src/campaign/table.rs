@@ -5,7 +5,7 @@
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
-use super::config::{Campaign, PaperValues, value_text};
+use super::config::{Campaign, PaperValues};
 use super::record::RunRecord;
 use super::stats::{Z95, mean_interval, wilson_interval};
 
@@ -30,7 +30,23 @@ pub struct CellStats {
     pub tr_half_width: f64,
     /// m(Tc): mean wall-clock seconds of ticking.
     pub tc_mean: f64,
+    /// Mean robots destroyed per completed run.
+    pub deaths_mean: f64,
+    /// m(split): share of completed runs whose true graph split.
+    pub split: f64,
+    /// m(recovered): share of the runs that split in which every split
+    /// recovered (NaN when none split).
+    pub recovered: f64,
+    /// Mean time to recover (s) over the runs that split and recovered.
+    pub ttr_mean: f64,
     pub paper: Option<PaperValues>,
+}
+
+impl CellStats {
+    /// Whether the failure columns say anything (a run lost a robot or split).
+    fn has_failures(&self) -> bool {
+        self.deaths_mean > 0.0 || self.split > 0.0
+    }
 }
 
 /// One [`CellStats`] per cell, in cell order. Records are matched to cells
@@ -65,12 +81,28 @@ pub fn cell_stats(campaign: &Campaign, records: &[RunRecord]) -> Vec<CellStats> 
                 .collect();
             let tr = mean_interval(&tr, Z95);
             let tc: Vec<f64> = completed.iter().map(|s| s.wall_s).collect();
+            let deaths: Vec<f64> = completed.iter().map(|s| s.deaths.len() as f64).collect();
+            let split: Vec<f64> = completed
+                .iter()
+                .map(|s| f64::from(u8::from(s.split)))
+                .collect();
+            let recovered: Vec<f64> = completed
+                .iter()
+                .filter(|s| s.split)
+                .map(|s| f64::from(u8::from(s.recovered)))
+                .collect();
+            let ttr: Vec<f64> = completed
+                .iter()
+                .filter(|s| s.split && s.recovered)
+                .filter_map(|s| s.time_to_recover_s)
+                .collect();
             CellStats {
                 cell: cell.label(),
                 settings: cell
                     .settings
                     .iter()
-                    .map(|(key, value)| (key.clone(), value_text(value)))
+                    .zip(&cell.shown)
+                    .map(|((key, _), shown)| (key.clone(), shown.clone()))
                     .collect(),
                 runs: n,
                 failed: runs.len() - n,
@@ -84,6 +116,10 @@ pub fn cell_stats(campaign: &Campaign, records: &[RunRecord]) -> Vec<CellStats> 
                 tr_mean: tr.mean,
                 tr_half_width: tr.half_width,
                 tc_mean: mean_interval(&tc, Z95).mean,
+                deaths_mean: mean_interval(&deaths, Z95).mean,
+                split: mean_interval(&split, Z95).mean,
+                recovered: mean_interval(&recovered, Z95).mean,
+                ttr_mean: mean_interval(&ttr, Z95).mean,
                 paper: cell.paper,
             }
         })
@@ -94,6 +130,7 @@ pub fn cell_stats(campaign: &Campaign, records: &[RunRecord]) -> Vec<CellStats> 
 /// when the campaign has any.
 pub fn table_markdown(campaign: &Campaign, stats: &[CellStats]) -> String {
     let with_paper = stats.iter().any(|s| s.paper.is_some());
+    let with_failures = stats.iter().any(CellStats::has_failures);
     let mut header: Vec<String> = campaign.axes.iter().map(|(key, _)| key.clone()).collect();
     header.extend(
         [
@@ -105,6 +142,10 @@ pub fn table_markdown(campaign: &Campaign, stats: &[CellStats]) -> String {
         ]
         .map(String::from),
     );
+    if with_failures {
+        header
+            .extend(["deaths", "m(split)", "m(recovered)", "time to recover s"].map(String::from));
+    }
     if with_paper {
         header.extend(["paper m(S)", "paper m(Tr) s", "paper m(Tc) s"].map(String::from));
     }
@@ -137,6 +178,12 @@ pub fn table_markdown(campaign: &Campaign, stats: &[CellStats]) -> String {
             format!("{:.1} ± {:.1}", s.tr_mean, s.tr_half_width)
         });
         cells.push(fixed(s.tc_mean, 3));
+        if with_failures {
+            cells.push(fixed(s.deaths_mean, 2));
+            cells.push(fixed(s.split, 3));
+            cells.push(fixed(s.recovered, 3));
+            cells.push(fixed(s.ttr_mean, 1));
+        }
         if with_paper {
             let paper = s.paper.unwrap_or_default();
             for value in [paper.success, paper.rendezvous_time_s, paper.wall_s] {
@@ -149,6 +196,12 @@ pub fn table_markdown(campaign: &Campaign, stats: &[CellStats]) -> String {
              m(Tr): mean rendezvous time, a run that did not meet counting as the horizon T, \
              ± 1.96·sd/√n. m(Tc): mean wall-clock time of the ticking. \
              Runs that could not complete are counted under `failed` and left out of the means.\n";
+    if with_failures {
+        text += "deaths: mean robots destroyed per run. m(split): share of runs whose true graph's \
+                 weak components grew at some tick. m(recovered): share of the runs that split \
+                 in which every split was followed by one component again. Time to recover: the \
+                 last split's, mean over the runs that recovered.\n";
+    }
     text
 }
 
@@ -168,6 +221,10 @@ pub fn table_csv(stats: &[CellStats]) -> String {
             "tr_mean",
             "tr_half_width",
             "tc_mean",
+            "deaths_mean",
+            "split",
+            "recovered",
+            "ttr_mean",
             "paper_success",
             "paper_tr",
             "paper_tc",
@@ -193,6 +250,10 @@ pub fn table_csv(stats: &[CellStats]) -> String {
             Some(s.tr_mean),
             Some(s.tr_half_width),
             Some(s.tc_mean),
+            Some(s.deaths_mean),
+            Some(s.split),
+            Some(s.recovered),
+            Some(s.ttr_mean),
             paper.success,
             paper.rendezvous_time_s,
             paper.wall_s,
@@ -247,6 +308,12 @@ mod tests {
             radar_energy: BTreeMap::new(),
             corrected_commands: Corrections::default(),
             corrected_commands_by_robot: BTreeMap::new(),
+            deaths: Vec::new(),
+            no_cut_vertex_ticks: Vec::new(),
+            split: false,
+            recovered: false,
+            time_to_recover_s: None,
+            splits: Vec::new(),
         }
     }
 
@@ -355,14 +422,15 @@ mod tests {
             lines,
             [
                 "cell,controller.kind,robots,runs,failed,success,success_lo,success_hi,\
-                 tr_mean,tr_half_width,tc_mean,paper_success,paper_tr,paper_tc",
+                 tr_mean,tr_half_width,tc_mean,deaths_mean,split,recovered,ttr_mean,\
+                 paper_success,paper_tr,paper_tc",
                 &format!(
-                    "controller.kind=P robots=5,P,5,4,1,0.75,{},{},135,{},0.25,1,70,0.1",
+                    "controller.kind=P robots=5,P,5,4,1,0.75,{},{},135,{},0.25,0,0,,,1,70,0.1",
                     stats_of(&campaign).success_lo,
                     stats_of(&campaign).success_hi,
                     stats_of(&campaign).tr_half_width
                 ),
-                "controller.kind=R robots=5,R,5,0,0,,0,1,,,,,,",
+                "controller.kind=R robots=5,R,5,0,0,,0,1,,,,,,,,,,",
             ]
         );
         assert_eq!(csv_field("plain"), "plain");
