@@ -69,9 +69,8 @@ fn memory_kb(pid: u32) -> Option<(u64, u64)> {
 
 /// Watches the tagged run's robot 2 and keeps the largest RSS/PSS seen.
 fn watch_robot_memory(tag: String, stop: Arc<AtomicBool>, peak: Arc<Mutex<(u64, u64)>>) {
-    let stem = format!("{}{tag}_", swarm_protocol::domain::PREFIX_STEM);
     while !stop.load(Ordering::Relaxed) {
-        for p in crate::procs::in_domains(&stem) {
+        for p in crate::procs::in_domains(&tag) {
             if p.cmdline.starts_with("robot-agent ")
                 && p.cmdline.contains(" --id 2 ")
                 && let Some((rss, pss)) = memory_kb(p.pid)

@@ -104,6 +104,7 @@ fn run_command(args: &RunArgs) -> u8 {
         eprintln!("swarm: bad --domain-tag {tag:?}: use 1 to 10 lowercase letters, digits or '_'");
         return exit_codes::BAD_INPUT;
     }
+    swarm_protocol::domain::remove_stale(None);
     let interrupted = interrupt_flag();
     let mut options = RunOptions::new(executable);
     options.domain_tag = args.domain_tag.clone();

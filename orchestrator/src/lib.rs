@@ -11,6 +11,7 @@ pub mod exit_codes;
 pub mod failures;
 pub mod output;
 pub mod procs;
+pub mod recording;
 pub mod run;
 pub mod scenario;
 pub mod score;

@@ -26,13 +26,17 @@ pub fn processes() -> Vec<Process> {
         .collect()
 }
 
-/// The processes whose command line names a domain with this prefix stem
-/// (`iox2_sw_TAG_`): the children of the runs so tagged.
-pub fn in_domains(stem: &str) -> Vec<Process> {
-    let needle = format!("--domain {stem}");
+/// The processes whose command line names a domain tagged `tag`: the
+/// children of the runs so tagged.
+pub fn in_domains(tag: &str) -> Vec<Process> {
     processes()
         .into_iter()
-        .filter(|p| p.cmdline.contains(&needle))
+        .filter(|p| {
+            p.cmdline
+                .split_once("--domain ")
+                .and_then(|(_, rest)| rest.split_whitespace().next())
+                .is_some_and(|prefix| swarm_protocol::domain::has_tag(prefix, tag))
+        })
         .collect()
 }
 

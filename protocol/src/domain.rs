@@ -19,7 +19,7 @@ pub const PREFIX_STEM: &str = "iox2_sw_";
 /// iceoryx2 names a listener's Unix socket root + prefix + a 39-digit id +
 /// ".event", and a socket path has at most 107 bytes: root and prefix
 /// together must stay within this.
-const MAX_ROOT_AND_PREFIX: usize = 60;
+const MAX_ROOT_AND_PREFIX: usize = 62;
 
 /// A domain tag: 1 to 10 lowercase letters, digits or '_'.
 pub fn valid_tag(tag: &str) -> bool {
@@ -102,7 +102,7 @@ impl Domain {
         static COUNTER: AtomicU32 = AtomicU32::new(0);
         let tag = match tag {
             Some(t) if !valid_tag(t) => return Err(DomainError::InvalidTag(t.to_string())),
-            Some(t) => format!("{t}_"),
+            Some(t) => format!("_{t}"),
             None => String::new(),
         };
         let base = base
@@ -111,10 +111,12 @@ impl Domain {
             .join("swarm");
         loop {
             let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-            let id = format!("{:x}{n:x}", std::process::id());
+            // The id comes first and names the orchestrator's pid, so a
+            // later run can tell whether its owner is still alive.
+            let id = format!("{:x}p{n:x}", std::process::id());
             let domain = Self::new(
-                format!("{PREFIX_STEM}{tag}{id}_"),
-                base.join(format!("{tag}{id}")),
+                format!("{PREFIX_STEM}{id}{tag}_"),
+                base.join(format!("{id}{tag}")),
             )?;
             if domain.shm_entries().is_empty() && !domain.root.exists() {
                 return Ok(domain);
@@ -191,6 +193,67 @@ impl Domain {
     }
 }
 
+/// Removes the domains that orchestrators which no longer exist left
+/// behind (one SIGKILLed leaves its domain's files: its children die with
+/// it, but nobody removes them). A domain is stale when the pid in its name
+/// is not a live process. Returns the prefixes removed.
+pub fn remove_stale(base: Option<&Path>) -> Vec<String> {
+    let Ok(dir) = std::fs::read_dir(SHM_DIR) else {
+        return Vec::new();
+    };
+    let mut stale = std::collections::BTreeSet::new();
+    for entry in dir.filter_map(Result::ok) {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if let Some((id, owner)) = domain_id(&name)
+            && owner != std::process::id()
+            && !Path::new(&format!("/proc/{owner}")).exists()
+        {
+            stale.insert(id.to_string());
+        }
+    }
+    let base = base
+        .map(Path::to_path_buf)
+        .unwrap_or_else(std::env::temp_dir)
+        .join("swarm");
+    let roots: Vec<PathBuf> = std::fs::read_dir(&base)
+        .map(|d| d.filter_map(Result::ok).map(|e| e.path()).collect())
+        .unwrap_or_default();
+    for id in &stale {
+        // The id is unique to one domain: every file and folder named by it
+        // is that domain's, whatever its tag.
+        for path in shm_entries_with_prefix(&format!("{PREFIX_STEM}{id}_")) {
+            let _ = std::fs::remove_file(path);
+        }
+        for root in &roots {
+            let name = root.file_name().map(|n| n.to_string_lossy().into_owned());
+            if name.is_some_and(|n| n == *id || n.starts_with(&format!("{id}_"))) {
+                let _ = std::fs::remove_dir_all(root);
+            }
+        }
+    }
+    stale.into_iter().collect()
+}
+
+/// The id of a domain file's name (`iox2_sw_<pid>p<n>_...`) and the pid in it.
+fn domain_id(name: &str) -> Option<(&str, u32)> {
+    let id = name.strip_prefix(PREFIX_STEM)?.split('_').next()?;
+    let (pid, n) = id.split_once('p')?;
+    let hex = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_hexdigit());
+    if !hex(pid) || !hex(n) {
+        return None;
+    }
+    Some((id, u32::from_str_radix(pid, 16).ok()?))
+}
+
+/// Whether a domain prefix, a /dev/shm name or a root folder's name
+/// belongs to a domain tagged `tag`.
+pub fn has_tag(name: &str, tag: &str) -> bool {
+    let name = name.strip_prefix(PREFIX_STEM).unwrap_or(name);
+    let mut parts = name.split('_');
+    parts.next();
+    parts.next() == Some(tag)
+}
+
 /// Entries of /dev/shm whose name starts with `prefix`.
 pub fn shm_entries_with_prefix(prefix: &str) -> Vec<PathBuf> {
     let Ok(dir) = std::fs::read_dir(SHM_DIR) else {
@@ -213,7 +276,8 @@ mod tests {
     fn unique_domains_differ() {
         let a = Domain::unique(None, None).unwrap();
         let b = Domain::unique(None, Some("t1")).unwrap();
-        assert!(b.prefix().starts_with("iox2_sw_t1_"));
+        assert!(b.prefix().starts_with(PREFIX_STEM) && b.prefix().ends_with("_t1_"));
+        assert!(has_tag(b.prefix(), "t1") && !has_tag(a.prefix(), "t1"));
         assert!(
             b.root().ends_with(
                 b.prefix()
@@ -225,6 +289,26 @@ mod tests {
         assert_ne!(a.prefix(), b.prefix());
         assert_ne!(a.root(), b.root());
         assert!(a.prefix().starts_with(PREFIX_STEM));
+    }
+
+    #[test]
+    fn stale_domains_of_dead_orchestrators_are_removed_and_live_ones_kept() {
+        // A pid that cannot be alive (above the kernel's maximum).
+        let dead = format!("{PREFIX_STEM}7ffffffep1_stale_");
+        let live = format!("{PREFIX_STEM}{:x}p1_stale_", std::process::id());
+        for prefix in [&dead, &live] {
+            std::fs::write(format!("{SHM_DIR}/{prefix}x.data"), b"").unwrap();
+        }
+        let removed = remove_stale(None);
+        assert!(removed.contains(&"7ffffffep1".to_string()), "{removed:?}");
+        assert_eq!(
+            removed.iter().filter(|id| id.ends_with("p1")).count(),
+            1,
+            "{removed:?}"
+        );
+        assert!(shm_entries_with_prefix(&dead).is_empty());
+        assert_eq!(shm_entries_with_prefix(&live).len(), 1);
+        std::fs::remove_file(format!("{SHM_DIR}/{live}x.data")).unwrap();
     }
 
     #[test]

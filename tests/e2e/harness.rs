@@ -91,7 +91,7 @@ pub fn json_of(o: &Output) -> serde_json::Value {
 
 /// Live processes of the tagged runs (their command lines name the domain).
 pub fn processes_with(tag: &str) -> Vec<(u32, String)> {
-    orchestrator::procs::in_domains(&format!("iox2_sw_{tag}_"))
+    orchestrator::procs::in_domains(tag)
         .into_iter()
         .map(|p| (p.pid, p.cmdline))
         .collect()
@@ -100,15 +100,14 @@ pub fn processes_with(tag: &str) -> Vec<(u32, String)> {
 /// iceoryx2 files of the tagged domain(s): shared memory in /dev/shm and
 /// root folders under the temp dir.
 pub fn leftovers_of(tag: &str) -> Vec<PathBuf> {
-    let places = [
-        (PathBuf::from("/dev/shm"), format!("iox2_sw_{tag}_")),
-        (std::env::temp_dir().join("swarm"), format!("{tag}_")),
-    ];
     let mut found = Vec::new();
-    for (dir, stem) in places {
+    for dir in [
+        PathBuf::from("/dev/shm"),
+        std::env::temp_dir().join("swarm"),
+    ] {
         if let Ok(entries) = std::fs::read_dir(&dir) {
             for e in entries.filter_map(Result::ok) {
-                if e.file_name().to_string_lossy().starts_with(&stem) {
+                if swarm_protocol::domain::has_tag(&e.file_name().to_string_lossy(), tag) {
                     found.push(e.path());
                 }
             }

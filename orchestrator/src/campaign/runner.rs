@@ -140,6 +140,7 @@ fn start(args: &CampaignArgs) -> Result<Prepared, CampaignStartError> {
     if args.resume {
         clean_up_dead_campaign(&tag);
     }
+    swarm_protocol::domain::remove_stale(None);
     Ok(Prepared {
         fresh_processes: args.fresh_processes,
         campaign,
@@ -212,22 +213,24 @@ fn check_not_running(dir: &Path) -> Result<(), String> {
 /// domains' files (the parent-death signal normally killed the processes
 /// already).
 fn clean_up_dead_campaign(tag: &str) {
-    let stem = format!("{}{tag}_", swarm_protocol::domain::PREFIX_STEM);
-    for p in crate::procs::in_domains(&stem) {
+    use swarm_protocol::domain::{PREFIX_STEM, has_tag, shm_entries_with_prefix};
+    for p in crate::procs::in_domains(tag) {
         if let Some(pid) = rustix::process::Pid::from_raw(p.pid as i32) {
             let _ = rustix::process::kill_process(pid, rustix::process::Signal::KILL);
         }
     }
-    for path in swarm_protocol::domain::shm_entries_with_prefix(&stem) {
-        let _ = std::fs::remove_file(path);
+    for path in shm_entries_with_prefix(PREFIX_STEM) {
+        if path
+            .file_name()
+            .is_some_and(|n| has_tag(&n.to_string_lossy(), tag))
+        {
+            let _ = std::fs::remove_file(path);
+        }
     }
     let roots = std::env::temp_dir().join("swarm");
     if let Ok(entries) = std::fs::read_dir(&roots) {
         for e in entries.filter_map(Result::ok) {
-            if e.file_name()
-                .to_string_lossy()
-                .starts_with(&format!("{tag}_"))
-            {
+            if has_tag(&e.file_name().to_string_lossy(), tag) {
                 let _ = std::fs::remove_dir_all(e.path());
             }
         }
