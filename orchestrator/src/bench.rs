@@ -106,6 +106,7 @@ pub fn main(args: &BenchArgs) -> u8 {
     for &robots in &args.robots {
         let mut ticks_us = Vec::new();
         let mut startup_ms = Vec::new();
+        let mut record_us = Vec::new();
         let peak = Arc::new(Mutex::new((0, 0)));
         for repeat in 0..args.repeats {
             let tag = format!("b{robots}_{repeat}");
@@ -128,6 +129,16 @@ pub fn main(args: &BenchArgs) -> u8 {
                 }
             };
             startup_ms.push(outcome.summary.startup_s * 1e3);
+            // Recording is written from the frames after the run, so it
+            // costs the run nothing while it ticks; this is its cost per tick.
+            let file = std::env::temp_dir()
+                .join(format!("swarm-bench-{}-{robots}.mcap", std::process::id()));
+            let began = std::time::Instant::now();
+            if crate::recording::write(&file, &scenario, &outcome.summary, &outcome.frames).is_ok()
+            {
+                record_us.push(began.elapsed().as_secs_f64() * 1e6 / outcome.frames.len() as f64);
+            }
+            let _ = std::fs::remove_file(&file);
             ticks_us.extend(
                 outcome
                     .frames
@@ -142,11 +153,12 @@ pub fn main(args: &BenchArgs) -> u8 {
         };
         let (rss, pss) = *peak.lock().unwrap();
         println!(
-            "| {robots} | {:.0} | {p90:.0} | {:.0} | {:.1} | {:.1} |",
+            "| {robots} | {:.0} | {p90:.0} | {:.0} | {:.1} | {:.1} | {:.0} |",
             median(&mut ticks_us),
             median(&mut startup_ms),
             rss as f64 / 1024.0,
             pss as f64 / 1024.0,
+            median(&mut record_us),
         );
     }
     exit_codes::OK

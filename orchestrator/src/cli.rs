@@ -31,8 +31,22 @@ pub enum Commands {
     Run(RunArgs),
     /// Run a Monte-Carlo campaign: J seeded runs per cell of a grid, tables.
     Campaign(crate::campaign::runner::CampaignArgs),
+    /// Print a recording's summary; re-export its trajectory.
+    Replay(ReplayArgs),
     /// Measure tick latency, start-up time and robot memory (see BENCHMARKS.md).
     Bench(crate::bench::BenchArgs),
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct ReplayArgs {
+    /// A recording made with `swarm run --record`.
+    pub recording: PathBuf,
+    /// Write the run's trajectory.csv, rebuilt from the recording alone.
+    #[arg(long, value_name = "FILE")]
+    pub trajectory: Option<PathBuf>,
+    /// Print the summary as one JSON object.
+    #[arg(long)]
+    pub json: bool,
 }
 
 #[derive(Debug, Clone, Args)]
@@ -48,9 +62,12 @@ pub struct RunArgs {
     /// Print exactly one JSON object on stdout (logs go to stderr).
     #[arg(long)]
     pub json: bool,
-    /// Write summary.json and trajectory.csv into this folder.
+    /// Write summary.json, trajectory.csv and connectivity.csv into this folder.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// Record the run as an MCAP file (Foxglove opens it; see README).
+    #[arg(long, value_name = "FILE.mcap")]
+    pub record: Option<PathBuf>,
     /// Put TAG in the names of the run's iceoryx2 domain (its /dev/shm files
     /// and root folder), to find them from outside.
     #[arg(long, value_name = "TAG")]
@@ -72,6 +89,7 @@ pub fn main() -> ExitCode {
         Some(Commands::Run(args)) => run_command(&args),
         None => run_command(&cli.run),
         Some(Commands::Campaign(args)) => crate::campaign::runner::main(&args),
+        Some(Commands::Replay(args)) => replay_command(&args),
         Some(Commands::Bench(args)) => crate::bench::main(&args),
     };
     ExitCode::from(code)
@@ -89,6 +107,16 @@ fn run_command(args: &RunArgs) -> u8 {
         && let Err(e) = output::prepare_dir(dir)
     {
         eprintln!("swarm: bad --out: {e}");
+        return exit_codes::BAD_INPUT;
+    }
+    if let Some(file) = &args.record
+        && let Err(e) = output::prepare_dir(
+            file.parent()
+                .filter(|p| !p.as_os_str().is_empty())
+                .unwrap_or(std::path::Path::new(".")),
+        )
+    {
+        eprintln!("swarm: bad --record: {e}");
         return exit_codes::BAD_INPUT;
     }
     let executable = match std::env::current_exe() {
@@ -121,14 +149,51 @@ fn run_command(args: &RunArgs) -> u8 {
         eprintln!("swarm: {e}");
         return exit_codes::RUN_FAILED;
     }
-    if args.json {
+    if let Some(file) = &args.record
+        && let Err(e) = crate::recording::write(file, &scenario, &outcome.summary, &outcome.frames)
+    {
+        eprintln!("swarm: {e}");
+        return exit_codes::RUN_FAILED;
+    }
+    print_summary(&outcome.summary, args.json);
+    exit_codes::OK
+}
+
+fn print_summary(summary: &Summary, json: bool) {
+    if json {
         println!(
             "{}",
-            serde_json::to_string(&outcome.summary).expect("a summary always serialises")
+            serde_json::to_string(summary).expect("a summary always serialises")
         );
     } else {
-        print!("{}", readable(&outcome.summary));
+        print!("{}", readable(summary));
     }
+}
+
+fn replay_command(args: &ReplayArgs) -> u8 {
+    let recording = match crate::recording::read(&args.recording) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("swarm replay: {e}");
+            return exit_codes::BAD_INPUT;
+        }
+    };
+    if let Some(path) = &args.trajectory {
+        let dir = path
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(std::path::Path::new("."));
+        let name = path.file_name().map_or("trajectory.csv".into(), |n| {
+            n.to_string_lossy().into_owned()
+        });
+        if let Err(e) = output::prepare_dir(dir).and_then(|()| {
+            output::write_file(dir, &name, &crate::recording::trajectory_csv(&recording))
+        }) {
+            eprintln!("swarm replay: {e}");
+            return exit_codes::BAD_INPUT;
+        }
+    }
+    print_summary(&recording.summary, args.json);
     exit_codes::OK
 }
 

@@ -6,5 +6,6 @@ mod campaigns;
 mod failures;
 mod harness;
 mod lifecycle;
+mod recordings;
 mod runs;
 mod scenarios;

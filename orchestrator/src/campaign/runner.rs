@@ -35,6 +35,10 @@ pub struct CampaignArgs {
     /// Finish the campaign recorded in --out DIR, skipping its finished runs.
     #[arg(long, requires = "out")]
     pub resume: bool,
+    /// Record every run of these cells (indices in table order, from 0) as
+    /// MCAP files in DIR/recordings/.
+    #[arg(long, value_delimiter = ',', value_name = "CELL")]
+    pub record_cells: Vec<usize>,
     /// Start fresh processes for every run instead of reusing a job's
     /// processes across its runs of the same N (slower; for comparison).
     #[arg(long)]
@@ -50,6 +54,8 @@ pub enum CampaignStartError {
     Output(#[from] output::OutputError),
     #[error("--jobs must be at least 1")]
     NoJobs,
+    #[error("--record-cells {cell}: the campaign has cells 0..{cells}")]
+    NoSuchCell { cell: usize, cells: usize },
     #[error(
         "{dir} already holds a campaign (runs.jsonl); pass --resume to finish it, or choose another --out"
     )]
@@ -86,6 +92,8 @@ pub fn main(args: &CampaignArgs) -> u8 {
 
 struct Prepared {
     fresh_processes: bool,
+    /// Where to record runs of the chosen cells, by cell index.
+    record: Vec<bool>,
     campaign: Campaign,
     dir: PathBuf,
     jobs: usize,
@@ -97,6 +105,18 @@ struct Prepared {
 /// Everything that can be refused is refused here, before any process starts.
 fn start(args: &CampaignArgs) -> Result<Prepared, CampaignStartError> {
     let campaign = config::load(&args.campaign, args.runs)?;
+    let mut record = vec![false; campaign.cells.len()];
+    for &cell in &args.record_cells {
+        match record.get_mut(cell) {
+            Some(r) => *r = true,
+            None => {
+                return Err(CampaignStartError::NoSuchCell {
+                    cell,
+                    cells: campaign.cells.len(),
+                });
+            }
+        }
+    }
     let jobs = match args.jobs {
         Some(0) => return Err(CampaignStartError::NoJobs),
         Some(j) => j,
@@ -141,8 +161,12 @@ fn start(args: &CampaignArgs) -> Result<Prepared, CampaignStartError> {
         clean_up_dead_campaign(&tag);
     }
     swarm_protocol::domain::remove_stale(None);
+    if record.iter().any(|r| *r) {
+        output::prepare_dir(&dir.join("recordings"))?;
+    }
     Ok(Prepared {
         fresh_processes: args.fresh_processes,
+        record,
         campaign,
         dir,
         jobs,
@@ -283,6 +307,7 @@ fn read_records(path: &Path, campaign: &Campaign) -> Result<Vec<RunRecord>, Stri
 fn run_campaign(prepared: Prepared, interrupted: &AtomicBool) -> u8 {
     let Prepared {
         fresh_processes,
+        record,
         campaign,
         dir,
         jobs,
@@ -336,17 +361,14 @@ fn run_campaign(prepared: Prepared, interrupted: &AtomicBool) -> u8 {
     std::thread::scope(|scope| {
         for _ in 0..jobs.min(total.max(1)) {
             let (task_rx, done_tx) = (task_rx.clone(), done_tx.clone());
-            let (campaign, options) = (&campaign, &options);
-            scope.spawn(move || {
-                worker(
-                    campaign,
-                    options,
-                    fresh_processes,
-                    &task_rx,
-                    &done_tx,
-                    interrupted,
-                )
-            });
+            let job = Job {
+                campaign: &campaign,
+                options: &options,
+                fresh_processes,
+                record: &record,
+                recordings: dir.join("recordings"),
+            };
+            scope.spawn(move || worker(&job, &task_rx, &done_tx, interrupted));
         }
         drop(done_tx);
         for finished in done_rx.iter() {
@@ -419,14 +441,27 @@ fn run_campaign(prepared: Prepared, interrupted: &AtomicBool) -> u8 {
 
 /// One job: takes tasks until none are left, reusing its processes while
 /// the runs' N stays the same; a failed run's processes are replaced.
-fn worker(
-    campaign: &Campaign,
-    options: &RunOptions,
+/// What a worker needs to know about its campaign.
+struct Job<'a> {
+    campaign: &'a Campaign,
+    options: &'a RunOptions,
     fresh_processes: bool,
+    record: &'a [bool],
+    recordings: PathBuf,
+}
+
+fn worker(
+    job: &Job<'_>,
     tasks: &channel::Receiver<Task>,
     done: &channel::Sender<Done>,
     interrupted: &AtomicBool,
 ) {
+    let Job {
+        campaign,
+        options,
+        fresh_processes,
+        ..
+    } = *job;
     let mut pool: Option<Pool> = None;
     for task in tasks.iter() {
         if interrupted.load(Ordering::Relaxed) {
@@ -455,7 +490,16 @@ fn worker(
         if matches!(result, Err(RunError::Interrupted { .. })) {
             break;
         }
-        let outcome = result.map(|o| o.summary).map_err(|e| e.to_string());
+        let outcome = result.map_err(|e| e.to_string()).and_then(|o| {
+            if job.record[task.cell] {
+                let file = job
+                    .recordings
+                    .join(format!("cell{}-run{}.mcap", task.cell, task.run));
+                crate::recording::write(&file, &scenario, &o.summary, &o.frames)
+                    .map_err(|e| e.to_string())?;
+            }
+            Ok(o.summary)
+        });
         let finished = Done {
             task,
             outcome,

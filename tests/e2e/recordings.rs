@@ -1,0 +1,173 @@
+//! Recordings: `swarm run --record`, `swarm replay`, campaign recordings.
+
+use std::collections::BTreeMap;
+
+use crate::harness::*;
+
+#[test]
+fn a_recording_holds_every_tick_and_replays_to_the_same_trajectory_and_summary() {
+    let dir = TempDir::new("rec");
+    let file = dir.path().join("run.mcap");
+    let out = dir.path().join("out");
+    let figure1 = scenario_path("figure1.toml");
+    let r = run_swarm(
+        "rec",
+        &[
+            "run",
+            figure1.to_str().unwrap(),
+            "--json",
+            "--record",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
+    assert!(r.status.success(), "{}", stderr(&r));
+    let summary = json_of(&r);
+    let ticks = summary["ticks"].as_u64().unwrap();
+
+    // Read it back with the mcap crate itself: channels, schemas, counts.
+    let bytes = std::fs::read(&file).unwrap();
+    let mut counts: BTreeMap<String, (String, u64)> = BTreeMap::new();
+    for message in mcap::MessageStream::new(&bytes).unwrap() {
+        let message = message.unwrap();
+        let schema = message
+            .channel
+            .schema
+            .as_ref()
+            .map_or(String::new(), |s| s.name.clone());
+        counts
+            .entry(message.channel.topic.clone())
+            .or_insert((schema, 0))
+            .1 += 1;
+    }
+    assert_eq!(
+        counts["/robots"],
+        ("foxglove.SceneUpdate".to_string(), ticks + 1)
+    );
+    assert_eq!(
+        counts["/links"],
+        ("foxglove.SceneUpdate".to_string(), ticks + 1)
+    );
+    assert_eq!(counts["/state"].1, ticks + 1);
+    // The bridge's death and the run's end.
+    assert_eq!(counts["/events"], ("foxglove.Log".to_string(), 2));
+
+    let trajectory = dir.path().join("replayed.csv");
+    let replay = std::process::Command::new(SWARM)
+        .args([
+            "replay",
+            file.to_str().unwrap(),
+            "--json",
+            "--trajectory",
+            trajectory.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(replay.status.success(), "{}", stderr(&replay));
+    assert_eq!(json_of(&replay), summary);
+    assert_eq!(
+        std::fs::read(&trajectory).unwrap(),
+        std::fs::read(out.join("trajectory.csv")).unwrap()
+    );
+}
+
+#[test]
+fn recording_does_not_change_the_run() {
+    let dir = TempDir::new("recsame");
+    let file = dir.path().join("run.mcap");
+    let plain = json_of(&run_swarm("recsame", &["run", "--seed", "3", "--json"]));
+    let recorded = json_of(&run_swarm(
+        "recsame",
+        &[
+            "run",
+            "--seed",
+            "3",
+            "--json",
+            "--record",
+            file.to_str().unwrap(),
+        ],
+    ));
+    assert_eq!(deterministic_part(&plain), deterministic_part(&recorded));
+}
+
+#[test]
+fn a_missing_or_truncated_recording_is_refused_naming_the_file() {
+    let dir = TempDir::new("recbad");
+    let good = dir.path().join("good.mcap");
+    let r = run_swarm(
+        "recbad",
+        &[
+            "run",
+            "--set",
+            "robots=4",
+            "--record",
+            good.to_str().unwrap(),
+        ],
+    );
+    assert!(r.status.success(), "{}", stderr(&r));
+    let bytes = std::fs::read(&good).unwrap();
+    let truncated = dir.path().join("truncated.mcap");
+    std::fs::write(&truncated, &bytes[..bytes.len() / 2]).unwrap();
+    let garbage = dir.path().join("garbage.mcap");
+    std::fs::write(&garbage, b"not an mcap file at all").unwrap();
+    let missing = dir.path().join("missing.mcap");
+    for file in [&truncated, &garbage, &missing] {
+        let out = std::process::Command::new(SWARM)
+            .args(["replay", file.to_str().unwrap()])
+            .output()
+            .unwrap();
+        assert_eq!(
+            out.status.code(),
+            Some(2),
+            "{}: {}",
+            file.display(),
+            stderr(&out)
+        );
+        assert!(
+            stderr(&out).contains(file.to_str().unwrap()),
+            "{}",
+            stderr(&out)
+        );
+    }
+}
+
+#[test]
+fn a_campaign_records_the_runs_of_the_chosen_cells() {
+    let out = TempDir::new("recamp");
+    let r = std::process::Command::new(SWARM)
+        .args([
+            "campaign",
+            fixture_path("split-campaign.toml").to_str().unwrap(),
+            "--out",
+        ])
+        .arg(out.path())
+        .args(["--record-cells", "1", "--jobs", "1"])
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", stderr(&r));
+    let mut files: Vec<String> = std::fs::read_dir(out.path().join("recordings"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    files.sort();
+    assert_eq!(
+        files,
+        ["cell1-run0.mcap", "cell1-run1.mcap", "cell1-run2.mcap"]
+    );
+    let bad = std::process::Command::new(SWARM)
+        .args([
+            "campaign",
+            fixture_path("split-campaign.toml").to_str().unwrap(),
+            "--record-cells",
+            "9",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2), "{}", stderr(&bad));
+    assert!(
+        stderr(&bad).contains("--record-cells 9"),
+        "{}",
+        stderr(&bad)
+    );
+}
