@@ -100,16 +100,16 @@ pub fn main(args: &BenchArgs) -> u8 {
         std::thread::available_parallelism().map_or(0, |n| n.get())
     );
     println!(
-        "| N | median tick µs | p90 tick µs | median start-up ms | robot VmRSS MiB | robot PSS MiB |"
+        "| N | median tick µs | p90 tick µs | median start-up ms | robot VmRSS MiB | robot PSS MiB | recording µs/tick |"
     );
-    println!("|---:|---:|---:|---:|---:|---:|");
+    println!("|---:|---:|---:|---:|---:|---:|---:|");
     for &robots in &args.robots {
         let mut ticks_us = Vec::new();
         let mut startup_ms = Vec::new();
         let mut record_us = Vec::new();
         let peak = Arc::new(Mutex::new((0, 0)));
         for repeat in 0..args.repeats {
-            let tag = format!("b{robots}_{repeat}");
+            let tag = format!("b{robots}r{repeat}");
             let mut options = RunOptions::new(executable.clone());
             options.domain_tag = Some(tag.clone());
             let stop = Arc::new(AtomicBool::new(false));

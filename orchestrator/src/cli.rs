@@ -129,7 +129,7 @@ fn run_command(args: &RunArgs) -> u8 {
     if let Some(tag) = &args.domain_tag
         && !swarm_protocol::domain::valid_tag(tag)
     {
-        eprintln!("swarm: bad --domain-tag {tag:?}: use 1 to 10 lowercase letters, digits or '_'");
+        eprintln!("swarm: bad --domain-tag {tag:?}: use 1 to 10 lowercase letters or digits");
         return exit_codes::BAD_INPUT;
     }
     swarm_protocol::domain::remove_stale(None);

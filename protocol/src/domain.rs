@@ -21,17 +21,18 @@ pub const PREFIX_STEM: &str = "iox2_sw_";
 /// together must stay within this.
 const MAX_ROOT_AND_PREFIX: usize = 62;
 
-/// A domain tag: 1 to 10 lowercase letters, digits or '_'.
+/// A domain tag: 1 to 10 lowercase letters or digits (no '_': it separates
+/// the parts of a domain's names).
 pub fn valid_tag(tag: &str) -> bool {
     (1..=10).contains(&tag.len())
         && tag
             .bytes()
-            .all(|b| b.is_ascii_lowercase() || b.is_ascii_digit() || b == b'_')
+            .all(|b| b.is_ascii_lowercase() || b.is_ascii_digit())
 }
 
 #[derive(Debug, thiserror::Error)]
 pub enum DomainError {
-    #[error("invalid domain tag {0:?}: use 1 to 10 lowercase letters, digits or '_'")]
+    #[error("invalid domain tag {0:?}: use 1 to 10 lowercase letters or digits")]
     InvalidTag(String),
     #[error(
         "domain root {root:?} and prefix {prefix:?} are {len} bytes together, more than the {MAX_ROOT_AND_PREFIX} \
