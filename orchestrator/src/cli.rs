@@ -33,8 +33,22 @@ pub enum Commands {
     Campaign(crate::campaign::runner::CampaignArgs),
     /// Print a recording's summary; re-export its trajectory.
     Replay(ReplayArgs),
+    /// Draw a run's figures (its --out folder) or a campaign's (--campaign).
+    Plot(PlotArgs),
     /// Measure tick latency, start-up time and robot memory (see BENCHMARKS.md).
     Bench(crate::bench::BenchArgs),
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct PlotArgs {
+    /// A run's --out folder, or with --campaign a campaign's folder.
+    pub dir: PathBuf,
+    /// DIR is a campaign's folder.
+    #[arg(long)]
+    pub campaign: bool,
+    /// Write the figures here instead of into DIR.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
 }
 
 #[derive(Debug, Clone, Args)]
@@ -90,6 +104,7 @@ pub fn main() -> ExitCode {
         None => run_command(&cli.run),
         Some(Commands::Campaign(args)) => crate::campaign::runner::main(&args),
         Some(Commands::Replay(args)) => replay_command(&args),
+        Some(Commands::Plot(args)) => plot_command(&args),
         Some(Commands::Bench(args)) => crate::bench::main(&args),
     };
     ExitCode::from(code)
@@ -167,6 +182,26 @@ fn print_summary(summary: &Summary, json: bool) {
         );
     } else {
         print!("{}", readable(summary));
+    }
+}
+
+fn plot_command(args: &PlotArgs) -> u8 {
+    let drawn = if args.campaign {
+        crate::plot::plot_campaign(&args.dir, args.out.as_deref())
+    } else {
+        crate::plot::plot_run(&args.dir, args.out.as_deref())
+    };
+    match drawn {
+        Ok(files) => {
+            for f in files {
+                println!("{}", f.display());
+            }
+            exit_codes::OK
+        }
+        Err(e) => {
+            eprintln!("swarm plot: {e}");
+            exit_codes::BAD_INPUT
+        }
     }
 }
 

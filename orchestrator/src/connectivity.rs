@@ -4,9 +4,7 @@
 
 use std::fmt::Write as _;
 
-use glam::DVec3;
 use world_server::graph;
-use world_server::world::Body;
 
 use crate::score::Frame;
 
@@ -24,17 +22,8 @@ pub fn timeline(frames: &[Frame]) -> Vec<Connectivity> {
     frames
         .iter()
         .map(|frame| {
-            // Only position, range and liveness matter to the graph.
-            let bodies: Vec<Body> = frame
-                .bodies
-                .iter()
-                .map(|b| Body {
-                    alive: b.is_alive(),
-                    ..Body::new(DVec3::from_array(b.position_km), b.range_km)
-                })
-                .collect();
-            let alive: Vec<bool> = bodies.iter().map(|b| b.alive).collect();
-            let adj = graph::adjacency(&bodies);
+            let alive: Vec<bool> = frame.bodies.iter().map(|b| b.is_alive()).collect();
+            let adj = frame.adjacency();
             Connectivity {
                 tick: frame.tick,
                 alive: alive.iter().filter(|&&a| a).count() as u32,
@@ -113,7 +102,9 @@ pub fn connectivity_csv(timeline: &[Connectivity]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use glam::DVec3;
     use swarm_protocol::{BodyState, RunStatus};
+    use world_server::world::Body;
 
     fn frame(tick: u64, bodies: &[Body]) -> Frame {
         Frame {

@@ -10,6 +10,7 @@ pub mod connectivity;
 pub mod exit_codes;
 pub mod failures;
 pub mod output;
+pub mod plot;
 pub mod procs;
 pub mod recording;
 pub mod run;

@@ -15,13 +15,10 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
-use glam::DVec3;
 use mcap::McapError;
 use mcap::records::{MessageHeader, Metadata};
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
-use world_server::graph;
-use world_server::world::Body;
 
 use crate::scenario::Scenario;
 use crate::score::{Frame, Summary};
@@ -306,17 +303,8 @@ fn robots_scene(frame: &Frame, anchor: u32, stamp: &Value) -> Value {
 /// One segment per directed edge i→j of the true graph, bright at the
 /// observer i and faint at the robot it sees, so direction shows.
 fn links_scene(frame: &Frame, stamp: &Value) -> Value {
-    // Only position, range and liveness matter to the graph.
-    let bodies: Vec<Body> = frame
-        .bodies
-        .iter()
-        .map(|b| Body {
-            alive: b.is_alive(),
-            ..Body::new(DVec3::from_array(b.position_km), b.range_km)
-        })
-        .collect();
     let (mut points, mut colors) = (Vec::new(), Vec::new());
-    for (i, seen) in graph::adjacency(&bodies).iter().enumerate() {
+    for (i, seen) in frame.adjacency().iter().enumerate() {
         for &j in seen {
             points.push(point(frame.bodies[i].position_km));
             points.push(point(frame.bodies[j].position_km));
@@ -824,15 +812,7 @@ mod tests {
             // Robot 1 is alive throughout: its shell's diameter is 2·S_1.
             assert_eq!(shells[0]["size"]["x"], 2.0 * frame.bodies[0].range_km);
 
-            let bodies: Vec<Body> = frame
-                .bodies
-                .iter()
-                .map(|b| Body {
-                    alive: b.is_alive(),
-                    ..Body::new(DVec3::from_array(b.position_km), b.range_km)
-                })
-                .collect();
-            let edges: usize = graph::adjacency(&bodies).iter().map(Vec::len).sum();
+            let edges: usize = frame.adjacency().iter().map(Vec::len).sum();
             let link: Value = serde_json::from_slice(&link.data).unwrap();
             let line = &link["entities"][0]["lines"][0];
             assert_eq!(line["type"], 2, "LINE_LIST");

@@ -6,6 +6,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 use swarm_protocol::{BodyState, DeathCause, RunStatus};
+use world_server::world::Body;
 
 use crate::scenario::Scenario;
 
@@ -19,6 +20,23 @@ pub struct Frame {
     /// Cut-vertex kills at this tick that found no cut vertex.
     pub no_cut_vertex: u32,
     pub bodies: Vec<BodyState>,
+}
+
+impl Frame {
+    /// The true directed graph of this tick (MODEL.md): out-neighbours of
+    /// each robot by index; dead robots have none.
+    pub fn adjacency(&self) -> Vec<Vec<usize>> {
+        // Only position, range and liveness matter to the graph.
+        let bodies: Vec<Body> = self
+            .bodies
+            .iter()
+            .map(|b| Body {
+                alive: b.is_alive(),
+                ..Body::new(glam::DVec3::from_array(b.position_km), b.range_km)
+            })
+            .collect();
+        world_server::graph::adjacency(&bodies)
+    }
 }
 
 /// What the world had to correct in one robot's commands.

@@ -6,6 +6,7 @@ mod campaigns;
 mod failures;
 mod harness;
 mod lifecycle;
+mod plots;
 mod recordings;
 mod runs;
 mod scenarios;
