@@ -134,9 +134,11 @@ pub fn main(args: &BenchArgs) -> u8 {
             let file = std::env::temp_dir()
                 .join(format!("swarm-bench-{}-{robots}.mcap", std::process::id()));
             let began = std::time::Instant::now();
-            if crate::recording::write(&file, &scenario, &outcome.summary, &outcome.frames).is_ok()
-            {
-                record_us.push(began.elapsed().as_secs_f64() * 1e6 / outcome.frames.len() as f64);
+            // The first 200 ticks are enough to time it (a recording of a
+            // dense N = 100 run is large).
+            let frames = &outcome.frames[..outcome.frames.len().min(201)];
+            if crate::recording::write(&file, &scenario, &outcome.summary, frames).is_ok() {
+                record_us.push(began.elapsed().as_secs_f64() * 1e6 / frames.len() as f64);
             }
             let _ = std::fs::remove_file(&file);
             ticks_us.extend(
