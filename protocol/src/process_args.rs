@@ -20,4 +20,27 @@ impl ProcessArgs {
     pub fn domain(&self) -> Result<Domain, DomainError> {
         Domain::new(self.domain.clone(), self.root.clone())
     }
+
+    /// A process's `main` around its `run`: a bad domain is exit 2, an
+    /// error of `run` exit 1, each said on stderr by `name`.
+    pub fn serve<E: std::fmt::Display>(
+        &self,
+        name: &str,
+        run: impl FnOnce(&Domain, u32) -> Result<u64, E>,
+    ) -> std::process::ExitCode {
+        let domain = match self.domain() {
+            Ok(d) => d,
+            Err(e) => {
+                eprintln!("{name}: {e}");
+                return std::process::ExitCode::from(2);
+            }
+        };
+        match run(&domain, self.robots) {
+            Ok(_) => std::process::ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("{e}");
+                std::process::ExitCode::FAILURE
+            }
+        }
+    }
 }

@@ -20,18 +20,5 @@ pub struct Args {
 pub fn main(args: impl IntoIterator<Item = OsString>) -> ExitCode {
     let _ = rustix::thread::set_name(c"radar-emulator");
     let args = Args::parse_from(args);
-    let domain = match args.process.domain() {
-        Ok(d) => d,
-        Err(e) => {
-            eprintln!("radar-emulator: {e}");
-            return ExitCode::from(2);
-        }
-    };
-    match run(&domain, args.process.robots) {
-        Ok(_) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("{e}");
-            ExitCode::FAILURE
-        }
-    }
+    args.process.serve("radar-emulator", run)
 }

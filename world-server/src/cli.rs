@@ -20,18 +20,5 @@ pub struct Args {
 pub fn main(args: impl IntoIterator<Item = OsString>) -> ExitCode {
     let _ = rustix::thread::set_name(c"world-server");
     let args = Args::parse_from(args);
-    let domain = match args.process.domain() {
-        Ok(d) => d,
-        Err(e) => {
-            eprintln!("world-server: {e}");
-            return ExitCode::from(2);
-        }
-    };
-    match run(&domain, args.process.robots) {
-        Ok(_) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("{e}");
-            ExitCode::FAILURE
-        }
-    }
+    args.process.serve("world-server", run)
 }
