@@ -4,7 +4,7 @@
 
 use std::fmt::Write as _;
 
-use world_server::graph;
+use swarm_model::graph;
 
 use crate::score::Frame;
 
@@ -103,8 +103,8 @@ pub fn connectivity_csv(timeline: &[Connectivity]) -> String {
 mod tests {
     use super::*;
     use glam::DVec3;
+    use swarm_model::{Body, Corrections};
     use swarm_protocol::{BodyState, RunStatus};
-    use world_server::world::Body;
 
     fn frame(tick: u64, bodies: &[Body]) -> Frame {
         Frame {
@@ -112,7 +112,10 @@ mod tests {
             published_ns: 0,
             status: RunStatus::Running,
             no_cut_vertex: 0,
-            bodies: bodies.iter().map(BodyState::from).collect(),
+            bodies: bodies
+                .iter()
+                .map(|b| BodyState::new(b, &Corrections::default()))
+                .collect(),
         }
     }
 
@@ -120,11 +123,9 @@ mod tests {
         Body::new(DVec3::new(x, 0.0, 0.0), 5.0)
     }
 
-    fn dead(body: Body) -> Body {
-        Body {
-            alive: false,
-            ..body
-        }
+    fn dead(mut body: Body) -> Body {
+        body.destroy(swarm_model::DeathCause::Random);
+        body
     }
 
     /// A timeline from weak counts alone, ticks 0, 1, ...

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
-use swarm_protocol::streams::{Purpose, stream};
+use swarm_model::streams::{Purpose, stream};
 use swarm_protocol::{FailureKind, FailureSpec};
 
 use crate::scenario::{Scenario, ScenarioError};

@@ -601,7 +601,8 @@ pub fn trajectory_csv(recording: &Recording) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use swarm_protocol::{BodyState, DeathCause, RunStatus};
+    use swarm_model::DeathCause;
+    use swarm_protocol::{BodyState, RunStatus};
 
     /// A file in the temp dir, removed when dropped (even if a test fails).
     struct TempFile(PathBuf);

@@ -13,14 +13,11 @@ use swarm_protocol::services::{
     AllServices, ConfigPublisher, DeathsPublisher, FRAME_BUFFER, FailuresPublisher,
     FrameSubscriber, Ipc, control, deaths_event_id, radar_ready_id, world_ready_id,
 };
-use swarm_protocol::{
-    ControllerCode, DeathCause, DeathNotice, Domain, Placement, RunConfig, RunStatus, RunTag,
-    Services,
-};
+use swarm_protocol::{DeathNotice, Domain, Placement, RunConfig, RunStatus, RunTag, Services};
 
 use crate::failures::Agent;
 
-use crate::scenario::{ControllerKind, Scenario};
+use crate::scenario::Scenario;
 use crate::score::{Frame, Summary, summarize};
 use crate::supervisor::{Death, Role, Supervisor, describe};
 
@@ -102,10 +99,7 @@ pub fn run_config(s: &Scenario, run: u64) -> RunConfig {
         max_range_km: s.radar.max_range_km,
         radar_noise_km: s.radar.noise_km,
         range_step_km: s.controller.range_step_km,
-        controller: match s.controller.kind {
-            ControllerKind::P => ControllerCode::P as u32,
-            ControllerKind::R => ControllerCode::R as u32,
-        },
+        controller: s.controller.kind.code(),
         n_min: s.controller.n_min,
         lambda_steps: s.controller.lambda_steps,
         clamp_to_target: u32::from(s.controller.clamp_to_target),
@@ -321,8 +315,8 @@ impl Pool {
                 for (index, body) in frame.bodies.iter().enumerate() {
                     if !body.is_alive() && !destroyed[index] {
                         destroyed[index] = true;
-                        let cause = DeathCause::from_u32(body.death_cause);
-                        if cause.is_some_and(DeathCause::needs_kill) {
+                        let cause = body.body().death;
+                        if cause.is_some_and(swarm_model::DeathCause::needs_kill) {
                             self.resources
                                 .supervisor
                                 .kill(Role::Robot(index as u32 + 1));

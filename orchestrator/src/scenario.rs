@@ -12,6 +12,8 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Deserializer, Serialize};
 use toml::{Table, Value};
 
+pub use swarm_model::ControllerKind;
+
 /// Most robots in one run: every robot is a process, and one machine's
 /// process and file-descriptor limits bound how many can run side by side.
 pub const MAX_ROBOTS: u32 = 1000;
@@ -96,26 +98,6 @@ pub struct Controller {
     /// false: the paper's Q = Ms·dt·T/‖T‖, which overshoots T when ‖T‖ < Ms·dt;
     /// true: the step is clamped to T.
     pub clamp_to_target: bool,
-}
-
-/// Which controller the robots run; serialized as "P" / "R".
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-pub enum ControllerKind {
-    /// The paper's proposal: parallel circumcenter with adaptive range.
-    #[default]
-    P,
-    /// The reference: the same controller with the range fixed at S_i(0).
-    R,
-}
-
-impl ControllerKind {
-    /// The name used in files, records and reports.
-    pub fn as_str(&self) -> &'static str {
-        match self {
-            Self::P => "P",
-            Self::R => "R",
-        }
-    }
 }
 
 /// How the processes' time advances.

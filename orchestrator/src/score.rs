@@ -5,8 +5,8 @@
 use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
-use swarm_protocol::{BodyState, DeathCause, RunStatus};
-use world_server::world::Body;
+use swarm_model::DeathCause;
+use swarm_protocol::{BodyState, RunStatus};
 
 use crate::scenario::Scenario;
 
@@ -26,16 +26,8 @@ impl Frame {
     /// The true directed graph of this tick (MODEL.md): out-neighbours of
     /// each robot by index; dead robots have none.
     pub fn adjacency(&self) -> Vec<Vec<usize>> {
-        // Only position, range and liveness matter to the graph.
-        let bodies: Vec<Body> = self
-            .bodies
-            .iter()
-            .map(|b| Body {
-                alive: b.is_alive(),
-                ..Body::new(glam::DVec3::from_array(b.position_km), b.range_km)
-            })
-            .collect();
-        world_server::graph::adjacency(&bodies)
+        let bodies: Vec<_> = self.bodies.iter().map(BodyState::body).collect();
+        swarm_model::graph::adjacency(&bodies)
     }
 }
 
@@ -150,7 +142,7 @@ pub fn deaths(
             }
             dead[index] = true;
             let id = index as u32 + 1;
-            let cause = DeathCause::from_u32(body.death_cause).unwrap_or(DeathCause::Died);
+            let cause = body.body().death.unwrap_or(DeathCause::Died);
             let how = match cause {
                 DeathCause::Died => how_died
                     .get(&id)
@@ -197,7 +189,7 @@ pub fn summarize(
             .iter()
             .map(|f| &f.bodies[index])
             .filter(|b| b.is_alive())
-            .map(|b| radar_emulator::model::energy(b.range_km, scenario.radar.max_range_km))
+            .map(|b| swarm_model::radar_energy(b.range_km, scenario.radar.max_range_km))
             .sum();
         radar_energy.insert(id.clone(), energy);
         final_ranges_km.insert(id.clone(), body.range_km);

@@ -1,7 +1,8 @@
 //! What every process of a swarm run agrees on: the plain-data payloads that
 //! travel through iceoryx2 shared memory, the names and sizes of the services
-//! that carry them, the per-run domain, and the keyed random streams that
-//! keep a lockstep run deterministic.
+//! that carry them, and the per-run domain. What the payloads mean (a
+//! robot's true state, a controller kind, a cause of death) is the model's:
+//! `swarm-model`.
 //!
 //! Payload modules are split by direction of flow, one file per
 //! sender → receiver pair, so that a reader sees at a glance who writes what.
@@ -13,19 +14,18 @@ pub mod process_args;
 pub mod radar_to_agent;
 pub mod radar_to_world;
 pub mod services;
-pub mod streams;
 pub mod world_to_all;
 
 pub use agent_to_radar::Command;
 pub use domain::{Domain, DomainError};
 pub use orchestrator_to_all::{
-    ControllerCode, DeathNotice, FailureKind, FailureSpec, Placement, RunConfig, RunTag,
+    DeathNotice, FailureKind, FailureSpec, Placement, RunConfig, RunTag,
 };
 pub use process_args::ProcessArgs;
 pub use radar_to_agent::{Detection, DetectionHeader, SenseControl};
 pub use radar_to_world::{CommandStatus, ForwardedCommand, TickHeader};
 pub use services::{ServiceError, Services};
-pub use world_to_all::{BodyState, DeathCause, FrameHeader, RunStatus};
+pub use world_to_all::{BodyState, FrameHeader, RunStatus};
 
 /// Bumped whenever a payload's layout or meaning changes. Every service is
 /// created with this version as an attribute and opened only by processes
@@ -36,5 +36,4 @@ pub const PROTOCOL_VERSION: u32 = 3;
 /// A 3D vector as it travels in shared memory (km or km/s).
 pub type Vec3 = [f64; 3];
 
-/// Robot ids are 1..=N, as in the paper.
-pub type RobotId = u32;
+pub use swarm_model::RobotId;

@@ -7,17 +7,9 @@
 
 use iceoryx2::prelude::*;
 
-use crate::Vec3;
+use swarm_model::ControllerKind;
 
-/// Which controller the robots run (the anchor always runs none).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[repr(u32)]
-pub enum ControllerCode {
-    /// Parallel circumcenter with adaptive range.
-    P = 0,
-    /// Parallel circumcenter with fixed range.
-    R = 1,
-}
+use crate::Vec3;
 
 /// Header of a run-config sample; the payload is the `[[robot]]` placements.
 #[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
@@ -41,7 +33,8 @@ pub struct RunConfig {
     pub max_range_km: f64,
     pub radar_noise_km: f64,
     pub range_step_km: f64,
-    /// A [`ControllerCode`] as u32.
+    /// The robots' [`ControllerKind`] code (the anchor runs `Static`
+    /// whatever this says).
     pub controller: u32,
     pub n_min: u32,
     pub lambda_steps: u32,
@@ -54,12 +47,8 @@ pub struct RunConfig {
 }
 
 impl RunConfig {
-    pub fn controller(&self) -> Option<ControllerCode> {
-        match self.controller {
-            0 => Some(ControllerCode::P),
-            1 => Some(ControllerCode::R),
-            _ => None,
-        }
+    pub fn controller(&self) -> Option<ControllerKind> {
+        ControllerKind::from_code(self.controller)
     }
 }
 

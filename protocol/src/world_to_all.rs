@@ -2,6 +2,7 @@
 //! tick. No robot process ever opens this service.
 
 use iceoryx2::prelude::*;
+use swarm_model::{Body, Corrections, DVec3, DeathCause};
 
 use crate::Vec3;
 
@@ -84,65 +85,51 @@ pub struct BodyState {
     pub wrong_tick_commands: u32,
     /// Commands beyond one per tick (flooding), ignored.
     pub flood_commands: u32,
-    /// Why the robot is dead: a [`DeathCause`] as u32 (0 while alive).
+    /// Why the robot is dead: a [`DeathCause`] code (0 while alive).
     pub death_cause: u32,
     pub _reserved: u32,
 }
 
-/// Why a robot was destroyed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[repr(u32)]
-pub enum DeathCause {
-    Alive = 0,
-    /// A scheduled kill of this robot by id.
-    Scheduled = 1,
-    /// A scheduled kill of the cut vertex of the true graph.
-    CutVertex = 2,
-    /// A scheduled kill of a random robot.
-    Random = 3,
-    /// Its process died without being told to (crash, exit, a kill from
-    /// outside).
-    Died = 4,
-    /// It did not answer within the tick's deadline.
-    TimedOut = 5,
-}
-
-impl DeathCause {
-    pub fn from_u32(value: u32) -> Option<Self> {
-        Some(match value {
-            0 => Self::Alive,
-            1 => Self::Scheduled,
-            2 => Self::CutVertex,
-            3 => Self::Random,
-            4 => Self::Died,
-            5 => Self::TimedOut,
-            _ => return None,
-        })
-    }
-
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Self::Alive => "alive",
-            Self::Scheduled => "scheduled",
-            Self::CutVertex => "cut-vertex",
-            Self::Random => "random",
-            Self::Died => "died",
-            Self::TimedOut => "timeout",
+impl BodyState {
+    /// The frame entry of a robot's true state and its corrected commands.
+    pub fn new(body: &Body, corrections: &Corrections) -> Self {
+        Self {
+            position_km: body.position.to_array(),
+            range_km: body.range_km,
+            alive: u32::from(body.is_alive()),
+            nonfinite_commands: corrections.nonfinite,
+            overspeed_commands: corrections.overspeed,
+            invalid_range_commands: corrections.invalid_range,
+            wrong_tick_commands: corrections.wrong_tick,
+            flood_commands: corrections.flood,
+            death_cause: body.death.map_or(0, DeathCause::code),
+            _reserved: 0,
         }
     }
 
-    /// Kills the orchestrator must carry out (the world decided them).
-    pub fn needs_kill(self) -> bool {
-        matches!(
-            self,
-            Self::Scheduled | Self::CutVertex | Self::Random | Self::TimedOut
-        )
-    }
-}
-
-impl BodyState {
     pub fn is_alive(&self) -> bool {
         self.alive != 0
+    }
+
+    /// The true state this entry carries. A dead entry with an unknown
+    /// cause reads as [`DeathCause::Died`].
+    pub fn body(&self) -> Body {
+        Body {
+            position: DVec3::from_array(self.position_km),
+            range_km: self.range_km,
+            death: (!self.is_alive())
+                .then(|| DeathCause::from_code(self.death_cause).unwrap_or(DeathCause::Died)),
+        }
+    }
+
+    pub fn corrections(&self) -> Corrections {
+        Corrections {
+            nonfinite: self.nonfinite_commands,
+            overspeed: self.overspeed_commands,
+            invalid_range: self.invalid_range_commands,
+            wrong_tick: self.wrong_tick_commands,
+            flood: self.flood_commands,
+        }
     }
 }
 

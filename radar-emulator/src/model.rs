@@ -1,5 +1,6 @@
-//! The radar model (MODEL.md "Radar") as pure functions over a frame's true
-//! states: who each robot detects, with what noise, in what order.
+//! The radar model as pure functions over a tick's true states: who each
+//! robot detects (the model's one rule, [`seen_by`]), with what noise, in
+//! what order.
 //!
 //! Every random number comes from a stream keyed by (observer, target,
 //! tick), so a detection's noise does not depend on which other robots exist
@@ -7,10 +8,11 @@
 
 use glam::DVec3;
 use rand::seq::SliceRandom;
-use swarm_protocol::BodyState;
-use swarm_protocol::streams::{Purpose, gaussian3, stream};
+use swarm_model::Body;
+use swarm_model::sensing::seen_by;
+use swarm_model::streams::{Purpose, gaussian3, stream};
 
-/// What the radar model needs besides the frame.
+/// What the radar model needs besides the true states.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RadarParams {
     pub seed: u64,
@@ -18,38 +20,22 @@ pub struct RadarParams {
     pub noise_km: f64,
 }
 
-/// Observer `id`'s detections at `tick` from the frame's true states (index
-/// = id − 1): every other alive robot j with ‖u_j − u_i‖ ≤ S_i, as u_j − u_i
-/// plus noise from stream(seed, RadarNoise, i, j, tick). The list is then
-/// shuffled with stream(seed, DetectionOrder, i, 0, tick) so that its order
-/// does not leak ids. `out` is cleared first and reused, so a warm buffer
-/// never allocates. A dead or unknown observer detects nothing.
-pub fn detect(
-    params: &RadarParams,
-    id: u32,
-    tick: u64,
-    bodies: &[BodyState],
-    out: &mut Vec<[f64; 3]>,
-) {
+/// Observer `id`'s detections at `tick` from the true states (index =
+/// id − 1): every robot j it sees, as u_j − u_i plus noise from
+/// stream(seed, RadarNoise, i, j, tick). The list is then shuffled with
+/// stream(seed, DetectionOrder, i, 0, tick) so that its order does not leak
+/// ids. `out` is cleared first and reused, so a warm buffer never
+/// allocates. A dead or unknown observer detects nothing.
+pub fn detect(params: &RadarParams, id: u32, tick: u64, bodies: &[Body], out: &mut Vec<[f64; 3]>) {
     out.clear();
-    let Some(observer) = (id as usize).checked_sub(1).and_then(|i| bodies.get(i)) else {
+    let Some(observer) = (id as usize).checked_sub(1) else {
         return;
     };
-    if !observer.is_alive() {
-        return;
-    }
-    let here = DVec3::from_array(observer.position_km);
-    for (index, body) in bodies.iter().enumerate() {
+    for (index, relative) in seen_by(bodies, observer) {
         let other = index as u32 + 1;
-        if other == id || !body.is_alive() {
-            continue;
-        }
-        let relative = DVec3::from_array(body.position_km) - here;
-        if relative.length() <= observer.range_km {
-            let mut rng = stream(params.seed, Purpose::RadarNoise, id, other, tick);
-            let noise = DVec3::from_array(gaussian3(&mut rng, params.noise_km));
-            out.push((relative + noise).to_array());
-        }
+        let mut rng = stream(params.seed, Purpose::RadarNoise, id, other, tick);
+        let noise = DVec3::from_array(gaussian3(&mut rng, params.noise_km));
+        out.push((relative + noise).to_array());
     }
     out.shuffle(&mut stream(
         params.seed,
@@ -58,13 +44,6 @@ pub fn detect(
         0,
         tick,
     ));
-}
-
-/// Radar energy of one step at range S: (S/S_u)^4, the radar equation's R^4
-/// law relative to full power (MODEL.md; a documented approximation).
-/// `max_range_km` must be positive.
-pub fn energy(range_km: f64, max_range_km: f64) -> f64 {
-    (range_km / max_range_km).powi(4)
 }
 
 #[cfg(test)]
@@ -77,23 +56,17 @@ mod tests {
         noise_km: 0.0,
     };
 
-    fn body(position: [f64; 3], range_km: f64) -> BodyState {
-        BodyState {
-            position_km: position,
-            range_km,
-            alive: 1,
-            ..BodyState::default()
-        }
+    fn body(position: [f64; 3], range_km: f64) -> Body {
+        Body::new(DVec3::from_array(position), range_km)
     }
 
-    fn dead(position: [f64; 3]) -> BodyState {
-        BodyState {
-            alive: 0,
-            ..body(position, 5.0)
-        }
+    fn dead(position: [f64; 3]) -> Body {
+        let mut b = body(position, 5.0);
+        b.destroy(swarm_model::DeathCause::Random);
+        b
     }
 
-    fn detections(params: &RadarParams, id: u32, tick: u64, bodies: &[BodyState]) -> Vec<[f64; 3]> {
+    fn detections(params: &RadarParams, id: u32, tick: u64, bodies: &[Body]) -> Vec<[f64; 3]> {
         let mut out = Vec::new();
         detect(params, id, tick, bodies, &mut out);
         out
@@ -162,7 +135,7 @@ mod tests {
 
     /// Robot 1 at the origin, robots 2..=n on the x axis at x = id: without
     /// shuffling the list would come out sorted by id.
-    fn line(n: u32) -> Vec<BodyState> {
+    fn line(n: u32) -> Vec<Body> {
         (1..=n)
             .map(|id| body([f64::from(id - 1), 0.0, 0.0], 100.0))
             .collect()
@@ -258,7 +231,7 @@ mod tests {
         assert_eq!(before, after);
         // And a robot in the middle of the list removed (killed) leaves the
         // others' noise alone too.
-        bodies[1].alive = 0;
+        bodies[1].destroy(swarm_model::DeathCause::Random);
         let without_2 = sorted(detections(&params, 1, 9, &bodies));
         let mut expected = before[0].clone();
         let nearest_2 = (0..expected.len())
@@ -271,15 +244,7 @@ mod tests {
         assert_eq!(without_2, expected);
     }
 
-    #[test]
-    fn energy_follows_the_fourth_power() {
-        assert_eq!(energy(50.0, 50.0), 1.0);
-        assert_eq!(energy(25.0, 50.0), 1.0 / 16.0);
-        assert_eq!(energy(0.0, 50.0), 0.0);
-        assert!((energy(5.0, 50.0) - 1e-4).abs() < 1e-18);
-    }
-
-    fn frame() -> impl Strategy<Value = Vec<BodyState>> {
+    fn frame() -> impl Strategy<Value = Vec<Body>> {
         prop::collection::vec(
             (
                 prop::array::uniform3(-30.0f64..30.0),
@@ -291,9 +256,12 @@ mod tests {
         .prop_map(|robots| {
             robots
                 .into_iter()
-                .map(|(p, range, alive)| BodyState {
-                    alive: u32::from(alive),
-                    ..body(p, range)
+                .map(|(p, range, alive)| {
+                    let mut b = body(p, range);
+                    if !alive {
+                        b.destroy(swarm_model::DeathCause::Random);
+                    }
+                    b
                 })
                 .collect()
         })
@@ -311,7 +279,7 @@ mod tests {
             for id in 1..=bodies.len() as u32 {
                 detect(&params, id, tick, &bodies, &mut out);
                 let me = bodies[id as usize - 1];
-                let here = DVec3::from_array(me.position_km);
+                let here = me.position;
                 for d in &out {
                     prop_assert!(DVec3::from_array(*d).length() <= me.range_km + 1e-9);
                 }
@@ -322,7 +290,7 @@ mod tests {
                         .filter(|&(j, b)| {
                             j + 1 != id as usize
                                 && b.is_alive()
-                                && (DVec3::from_array(b.position_km) - here).length() <= me.range_km
+                                && (b.position - here).length() <= me.range_km
                         })
                         .count()
                 } else {

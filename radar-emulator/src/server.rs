@@ -18,6 +18,8 @@ use swarm_protocol::{
     RunStatus, SenseControl, ServiceError, Services, TickHeader,
 };
 
+use swarm_model::Body;
+
 use crate::model::{RadarParams, detect};
 
 /// How long one wait for commands lasts before the radar looks again at
@@ -72,6 +74,8 @@ struct Radar {
     gathered: CommandsPublisher,
     gathered_ready: Notifier<Ipc>,
     scratch: Vec<[f64; 3]>,
+    /// The frame's true states, as the model reads them.
+    truth: Vec<Body>,
 }
 
 /// Serves runs until the world shuts down; returns the ticks sensed.
@@ -103,6 +107,7 @@ pub fn run(domain: &Domain, robots: u32) -> Result<u64, RadarError> {
         gathered: services.commands_publisher()?,
         gathered_ready: services.commands_ready_notifier()?,
         scratch: Vec::with_capacity(robots as usize),
+        truth: Vec::with_capacity(robots as usize),
     };
     services
         .ready_notifier()?
@@ -218,7 +223,10 @@ impl Radar {
 
     /// Publishes every live robot's detections and wakes it. Returns which
     /// robots now owe a command.
-    fn sense(&mut self, tick: u64, bodies: &[BodyState]) -> Result<Vec<bool>, RadarError> {
+    fn sense(&mut self, tick: u64, frame: &[BodyState]) -> Result<Vec<bool>, RadarError> {
+        self.truth.clear();
+        self.truth.extend(frame.iter().map(BodyState::body));
+        let bodies = &self.truth;
         let mut owed = vec![false; self.links.len()];
         for (index, link) in self.links.iter().enumerate() {
             let body = &bodies[index];

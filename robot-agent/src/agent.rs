@@ -5,9 +5,7 @@
 
 use glam::DVec3;
 use iceoryx2::prelude::EventId;
-use swarm_protocol::{
-    Command, ControllerCode, Domain, RobotId, RunConfig, SenseControl, ServiceError, Services,
-};
+use swarm_protocol::{Command, Domain, RobotId, RunConfig, SenseControl, ServiceError, Services};
 
 use crate::controllers::{ControllerKind, ControllerParams, decide};
 
@@ -46,8 +44,7 @@ pub struct AgentConfig {
 pub fn controller_of(id: RobotId, config: &RunConfig) -> ControllerParams {
     let kind = match config.controller() {
         _ if id == config.anchor => ControllerKind::Static,
-        Some(ControllerCode::P) => ControllerKind::P,
-        Some(ControllerCode::R) => ControllerKind::R,
+        Some(kind) => kind,
         // An unknown code is not ours to guess: stay put.
         None => ControllerKind::Static,
     };

@@ -3,6 +3,5 @@
 //! publishes frames and gathers commands.
 
 pub mod cli;
-pub mod graph;
 pub mod server;
 pub mod world;

@@ -14,7 +14,7 @@ use swarm_protocol::{
     ServiceError, Services,
 };
 
-use crate::world::{Body, World, WorldParams};
+use crate::world::{World, WorldParams};
 
 #[derive(Debug, thiserror::Error)]
 pub enum WorldError {
@@ -163,7 +163,15 @@ pub fn run(domain: &Domain, robots: u32) -> Result<u64, WorldError> {
         runs += 1;
     }
     // Tell the radar (and through it the robots) to leave too.
-    publish(&frames, last_run, 0, RunStatus::Shutdown, &[], 0)?;
+    publish(
+        &frames,
+        last_run,
+        0,
+        RunStatus::Shutdown,
+        0,
+        |_| unreachable!(),
+        0,
+    )?;
     frame_ready
         .notify()
         .map_err(|e| failed("notifying the radar", e))?;
@@ -175,19 +183,20 @@ fn publish(
     run: u64,
     tick: u64,
     status: RunStatus,
-    bodies: &[Body],
+    robots: usize,
+    state: impl FnMut(usize) -> BodyState,
     no_cut_vertex: u32,
 ) -> Result<(), WorldError> {
     let sample = frames
-        .loan_slice_uninit(bodies.len())
+        .loan_slice_uninit(robots)
         .map_err(|e| failed("loaning a frame", e))?;
-    let mut sample = sample.write_from_fn(|i| BodyState::from(&bodies[i]));
+    let mut sample = sample.write_from_fn(state);
     *sample.user_header_mut() = FrameHeader {
         run,
         tick,
         published_ns: swarm_protocol::world_to_all::monotonic_ns(),
         status: status as u32,
-        robots: bodies.len() as u32,
+        robots: robots as u32,
         no_cut_vertex,
         _reserved: 0,
     };
@@ -214,7 +223,8 @@ fn run_one(
             run,
             world.tick(),
             status,
-            world.bodies(),
+            robots,
+            |i| world.state(i),
             no_cut_vertex,
         )?;
         frame_ready

@@ -1,6 +1,6 @@
-//! The ground truth of a run as a pure step (MODEL.md "World" and "One step
-//! k"): positions, radar ranges and liveness of every robot, moved by the
-//! commands the radar gathered plus process noise.
+//! The ground truth of a run as a pure step (the model's "World" and "One
+//! step k"): positions, radar ranges and liveness of every robot, moved by
+//! the commands the radar gathered plus process noise.
 //!
 //! The world trusts nothing it is sent: a missing command is zero velocity, a
 //! non-finite one is zero velocity, a too-fast one is scaled down to Ms, and
@@ -10,9 +10,10 @@
 
 use glam::DVec3;
 use rand::RngExt;
-use swarm_protocol::streams::{Purpose, gaussian3, stream};
+use swarm_model::streams::{Purpose, gaussian3, stream};
+use swarm_model::{Body, Corrections, DeathCause, graph, horizon_ticks, rendezvous_reached};
 use swarm_protocol::{
-    BodyState, CommandStatus, DeathCause, FailureKind, FailureSpec, ForwardedCommand, RunStatus,
+    BodyState, CommandStatus, FailureKind, FailureSpec, ForwardedCommand, RunStatus,
 };
 
 /// Relative slack on the speed bound, so that a command of exactly Ms that
@@ -20,7 +21,7 @@ use swarm_protocol::{
 const SPEED_TOLERANCE: f64 = 1e-12;
 
 /// Everything the world needs to know about a run.
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct WorldParams {
     /// N; robot ids are 1..=N.
     pub robots: u32,
@@ -47,13 +48,6 @@ pub struct WorldParams {
     pub placements: Vec<(u32, [f64; 3])>,
 }
 
-impl WorldParams {
-    /// T/dt: the last tick at which the rendezvous test runs.
-    pub fn horizon_ticks(&self) -> u64 {
-        (self.max_time_s / self.dt_s).round() as u64
-    }
-}
-
 /// Initial positions, index = id − 1: placed robots at their placement,
 /// others uniform in [0, workspace_km]^3 drawn from stream(seed,
 /// InitialPosition, id, 0, 0). One stream per robot, so placing robot 3 by
@@ -71,114 +65,51 @@ pub fn initial_positions(params: &WorldParams) -> Vec<DVec3> {
         .collect()
 }
 
-/// Whether every pair of the points is closer than `delta_km`. Generic over
-/// a cloneable iterator so the world can test its live bodies without
-/// collecting them.
-fn all_pairs_closer(points: impl Iterator<Item = DVec3> + Clone, delta_km: f64) -> bool {
-    points
-        .clone()
-        .enumerate()
-        .all(|(k, a)| points.clone().skip(k + 1).all(|b| a.distance(b) < delta_km))
+/// The velocity the world applies for `command`: zero when missing or
+/// non-finite, scaled down to `max_speed` when too fast.
+fn accept_velocity(
+    command: &ForwardedCommand,
+    max_speed: f64,
+    corrections: &mut Corrections,
+) -> DVec3 {
+    if !command.is_received() {
+        return DVec3::ZERO;
+    }
+    let v = DVec3::from_array(command.velocity_km_s);
+    if !v.is_finite() {
+        corrections.nonfinite += 1;
+        return DVec3::ZERO;
+    }
+    if v.length() > max_speed * (1.0 + SPEED_TOLERANCE) {
+        corrections.overspeed += 1;
+        // Divided by the largest component first: ‖v‖ of a finite but
+        // huge v overflows to infinity.
+        return (v / v.abs().max_element()).normalize() * max_speed;
+    }
+    v
 }
 
-/// True when all pairwise distances among the given positions are < delta
-/// (vacuously true for 0 or 1 robots).
-pub fn rendezvous_reached(positions: &[DVec3], delta_km: f64) -> bool {
-    all_pairs_closer(positions.iter().copied(), delta_km)
-}
-
-/// One robot's true state, and the running counts of the commands the world
-/// had to correct.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Body {
-    pub position: DVec3,
-    /// S_i(k).
-    pub range_km: f64,
-    pub alive: bool,
-    pub nonfinite_commands: u32,
-    pub overspeed_commands: u32,
-    pub invalid_range_commands: u32,
-    pub wrong_tick_commands: u32,
-    pub flood_commands: u32,
-    /// Why it is dead ([`DeathCause::Alive`] while it is not).
-    pub death_cause: DeathCause,
-}
-
-impl From<&Body> for BodyState {
-    fn from(body: &Body) -> Self {
-        BodyState {
-            position_km: body.position.to_array(),
-            range_km: body.range_km,
-            alive: u32::from(body.alive),
-            nonfinite_commands: body.nonfinite_commands,
-            overspeed_commands: body.overspeed_commands,
-            invalid_range_commands: body.invalid_range_commands,
-            wrong_tick_commands: body.wrong_tick_commands,
-            flood_commands: body.flood_commands,
-            death_cause: body.death_cause as u32,
-            _reserved: 0,
-        }
+/// S_i(k+1) from `command`: clamped to [0, max_range]; a non-finite
+/// request keeps the current range; a missing command changes nothing.
+fn accept_range(
+    command: &ForwardedCommand,
+    max_range: f64,
+    body: &mut Body,
+    corrections: &mut Corrections,
+) {
+    if !command.is_received() {
+        return;
     }
-}
-
-impl Body {
-    fn destroy(&mut self, cause: DeathCause) {
-        self.alive = false;
-        self.death_cause = cause;
+    let requested = command.next_range_km;
+    if !requested.is_finite() {
+        corrections.invalid_range += 1;
+        return;
     }
-
-    /// A live robot at `position` with range `range_km` and clean counters.
-    pub fn new(position: DVec3, range_km: f64) -> Self {
-        Self {
-            position,
-            range_km,
-            alive: true,
-            nonfinite_commands: 0,
-            overspeed_commands: 0,
-            invalid_range_commands: 0,
-            wrong_tick_commands: 0,
-            flood_commands: 0,
-            death_cause: DeathCause::Alive,
-        }
+    let clamped = requested.max(0.0).min(max_range);
+    if clamped != requested {
+        corrections.invalid_range += 1;
     }
-
-    /// The velocity the world applies for `command`: zero when missing or
-    /// non-finite, scaled down to `max_speed` when too fast.
-    fn accept_velocity(&mut self, command: &ForwardedCommand, max_speed: f64) -> DVec3 {
-        if !command.is_received() {
-            return DVec3::ZERO;
-        }
-        let v = DVec3::from_array(command.velocity_km_s);
-        if !v.is_finite() {
-            self.nonfinite_commands += 1;
-            return DVec3::ZERO;
-        }
-        if v.length() > max_speed * (1.0 + SPEED_TOLERANCE) {
-            self.overspeed_commands += 1;
-            // Divided by the largest component first: ‖v‖ of a finite but
-            // huge v overflows to infinity.
-            return (v / v.abs().max_element()).normalize() * max_speed;
-        }
-        v
-    }
-
-    /// S_i(k+1) from `command`: clamped to [0, max_range]; a non-finite
-    /// request keeps the current range; a missing command changes nothing.
-    fn accept_range(&mut self, command: &ForwardedCommand, max_range: f64) {
-        if !command.is_received() {
-            return;
-        }
-        let requested = command.next_range_km;
-        if !requested.is_finite() {
-            self.invalid_range_commands += 1;
-            return;
-        }
-        let clamped = requested.max(0.0).min(max_range);
-        if clamped != requested {
-            self.invalid_range_commands += 1;
-        }
-        self.range_km = clamped;
-    }
+    body.range_km = clamped;
 }
 
 /// The world of one run at tick k.
@@ -186,18 +117,21 @@ impl Body {
 pub struct World {
     params: WorldParams,
     tick: u64,
+    /// Index = id − 1, as are `corrections`.
     bodies: Vec<Body>,
+    corrections: Vec<Corrections>,
 }
 
 impl World {
     /// Tick 0: positions from [`initial_positions`], every range S_i(0),
     /// everyone alive.
     pub fn new(params: WorldParams) -> World {
-        let bodies = initial_positions(&params)
+        let bodies: Vec<Body> = initial_positions(&params)
             .into_iter()
             .map(|position| Body::new(position, params.initial_range_km))
             .collect();
         World {
+            corrections: vec![Corrections::default(); bodies.len()],
             params,
             tick: 0,
             bodies,
@@ -217,13 +151,22 @@ impl World {
         &self.bodies
     }
 
-    /// MODEL.md step 0 at the current tick: Rendezvous if the live robots
-    /// meet; else Horizon if tick >= horizon_ticks; else Running.
+    /// The commands the world corrected so far, by robot (index = id − 1).
+    pub fn corrections(&self) -> &[Corrections] {
+        &self.corrections
+    }
+
+    /// Step 0 at the current tick: Rendezvous if the live robots meet;
+    /// else Horizon if the tick is the horizon's; else Running.
     pub fn status(&self) -> RunStatus {
-        let live = self.bodies.iter().filter(|b| b.alive).map(|b| b.position);
-        if all_pairs_closer(live, self.params.rendezvous_km) {
+        let live = self
+            .bodies
+            .iter()
+            .filter(|b| b.is_alive())
+            .map(|b| b.position);
+        if rendezvous_reached(live, self.params.rendezvous_km) {
             RunStatus::Rendezvous
-        } else if self.tick >= self.params.horizon_ticks() {
+        } else if self.tick >= horizon_ticks(self.params.max_time_s, self.params.dt_s) {
             RunStatus::Horizon
         } else {
             RunStatus::Running
@@ -234,8 +177,9 @@ impl World {
     /// without an entry in `commands` is treated as missing.
     pub fn step(&mut self, commands: &[ForwardedCommand]) {
         let p = &self.params;
-        for (index, body) in self.bodies.iter_mut().enumerate() {
-            if !body.alive {
+        let robots = self.bodies.iter_mut().zip(&mut self.corrections);
+        for (index, (body, corrections)) in robots.enumerate() {
+            if !body.is_alive() {
                 continue;
             }
             let id = index as u32 + 1;
@@ -243,8 +187,8 @@ impl World {
                 .get(index)
                 .copied()
                 .unwrap_or(ForwardedCommand::MISSING);
-            body.wrong_tick_commands += command.wrong_tick;
-            body.flood_commands += command.extra;
+            corrections.wrong_tick += command.wrong_tick;
+            corrections.flood += command.extra;
             // A robot whose process died, or that missed its deadline, is
             // destroyed now: it moves no more.
             match command.status() {
@@ -258,13 +202,13 @@ impl World {
                 }
                 _ => {}
             }
-            // The anchor's command is ignored altogether (MODEL.md: it runs
-            // no controller), but the world's noise still moves it (eq. 10).
+            // The anchor's command is ignored altogether (it runs no
+            // controller), but the world's noise still moves it (eq. 10).
             let velocity = if id == p.anchor {
                 DVec3::ZERO
             } else {
-                let v = body.accept_velocity(&command, p.max_speed_km_s);
-                body.accept_range(&command, p.max_range_km);
+                let v = accept_velocity(&command, p.max_speed_km_s, corrections);
+                accept_range(&command, p.max_range_km, body, corrections);
                 v
             };
             let mut rng = stream(p.seed, Purpose::ProcessNoise, id, 0, self.tick);
@@ -280,7 +224,6 @@ impl World {
         if let Some(body) = (id as usize)
             .checked_sub(1)
             .and_then(|i| self.bodies.get_mut(i))
-            && body.alive
         {
             body.destroy(cause);
         }
@@ -297,7 +240,7 @@ impl World {
             match f.kind() {
                 Some(FailureKind::Robot) => self.kill(f.target, DeathCause::Scheduled),
                 Some(FailureKind::CutVertex) => {
-                    match crate::graph::choose_cut_vertex(&self.bodies, seed, tick) {
+                    match graph::choose_cut_vertex(&self.bodies, seed, tick) {
                         Some(index) => self.kill(index as u32 + 1, DeathCause::CutVertex),
                         None => {
                             no_cut_vertex += 1;
@@ -315,19 +258,15 @@ impl World {
     }
 
     fn kill_random(&mut self, count: usize, cause: DeathCause) {
-        let alive: Vec<bool> = self.bodies.iter().map(|b| b.alive).collect();
-        for index in crate::graph::choose_random(&alive, count, self.params.seed, self.tick, &[]) {
+        let alive: Vec<bool> = self.bodies.iter().map(Body::is_alive).collect();
+        for index in graph::choose_random(&alive, count, self.params.seed, self.tick, &[]) {
             self.kill(index as u32 + 1, cause);
         }
     }
 
-    /// Writes the frame payload, one [`BodyState`] per robot, into `out`
-    /// (which should be as long as there are robots; extra entries on either
-    /// side are left alone).
-    pub fn write_states(&self, out: &mut [BodyState]) {
-        for (state, body) in out.iter_mut().zip(&self.bodies) {
-            *state = BodyState::from(body);
-        }
+    /// The frame entry of robot `index` (id − 1).
+    pub fn state(&self, index: usize) -> BodyState {
+        BodyState::new(&self.bodies[index], &self.corrections[index])
     }
 }
 
@@ -335,6 +274,11 @@ impl World {
 mod tests {
     use super::*;
     use proptest::prelude::*;
+
+    /// Robot `index`'s corrected commands so far.
+    fn fixed(w: &World, index: usize) -> Corrections {
+        w.corrections()[index]
+    }
 
     fn params(robots: u32) -> WorldParams {
         WorldParams {
@@ -367,17 +311,6 @@ mod tests {
     }
 
     #[test]
-    fn horizon_is_t_over_dt() {
-        assert_eq!(params(1).horizon_ticks(), 300);
-        let p = WorldParams {
-            dt_s: 0.1,
-            max_time_s: 30.0,
-            ..params(1)
-        };
-        assert_eq!(p.horizon_ticks(), 300);
-    }
-
-    #[test]
     fn initial_positions_are_deterministic_and_inside_the_cube() {
         let p = params(50);
         let a = initial_positions(&p);
@@ -406,40 +339,14 @@ mod tests {
     }
 
     #[test]
-    fn rendezvous_needs_every_pair_strictly_closer_than_delta() {
-        assert!(rendezvous_reached(&[], 3.0));
-        assert!(rendezvous_reached(&[v(1.0, 2.0, 3.0)], 3.0));
-        assert!(rendezvous_reached(
-            &[v(0.0, 0.0, 0.0), v(2.9, 0.0, 0.0), v(1.0, 1.0, 1.0)],
-            3.0
-        ));
-        assert!(!rendezvous_reached(
-            &[v(0.0, 0.0, 0.0), v(3.0, 0.0, 0.0)],
-            3.0
-        ));
-        // Each is within δ of the middle one, but the ends are not.
-        assert!(!rendezvous_reached(
-            &[v(0.0, 0.0, 0.0), v(2.0, 0.0, 0.0), v(4.0, 0.0, 0.0)],
-            3.0
-        ));
-    }
-
-    #[test]
     fn new_world_starts_at_tick_zero_with_initial_ranges() {
         let w = World::new(params(4));
         assert_eq!(w.tick(), 0);
         assert_eq!(w.bodies().len(), 4);
-        for b in w.bodies() {
-            assert!(b.alive);
+        for (i, b) in w.bodies().iter().enumerate() {
+            assert!(b.is_alive());
             assert_eq!(b.range_km, 5.0);
-            assert_eq!(
-                (
-                    b.nonfinite_commands,
-                    b.overspeed_commands,
-                    b.invalid_range_commands
-                ),
-                (0, 0, 0)
-            );
+            assert!(fixed(&w, i).is_zero());
         }
     }
 
@@ -508,12 +415,12 @@ mod tests {
         let b = w.bodies()[0];
         assert!((b.position - v(0.12, 0.16, 0.0)).length() < 1e-15);
         assert!((b.position.length() - 0.2).abs() < 1e-15);
-        assert_eq!(b.overspeed_commands, 1);
+        assert_eq!(fixed(&w, 0).overspeed, 1);
         // Huge but finite: no overflow to a zero or NaN step.
         w.step(&[go([1e300, 1e300, 0.0], 5.0)]);
         let b = w.bodies()[0];
         assert!(b.position.is_finite());
-        assert_eq!(b.overspeed_commands, 2);
+        assert_eq!(fixed(&w, 0).overspeed, 2);
         assert!(
             (b.position - v(0.12, 0.16, 0.0) - v(0.2, 0.2, 0.0) / 2f64.sqrt()).length() < 1e-12
         );
@@ -524,7 +431,7 @@ mod tests {
         let mut w = World::new(params(1));
         w.step(&[go([0.2, 0.0, 0.0], 5.0)]);
         w.step(&[go([0.12, 0.16, 0.0], 5.0)]);
-        assert_eq!(w.bodies()[0].overspeed_commands, 0);
+        assert_eq!(fixed(&w, 0).overspeed, 0);
     }
 
     #[test]
@@ -543,8 +450,8 @@ mod tests {
         }
         let b = w.bodies()[0];
         assert_eq!(b.position, start);
-        assert_eq!(b.nonfinite_commands, 3);
-        assert_eq!(b.overspeed_commands, 0);
+        assert_eq!(fixed(&w, 0).nonfinite, 3);
+        assert_eq!(fixed(&w, 0).overspeed, 0);
     }
 
     #[test]
@@ -565,14 +472,7 @@ mod tests {
         let b = w.bodies()[0];
         assert_eq!(b.position, start);
         assert_eq!(b.range_km, 5.0);
-        assert_eq!(
-            (
-                b.nonfinite_commands,
-                b.overspeed_commands,
-                b.invalid_range_commands
-            ),
-            (0, 0, 0)
-        );
+        assert!(fixed(&w, 0).is_zero());
     }
 
     #[test]
@@ -588,14 +488,7 @@ mod tests {
         let b = w.bodies()[0];
         assert!((b.position - v(1.0, 1.0, 1.0) - noise(&p, 1, 0)).length() < 1e-12);
         assert_eq!(b.range_km, 5.0);
-        assert_eq!(
-            (
-                b.nonfinite_commands,
-                b.overspeed_commands,
-                b.invalid_range_commands
-            ),
-            (0, 0, 0)
-        );
+        assert!(fixed(&w, 0).is_zero());
     }
 
     #[test]
@@ -603,8 +496,7 @@ mod tests {
         let mut w = World::new(params(1));
         let range_after = |w: &mut World, r: f64| {
             w.step(&[go([0.0; 3], r)]);
-            let b = w.bodies()[0];
-            (b.range_km, b.invalid_range_commands)
+            (w.bodies()[0].range_km, fixed(w, 0).invalid_range)
         };
         assert_eq!(range_after(&mut w, 10.0), (10.0, 0));
         assert_eq!(range_after(&mut w, 50.0), (50.0, 0));
@@ -635,33 +527,23 @@ mod tests {
             go([0.2, 0.0, 0.0], 20.0),
         ]);
         assert_eq!(w.bodies()[2], frozen);
-        assert!(!frozen.alive);
+        assert_eq!(frozen.death, Some(DeathCause::Scheduled));
     }
 
     #[test]
-    fn states_mirror_the_bodies() {
+    fn states_mirror_the_bodies_and_corrections() {
         let mut w = World::new(params(3));
         w.kill(2, DeathCause::Scheduled);
         w.step(&[go([f64::NAN; 3], 60.0); 3]);
-        let mut out = [BodyState {
-            position_km: [0.0; 3],
-            range_km: 0.0,
-            alive: 7,
-            ..BodyState::default()
-        }; 3];
-        w.write_states(&mut out);
-        for (s, b) in out.iter().zip(w.bodies()) {
-            assert_eq!(s.position_km, b.position.to_array());
-            assert_eq!(s.range_km, b.range_km);
-            assert_eq!(s.is_alive(), b.alive);
-            assert_eq!(s.nonfinite_commands, b.nonfinite_commands);
-            assert_eq!(s.invalid_range_commands, b.invalid_range_commands);
+        for (i, b) in w.bodies().iter().enumerate() {
+            let s = w.state(i);
+            assert_eq!(s.body(), *b);
+            assert_eq!(s.corrections(), fixed(&w, i));
         }
-        assert_eq!((out[0].alive, out[1].alive), (1, 0));
-        assert_eq!(
-            (out[0].nonfinite_commands, out[0].invalid_range_commands),
-            (1, 1)
-        );
+        assert_eq!((w.state(0).alive, w.state(1).alive), (1, 0));
+        assert_eq!(w.state(1).death_cause, DeathCause::Scheduled.code());
+        let c = fixed(&w, 0);
+        assert_eq!((c.nonfinite, c.invalid_range), (1, 1));
     }
 
     #[test]

@@ -9,46 +9,7 @@ pub mod adaptive_range;
 pub mod parallel_circumcenter;
 
 pub use glam::DVec3;
-
-/// Which controller a robot runs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ControllerKind {
-    /// The paper's proposal: parallel circumcenter plus adaptive range.
-    P,
-    /// The paper's reference: parallel circumcenter with a fixed range.
-    R,
-    /// The anchor: never moves, never changes its range.
-    Static,
-}
-
-/// A controller name that is not one of `P`, `R`, `static`.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("unknown controller {0:?}: expected one of \"P\", \"R\", \"static\"")]
-pub struct UnknownController(pub String);
-
-impl std::str::FromStr for ControllerKind {
-    type Err = UnknownController;
-
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        match s {
-            "P" => Ok(Self::P),
-            "R" => Ok(Self::R),
-            "static" => Ok(Self::Static),
-            other => Err(UnknownController(other.to_owned())),
-        }
-    }
-}
-
-impl ControllerKind {
-    /// The name [`FromStr`](std::str::FromStr) accepts.
-    pub fn as_str(&self) -> &'static str {
-        match self {
-            Self::P => "P",
-            Self::R => "R",
-            Self::Static => "static",
-        }
-    }
-}
+pub use swarm_model::ControllerKind;
 
 /// Everything a controller needs besides its detections (MODEL.md symbols:
 /// Ms, dt, M, N_min, β, S_u).
@@ -127,23 +88,6 @@ mod tests {
             n_min: 5,
             range_step_km: 5.0,
             max_range_km: 50.0,
-        }
-    }
-
-    #[test]
-    fn kinds_parse_and_print() {
-        for kind in [ControllerKind::P, ControllerKind::R, ControllerKind::Static] {
-            assert_eq!(kind.as_str().parse::<ControllerKind>(), Ok(kind));
-        }
-    }
-
-    #[test]
-    fn unknown_kind_lists_the_accepted_names() {
-        let err = "p".parse::<ControllerKind>().unwrap_err();
-        let msg = err.to_string();
-        assert!(msg.contains("\"p\""), "{msg}");
-        for name in ["\"P\"", "\"R\"", "\"static\""] {
-            assert!(msg.contains(name), "{msg}");
         }
     }
 

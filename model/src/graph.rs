@@ -10,9 +10,10 @@
 
 use rand::RngExt;
 use rand::seq::SliceRandom;
-use swarm_protocol::streams::{Purpose, stream};
 
-use crate::world::Body;
+use crate::Body;
+use crate::sensing::seen_by;
+use crate::streams::{Purpose, stream};
 
 /// Marks a vertex the depth-first search has not reached.
 const UNSEEN: usize = usize::MAX;
@@ -21,25 +22,11 @@ fn live(alive: &[bool], v: usize) -> bool {
     alive.get(v).copied().unwrap_or(false)
 }
 
-/// Adjacency of the true graph: out-neighbours of each robot (by index),
-/// dead robots have none and are nobody's neighbour.
+/// Adjacency of the true graph ([`seen_by`]): out-neighbours of each robot
+/// by index; dead robots have none and are nobody's neighbour.
 pub fn adjacency(bodies: &[Body]) -> Vec<Vec<usize>> {
-    bodies
-        .iter()
-        .enumerate()
-        .map(|(i, from)| {
-            if !from.alive {
-                return Vec::new();
-            }
-            bodies
-                .iter()
-                .enumerate()
-                .filter(|&(j, to)| {
-                    j != i && to.alive && from.position.distance(to.position) <= from.range_km
-                })
-                .map(|(j, _)| j)
-                .collect()
-        })
+    (0..bodies.len())
+        .map(|i| seen_by(bodies, i).map(|(j, _)| j).collect())
         .collect()
 }
 
@@ -218,7 +205,7 @@ pub fn articulation_points(adj: &[Vec<usize>], alive: &[bool]) -> Vec<usize> {
 /// removed and recounted: O(N·E) at worst, fine for N ≤ 1000.
 pub fn choose_cut_vertex(bodies: &[Body], seed: u64, tick: u64) -> Option<usize> {
     let adj = adjacency(bodies);
-    let mut alive: Vec<bool> = bodies.iter().map(|b| b.alive).collect();
+    let mut alive: Vec<bool> = bodies.iter().map(Body::is_alive).collect();
     let und = undirected(&adj, &alive);
     let base = count_components(&und, &alive);
     let mut best = 0;
@@ -287,11 +274,9 @@ mod tests {
             .collect()
     }
 
-    fn dead(body: Body) -> Body {
-        Body {
-            alive: false,
-            ..body
-        }
+    fn dead(mut body: Body) -> Body {
+        body.destroy(crate::DeathCause::Random);
+        body
     }
 
     #[test]
@@ -467,7 +452,7 @@ mod tests {
             assert_eq!(out.len(), expected, "robot {}", i + 1);
         }
         bodies[4] = dead(bodies[4]);
-        let alive: Vec<bool> = bodies.iter().map(|b| b.alive).collect();
+        let alive: Vec<bool> = bodies.iter().map(Body::is_alive).collect();
         assert_eq!(weak_components(&adjacency(&bodies), &alive), 2);
         assert_eq!(weak_components(&adj, &alive), 2);
     }
