@@ -1,15 +1,20 @@
-//! The services of a run: their names, payload types and sizes.
+//! The services of a run: one spec per service (name, kind, sizes), and the
+//! ports every process opens from those specs.
 //!
 //! iceoryx2 fixes a service's limits when it is created, and its defaults
 //! (20 nodes, 8 subscribers, 2 publishers, 16 notifiers per service) are far
-//! below a swarm's. Every process opens every service through these helpers
-//! with `open_or_create`, so whichever process comes first creates it sized
-//! for the run, and every service carries the protocol version as an
-//! attribute that every opener requires.
+//! below a swarm's. [`Service::spec`] sizes each service for the run's N in
+//! one place; the orchestrator creates them all from those specs
+//! ([`Services::create_all`]) and every process opens them through the same
+//! specs, so whoever opens a service asks for exactly what it was created
+//! with. Every service carries the protocol version as an attribute that
+//! every opener requires.
 //!
 //! Per robot, the command and detection services have exactly one publisher:
 //! a robot can write only its own command and read only its own detections,
 //! and no robot process opens the world's frame service.
+
+use std::error::Error;
 
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
@@ -17,6 +22,8 @@ use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 use iceoryx2::service::attribute::{AttributeKey, AttributeValue};
+use iceoryx2::service::builder::publish_subscribe as publish_subscribe_builder;
+use iceoryx2::service::port_factory::{event, publish_subscribe};
 
 use crate::{
     BodyState, Command, DeathNotice, Detection, DetectionHeader, FailureSpec, ForwardedCommand,
@@ -51,113 +58,105 @@ pub mod control {
 }
 
 /// Frames the orchestrator may lag behind the world before the world waits
-/// for it (it drains them every millisecond or so).
+/// for it (it drains them every few milliseconds).
 pub const FRAME_BUFFER: usize = 512;
+
+/// The name of the attribute that carries [`PROTOCOL_VERSION`].
+pub const VERSION_ATTRIBUTE: &str = "swarm-protocol";
+
+type Source = Box<dyn Error + Send + Sync>;
 
 #[derive(Debug, thiserror::Error)]
 pub enum ServiceError {
-    #[error("cannot create the iceoryx2 node {name:?}: {detail}")]
-    Node { name: String, detail: String },
-    #[error("cannot open service {service:?}: {detail}")]
-    Open { service: String, detail: String },
-    #[error("cannot create a port on service {service:?}: {detail}")]
-    Port { service: String, detail: String },
+    #[error("cannot create the iceoryx2 node {name:?}: {source}")]
+    Node {
+        name: String,
+        #[source]
+        source: Source,
+    },
+    #[error("cannot open service {service:?}: {source}")]
+    Open {
+        service: String,
+        #[source]
+        source: Source,
+    },
+    #[error("cannot create a port on service {service:?}: {source}")]
+    Port {
+        service: String,
+        #[source]
+        source: Source,
+    },
 }
 
-type PubSub<P, H> = iceoryx2::service::port_factory::publish_subscribe::PortFactory<Ipc, P, H>;
-
-/// Every service of a run, held open (see [`Services::create_all`]).
-pub struct AllServices {
-    _frame: PubSub<[BodyState], FrameHeader>,
-    _commands: PubSub<[ForwardedCommand], TickHeader>,
-    _config: PubSub<[Placement], RunConfig>,
-    _failures: PubSub<[FailureSpec], RunTag>,
-    _deaths: PubSub<DeathNotice, ()>,
-    _events: Vec<iceoryx2::service::port_factory::event::PortFactory<Ipc>>,
-    _robots: Vec<RobotServices>,
+/// Every service of a run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Service {
+    /// world → radar, orchestrator: the true state of every robot.
+    Frame,
+    /// world → radar: a frame is out.
+    FrameReady,
+    /// radar → world: the tick's commands, gathered.
+    Commands,
+    /// radar → world: the gathered commands are out.
+    CommandsReady,
+    /// every robot → radar: my command is in (event id = robot id); the
+    /// orchestrator → radar: look at `run/deaths` ([`deaths_event_id`]).
+    CommandReady,
+    /// every child → orchestrator: I am ready (robot id, or
+    /// [`world_ready_id`], [`radar_ready_id`]).
+    Ready,
+    /// orchestrator → world: start a run, or shut down ([`control`]).
+    Control,
+    /// orchestrator → everyone: the next run's settings.
+    Config,
+    /// orchestrator → world: the run's kill schedule.
+    Failures,
+    /// orchestrator → radar: a robot's process died.
+    Deaths,
+    /// robot i → radar: its command.
+    Command(RobotId),
+    /// radar → robot i: its detections (also its tick signal).
+    Detections(RobotId),
+    /// radar → robot i: detections are out.
+    DetectionsReady(RobotId),
 }
 
-/// One robot's command and detection services.
-type RobotServices = (PubSub<Command, ()>, PubSub<[Detection], DetectionHeader>);
-
-/// Opens a run's services for one process. Every process constructs it
-/// with the same robot count, so every service is sized identically
-/// whoever creates it.
-pub struct Services {
-    node: Node<Ipc>,
-    robots: u32,
+/// How one service is sized.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Spec {
+    PubSub(PubSubSpec),
+    Event(EventSpec),
 }
 
-fn open_err(service: &str, e: impl std::fmt::Debug) -> ServiceError {
-    ServiceError::Open {
-        service: service.to_string(),
-        detail: format!("{e:?}"),
-    }
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PubSubSpec {
+    pub publishers: usize,
+    pub subscribers: usize,
+    pub nodes: usize,
+    /// The largest buffer a subscriber may ask for (samples).
+    pub max_buffer: usize,
+    /// The buffer a subscriber gets unless it asks for another.
+    pub buffer: usize,
+    /// Elements of a slice payload a publisher can loan at most (1 for a
+    /// single payload).
+    pub max_slice_len: usize,
+    /// A full subscriber buffer overwrites its oldest sample (else the
+    /// publisher waits for the subscriber).
+    pub safe_overflow: bool,
 }
 
-fn port_err(service: &str, e: impl std::fmt::Debug) -> ServiceError {
-    ServiceError::Port {
-        service: service.to_string(),
-        detail: format!("{e:?}"),
-    }
-}
-
-fn name(service: &str) -> Result<ServiceName, ServiceError> {
-    ServiceName::new(service).map_err(|e| open_err(service, e))
-}
-
-fn version_attribute() -> AttributeVerifier {
-    let key = AttributeKey::new(b"swarm-protocol").expect("valid key");
-    let value = AttributeValue::new(PROTOCOL_VERSION.to_string().as_bytes()).expect("valid value");
-    AttributeVerifier::new()
-        .require(&key, &value)
-        .expect("one attribute fits")
-}
-
-pub fn frame_service() -> &'static str {
-    "swarm/world/frame"
-}
-pub fn frame_ready_service() -> &'static str {
-    "swarm/world/frame-ready"
-}
-pub fn commands_service() -> &'static str {
-    "swarm/radar/commands"
-}
-pub fn commands_ready_service() -> &'static str {
-    "swarm/radar/commands-ready"
-}
-pub fn command_ready_service() -> &'static str {
-    "swarm/robots/command-ready"
-}
-pub fn ready_service() -> &'static str {
-    "swarm/run/ready"
-}
-pub fn control_service() -> &'static str {
-    "swarm/run/control"
-}
-pub fn config_service() -> &'static str {
-    "swarm/run/config"
-}
-pub fn failures_service() -> &'static str {
-    "swarm/run/failures"
-}
-pub fn deaths_service() -> &'static str {
-    "swarm/run/deaths"
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct EventSpec {
+    pub notifiers: usize,
+    pub listeners: usize,
+    pub nodes: usize,
+    pub max_event_id: usize,
 }
 
 /// Event id on `robots/command-ready` with which the orchestrator tells the
 /// radar to look at `run/deaths`.
 pub fn deaths_event_id(robots: u32) -> usize {
     robots as usize + 1
-}
-pub fn command_service(id: RobotId) -> String {
-    format!("swarm/robot/{id}/command")
-}
-pub fn detections_service(id: RobotId) -> String {
-    format!("swarm/robot/{id}/detections")
-}
-pub fn detections_ready_service(id: RobotId) -> String {
-    format!("swarm/robot/{id}/detections-ready")
 }
 
 /// Event ids on the `run/ready` service: robot ids are 1..=N, then these.
@@ -168,22 +167,149 @@ pub fn radar_ready_id(robots: u32) -> usize {
     robots as usize + 2
 }
 
+const fn event(notifiers: usize, listeners: usize, max_event_id: usize) -> Spec {
+    Spec::Event(EventSpec {
+        notifiers,
+        listeners,
+        nodes: notifiers + listeners + 1,
+        max_event_id,
+    })
+}
+
+impl Service {
+    /// Every service of a run of `robots` robots.
+    pub fn all(robots: u32) -> impl Iterator<Item = Service> {
+        [
+            Self::Frame,
+            Self::FrameReady,
+            Self::Commands,
+            Self::CommandsReady,
+            Self::CommandReady,
+            Self::Ready,
+            Self::Control,
+            Self::Config,
+            Self::Failures,
+            Self::Deaths,
+        ]
+        .into_iter()
+        .chain((1..=robots).flat_map(|id| {
+            [
+                Self::Command(id),
+                Self::Detections(id),
+                Self::DetectionsReady(id),
+            ]
+        }))
+    }
+
+    pub fn name(self) -> String {
+        match self {
+            Self::Frame => "swarm/world/frame".into(),
+            Self::FrameReady => "swarm/world/frame-ready".into(),
+            Self::Commands => "swarm/radar/commands".into(),
+            Self::CommandsReady => "swarm/radar/commands-ready".into(),
+            Self::CommandReady => "swarm/robots/command-ready".into(),
+            Self::Ready => "swarm/run/ready".into(),
+            Self::Control => "swarm/run/control".into(),
+            Self::Config => "swarm/run/config".into(),
+            Self::Failures => "swarm/run/failures".into(),
+            Self::Deaths => "swarm/run/deaths".into(),
+            Self::Command(id) => format!("swarm/robot/{id}/command"),
+            Self::Detections(id) => format!("swarm/robot/{id}/detections"),
+            Self::DetectionsReady(id) => format!("swarm/robot/{id}/detections-ready"),
+        }
+    }
+
+    /// The service's limits in a run of `robots` robots.
+    pub fn spec(self, robots: u32) -> Spec {
+        let n = robots as usize;
+        let pubsub = |subscribers: usize, max_buffer, buffer, max_slice_len, safe_overflow| {
+            Spec::PubSub(PubSubSpec {
+                publishers: 1,
+                subscribers,
+                nodes: subscribers + 2,
+                max_buffer,
+                buffer,
+                max_slice_len,
+                safe_overflow,
+            })
+        };
+        match self {
+            // The world waits for a slow subscriber instead of dropping
+            // frames: the orchestrator records every tick.
+            Self::Frame => pubsub(4, FRAME_BUFFER, 2, n, false),
+            Self::Commands => pubsub(2, 2, 2, n, true),
+            // Sized for a placement of every robot.
+            Self::Config => pubsub(n + 2, 2, 2, n.max(1), true),
+            Self::Failures => pubsub(2, 2, 2, MAX_FAILURES, true),
+            Self::Deaths => pubsub(2, n.max(1), n.max(1), 1, true),
+            // A robot that floods overwrites its own older commands and
+            // nobody else's: the newest few are kept, never blocking it.
+            Self::Command(_) => pubsub(2, 4, 4, 1, true),
+            // Sized for the worst case of N − 1 detections; a slice, so a
+            // sample carries only the detections there are.
+            Self::Detections(_) => pubsub(1, 2, 2, n.saturating_sub(1).max(1), true),
+            Self::FrameReady | Self::CommandsReady | Self::DetectionsReady(_) => event(1, 1, 1),
+            Self::CommandReady => event(n + 1, 1, deaths_event_id(robots)),
+            Self::Ready => event(n + 2, 1, radar_ready_id(robots)),
+            Self::Control => event(1, 1, control::SHUTDOWN),
+        }
+    }
+
+    fn pubsub_spec(self, robots: u32) -> PubSubSpec {
+        match self.spec(robots) {
+            Spec::PubSub(spec) => spec,
+            Spec::Event(_) => unreachable!("{} is an event service", self.name()),
+        }
+    }
+
+    fn event_spec(self, robots: u32) -> EventSpec {
+        match self.spec(robots) {
+            Spec::Event(spec) => spec,
+            Spec::PubSub(_) => unreachable!("{} is a publish-subscribe service", self.name()),
+        }
+    }
+}
+
+fn version_attribute() -> AttributeVerifier {
+    let key = AttributeKey::new(VERSION_ATTRIBUTE.as_bytes()).expect("valid key");
+    let value = AttributeValue::new(PROTOCOL_VERSION.to_string().as_bytes()).expect("valid value");
+    AttributeVerifier::new()
+        .require(&key, &value)
+        .expect("one attribute fits")
+}
+
+type PubSub<P, H> = publish_subscribe::PortFactory<Ipc, P, H>;
+
+/// Every service of a run, held open (see [`Services::create_all`]).
+pub struct AllServices {
+    _pubsub: Vec<Box<dyn std::any::Any>>,
+    _events: Vec<event::PortFactory<Ipc>>,
+}
+
+/// Opens a run's services for one process. Every process constructs it
+/// with the same robot count, so every service is sized identically
+/// whoever creates it.
+pub struct Services {
+    node: Node<Ipc>,
+    robots: u32,
+}
+
 impl Services {
     /// Creates this process's node in `config`'s domain. iceoryx2's own
     /// signal handling is off: a SIGTERM from the orchestrator ends the
     /// process at once, and the orchestrator removes the whole domain.
     pub fn new(node_name: &str, config: &Config, robots: u32) -> Result<Self, ServiceError> {
-        let node_err = |detail: String| ServiceError::Node {
+        let node_err = |source: Source| ServiceError::Node {
             name: node_name.to_string(),
-            detail,
+            source,
         };
-        let name = NodeName::new(node_name).map_err(|e| node_err(format!("{e:?}")))?;
+        let name = NodeName::new(node_name).map_err(|e| node_err(Box::new(e)))?;
         let node = NodeBuilder::new()
             .name(&name)
             .config(config)
             .signal_handling_mode(SignalHandlingMode::Disabled)
             .create::<Ipc>()
-            .map_err(|e| node_err(format!("{e:?}")))?;
+            .map_err(|e| node_err(Box::new(e)))?;
         Ok(Self { node, robots })
     }
 
@@ -195,24 +321,19 @@ impl Services {
         self.robots
     }
 
-    fn n(&self) -> usize {
-        self.robots as usize
+    fn service_name(service: Service) -> Result<ServiceName, ServiceError> {
+        ServiceName::new(&service.name()).map_err(|e| open_err(service, e))
     }
 
-    fn event(
-        &self,
-        service: &str,
-        notifiers: usize,
-        listeners: usize,
-        max_event_id: usize,
-    ) -> Result<iceoryx2::service::port_factory::event::PortFactory<Ipc>, ServiceError> {
+    fn event(&self, service: Service) -> Result<event::PortFactory<Ipc>, ServiceError> {
+        let spec = service.event_spec(self.robots);
         self.node
-            .service_builder(&name(service)?)
+            .service_builder(&Self::service_name(service)?)
             .event()
-            .max_notifiers(notifiers)
-            .max_listeners(listeners)
-            .max_nodes(notifiers + listeners + 1)
-            .event_id_max_value(max_event_id)
+            .max_notifiers(spec.notifiers)
+            .max_listeners(spec.listeners)
+            .max_nodes(spec.nodes)
+            .event_id_max_value(spec.max_event_id)
             .disable_notifier_created_event()
             .disable_notifier_dropped_event()
             .disable_notifier_dead_event()
@@ -220,30 +341,123 @@ impl Services {
             .map_err(|e| open_err(service, e))
     }
 
-    fn notifier(
-        &self,
-        service: &str,
-        notifiers: usize,
-        listeners: usize,
-        max_event_id: usize,
-    ) -> Result<Notifier<Ipc>, ServiceError> {
-        self.event(service, notifiers, listeners, max_event_id)?
+    fn notifier(&self, service: Service) -> Result<Notifier<Ipc>, ServiceError> {
+        self.event(service)?
             .notifier_builder()
             .create()
             .map_err(|e| port_err(service, e))
     }
 
-    fn listener(
-        &self,
-        service: &str,
-        notifiers: usize,
-        listeners: usize,
-        max_event_id: usize,
-    ) -> Result<Listener<Ipc>, ServiceError> {
-        self.event(service, notifiers, listeners, max_event_id)?
+    fn listener(&self, service: Service) -> Result<Listener<Ipc>, ServiceError> {
+        self.event(service)?
             .listener_builder()
             .create()
             .map_err(|e| port_err(service, e))
+    }
+
+    /// A builder with the service's limits from its spec.
+    fn sized<P, H>(
+        &self,
+        service: Service,
+    ) -> Result<publish_subscribe_builder::Builder<P, H, Ipc>, ServiceError>
+    where
+        P: std::fmt::Debug + IceoryxSend + ?Sized,
+        H: std::fmt::Debug + ZeroCopySend,
+    {
+        let spec = service.pubsub_spec(self.robots);
+        Ok(self
+            .node
+            .service_builder(&Self::service_name(service)?)
+            .publish_subscribe::<P>()
+            .user_header::<H>()
+            .max_publishers(spec.publishers)
+            .max_subscribers(spec.subscribers)
+            .max_nodes(spec.nodes)
+            .subscriber_max_buffer_size(spec.max_buffer)
+            .history_size(0)
+            .enable_safe_overflow(spec.safe_overflow))
+    }
+
+    fn pubsub<P, H>(&self, service: Service) -> Result<PubSub<P, H>, ServiceError>
+    where
+        P: std::fmt::Debug + ZeroCopySend,
+        H: std::fmt::Debug + ZeroCopySend,
+    {
+        self.sized::<P, H>(service)?
+            .open_or_create_with_attributes(&version_attribute())
+            .map_err(|e| open_err(service, e))
+    }
+
+    fn pubsub_slice<T, H>(&self, service: Service) -> Result<PubSub<[T], H>, ServiceError>
+    where
+        T: std::fmt::Debug + ZeroCopySend,
+        H: std::fmt::Debug + ZeroCopySend,
+    {
+        self.sized::<[T], H>(service)?
+            .open_or_create_with_attributes(&version_attribute())
+            .map_err(|e| open_err(service, e))
+    }
+
+    /// A subscriber with the spec's buffer, or `buffer` when given.
+    fn subscriber<P, H>(
+        &self,
+        service: Service,
+        buffer: Option<usize>,
+    ) -> Result<Subscriber<Ipc, P, H>, ServiceError>
+    where
+        P: std::fmt::Debug + ZeroCopySend,
+        H: std::fmt::Debug + ZeroCopySend,
+    {
+        let spec = service.pubsub_spec(self.robots);
+        self.pubsub::<P, H>(service)?
+            .subscriber_builder()
+            .buffer_size(buffer.unwrap_or(spec.buffer))
+            .create()
+            .map_err(|e| port_err(service, e))
+    }
+
+    fn slice_subscriber<T, H>(
+        &self,
+        service: Service,
+        buffer: Option<usize>,
+    ) -> Result<Subscriber<Ipc, [T], H>, ServiceError>
+    where
+        T: std::fmt::Debug + ZeroCopySend,
+        H: std::fmt::Debug + ZeroCopySend,
+    {
+        let spec = service.pubsub_spec(self.robots);
+        self.pubsub_slice::<T, H>(service)?
+            .subscriber_builder()
+            .buffer_size(buffer.unwrap_or(spec.buffer))
+            .create()
+            .map_err(|e| port_err(service, e))
+    }
+
+    /// A publisher of slices as long as the spec allows. `backpressure`
+    /// matters only where the spec has no safe overflow.
+    fn slice_publisher<T, H>(
+        &self,
+        service: Service,
+        backpressure: Option<BackpressureStrategy>,
+        max_loaned: Option<usize>,
+    ) -> Result<Publisher<Ipc, [T], H>, ServiceError>
+    where
+        T: std::fmt::Debug + ZeroCopySend,
+        H: std::fmt::Debug + ZeroCopySend,
+    {
+        let spec = service.pubsub_spec(self.robots);
+        let factory = self.pubsub_slice::<T, H>(service)?;
+        let mut builder = factory
+            .publisher_builder()
+            .initial_max_slice_len(spec.max_slice_len)
+            .allocation_strategy(AllocationStrategy::Static);
+        if let Some(strategy) = backpressure {
+            builder = builder.backpressure_strategy(strategy);
+        }
+        if let Some(max) = max_loaned {
+            builder = builder.max_loaned_samples(max);
+        }
+        builder.create().map_err(|e| port_err(service, e))
     }
 
     /// Creates every service of the run, sized for it, and keeps them open
@@ -252,175 +466,96 @@ impl Services {
     /// a process that gets killed while creating it (others would then
     /// find it "hanging in creation").
     pub fn create_all(&self) -> Result<AllServices, ServiceError> {
-        let n = self.n();
-        let mut events = vec![
-            self.event(frame_ready_service(), 1, 1, 1)?,
-            self.event(commands_ready_service(), 1, 1, 1)?,
-            self.event(command_ready_service(), n + 1, 1, n + 1)?,
-            self.event(ready_service(), n + 2, 1, radar_ready_id(self.robots))?,
-            self.event(control_service(), 1, 1, control::SHUTDOWN)?,
-        ];
-        let mut robots = Vec::with_capacity(n);
-        for id in 1..=self.robots {
-            events.push(self.event(&detections_ready_service(id), 1, 1, 1)?);
-            robots.push((self.command_factory(id)?, self.detections_factory(id)?));
+        let mut pubsub: Vec<Box<dyn std::any::Any>> = Vec::new();
+        let mut events = Vec::new();
+        for service in Service::all(self.robots) {
+            match service {
+                Service::Frame => pubsub.push(Box::new(
+                    self.pubsub_slice::<BodyState, FrameHeader>(service)?,
+                )),
+                Service::Commands => pubsub.push(Box::new(
+                    self.pubsub_slice::<ForwardedCommand, TickHeader>(service)?,
+                )),
+                Service::Config => pubsub.push(Box::new(
+                    self.pubsub_slice::<Placement, RunConfig>(service)?,
+                )),
+                Service::Failures => {
+                    pubsub.push(Box::new(self.pubsub_slice::<FailureSpec, RunTag>(service)?))
+                }
+                Service::Deaths => pubsub.push(Box::new(self.pubsub::<DeathNotice, ()>(service)?)),
+                Service::Command(_) => pubsub.push(Box::new(self.pubsub::<Command, ()>(service)?)),
+                Service::Detections(_) => pubsub.push(Box::new(
+                    self.pubsub_slice::<Detection, DetectionHeader>(service)?,
+                )),
+                Service::FrameReady
+                | Service::CommandsReady
+                | Service::CommandReady
+                | Service::Ready
+                | Service::Control
+                | Service::DetectionsReady(_) => events.push(self.event(service)?),
+            }
         }
         Ok(AllServices {
-            _frame: self.frame_factory()?,
-            _commands: self.commands_factory()?,
-            _config: self.config_factory()?,
-            _failures: self.failures_factory()?,
-            _deaths: self.deaths_factory()?,
+            _pubsub: pubsub,
             _events: events,
-            _robots: robots,
         })
     }
 
     // --- world frame: world → radar, orchestrator -------------------------
 
-    fn frame_factory(
-        &self,
-    ) -> Result<
-        iceoryx2::service::port_factory::publish_subscribe::PortFactory<
-            Ipc,
-            [BodyState],
-            FrameHeader,
-        >,
-        ServiceError,
-    > {
-        let service = frame_service();
-        self.node
-            .service_builder(&name(service)?)
-            .publish_subscribe::<[BodyState]>()
-            .user_header::<FrameHeader>()
-            .max_publishers(1)
-            .max_subscribers(4)
-            .max_nodes(6)
-            .subscriber_max_buffer_size(FRAME_BUFFER)
-            .history_size(0)
-            .enable_safe_overflow(false)
-            .open_or_create_with_attributes(&version_attribute())
-            .map_err(|e| open_err(service, e))
-    }
-
     /// The world's frame publisher. It waits for a slow subscriber instead
     /// of dropping frames: the orchestrator records every tick.
     pub fn frame_publisher(&self) -> Result<FramePublisher, ServiceError> {
-        self.frame_factory()?
-            .publisher_builder()
-            .initial_max_slice_len(self.n())
-            .allocation_strategy(AllocationStrategy::Static)
-            .backpressure_strategy(BackpressureStrategy::RetryUntilDelivered)
-            .create()
-            .map_err(|e| port_err(frame_service(), e))
+        self.slice_publisher(
+            Service::Frame,
+            Some(BackpressureStrategy::RetryUntilDelivered),
+            None,
+        )
     }
 
     pub fn frame_subscriber(&self, buffer: usize) -> Result<FrameSubscriber, ServiceError> {
-        self.frame_factory()?
-            .subscriber_builder()
-            .buffer_size(buffer)
-            .create()
-            .map_err(|e| port_err(frame_service(), e))
+        self.slice_subscriber(Service::Frame, Some(buffer))
     }
 
     pub fn frame_ready_notifier(&self) -> Result<Notifier<Ipc>, ServiceError> {
-        self.notifier(frame_ready_service(), 1, 1, 1)
+        self.notifier(Service::FrameReady)
     }
 
     pub fn frame_ready_listener(&self) -> Result<Listener<Ipc>, ServiceError> {
-        self.listener(frame_ready_service(), 1, 1, 1)
+        self.listener(Service::FrameReady)
     }
 
     // --- gathered commands: radar → world ---------------------------------
 
-    fn commands_factory(
-        &self,
-    ) -> Result<
-        iceoryx2::service::port_factory::publish_subscribe::PortFactory<
-            Ipc,
-            [ForwardedCommand],
-            TickHeader,
-        >,
-        ServiceError,
-    > {
-        let service = commands_service();
-        self.node
-            .service_builder(&name(service)?)
-            .publish_subscribe::<[ForwardedCommand]>()
-            .user_header::<TickHeader>()
-            .max_publishers(1)
-            .max_subscribers(2)
-            .max_nodes(4)
-            .subscriber_max_buffer_size(2)
-            .history_size(0)
-            .enable_safe_overflow(true)
-            .open_or_create_with_attributes(&version_attribute())
-            .map_err(|e| open_err(service, e))
-    }
-
     pub fn commands_publisher(&self) -> Result<CommandsPublisher, ServiceError> {
-        self.commands_factory()?
-            .publisher_builder()
-            .initial_max_slice_len(self.n())
-            .allocation_strategy(AllocationStrategy::Static)
-            .create()
-            .map_err(|e| port_err(commands_service(), e))
+        self.slice_publisher(Service::Commands, None, None)
     }
 
     pub fn commands_subscriber(&self) -> Result<CommandsSubscriber, ServiceError> {
-        self.commands_factory()?
-            .subscriber_builder()
-            .create()
-            .map_err(|e| port_err(commands_service(), e))
+        self.slice_subscriber(Service::Commands, None)
     }
 
     pub fn commands_ready_notifier(&self) -> Result<Notifier<Ipc>, ServiceError> {
-        self.notifier(commands_ready_service(), 1, 1, 1)
+        self.notifier(Service::CommandsReady)
     }
 
     pub fn commands_ready_listener(&self) -> Result<Listener<Ipc>, ServiceError> {
-        self.listener(commands_ready_service(), 1, 1, 1)
+        self.listener(Service::CommandsReady)
     }
 
     // --- per robot: command (robot → radar) -------------------------------
 
-    fn command_factory(
-        &self,
-        id: RobotId,
-    ) -> Result<
-        iceoryx2::service::port_factory::publish_subscribe::PortFactory<Ipc, Command, ()>,
-        ServiceError,
-    > {
-        let service = command_service(id);
-        self.node
-            .service_builder(&name(&service)?)
-            .publish_subscribe::<Command>()
-            .max_publishers(1)
-            .max_subscribers(2)
-            .max_nodes(3)
-            // A robot that floods overwrites its own older commands and
-            // nobody else's: the newest few are kept, never blocking it.
-            .subscriber_max_buffer_size(4)
-            .history_size(0)
-            .enable_safe_overflow(true)
-            .open_or_create_with_attributes(&version_attribute())
-            .map_err(|e| open_err(&service, e))
-    }
-
     pub fn command_publisher(&self, id: RobotId) -> Result<CommandPublisher, ServiceError> {
-        self.command_factory(id)?
+        let service = Service::Command(id);
+        self.pubsub::<Command, ()>(service)?
             .publisher_builder()
             .max_loaned_samples(1)
             .create()
-            .map_err(|e| port_err(&command_service(id), e))
+            .map_err(|e| port_err(service, e))
     }
 
     pub fn command_subscriber(&self, id: RobotId) -> Result<CommandSubscriber, ServiceError> {
-        self.command_factory(id)?
-            .subscriber_builder()
-            .buffer_size(4)
-            .create()
-            .map_err(|e| port_err(&command_service(id), e))
+        self.subscriber(Service::Command(id), None)
     }
 
     /// Robots → radar: "my command is in", event id = robot id. One listener
@@ -428,217 +563,93 @@ impl Services {
     /// answered. The orchestrator notifies it too, with
     /// [`deaths_event_id`], when a robot's process died.
     pub fn command_ready_notifier(&self) -> Result<Notifier<Ipc>, ServiceError> {
-        self.notifier(command_ready_service(), self.n() + 1, 1, self.n() + 1)
+        self.notifier(Service::CommandReady)
     }
 
     pub fn command_ready_listener(&self) -> Result<Listener<Ipc>, ServiceError> {
-        self.listener(command_ready_service(), self.n() + 1, 1, self.n() + 1)
+        self.listener(Service::CommandReady)
     }
 
     // --- per robot: detections (radar → robot) ----------------------------
 
-    fn detections_factory(
-        &self,
-        id: RobotId,
-    ) -> Result<
-        iceoryx2::service::port_factory::publish_subscribe::PortFactory<
-            Ipc,
-            [Detection],
-            DetectionHeader,
-        >,
-        ServiceError,
-    > {
-        let service = detections_service(id);
-        self.node
-            .service_builder(&name(&service)?)
-            .publish_subscribe::<[Detection]>()
-            .user_header::<DetectionHeader>()
-            .max_publishers(1)
-            .max_subscribers(1)
-            .max_nodes(3)
-            .subscriber_max_buffer_size(2)
-            .history_size(0)
-            .enable_safe_overflow(true)
-            .open_or_create_with_attributes(&version_attribute())
-            .map_err(|e| open_err(&service, e))
-    }
-
-    /// Sized for the worst case of N − 1 detections; a slice, so a sample
-    /// carries only the detections there are.
     pub fn detections_publisher(&self, id: RobotId) -> Result<DetectionPublisher, ServiceError> {
-        self.detections_factory(id)?
-            .publisher_builder()
-            .initial_max_slice_len(self.n().saturating_sub(1).max(1))
-            .allocation_strategy(AllocationStrategy::Static)
-            .max_loaned_samples(1)
-            .create()
-            .map_err(|e| port_err(&detections_service(id), e))
+        self.slice_publisher(Service::Detections(id), None, Some(1))
     }
 
     pub fn detections_subscriber(&self, id: RobotId) -> Result<DetectionSubscriber, ServiceError> {
-        self.detections_factory(id)?
-            .subscriber_builder()
-            .buffer_size(2)
-            .create()
-            .map_err(|e| port_err(&detections_service(id), e))
+        self.slice_subscriber(Service::Detections(id), None)
     }
 
     pub fn detections_ready_notifier(&self, id: RobotId) -> Result<Notifier<Ipc>, ServiceError> {
-        self.notifier(&detections_ready_service(id), 1, 1, 1)
+        self.notifier(Service::DetectionsReady(id))
     }
 
     pub fn detections_ready_listener(&self, id: RobotId) -> Result<Listener<Ipc>, ServiceError> {
-        self.listener(&detections_ready_service(id), 1, 1, 1)
+        self.listener(Service::DetectionsReady(id))
     }
 
     // --- run config: orchestrator → everyone -----------------------------
 
-    fn config_factory(
-        &self,
-    ) -> Result<
-        iceoryx2::service::port_factory::publish_subscribe::PortFactory<
-            Ipc,
-            [Placement],
-            RunConfig,
-        >,
-        ServiceError,
-    > {
-        let service = config_service();
-        let readers = self.n() + 2;
-        self.node
-            .service_builder(&name(service)?)
-            .publish_subscribe::<[Placement]>()
-            .user_header::<RunConfig>()
-            .max_publishers(1)
-            .max_subscribers(readers)
-            .max_nodes(readers + 1)
-            .subscriber_max_buffer_size(2)
-            .history_size(0)
-            .enable_safe_overflow(true)
-            .open_or_create_with_attributes(&version_attribute())
-            .map_err(|e| open_err(service, e))
-    }
-
-    /// Sized for a placement of every robot.
     pub fn config_publisher(&self) -> Result<ConfigPublisher, ServiceError> {
-        self.config_factory()?
-            .publisher_builder()
-            .initial_max_slice_len(self.n().max(1))
-            .allocation_strategy(AllocationStrategy::Static)
-            .create()
-            .map_err(|e| port_err(config_service(), e))
+        self.slice_publisher(Service::Config, None, None)
     }
 
     pub fn config_subscriber(&self) -> Result<ConfigSubscriber, ServiceError> {
-        self.config_factory()?
-            .subscriber_builder()
-            .buffer_size(2)
-            .create()
-            .map_err(|e| port_err(config_service(), e))
+        self.slice_subscriber(Service::Config, None)
     }
 
     // --- failures: orchestrator → world; deaths: orchestrator → radar ------
 
-    fn failures_factory(
-        &self,
-    ) -> Result<
-        iceoryx2::service::port_factory::publish_subscribe::PortFactory<Ipc, [FailureSpec], RunTag>,
-        ServiceError,
-    > {
-        let service = failures_service();
-        self.node
-            .service_builder(&name(service)?)
-            .publish_subscribe::<[FailureSpec]>()
-            .user_header::<RunTag>()
-            .max_publishers(1)
-            .max_subscribers(2)
-            .max_nodes(3)
-            .subscriber_max_buffer_size(2)
-            .history_size(0)
-            .enable_safe_overflow(true)
-            .open_or_create_with_attributes(&version_attribute())
-            .map_err(|e| open_err(service, e))
-    }
-
     pub fn failures_publisher(&self) -> Result<FailuresPublisher, ServiceError> {
-        self.failures_factory()?
-            .publisher_builder()
-            .initial_max_slice_len(MAX_FAILURES)
-            .allocation_strategy(AllocationStrategy::Static)
-            .create()
-            .map_err(|e| port_err(failures_service(), e))
+        self.slice_publisher(Service::Failures, None, None)
     }
 
     pub fn failures_subscriber(&self) -> Result<FailuresSubscriber, ServiceError> {
-        self.failures_factory()?
-            .subscriber_builder()
-            .buffer_size(2)
-            .create()
-            .map_err(|e| port_err(failures_service(), e))
-    }
-
-    fn deaths_factory(
-        &self,
-    ) -> Result<
-        iceoryx2::service::port_factory::publish_subscribe::PortFactory<Ipc, DeathNotice, ()>,
-        ServiceError,
-    > {
-        let service = deaths_service();
-        let buffer = self.n().max(1);
-        self.node
-            .service_builder(&name(service)?)
-            .publish_subscribe::<DeathNotice>()
-            .max_publishers(1)
-            .max_subscribers(2)
-            .max_nodes(3)
-            .subscriber_max_buffer_size(buffer)
-            .history_size(0)
-            .enable_safe_overflow(true)
-            .open_or_create_with_attributes(&version_attribute())
-            .map_err(|e| open_err(service, e))
+        self.slice_subscriber(Service::Failures, None)
     }
 
     pub fn deaths_publisher(&self) -> Result<DeathsPublisher, ServiceError> {
-        self.deaths_factory()?
+        let service = Service::Deaths;
+        self.pubsub::<DeathNotice, ()>(service)?
             .publisher_builder()
             .create()
-            .map_err(|e| port_err(deaths_service(), e))
+            .map_err(|e| port_err(service, e))
     }
 
     pub fn deaths_subscriber(&self) -> Result<DeathsSubscriber, ServiceError> {
-        self.deaths_factory()?
-            .subscriber_builder()
-            .buffer_size(self.n().max(1))
-            .create()
-            .map_err(|e| port_err(deaths_service(), e))
+        self.subscriber(Service::Deaths, None)
     }
 
     // --- run lifecycle: children → orchestrator, orchestrator → world -----
 
     pub fn ready_notifier(&self) -> Result<Notifier<Ipc>, ServiceError> {
-        self.notifier(
-            ready_service(),
-            self.n() + 2,
-            1,
-            radar_ready_id(self.robots),
-        )
+        self.notifier(Service::Ready)
     }
 
     pub fn ready_listener(&self) -> Result<Listener<Ipc>, ServiceError> {
-        self.listener(
-            ready_service(),
-            self.n() + 2,
-            1,
-            radar_ready_id(self.robots),
-        )
+        self.listener(Service::Ready)
     }
 
     pub fn control_notifier(&self) -> Result<Notifier<Ipc>, ServiceError> {
-        self.notifier(control_service(), 1, 1, control::SHUTDOWN)
+        self.notifier(Service::Control)
     }
 
     pub fn control_listener(&self) -> Result<Listener<Ipc>, ServiceError> {
-        self.listener(control_service(), 1, 1, control::SHUTDOWN)
+        self.listener(Service::Control)
+    }
+}
+
+fn open_err(service: Service, e: impl Error + Send + Sync + 'static) -> ServiceError {
+    ServiceError::Open {
+        service: service.name(),
+        source: Box::new(e),
+    }
+}
+
+fn port_err(service: Service, e: impl Error + Send + Sync + 'static) -> ServiceError {
+    ServiceError::Port {
+        service: service.name(),
+        source: Box::new(e),
     }
 }
 
@@ -699,11 +710,11 @@ mod tests {
         {
             let services = Services::new("versions", &domain.iceoryx_config(), 3).unwrap();
             let _publisher = services.command_publisher(1).unwrap();
-            let key = AttributeKey::new(b"swarm-protocol").unwrap();
+            let key = AttributeKey::new(VERSION_ATTRIBUTE.as_bytes()).unwrap();
             let future = AttributeValue::new(b"999").unwrap();
             let opened = services
                 .node()
-                .service_builder(&name(&command_service(1)).unwrap())
+                .service_builder(&Services::service_name(Service::Command(1)).unwrap())
                 .publish_subscribe::<Command>()
                 .open_with_attributes(&AttributeVerifier::new().require(&key, &future).unwrap());
             assert!(opened.is_err(), "a version-999 opener was let in");
@@ -717,8 +728,48 @@ mod tests {
     }
 
     #[test]
-    fn per_robot_names_are_distinct() {
-        assert_ne!(command_service(1), command_service(11));
-        assert_ne!(detections_service(2), detections_ready_service(2));
+    fn every_service_has_its_own_name_and_a_spec() {
+        let services: Vec<Service> = Service::all(12).collect();
+        assert_eq!(services.len(), 10 + 3 * 12);
+        let mut names: Vec<String> = services.iter().map(|s| s.name()).collect();
+        names.sort();
+        names.dedup();
+        assert_eq!(names.len(), services.len(), "names collide");
+        assert_ne!(Service::Command(1).name(), Service::Command(11).name());
+        // Every event id the protocol uses fits its service.
+        let max_id = |s: Service| match s.spec(12) {
+            Spec::Event(e) => e.max_event_id,
+            Spec::PubSub(_) => panic!("{} is not an event", s.name()),
+        };
+        assert!(max_id(Service::Ready) >= radar_ready_id(12));
+        assert!(max_id(Service::CommandReady) >= deaths_event_id(12));
+        assert!(max_id(Service::Control) >= control::SHUTDOWN.max(control::START));
+    }
+
+    #[test]
+    fn every_service_is_created_and_opened_from_its_spec() {
+        let domain = crate::Domain::unique(None, Some("pspec")).unwrap();
+        domain.create_root().unwrap();
+        {
+            let creator = Services::new("creator", &domain.iceoryx_config(), 3).unwrap();
+            let _all = creator.create_all().unwrap();
+            let opener = Services::new("opener", &domain.iceoryx_config(), 3).unwrap();
+            // One port of each kind, opened by a second node.
+            let _frames = opener.frame_publisher().unwrap();
+            let _frames_in = opener.frame_subscriber(FRAME_BUFFER).unwrap();
+            let _commands = opener.commands_publisher().unwrap();
+            let _config = opener.config_subscriber().unwrap();
+            let _failures = opener.failures_publisher().unwrap();
+            let _deaths = opener.deaths_subscriber().unwrap();
+            let _command = opener.command_publisher(3).unwrap();
+            let _detections = opener.detections_subscriber(3).unwrap();
+            let _ready = opener.ready_notifier().unwrap();
+            let _control = opener.control_listener().unwrap();
+            // A node sized for a larger N asks for more readers of the
+            // config than the service was created for: refused.
+            let other = Services::new("other", &domain.iceoryx_config(), 4).unwrap();
+            assert!(other.config_subscriber().is_err());
+        }
+        domain.remove().unwrap();
     }
 }

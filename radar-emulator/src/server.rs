@@ -33,8 +33,12 @@ const FRAME_SPIN: Duration = Duration::from_micros(40);
 pub enum RadarError {
     #[error(transparent)]
     Service(#[from] ServiceError),
-    #[error("radar: {what} failed: {detail}")]
-    Io { what: &'static str, detail: String },
+    #[error("radar: {what} failed: {source}")]
+    Io {
+        what: &'static str,
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
     #[error("radar: frame of run {run} came without that run's config")]
     NoConfig { run: u64 },
     #[error("radar: frame of tick {tick} has {got} robots, expected {expected}")]
@@ -45,10 +49,10 @@ pub enum RadarError {
     },
 }
 
-fn failed(what: &'static str, e: impl std::fmt::Debug) -> RadarError {
+fn failed(what: &'static str, e: impl std::error::Error + Send + Sync + 'static) -> RadarError {
     RadarError::Io {
         what,
-        detail: format!("{e:?}"),
+        source: Box::new(e),
     }
 }
 

@@ -15,19 +15,24 @@ pub enum AgentError {
     Service(#[from] ServiceError),
     #[error("robot {id}: detections of run {run} came without that run's config")]
     NoConfig { id: RobotId, run: u64 },
-    #[error("robot {id}: {what} failed: {detail}")]
+    #[error("robot {id}: {what} failed: {source}")]
     Io {
         id: RobotId,
         what: &'static str,
-        detail: String,
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync>,
     },
 }
 
-fn failed(id: RobotId, what: &'static str, e: impl std::fmt::Debug) -> AgentError {
+fn failed(
+    id: RobotId,
+    what: &'static str,
+    e: impl std::error::Error + Send + Sync + 'static,
+) -> AgentError {
     AgentError::Io {
         id,
         what,
-        detail: format!("{e:?}"),
+        source: Box::new(e),
     }
 }
 

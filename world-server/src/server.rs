@@ -20,8 +20,12 @@ use crate::world::{World, WorldParams};
 pub enum WorldError {
     #[error(transparent)]
     Service(#[from] ServiceError),
-    #[error("world: {what} failed: {detail}")]
-    Io { what: &'static str, detail: String },
+    #[error("world: {what} failed: {source}")]
+    Io {
+        what: &'static str,
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
     #[error("world: gathered commands of tick {tick} have {got} entries, expected {expected}")]
     CommandsSize {
         tick: u64,
@@ -34,10 +38,10 @@ pub enum WorldError {
     WrongSize { got: u32, expected: u32 },
 }
 
-fn failed(what: &'static str, e: impl std::fmt::Debug) -> WorldError {
+fn failed(what: &'static str, e: impl std::error::Error + Send + Sync + 'static) -> WorldError {
     WorldError::Io {
         what,
-        detail: format!("{e:?}"),
+        source: Box::new(e),
     }
 }
 
