@@ -32,7 +32,7 @@ pub enum Purpose {
 }
 
 /// SplitMix64's finaliser: a bijective 64-bit mix.
-fn mix(mut z: u64) -> u64 {
+pub fn splitmix64(mut z: u64) -> u64 {
     z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
@@ -41,12 +41,12 @@ fn mix(mut z: u64) -> u64 {
 
 /// The generator for one key. `a` and `b` are robot ids (0 when unused).
 pub fn stream(seed: u64, purpose: Purpose, a: u32, b: u32, tick: u64) -> Pcg64Mcg {
-    let mut h = mix(seed);
-    h = mix(h ^ purpose as u64);
-    h = mix(h ^ ((u64::from(a) << 32) | u64::from(b)));
-    h = mix(h ^ tick);
-    let lo = mix(h ^ 0x5EED);
-    let hi = mix(lo ^ h);
+    let mut h = splitmix64(seed);
+    h = splitmix64(h ^ purpose as u64);
+    h = splitmix64(h ^ ((u64::from(a) << 32) | u64::from(b)));
+    h = splitmix64(h ^ tick);
+    let lo = splitmix64(h ^ 0x5EED);
+    let hi = splitmix64(lo ^ h);
     Pcg64Mcg::from_seed(((u128::from(hi) << 64) | u128::from(lo)).to_le_bytes())
 }
 

@@ -1,16 +1,19 @@
 //! `swarm bench`: what a lockstep tick costs, how long a run takes to
-//! start, and how much memory one robot process holds. Figures, not
-//! assertions: BENCHMARKS.md records them with the machine they came from.
+//! start, how much memory one robot process holds, and what a recording
+//! costs per tick. Figures, not assertions: BENCHMARKS.md records them with
+//! the machine they came from.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use clap::Args;
+use swarm_engine::scenario::Scenario;
+use swarm_engine::signals::interrupt_flag;
+use swarm_engine::{RunOptions, run};
+use swarm_results::{ResultsError, Summary, Tick, TickSink};
 
-use crate::exit_codes;
-use crate::run::{RunOptions, run};
-use crate::scenario::Scenario;
+use crate::error::CliError;
 
 #[derive(Debug, Clone, Args)]
 pub struct BenchArgs {
@@ -25,6 +28,10 @@ pub struct BenchArgs {
     #[arg(long, default_value_t = 3)]
     pub repeats: u32,
 }
+
+/// Ticks of the run that times a recording (a recording of a dense N = 100
+/// run is large, and 200 ticks time it well).
+const RECORDED_TICKS: u32 = 200;
 
 /// The paper's scenario, [P], with a rendezvous threshold no run can meet,
 /// so that every run lasts exactly `ticks` ticks.
@@ -52,6 +59,13 @@ pub fn median(values: &mut [f64]) -> f64 {
     }
 }
 
+/// The value at quantile `q` (0..=1) of sorted `values`.
+fn quantile(values: &mut [f64], q: f64) -> f64 {
+    values.sort_by(f64::total_cmp);
+    let index = ((values.len() as f64 * q) as usize).min(values.len().saturating_sub(1));
+    values.get(index).copied().unwrap_or(f64::NAN)
+}
+
 /// kB fields of /proc/PID/status and smaps_rollup.
 fn memory_kb(pid: u32) -> Option<(u64, u64)> {
     let field = |text: &str, name: &str| -> Option<u64> {
@@ -70,7 +84,7 @@ fn memory_kb(pid: u32) -> Option<(u64, u64)> {
 /// Watches the tagged run's robot 2 and keeps the largest RSS/PSS seen.
 fn watch_robot_memory(tag: String, stop: Arc<AtomicBool>, peak: Arc<Mutex<(u64, u64)>>) {
     while !stop.load(Ordering::Relaxed) {
-        for p in crate::procs::in_domains(&tag) {
+        for p in swarm_engine::procs::in_domains(&tag) {
             if p.cmdline.starts_with("robot-agent ")
                 && p.cmdline.contains(" --id 2 ")
                 && let Some((rss, pss)) = memory_kb(p.pid)
@@ -84,15 +98,55 @@ fn watch_robot_memory(tag: String, stop: Arc<AtomicBool>, peak: Arc<Mutex<(u64, 
     }
 }
 
-pub fn main(args: &BenchArgs) -> u8 {
-    let executable = match std::env::current_exe() {
-        Ok(p) => p,
-        Err(e) => {
-            eprintln!("swarm bench: cannot find its own executable: {e}");
-            return exit_codes::INTERNAL;
+/// Keeps the interval between consecutive frames, as the world stamped
+/// them: the whole cycle of a tick.
+#[derive(Default)]
+struct TickTimes {
+    last_ns: Option<u64>,
+    intervals_us: Arc<Mutex<Vec<f64>>>,
+}
+
+impl TickSink for TickTimes {
+    fn tick(&mut self, tick: &Tick) -> Result<(), ResultsError> {
+        if let Some(last) = self.last_ns.replace(tick.published_ns) {
+            let us = tick.published_ns.saturating_sub(last) as f64 / 1e3;
+            self.intervals_us.lock().unwrap().push(us);
         }
-    };
-    let interrupted = crate::cli::interrupt_flag();
+        Ok(())
+    }
+
+    fn finish(self: Box<Self>, _: &Summary) -> Result<(), ResultsError> {
+        Ok(())
+    }
+}
+
+/// Times another sink's work per tick.
+struct Timed {
+    inner: Box<dyn TickSink>,
+    spent: Arc<Mutex<(Duration, u64)>>,
+}
+
+impl TickSink for Timed {
+    fn tick(&mut self, tick: &Tick) -> Result<(), ResultsError> {
+        let began = Instant::now();
+        let result = self.inner.tick(tick);
+        let mut spent = self.spent.lock().unwrap();
+        spent.0 += began.elapsed();
+        spent.1 += 1;
+        result
+    }
+
+    fn finish(self: Box<Self>, summary: &Summary) -> Result<(), ResultsError> {
+        let began = Instant::now();
+        let result = self.inner.finish(summary);
+        self.spent.lock().unwrap().0 += began.elapsed();
+        result
+    }
+}
+
+pub fn main(args: &BenchArgs) -> Result<(), CliError> {
+    let executable = std::env::current_exe().map_err(CliError::Executable)?;
+    let interrupted = interrupt_flag();
     println!(
         "swarm bench: lockstep, [P], {} ticks per run, {} runs per N, {} cores",
         args.ticks,
@@ -104,9 +158,8 @@ pub fn main(args: &BenchArgs) -> u8 {
     );
     println!("|---:|---:|---:|---:|---:|---:|---:|");
     for &robots in &args.robots {
-        let mut ticks_us = Vec::new();
+        let ticks_us = Arc::new(Mutex::new(Vec::new()));
         let mut startup_ms = Vec::new();
-        let mut record_us = Vec::new();
         let peak = Arc::new(Mutex::new((0, 0)));
         for repeat in 0..args.repeats {
             let tag = format!("b{robots}r{repeat}");
@@ -118,62 +171,80 @@ pub fn main(args: &BenchArgs) -> u8 {
                 std::thread::spawn(move || watch_robot_memory(tag, stop, peak))
             };
             let scenario = bench_scenario(robots, args.ticks, u64::from(repeat) + 1);
-            let result = run(&scenario, &options, &interrupted);
+            let times = TickTimes {
+                last_ns: None,
+                intervals_us: Arc::clone(&ticks_us),
+            };
+            let mut sinks: Vec<Box<dyn TickSink>> = vec![Box::new(times)];
+            let result = run(&scenario, &options, &interrupted, &mut sinks);
             stop.store(true, Ordering::Relaxed);
             let _ = watcher.join();
-            let outcome = match result {
-                Ok(o) => o,
-                Err(e) => {
-                    eprintln!("swarm bench: N = {robots}: {e}");
-                    return e.exit_code();
-                }
-            };
-            startup_ms.push(outcome.summary.startup_s * 1e3);
-            // Recording is written from the frames after the run, so it
-            // costs the run nothing while it ticks; this is its cost per tick.
-            let file = std::env::temp_dir()
-                .join(format!("swarm-bench-{}-{robots}.mcap", std::process::id()));
-            let began = std::time::Instant::now();
-            // The first 200 ticks are enough to time it (a recording of a
-            // dense N = 100 run is large).
-            let frames = &outcome.frames[..outcome.frames.len().min(201)];
-            if crate::recording::write(&file, &scenario, &outcome.summary, frames).is_ok() {
-                record_us.push(began.elapsed().as_secs_f64() * 1e6 / frames.len() as f64);
-            }
-            let _ = std::fs::remove_file(&file);
-            ticks_us.extend(
-                outcome
-                    .frames
-                    .windows(2)
-                    .map(|w| (w[1].published_ns.saturating_sub(w[0].published_ns)) as f64 / 1e3),
-            );
+            startup_ms.push(result?.summary.startup_s * 1e3);
         }
-        let p90 = {
-            let mut t = ticks_us.clone();
-            t.sort_by(f64::total_cmp);
-            t.get(t.len() * 9 / 10).copied().unwrap_or(f64::NAN)
-        };
+        let record_us = recording_cost(robots, &executable, &interrupted)?;
+        let mut ticks_us = ticks_us.lock().unwrap();
+        let p90 = quantile(&mut ticks_us, 0.9);
         let (rss, pss) = *peak.lock().unwrap();
         println!(
-            "| {robots} | {:.0} | {p90:.0} | {:.0} | {:.1} | {:.1} | {:.0} |",
+            "| {robots} | {:.0} | {p90:.0} | {:.0} | {:.1} | {:.1} | {record_us:.0} |",
             median(&mut ticks_us),
             median(&mut startup_ms),
             rss as f64 / 1024.0,
             pss as f64 / 1024.0,
-            median(&mut record_us),
         );
     }
-    exit_codes::OK
+    Ok(())
+}
+
+/// A recording's cost per tick: the recorder's own time, in a run of
+/// [`RECORDED_TICKS`] ticks (it works in the orchestrator, beside the
+/// tick's path).
+fn recording_cost(
+    robots: u32,
+    executable: &std::path::Path,
+    interrupted: &AtomicBool,
+) -> Result<f64, CliError> {
+    let dir = std::env::temp_dir().join(format!("swarm-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).map_err(|e| CliError::Output(ResultsError::write(&dir, e)))?;
+    let file = dir.join(format!("n{robots}.mcap"));
+    let scenario = bench_scenario(robots, RECORDED_TICKS, 1);
+    let spent = Arc::new(Mutex::new((Duration::ZERO, 0)));
+    let recorder = crate::commands::recorder_for(&file, &scenario).map_err(CliError::Output)?;
+    let mut sinks: Vec<Box<dyn TickSink>> = vec![Box::new(Timed {
+        inner: recorder,
+        spent: Arc::clone(&spent),
+    })];
+    let mut options = RunOptions::new(executable.to_path_buf());
+    options.domain_tag = Some(format!("b{robots}rec"));
+    let result = run(&scenario, &options, interrupted, &mut sinks).map_err(CliError::from);
+    let finished = result.and_then(|outcome| {
+        for sink in sinks {
+            sink.finish(&outcome.summary).map_err(CliError::Output)?;
+        }
+        Ok(())
+    });
+    let _ = std::fs::remove_dir_all(&dir);
+    finished?;
+    let (time, ticks) = *spent.lock().unwrap();
+    Ok(time.as_secs_f64() * 1e6 / ticks.max(1) as f64)
 }
 
 #[cfg(test)]
 mod tests {
-    use super::median;
+    use super::{median, quantile};
 
     #[test]
     fn median_of_odd_and_even_counts() {
         assert_eq!(median(&mut [3.0, 1.0, 2.0]), 2.0);
         assert_eq!(median(&mut [4.0, 1.0, 3.0, 2.0]), 2.5);
         assert!(median(&mut []).is_nan());
+    }
+
+    #[test]
+    fn quantiles_of_a_sample() {
+        let mut v: Vec<f64> = (1..=10).map(f64::from).rev().collect();
+        assert_eq!(quantile(&mut v, 0.9), 10.0);
+        assert_eq!(quantile(&mut v, 0.0), 1.0);
+        assert!(quantile(&mut [], 0.5).is_nan());
     }
 }

@@ -1,6 +1,7 @@
 //! `swarm`, a multi-call binary: started as `robot-agent`, `world-server` or
 //! `radar-emulator` (argv[0], as the orchestrator spawns them) it is that
-//! process; otherwise it is the orchestrator's CLI.
+//! process; otherwise it is the orchestrator's CLI. A panic anywhere exits
+//! 1, the documented code of an internal error, after the usual message.
 
 use std::path::Path;
 use std::process::ExitCode;
@@ -12,10 +13,12 @@ fn main() -> ExitCode {
         .and_then(|n| n.to_str())
         .unwrap_or_default()
         .to_owned();
-    match role.as_str() {
+    let run = move || match role.as_str() {
         "robot-agent" => robot_agent::cli::main(std::env::args_os()),
         "world-server" => world_server::cli::main(std::env::args_os()),
         "radar-emulator" => radar_emulator::cli::main(std::env::args_os()),
-        _ => orchestrator::cli::main(),
-    }
+        _ => orchestrator::main(),
+    };
+    std::panic::catch_unwind(run)
+        .unwrap_or_else(|_| ExitCode::from(orchestrator::exit_codes::INTERNAL))
 }

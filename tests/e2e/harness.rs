@@ -91,7 +91,7 @@ pub fn json_of(o: &Output) -> serde_json::Value {
 
 /// Live processes of the tagged runs (their command lines name the domain).
 pub fn processes_with(tag: &str) -> Vec<(u32, String)> {
-    orchestrator::procs::in_domains(tag)
+    swarm_engine::procs::in_domains(tag)
         .into_iter()
         .map(|p| (p.pid, p.cmdline))
         .collect()
@@ -195,9 +195,9 @@ pub fn send(signal: &str, pid: u32) {
 
 /// Live children of `parent`, with their command lines.
 pub fn children_of(parent: u32) -> Vec<(u32, String)> {
-    orchestrator::procs::processes()
+    swarm_engine::procs::processes()
         .into_iter()
-        .filter(|p| orchestrator::procs::parent_of(p.pid) == Some(parent))
+        .filter(|p| swarm_engine::procs::parent_of(p.pid) == Some(parent))
         .map(|p| (p.pid, p.cmdline))
         .collect()
 }

@@ -39,10 +39,14 @@ fn every_robot_is_its_own_named_process() {
             .count(),
         1
     );
-    // `ps -e` (the kernel's comm) names the role too.
+    // `ps -e` (the kernel's comm) names the role too, once the process has
+    // named itself (right after exec the kernel's comm is still `swarm`).
     let (pid, _) = robots[0];
-    let comm = std::fs::read_to_string(format!("/proc/{pid}/comm")).unwrap();
-    assert_eq!(comm.trim(), "robot-agent");
+    let comm = wait_for(Duration::from_secs(10), || {
+        let comm = std::fs::read_to_string(format!("/proc/{pid}/comm")).unwrap();
+        (comm.trim() == "robot-agent").then_some(()).ok_or(comm)
+    });
+    assert!(comm.is_ok(), "comm stays {:?}", comm.err());
     send("INT", child.id());
     let out = wait_with_deadline(child, Duration::from_secs(30));
     assert_eq!(out.status.code(), Some(130), "{}", stderr(&out));

@@ -1,0 +1,486 @@
+//! `swarm campaign`: runs every (cell, run) of a campaign on K jobs, each
+//! job reusing one [`Pool`] of processes for as long as its runs have the
+//! same N, records each finished run durably before counting it, and
+//! writes the tables.
+
+use std::collections::BTreeSet;
+use std::io::{IsTerminal, Write};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use crossbeam::channel;
+use swarm_engine::scenario::Scenario;
+use swarm_engine::{Pool, RunError, RunOptions};
+use swarm_results::{
+    CAMPAIGN_FILE, RUNS_FILE, ResultsError, RunOutcome, RunRecord, Summary, TABLE_CSV_FILE,
+    TABLE_MD_FILE, TickSink, prepare_dir, write_atomic,
+};
+
+use crate::config::{self, Campaign, run_seed};
+use crate::{folder, table};
+
+/// What a campaign is asked to do.
+#[derive(Debug, Clone)]
+pub struct CampaignOptions {
+    /// The campaign file (TOML).
+    pub campaign: PathBuf,
+    /// Runs per cell (J), overriding the file's `runs`.
+    pub runs: Option<u32>,
+    /// Runs at once, each in its own iceoryx2 domain (default: the cores).
+    pub jobs: Option<usize>,
+    /// Output folder (default: a new timestamped folder under results/).
+    pub out: Option<PathBuf>,
+    /// Finish the campaign recorded in `out`, skipping its finished runs.
+    pub resume: bool,
+    /// Record every run of these cells (indices in table order).
+    pub record_cells: Vec<usize>,
+    /// Start fresh processes for every run instead of reusing a job's.
+    pub fresh_processes: bool,
+    /// The multi-call binary every process is started from.
+    pub executable: PathBuf,
+}
+
+/// Records a run of a recorded cell (the binary gives the MCAP recorder:
+/// the campaign knows no recording format).
+pub trait Recorder: Sync {
+    fn recorder(&self, path: &Path, scenario: &Scenario)
+    -> Result<Box<dyn TickSink>, ResultsError>;
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum CampaignError {
+    #[error(transparent)]
+    Config(#[from] config::CampaignError),
+    #[error("{0}")]
+    Folder(ResultsError),
+    #[error("--jobs must be at least 1")]
+    NoJobs,
+    #[error("--record-cells {cell}: the campaign has cells 0..{cells}")]
+    NoSuchCell { cell: usize, cells: usize },
+    #[error(
+        "{} already holds a campaign ({RUNS_FILE}); pass --resume to finish it, or choose another --out",
+        dir.display()
+    )]
+    Exists { dir: PathBuf },
+    #[error("cannot --resume {}: {why}", dir.display())]
+    Resume { dir: PathBuf, why: String },
+    #[error("cannot append to {}: {source}", path.display())]
+    Records {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{0}")]
+    Tables(ResultsError),
+    #[error(
+        "interrupted after {ran} of {total} runs; finish with: swarm campaign {} --out {} --resume",
+        campaign.display(),
+        dir.display()
+    )]
+    Interrupted {
+        ran: usize,
+        total: usize,
+        campaign: PathBuf,
+        dir: PathBuf,
+    },
+}
+
+impl CampaignError {
+    /// Whether the campaign was refused before any run started.
+    pub fn is_bad_input(&self) -> bool {
+        matches!(
+            self,
+            Self::Config(_)
+                | Self::Folder(_)
+                | Self::NoJobs
+                | Self::NoSuchCell { .. }
+                | Self::Exists { .. }
+                | Self::Resume { .. }
+        )
+    }
+}
+
+/// A campaign that ran to its end.
+#[derive(Debug, Clone)]
+pub struct Finished {
+    pub dir: PathBuf,
+    /// `table.md`'s text.
+    pub table_md: String,
+}
+
+/// One run to do.
+#[derive(Debug, Clone, Copy)]
+struct Task {
+    cell: usize,
+    run: u32,
+}
+
+/// A finished task, as a worker reports it.
+struct Done {
+    task: Task,
+    outcome: Result<Summary, String>,
+    /// Seconds this run took in all (pool start, if any, included).
+    elapsed_s: f64,
+}
+
+/// Everything a campaign is refused for is refused here, before any
+/// process starts.
+struct Prepared {
+    /// Whether to record the runs of each cell, by cell index.
+    record: Vec<bool>,
+    campaign: Campaign,
+    dir: PathBuf,
+    jobs: usize,
+    tag: String,
+    records: Vec<RunRecord>,
+}
+
+fn prepare(options: &CampaignOptions) -> Result<Prepared, CampaignError> {
+    let campaign = config::load(&options.campaign, options.runs)?;
+    let mut record = vec![false; campaign.cells.len()];
+    for &cell in &options.record_cells {
+        match record.get_mut(cell) {
+            Some(r) => *r = true,
+            None => {
+                return Err(CampaignError::NoSuchCell {
+                    cell,
+                    cells: campaign.cells.len(),
+                });
+            }
+        }
+    }
+    let jobs = match options.jobs {
+        Some(0) => return Err(CampaignError::NoJobs),
+        Some(j) => j,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    let dir = options
+        .out
+        .clone()
+        .unwrap_or_else(|| folder::default_dir(&campaign.name));
+    let resolved = campaign.resolved_toml();
+    let records = if options.resume {
+        let resume_err = |why: String| CampaignError::Resume {
+            dir: dir.clone(),
+            why,
+        };
+        let recorded = std::fs::read_to_string(dir.join(CAMPAIGN_FILE))
+            .map_err(|e| resume_err(format!("cannot read its {CAMPAIGN_FILE}: {e}")))?;
+        if recorded != resolved {
+            return Err(resume_err(format!(
+                "it holds a different campaign than {} (its {CAMPAIGN_FILE} differs: name, runs, seed, base, grid or paper values)",
+                options.campaign.display()
+            )));
+        }
+        folder::check_not_running(&dir).map_err(resume_err)?;
+        folder::read_records(&dir.join(RUNS_FILE), &campaign).map_err(resume_err)?
+    } else {
+        if dir.join(RUNS_FILE).exists() {
+            return Err(CampaignError::Exists { dir });
+        }
+        prepare_dir(&dir).map_err(CampaignError::Folder)?;
+        write_atomic(&dir.join(CAMPAIGN_FILE), resolved.as_bytes())
+            .map_err(CampaignError::Folder)?;
+        Vec::new()
+    };
+    prepare_dir(&dir).map_err(CampaignError::Folder)?;
+    write_atomic(
+        &dir.join(".lock"),
+        std::process::id().to_string().as_bytes(),
+    )
+    .map_err(CampaignError::Folder)?;
+    let tag = folder::campaign_tag(&resolved, &dir);
+    if options.resume {
+        folder::clean_up_dead_campaign(&tag);
+    }
+    swarm_protocol::domain::remove_stale(None);
+    if record.iter().any(|r| *r) {
+        prepare_dir(&dir.join("recordings")).map_err(CampaignError::Folder)?;
+    }
+    Ok(Prepared {
+        record,
+        campaign,
+        dir,
+        jobs,
+        tag,
+        records,
+    })
+}
+
+/// Runs the campaign `options` names to its end (or its interruption),
+/// recording the runs of its recorded cells with `recorder`.
+pub fn run(
+    options: &CampaignOptions,
+    recorder: Option<&dyn Recorder>,
+    interrupted: &AtomicBool,
+) -> Result<Finished, CampaignError> {
+    let Prepared {
+        record,
+        campaign,
+        dir,
+        jobs,
+        tag,
+        mut records,
+    } = prepare(options)?;
+    let done: BTreeSet<(usize, u32)> = records.iter().map(|r| (r.cell_index, r.run)).collect();
+    // Cell by cell: a job's consecutive runs then mostly share N and reuse
+    // the job's processes.
+    let tasks: Vec<Task> = (0..campaign.cells.len())
+        .flat_map(|cell| (0..campaign.runs).map(move |run| Task { cell, run }))
+        .filter(|t| !done.contains(&(t.cell, t.run)))
+        .collect();
+    let total = tasks.len();
+    eprintln!(
+        "swarm campaign {}: {} cells × {} runs, {} recorded, {total} to run on {jobs} jobs, into {} (domain tag {tag})",
+        campaign.name,
+        campaign.cells.len(),
+        campaign.runs,
+        records.len(),
+        dir.display()
+    );
+    let mut run_options = RunOptions::new(options.executable.clone());
+    run_options.domain_tag = Some(tag);
+
+    let jsonl_path = dir.join(RUNS_FILE);
+    let records_err = |source| CampaignError::Records {
+        path: jsonl_path.clone(),
+        source,
+    };
+    let mut jsonl = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&jsonl_path)
+        .map_err(|e| CampaignError::Folder(ResultsError::write(&jsonl_path, e)))?;
+
+    let (task_tx, task_rx) = channel::unbounded::<Task>();
+    for t in tasks {
+        let _ = task_tx.send(t);
+    }
+    drop(task_tx);
+    let (done_tx, done_rx) = channel::unbounded::<Done>();
+    let started = Instant::now();
+    let mut progress = Progress::new(total);
+    let mut ticking_s = 0.0;
+    let mut running_s = 0.0;
+    let mut write_error = None;
+    std::thread::scope(|scope| {
+        for _ in 0..jobs.min(total.max(1)) {
+            let (task_rx, done_tx) = (task_rx.clone(), done_tx.clone());
+            let job = Job {
+                campaign: &campaign,
+                options: &run_options,
+                fresh_processes: options.fresh_processes,
+                record: &record,
+                recorder,
+                recordings: dir.join("recordings"),
+            };
+            scope.spawn(move || worker(&job, &task_rx, &done_tx, interrupted));
+        }
+        drop(done_tx);
+        for finished in done_rx.iter() {
+            let cell = &campaign.cells[finished.task.cell];
+            if let Ok(summary) = &finished.outcome {
+                ticking_s += summary.wall_s;
+            }
+            running_s += finished.elapsed_s;
+            let record = RunRecord {
+                cell: cell.settings_json(),
+                cell_index: cell.index,
+                run: finished.task.run,
+                outcome: match finished.outcome {
+                    Ok(summary) => RunOutcome::Completed(Box::new(summary)),
+                    Err(reason) => RunOutcome::Failed {
+                        seed: run_seed(campaign.seed, finished.task.run),
+                        reason,
+                    },
+                },
+            };
+            // Durable before it is counted: a kill after this loses nothing.
+            let line = record.to_json_line() + "\n";
+            if let Err(e) = jsonl
+                .write_all(line.as_bytes())
+                .and_then(|()| jsonl.sync_data())
+            {
+                write_error = Some(e);
+                interrupted.store(true, Ordering::Relaxed);
+                break;
+            }
+            records.push(record);
+            progress.advance(started);
+        }
+    });
+    progress.finish();
+    if let Some(e) = write_error {
+        return Err(records_err(e));
+    }
+    let elapsed = started.elapsed().as_secs_f64();
+    let ran = records.len() - done.len();
+    if interrupted.load(Ordering::Relaxed) {
+        return Err(CampaignError::Interrupted {
+            ran,
+            total,
+            campaign: campaign.source.clone(),
+            dir,
+        });
+    }
+    records.sort_by_key(|r| (r.cell_index, r.run));
+    let rows = table::cell_rows(&campaign, &records);
+    let table_md = table::table_markdown(&campaign, &rows);
+    let axes: Vec<String> = campaign.axes.iter().map(|(key, _)| key.clone()).collect();
+    let mut csv = Vec::new();
+    let csv_path = dir.join(TABLE_CSV_FILE);
+    swarm_results::campaign::write_table(&csv_path, &mut csv, &axes, &rows)
+        .and_then(|()| write_atomic(&dir.join(TABLE_MD_FILE), table_md.as_bytes()))
+        .and_then(|_| write_atomic(&csv_path, &csv))
+        .map_err(CampaignError::Tables)?;
+    let _ = std::fs::remove_file(dir.join(".lock"));
+    if ran > 0 {
+        let outside_s = (running_s - ticking_s).max(0.0);
+        eprintln!(
+            "swarm campaign: {ran} runs in {elapsed:.1} s ({:.1} runs/s); outside ticks (start-up, configuration, shutdown): {:.1} ms per run, {:.0} % of run time",
+            ran as f64 / elapsed,
+            1e3 * outside_s / ran as f64,
+            100.0 * outside_s / running_s.max(f64::MIN_POSITIVE),
+        );
+    }
+    Ok(Finished { dir, table_md })
+}
+
+/// What a worker needs to know about its campaign.
+struct Job<'a> {
+    campaign: &'a Campaign,
+    options: &'a RunOptions,
+    fresh_processes: bool,
+    record: &'a [bool],
+    recorder: Option<&'a dyn Recorder>,
+    recordings: PathBuf,
+}
+
+/// One job: takes tasks until none are left, reusing its processes while
+/// the runs' N stays the same; a failed run's processes are replaced.
+fn worker(
+    job: &Job<'_>,
+    tasks: &channel::Receiver<Task>,
+    done: &channel::Sender<Done>,
+    interrupted: &AtomicBool,
+) {
+    let Job {
+        campaign,
+        options,
+        fresh_processes,
+        ..
+    } = *job;
+    let mut pool: Option<Pool> = None;
+    for task in tasks.iter() {
+        if interrupted.load(Ordering::Relaxed) {
+            break;
+        }
+        let began = Instant::now();
+        let cell = &campaign.cells[task.cell];
+        let scenario = cell.scenario_for_run(run_seed(campaign.seed, task.run));
+        if pool
+            .as_ref()
+            .is_some_and(|p| fresh_processes || !p.serves(&scenario))
+            && let Some(old) = pool.take()
+        {
+            old.close();
+        }
+        let result = job.sinks(task, &scenario).and_then(|mut sinks| {
+            let outcome = match pool.as_mut() {
+                Some(p) => p.run(&scenario, options, interrupted, &mut sinks),
+                None => Pool::start(scenario.robots, &scenario.agent, options, interrupted)
+                    .and_then(|mut p| {
+                        let r = p.run(&scenario, options, interrupted, &mut sinks);
+                        pool = Some(p);
+                        r
+                    }),
+            }?;
+            for sink in sinks {
+                sink.finish(&outcome.summary)?;
+            }
+            Ok(outcome.summary)
+        });
+        if matches!(result, Err(RunError::Interrupted { .. })) {
+            break;
+        }
+        let finished = Done {
+            task,
+            outcome: result.map_err(|e| e.to_string()),
+            elapsed_s: began.elapsed().as_secs_f64(),
+        };
+        if done.send(finished).is_err() {
+            break;
+        }
+    }
+    if let Some(p) = pool {
+        p.close();
+    }
+}
+
+impl Job<'_> {
+    /// The outputs of one run: its recording, if its cell is recorded.
+    fn sinks(&self, task: Task, scenario: &Scenario) -> Result<Vec<Box<dyn TickSink>>, RunError> {
+        match self.recorder {
+            Some(recorder) if self.record[task.cell] => {
+                let file = self
+                    .recordings
+                    .join(format!("cell{}-run{}.mcap", task.cell, task.run));
+                Ok(vec![recorder.recorder(&file, scenario)?])
+            }
+            _ => Ok(Vec::new()),
+        }
+    }
+}
+
+/// A bar with ETA and runs/s on a terminal; plain lines every few seconds
+/// otherwise.
+struct Progress {
+    bar: Option<indicatif::ProgressBar>,
+    total: usize,
+    done: usize,
+    last_line: Instant,
+}
+
+impl Progress {
+    fn new(total: usize) -> Self {
+        let bar = std::io::stderr().is_terminal().then(|| {
+            let bar = indicatif::ProgressBar::new(total as u64);
+            bar.set_style(
+                indicatif::ProgressStyle::with_template(
+                    "{bar:40} {pos}/{len} runs, {per_sec}, ETA {eta}",
+                )
+                .expect("valid template"),
+            );
+            bar
+        });
+        Self {
+            bar,
+            total,
+            done: 0,
+            last_line: Instant::now(),
+        }
+    }
+
+    fn advance(&mut self, started: Instant) {
+        self.done += 1;
+        if let Some(bar) = &self.bar {
+            bar.inc(1);
+        } else if self.last_line.elapsed() >= Duration::from_secs(5) || self.done == self.total {
+            self.last_line = Instant::now();
+            let secs = started.elapsed().as_secs_f64();
+            let rate = self.done as f64 / secs.max(1e-9);
+            let eta = (self.total - self.done) as f64 / rate.max(1e-9);
+            eprintln!(
+                "swarm campaign: {}/{} runs, {rate:.1} runs/s, ETA {eta:.0} s",
+                self.done, self.total
+            );
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
+    }
+}

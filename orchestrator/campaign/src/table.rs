@@ -1,0 +1,351 @@
+//! A campaign's results per cell (m(S), m(Tr), m(Tc) with their
+//! intervals, and the failure scores), as `table.md` to read beside the
+//! paper and `table.csv` to plot. Pure: records in, rows and text out.
+
+use std::collections::BTreeMap;
+
+use swarm_results::{CellRow, RunRecord};
+
+use crate::config::Campaign;
+use crate::stats::{Z95, mean_interval, wilson_interval};
+
+/// A NaN (a mean of nothing) is no value.
+fn value(v: f64) -> Option<f64> {
+    (!v.is_nan()).then_some(v)
+}
+
+/// One row per cell, in cell order. Records are matched to cells by
+/// `cell_index` (others are ignored); of several records of one run (a
+/// failed run retried on resume) the last counts. Runs that could not
+/// complete are counted under `failed` and left out of every mean, since
+/// they say nothing about the model.
+pub fn cell_rows(campaign: &Campaign, records: &[RunRecord]) -> Vec<CellRow> {
+    let mut latest: BTreeMap<(usize, u32), &RunRecord> = BTreeMap::new();
+    for record in records {
+        if record.cell_index < campaign.cells.len() {
+            latest.insert((record.cell_index, record.run), record);
+        }
+    }
+    campaign
+        .cells
+        .iter()
+        .enumerate()
+        .map(|(index, cell)| {
+            let runs: Vec<&RunRecord> = latest
+                .range((index, 0)..=(index, u32::MAX))
+                .map(|(_, record)| *record)
+                .collect();
+            let completed: Vec<_> = runs.iter().filter_map(|r| r.completed()).collect();
+            let n = completed.len();
+            let successes = completed.iter().filter(|s| s.success).count();
+            let (success_lo, success_hi) = wilson_interval(successes as u64, n as u64, Z95);
+            // A run that did not meet counts as its horizon T.
+            let tr: Vec<f64> = completed
+                .iter()
+                .map(|s| match (s.success, s.rendezvous_time_s) {
+                    (true, Some(t)) => t,
+                    _ => s.horizon_s,
+                })
+                .collect();
+            let tr = mean_interval(&tr, Z95);
+            let mean = |values: Vec<f64>| value(mean_interval(&values, Z95).mean);
+            let share = |flags: Vec<bool>| {
+                mean(flags.into_iter().map(|f| f64::from(u8::from(f))).collect())
+            };
+            let paper = cell.paper.unwrap_or_default();
+            CellRow {
+                cell: cell.label(),
+                settings: cell
+                    .settings
+                    .iter()
+                    .zip(&cell.shown)
+                    .map(|((key, _), shown)| (key.clone(), shown.clone()))
+                    .collect(),
+                runs: n,
+                failed: runs.len() - n,
+                success: (n > 0).then(|| successes as f64 / n as f64),
+                success_lo: Some(success_lo),
+                success_hi: Some(success_hi),
+                tr_mean: value(tr.mean),
+                tr_half_width: value(tr.half_width),
+                tc_mean: mean(completed.iter().map(|s| s.wall_s).collect()),
+                deaths_mean: mean(completed.iter().map(|s| s.deaths.len() as f64).collect()),
+                split: share(completed.iter().map(|s| s.split).collect()),
+                // Among the runs that split: did every split recover?
+                recovered: share(
+                    completed
+                        .iter()
+                        .filter(|s| s.split)
+                        .map(|s| s.recovered)
+                        .collect(),
+                ),
+                ttr_mean: mean(
+                    completed
+                        .iter()
+                        .filter(|s| s.split && s.recovered)
+                        .filter_map(|s| s.time_to_recover_s)
+                        .collect(),
+                ),
+                paper_success: paper.success,
+                paper_tr: paper.rendezvous_time_s,
+                paper_tc: paper.wall_s,
+            }
+        })
+        .collect()
+}
+
+/// Whether the failure columns say anything (a run lost a robot or split).
+fn has_failures(row: &CellRow) -> bool {
+    row.deaths_mean.is_some_and(|d| d > 0.0) || row.split.is_some_and(|s| s > 0.0)
+}
+
+fn has_paper(row: &CellRow) -> bool {
+    row.paper_success.is_some() || row.paper_tr.is_some() || row.paper_tc.is_some()
+}
+
+fn fixed(value: Option<f64>, decimals: usize) -> String {
+    value.map_or_else(|| "—".to_owned(), |v| format!("{v:.decimals$}"))
+}
+
+/// The table as Markdown: one row per cell, the paper's values beside ours
+/// when the campaign has any.
+pub fn table_markdown(campaign: &Campaign, rows: &[CellRow]) -> String {
+    let with_paper = rows.iter().any(has_paper);
+    let with_failures = rows.iter().any(has_failures);
+    let mut header: Vec<String> = campaign.axes.iter().map(|(key, _)| key.clone()).collect();
+    header.extend(
+        [
+            "runs",
+            "failed",
+            "m(S) [95 % CI]",
+            "m(Tr) s ± 95 %",
+            "m(Tc) s",
+        ]
+        .map(String::from),
+    );
+    if with_failures {
+        header
+            .extend(["deaths", "m(split)", "m(recovered)", "time to recover s"].map(String::from));
+    }
+    if with_paper {
+        header.extend(["paper m(S)", "paper m(Tr) s", "paper m(Tc) s"].map(String::from));
+    }
+    let mut text = format!(
+        "# {}: J = {} runs per cell, seed {}\n\n",
+        campaign.name, campaign.runs, campaign.seed
+    );
+    let line = |cells: &[String]| format!("| {} |\n", cells.join(" | "));
+    text += &line(&header);
+    text += &line(&vec!["---".to_owned(); header.len()]);
+    for row in rows {
+        let mut cells: Vec<String> = row
+            .settings
+            .iter()
+            .map(|(_, v)| v.replace('|', "\\|"))
+            .collect();
+        cells.push(row.runs.to_string());
+        cells.push(row.failed.to_string());
+        cells.push(match (row.success, row.success_lo, row.success_hi) {
+            (Some(s), Some(lo), Some(hi)) => format!("{s:.3} [{lo:.3}, {hi:.3}]"),
+            _ => "—".to_owned(),
+        });
+        cells.push(match (row.tr_mean, row.tr_half_width) {
+            (Some(mean), Some(half)) => format!("{mean:.1} ± {half:.1}"),
+            _ => "—".to_owned(),
+        });
+        cells.push(fixed(row.tc_mean, 3));
+        if with_failures {
+            cells.push(fixed(row.deaths_mean, 2));
+            cells.push(fixed(row.split, 3));
+            cells.push(fixed(row.recovered, 3));
+            cells.push(fixed(row.ttr_mean, 1));
+        }
+        if with_paper {
+            for value in [row.paper_success, row.paper_tr, row.paper_tc] {
+                cells.push(value.map_or_else(|| "—".to_owned(), |v| v.to_string()));
+            }
+        }
+        text += &line(&cells);
+    }
+    text += "\nm(S): share of completed runs that met, with its 95 % Wilson interval. \
+             m(Tr): mean rendezvous time, a run that did not meet counting as the horizon T, \
+             ± 1.96·sd/√n. m(Tc): mean wall-clock time of the ticking. \
+             Runs that could not complete are counted under `failed` and left out of the means.\n";
+    if with_failures {
+        text += "deaths: mean robots destroyed per run. m(split): share of runs whose true graph's \
+                 weak components grew at some tick. m(recovered): share of the runs that split \
+                 in which every split was followed by one component again. Time to recover: the \
+                 last split's, mean over the runs that recovered.\n";
+    }
+    text
+}
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+
+    use super::*;
+    use crate::config;
+    use swarm_results::{Corrections, RunOutcome, Summary};
+
+    fn summary(success: bool, rendezvous_time_s: Option<f64>, wall_s: f64) -> Summary {
+        Summary {
+            success,
+            rendezvous_time_s,
+            ticks: 0,
+            robots: 5,
+            alive: 5,
+            controller: "P".into(),
+            seed: 1,
+            wall_s,
+            startup_s: 0.0,
+            horizon_s: 300.0,
+            rendezvous_km: 3.0,
+            anchor: 1,
+            final_ranges_km: BTreeMap::new(),
+            radar_energy: BTreeMap::new(),
+            corrected_commands: Corrections::default(),
+            corrected_commands_by_robot: BTreeMap::new(),
+            deaths: Vec::new(),
+            no_cut_vertex_ticks: Vec::new(),
+            split: false,
+            recovered: false,
+            time_to_recover_s: None,
+            splits: Vec::new(),
+        }
+    }
+
+    fn record(cell_index: usize, run: u32, outcome: Result<Summary, &str>) -> RunRecord {
+        RunRecord {
+            cell: serde_json::Map::new(),
+            cell_index,
+            run,
+            outcome: match outcome {
+                Ok(summary) => RunOutcome::Completed(Box::new(summary)),
+                Err(reason) => RunOutcome::Failed {
+                    seed: config::run_seed(1, run),
+                    reason: reason.into(),
+                },
+            },
+        }
+    }
+
+    /// Two cells, [P] with the paper's values and [R] with no runs yet.
+    fn campaign() -> Campaign {
+        let text = "name = \"t\"\nruns = 5\n[grid]\n\"controller.kind\" = [\"P\", \"R\"]\n\
+                    robots = [5]\n[[paper]]\ncell = { \"controller.kind\" = \"P\", robots = 5 }\n\
+                    success = 1\nrendezvous_time_s = 70\nwall_s = 0.1\n";
+        config::from_toml_str(text, Path::new("t.toml"), None).expect("valid")
+    }
+
+    fn records() -> Vec<RunRecord> {
+        vec![
+            record(0, 0, Ok(summary(true, Some(70.0), 0.1))),
+            record(0, 1, Ok(summary(true, Some(80.0), 0.2))),
+            // Did not meet: counts as the horizon, 300 s.
+            record(0, 2, Ok(summary(false, None, 0.3))),
+            record(0, 3, Err("robot 3 died")),
+            // Failed, then completed on resume: the later record counts.
+            record(0, 4, Err("stalled")),
+            record(0, 4, Ok(summary(true, Some(90.0), 0.4))),
+            // No such cell.
+            record(7, 0, Ok(summary(true, Some(1.0), 9.0))),
+        ]
+    }
+
+    fn close(value: Option<f64>, expected: f64, tolerance: f64) -> bool {
+        value.is_some_and(|v| (v - expected).abs() < tolerance)
+    }
+
+    #[test]
+    fn cell_rows_match_hand_computed_values() {
+        let rows = cell_rows(&campaign(), &records());
+        assert_eq!(rows.len(), 2);
+        let p = &rows[0];
+        assert_eq!(p.cell, "controller.kind=P robots=5");
+        assert_eq!(
+            p.settings,
+            [
+                ("controller.kind".into(), "P".into()),
+                ("robots".into(), "5".into())
+            ]
+        );
+        // Completed: Tr = 70, 80, 300 (failure = T), 90; one run could not complete.
+        assert_eq!((p.runs, p.failed), (4, 1));
+        assert_eq!(p.success, Some(0.75));
+        // Wilson(3, 4): z²/n = 0.960365, denominator = 1.960365,
+        // centre = (0.75 + 0.480182)/1.960365 = 0.627527,
+        // half = 1.959964·√(0.046875 + 0.060023)/1.960365 = 0.326885.
+        assert!(close(p.success_lo, 0.300642, 1e-5), "{p:?}");
+        assert!(close(p.success_hi, 0.954413, 1e-5), "{p:?}");
+        // Tr: mean 540/4 = 135; squared deviations 4225 + 3025 + 27225 + 2025
+        // = 36500, sd = √(36500/3) = 110.302614, half = 1.959964·110.302614/2.
+        assert_eq!(p.tr_mean, Some(135.0));
+        assert!(close(p.tr_half_width, 108.094575, 1e-5), "{p:?}");
+        // Tc: (0.1 + 0.2 + 0.3 + 0.4)/4.
+        assert!(close(p.tc_mean, 0.25, 1e-12), "{p:?}");
+        assert_eq!(
+            (p.deaths_mean, p.split, p.recovered),
+            (Some(0.0), Some(0.0), None)
+        );
+        assert_eq!(p.paper_tr, Some(70.0));
+
+        let r = &rows[1];
+        assert_eq!((r.runs, r.failed, r.paper_tr), (0, 0, None));
+        assert_eq!((r.success, r.tr_mean, r.tc_mean), (None, None, None));
+        assert_eq!((r.success_lo, r.success_hi), (Some(0.0), Some(1.0)));
+    }
+
+    #[test]
+    fn markdown_has_a_title_and_one_row_per_cell() {
+        let campaign = campaign();
+        let md = table_markdown(&campaign, &cell_rows(&campaign, &records()));
+        assert!(md.starts_with("# t: J = 5 runs per cell, seed 1\n"), "{md}");
+        for expected in [
+            "| controller.kind | robots | runs | failed | m(S) [95 % CI] | m(Tr) s ± 95 % \
+             | m(Tc) s | paper m(S) | paper m(Tr) s | paper m(Tc) s |\n",
+            "| P | 5 | 4 | 1 | 0.750 [0.301, 0.954] | 135.0 ± 108.1 | 0.250 | 1 | 70 | 0.1 |\n",
+            "| R | 5 | 0 | 0 | — | — | — | — | — | — |\n",
+        ] {
+            assert!(md.contains(expected), "lacks {expected:?}:\n{md}");
+        }
+        assert_eq!(
+            md,
+            table_markdown(&campaign, &cell_rows(&campaign, &records()))
+        );
+
+        // No paper values: no paper columns.
+        let plain = config::from_toml_str("[grid]\nrobots = [5]", Path::new("p.toml"), None)
+            .expect("valid");
+        let md = table_markdown(&plain, &cell_rows(&plain, &[]));
+        assert!(
+            md.contains("| robots | runs |") && !md.contains("paper"),
+            "{md}"
+        );
+    }
+
+    #[test]
+    fn the_csv_rows_are_the_cell_rows() {
+        let campaign = campaign();
+        let rows = cell_rows(&campaign, &records());
+        let axes: Vec<String> = campaign.axes.iter().map(|(k, _)| k.clone()).collect();
+        let mut csv = Vec::new();
+        swarm_results::campaign::write_table(Path::new("t.csv"), &mut csv, &axes, &rows).unwrap();
+        let csv = String::from_utf8(csv).unwrap();
+        let p = &rows[0];
+        let lines: Vec<&str> = csv.lines().collect();
+        assert_eq!(
+            lines[1],
+            format!(
+                "controller.kind=P robots=5,P,5,4,1,0.75,{},{},135,{},0.25,0,0,,,1,70,0.1",
+                p.success_lo.unwrap(),
+                p.success_hi.unwrap(),
+                p.tr_half_width.unwrap()
+            )
+        );
+        assert_eq!(
+            lines[2],
+            "controller.kind=R robots=5,R,5,0,0,,0,1,,,,,,,,,,"
+        );
+    }
+}

@@ -1,0 +1,23 @@
+//! The engine of `swarm`: a scenario ([`scenario`]) becomes a run of real
+//! processes ([`pool`]): a fresh iceoryx2 domain, the world, the radar and
+//! N robots spawned and supervised ([`supervisor`]), the frames scored as
+//! they arrive ([`score`]) and handed to the run's outputs, and everything
+//! removed afterwards.
+//!
+//! What it writes is `swarm-results`' schema; it knows nothing of plots,
+//! recordings or campaigns, which are built on it.
+
+pub mod connectivity;
+pub mod pool;
+pub mod procs;
+pub mod scenario;
+pub mod score;
+pub mod signals;
+pub mod supervisor;
+pub mod wire;
+
+mod frame;
+
+pub use frame::Frame;
+pub use pool::{Pool, RunError, RunOptions, RunOutcome, run};
+pub use scenario::{Scenario, ScenarioError};

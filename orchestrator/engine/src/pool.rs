@@ -1,0 +1,518 @@
+//! Runs of real processes: a [`Pool`] is a fresh domain with the world, the
+//! radar and N robots in it, serving runs one after another; [`run`] is one
+//! pool serving one run. However a run ends, every process is reaped and
+//! the domain's files removed.
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use iceoryx2::port::listener::Listener;
+use iceoryx2::port::notifier::Notifier;
+use iceoryx2::prelude::EventId;
+use swarm_protocol::services::{
+    AllServices, ConfigPublisher, DeathsPublisher, FRAME_BUFFER, FailuresPublisher,
+    FrameSubscriber, Ipc, control, deaths_event_id, radar_ready_id, world_ready_id,
+};
+use swarm_protocol::{DeathNotice, Domain, DomainError, RunTag, ServiceError, Services};
+use swarm_results::{ResultsError, Summary, TickSink};
+
+use crate::scenario::{Agent, Scenario};
+use crate::score::Scorer;
+use crate::supervisor::{Death, Role, Supervisor, describe};
+use crate::{Frame, wire};
+
+/// How often the orchestrator drains frames and checks its children.
+const FRAME_POLL: Duration = Duration::from_millis(2);
+
+/// How the orchestrator runs processes; not part of the scenario.
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    /// The multi-call binary to start every process from (normally `swarm`).
+    pub executable: PathBuf,
+    /// Where domain root folders go (the system temp dir when `None`).
+    pub domain_base: Option<PathBuf>,
+    /// Put into the domain's name, so a run's resources can be found.
+    pub domain_tag: Option<String>,
+    /// Longest wait for all processes to be ready.
+    pub startup_timeout: Duration,
+    /// Longest time without a new frame before the run is declared stuck.
+    pub stall_timeout: Duration,
+}
+
+impl RunOptions {
+    pub fn new(executable: PathBuf) -> Self {
+        Self {
+            executable,
+            domain_base: None,
+            domain_tag: None,
+            startup_timeout: Duration::from_secs(30),
+            stall_timeout: Duration::from_secs(10),
+        }
+    }
+}
+
+/// Why a run could not complete.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error("could not start the run: {0}")]
+    Domain(#[from] DomainError),
+    #[error("could not start the run: {0}")]
+    Services(#[from] ServiceError),
+    #[error("could not start the run: cannot start {role} from {}: {source}", program.display())]
+    Spawn {
+        role: Role,
+        program: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("cannot {what}: {source}")]
+    Publish {
+        what: &'static str,
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
+    #[error("could not start the run: not ready after {after:?}: {}", missing.join(", "))]
+    NotReady {
+        after: Duration,
+        missing: Vec<String>,
+    },
+    #[error("{death} at tick {tick}; the run was stopped")]
+    ProcessDied { death: Death, tick: u64 },
+    #[error("{death} before the run was ready; the run was stopped")]
+    DiedAtStart { death: Death },
+    #[error("no progress for {seconds:.1} s at tick {tick}; the run was stopped")]
+    Stalled { tick: u64, seconds: f64 },
+    #[error("interrupted at tick {tick}; the run was stopped and cleaned up")]
+    Interrupted { tick: u64 },
+    #[error(transparent)]
+    Output(#[from] ResultsError),
+}
+
+fn publish_err(
+    what: &'static str,
+) -> impl FnOnce(Box<dyn std::error::Error + Send + Sync>) -> RunError {
+    move |source| RunError::Publish { what, source }
+}
+
+/// A completed run.
+#[derive(Debug, Clone)]
+pub struct RunOutcome {
+    pub summary: Summary,
+}
+
+fn domain_args(domain: &Domain, robots: u32) -> Vec<String> {
+    vec![
+        "--domain".into(),
+        domain.prefix().into(),
+        "--root".into(),
+        domain.root().display().to_string(),
+        "--robots".into(),
+        robots.to_string(),
+    ]
+}
+
+/// Cleans up however the processes end: every child terminated and reaped,
+/// then the domain's files removed.
+struct Resources {
+    supervisor: Supervisor,
+    domain: Domain,
+}
+
+impl Drop for Resources {
+    fn drop(&mut self) {
+        self.supervisor.terminate_all(Duration::from_millis(500));
+        if let Err(e) = self.domain.remove() {
+            eprintln!("swarm: warning: {e}");
+        }
+    }
+}
+
+/// The processes of N robots in one domain, ready to serve runs one after
+/// another. A run that fails leaves the pool unusable: drop it and start a
+/// new one.
+pub struct Pool {
+    // Fields drop in this order: the orchestrator's ports, then its node,
+    // then the children and the domain's files.
+    frames_in: FrameSubscriber,
+    control: Notifier<Ipc>,
+    configs: ConfigPublisher,
+    failures_out: FailuresPublisher,
+    deaths_out: DeathsPublisher,
+    radar_news: Notifier<Ipc>,
+    /// Every service of the run, created before any child started.
+    _all_services: AllServices,
+    /// Owns the orchestrator's node: kept for as long as its ports.
+    _services: Services,
+    resources: Resources,
+    robots: u32,
+    agents: Vec<Agent>,
+    runs: u64,
+    startup_s: f64,
+    /// The last run completed: the processes can be shut down in order.
+    usable: bool,
+    /// A robot died in the last run: the pool needs new robots.
+    lost_robots: bool,
+    /// Robots whose processes died before the first run started, and how.
+    died_at_start: BTreeMap<u32, String>,
+}
+
+impl Pool {
+    /// Creates a fresh domain, spawns the world, the radar and `robots`
+    /// robots (`robot-agent`, or the program an `[[agent]]` names), and
+    /// waits until all are ready.
+    pub fn start(
+        robots: u32,
+        agents: &[Agent],
+        options: &RunOptions,
+        interrupted: &AtomicBool,
+    ) -> Result<Self, RunError> {
+        let domain = Domain::unique(
+            options.domain_base.as_deref(),
+            options.domain_tag.as_deref(),
+        )?;
+        let mut resources = Resources {
+            supervisor: Supervisor::new(),
+            domain,
+        };
+        let domain = resources.domain.clone();
+        domain.create_root()?;
+        // The orchestrator's ports exist before any child, so the world's
+        // first frame always has a reader.
+        let services = Services::new("orchestrator", &domain.iceoryx_config(), robots)?;
+        let all_services = services.create_all()?;
+        let frames_in = services.frame_subscriber(FRAME_BUFFER)?;
+        let ready = services.ready_listener()?;
+        let control = services.control_notifier()?;
+        let configs = services.config_publisher()?;
+        let failures_out = services.failures_publisher()?;
+        let deaths_out = services.deaths_publisher()?;
+        let radar_news = services.command_ready_notifier()?;
+
+        let started = Instant::now();
+        spawn_all(&mut resources.supervisor, robots, agents, options, &domain)?;
+        let died_at_start = wait_until_ready(
+            &mut resources.supervisor,
+            &ready,
+            robots,
+            options,
+            interrupted,
+        )?;
+        Ok(Self {
+            frames_in,
+            control,
+            configs,
+            failures_out,
+            deaths_out,
+            radar_news,
+            _all_services: all_services,
+            _services: services,
+            resources,
+            robots,
+            agents: agents.to_vec(),
+            runs: 0,
+            startup_s: started.elapsed().as_secs_f64(),
+            usable: true,
+            lost_robots: false,
+            died_at_start,
+        })
+    }
+
+    /// Whether the pool can serve `scenario` next: its last run completed
+    /// with every robot alive, and it has the scenario's N and agents.
+    pub fn serves(&self, scenario: &Scenario) -> bool {
+        self.usable
+            && !self.lost_robots
+            && self.robots == scenario.robots
+            && self.agents == scenario.agent
+    }
+
+    /// Runs one scenario (of this pool's N) to completion, handing every
+    /// tick to `sinks` as it arrives. The sinks are the caller's to finish
+    /// with the summary.
+    pub fn run(
+        &mut self,
+        scenario: &Scenario,
+        options: &RunOptions,
+        interrupted: &AtomicBool,
+        sinks: &mut [Box<dyn TickSink>],
+    ) -> Result<RunOutcome, RunError> {
+        assert!(
+            self.serves(scenario),
+            "a pool serves only runs it was made for"
+        );
+        self.usable = false;
+        self.runs += 1;
+        let run = self.runs;
+        self.publish_run(scenario, run)?;
+
+        let ticking = Instant::now();
+        let mut scorer = Scorer::new(scenario);
+        let mut frame = Frame::new(self.robots as usize);
+        let mut last_tick = None;
+        // What the world has destroyed so far, and how robots died that the
+        // world had not destroyed (reported to the radar).
+        let mut destroyed = vec![false; self.robots as usize];
+        let mut how_died = std::mem::take(&mut self.died_at_start);
+        for &id in how_died.keys() {
+            self.report_death(run, id)?;
+        }
+        let mut last_progress = Instant::now();
+        loop {
+            let mut progressed = false;
+            while let Ok(Some(sample)) = self.frames_in.receive() {
+                let header = *sample.user_header();
+                if header.run != run {
+                    continue;
+                }
+                frame.fill(&header, sample.payload());
+                drop(sample);
+                // The world decided these deaths (a schedule, a deadline):
+                // the processes die for real now.
+                for (index, body) in frame.bodies.iter().enumerate() {
+                    if let Some(cause) = body.death
+                        && !std::mem::replace(&mut destroyed[index], true)
+                        && cause.needs_kill()
+                    {
+                        self.resources
+                            .supervisor
+                            .kill(Role::Robot(index as u32 + 1));
+                    }
+                }
+                let tick = scorer.observe(&frame, &how_died);
+                for sink in sinks.iter_mut() {
+                    sink.tick(&tick)?;
+                }
+                last_tick = Some(frame.tick);
+                progressed = true;
+                if frame.status.is_final() {
+                    break;
+                }
+            }
+            let tick = last_tick.unwrap_or(0);
+            if last_tick.is_some() && frame.status.is_final() {
+                break;
+            }
+            for death in self.resources.supervisor.poll() {
+                let Role::Robot(id) = death.role else {
+                    // The world or the radar: the run cannot go on.
+                    return Err(RunError::ProcessDied { death, tick });
+                };
+                if destroyed[id as usize - 1] {
+                    continue;
+                }
+                // A death nobody scheduled: the radar stops waiting for the
+                // robot and the world destroys it at once.
+                how_died.insert(id, describe(death.status));
+                self.report_death(run, id)?;
+            }
+            if interrupted.load(Ordering::Relaxed) {
+                return Err(RunError::Interrupted { tick });
+            }
+            if progressed {
+                last_progress = Instant::now();
+            } else if last_progress.elapsed() > options.stall_timeout {
+                return Err(RunError::Stalled {
+                    tick,
+                    seconds: last_progress.elapsed().as_secs_f64(),
+                });
+            }
+            // Frames wait in the subscriber's buffer: draining them in batches
+            // keeps the orchestrator from competing with the tick for a core.
+            std::thread::sleep(FRAME_POLL);
+        }
+        let wall_s = ticking.elapsed().as_secs_f64();
+        // Start-up is this run's only if it started the pool.
+        let startup_s = if run == 1 { self.startup_s } else { 0.0 };
+        // A pool that lost robots needs new ones: it serves no more runs.
+        self.lost_robots = destroyed.iter().any(|d| *d);
+        self.usable = true;
+        let summary = scorer.finish(scenario, &frame, wall_s, startup_s);
+        Ok(RunOutcome { summary })
+    }
+
+    /// Publishes run `run`'s failure schedule and config, then signals the
+    /// start.
+    fn publish_run(&self, scenario: &Scenario, run: u64) -> Result<(), RunError> {
+        let specs = wire::failure_specs(scenario);
+        let sample = self
+            .failures_out
+            .loan_slice_uninit(specs.len())
+            .map_err(|e| publish_err("loan the failure schedule")(Box::new(e)))?;
+        let mut sample = sample.write_from_slice(&specs);
+        *sample.user_header_mut() = RunTag { run };
+        sample
+            .send()
+            .map_err(|e| publish_err("publish the failure schedule")(Box::new(e)))?;
+        let placements = wire::placements(scenario);
+        let sample = self
+            .configs
+            .loan_slice_uninit(placements.len())
+            .map_err(|e| publish_err("loan the run config")(Box::new(e)))?;
+        let mut sample = sample.write_from_slice(&placements);
+        *sample.user_header_mut() = wire::run_config(scenario, run);
+        sample
+            .send()
+            .map_err(|e| publish_err("publish the run config")(Box::new(e)))?;
+        self.control
+            .notify_with_custom_event_id(EventId::new(control::START))
+            .map_err(|e| publish_err("signal the start")(Box::new(e)))?;
+        Ok(())
+    }
+
+    /// Tells the radar that robot `id`'s process died.
+    fn report_death(&self, run: u64, id: u32) -> Result<(), RunError> {
+        let notice = DeathNotice {
+            run,
+            robot: id,
+            _reserved: 0,
+        };
+        self.deaths_out
+            .send_copy(notice)
+            .map_err(|e| publish_err("report a robot's death")(Box::new(e)))?;
+        self.radar_news
+            .notify_with_custom_event_id(EventId::new(deaths_event_id(self.robots)))
+            .map_err(|e| publish_err("report a robot's death")(Box::new(e)))?;
+        Ok(())
+    }
+
+    /// Lets every process leave by itself (the world on SHUTDOWN, the radar
+    /// and the robots after it), then terminates what is left and removes
+    /// the domain.
+    pub fn close(mut self) {
+        if self.usable {
+            let _ = self
+                .control
+                .notify_with_custom_event_id(EventId::new(control::SHUTDOWN));
+            if !self.resources.supervisor.wait_all(Duration::from_secs(2)) {
+                for (role, pid) in self.resources.supervisor.running() {
+                    eprintln!("swarm: warning: {role} (pid {pid}) did not leave in time");
+                }
+            }
+        }
+        // Dropping terminates whatever is left and removes the domain.
+    }
+}
+
+/// Runs one scenario in processes of its own, handing every tick to
+/// `sinks`.
+pub fn run(
+    scenario: &Scenario,
+    options: &RunOptions,
+    interrupted: &AtomicBool,
+    sinks: &mut [Box<dyn TickSink>],
+) -> Result<RunOutcome, RunError> {
+    let mut pool = Pool::start(scenario.robots, &scenario.agent, options, interrupted)?;
+    let outcome = pool.run(scenario, options, interrupted, sinks);
+    pool.close();
+    outcome
+}
+
+fn spawn_all(
+    supervisor: &mut Supervisor,
+    robots: u32,
+    agents: &[Agent],
+    options: &RunOptions,
+    domain: &Domain,
+) -> Result<(), RunError> {
+    let exe = &options.executable;
+    fn spawn_err(role: Role, program: &std::path::Path) -> impl FnOnce(std::io::Error) -> RunError {
+        let program = program.to_path_buf();
+        move |source| RunError::Spawn {
+            role,
+            program,
+            source,
+        }
+    }
+    let common = domain_args(domain, robots);
+    supervisor
+        .spawn(Role::World, exe, &common)
+        .map_err(spawn_err(Role::World, exe))?;
+    supervisor
+        .spawn(Role::Radar, exe, &common)
+        .map_err(spawn_err(Role::Radar, exe))?;
+    for id in 1..=robots {
+        let mut args = common.clone();
+        args.extend(["--id".into(), id.to_string()]);
+        let role = Role::Robot(id);
+        match agents.iter().find(|a| a.id == id) {
+            None => supervisor
+                .spawn(role, exe, &args)
+                .map_err(spawn_err(role, exe))?,
+            Some(agent) => {
+                args.extend(agent.args.iter().cloned());
+                let arg0 = agent.program.file_name().map_or_else(
+                    || agent.program.display().to_string(),
+                    |n| n.to_string_lossy().into_owned(),
+                );
+                supervisor
+                    .spawn_named(role, &agent.program, &arg0, &args)
+                    .map_err(spawn_err(role, &agent.program))?
+            }
+        };
+    }
+    Ok(())
+}
+
+fn wait_until_ready(
+    supervisor: &mut Supervisor,
+    ready: &Listener<Ipc>,
+    robots: u32,
+    options: &RunOptions,
+    interrupted: &AtomicBool,
+) -> Result<BTreeMap<u32, String>, RunError> {
+    let mut expected = robots as usize + 2;
+    // Robots that die before the start are destroyed at the first tick;
+    // the world or the radar dying ends the start.
+    let mut died = BTreeMap::new();
+    let mut seen = vec![false; radar_ready_id(robots) + 1];
+    let mut count = 0;
+    let deadline = Instant::now() + options.startup_timeout;
+    while count < expected {
+        let _ = ready.timed_wait(
+            |a| {
+                let id = a.id.as_value();
+                if (1..=radar_ready_id(robots)).contains(&id) && !seen[id] {
+                    seen[id] = true;
+                    count += 1;
+                }
+            },
+            Duration::from_millis(5),
+        );
+        for death in supervisor.poll() {
+            match death.role {
+                Role::Robot(id) => {
+                    died.insert(id, describe(death.status));
+                    if !seen[id as usize] {
+                        expected -= 1;
+                    } else {
+                        count -= 1;
+                        expected -= 1;
+                    }
+                }
+                _ => return Err(RunError::DiedAtStart { death }),
+            }
+        }
+        if interrupted.load(Ordering::Relaxed) {
+            return Err(RunError::Interrupted { tick: 0 });
+        }
+        if Instant::now() > deadline {
+            let mut missing: Vec<String> = (1..=robots)
+                .filter(|id| !seen[*id as usize] && !died.contains_key(id))
+                .map(|id| format!("robot-agent {id}"))
+                .collect();
+            if !seen[world_ready_id(robots)] {
+                missing.push("world-server".into());
+            }
+            if !seen[radar_ready_id(robots)] {
+                missing.push("radar-emulator".into());
+            }
+            return Err(RunError::NotReady {
+                after: options.startup_timeout,
+                missing,
+            });
+        }
+    }
+    Ok(died)
+}

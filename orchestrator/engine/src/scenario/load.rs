@@ -1,0 +1,140 @@
+//! Loading a scenario: file → `toml::Table` → `--set` overrides → serde →
+//! validation, so an override is checked by exactly the same code as a
+//! line of the file.
+
+use std::path::Path;
+
+use toml::{Table, Value};
+
+use super::{Scenario, ScenarioError};
+
+/// Reads the file (None = paper defaults), applies `--set` overrides in order,
+/// then `--seed` (overrides `seed`), then validates.
+pub fn load(
+    path: Option<&Path>,
+    sets: &[String],
+    seed: Option<u64>,
+) -> Result<Scenario, ScenarioError> {
+    let text = match path {
+        Some(path) => read_text(path)?,
+        None => String::new(),
+    };
+    let file_origin = path.map_or_else(|| "scenario".to_owned(), |p| p.display().to_string());
+    let mut table: Table =
+        toml::from_str(&text).map_err(|e| ScenarioError::parse(&file_origin, &e))?;
+    for arg in sets {
+        apply_set(&mut table, arg)?;
+    }
+    let mut scenario: Scenario = match table.try_into() {
+        Ok(scenario) => scenario,
+        // Blame the file if it is wrong on its own (its message then has the
+        // line), else the overrides.
+        Err(merged) => {
+            return Err(match toml::from_str::<Scenario>(&text) {
+                Err(in_file) => ScenarioError::parse(&file_origin, &in_file),
+                Ok(_) => ScenarioError::parse("--set overrides", &merged),
+            });
+        }
+    };
+    if let Some(seed) = seed {
+        scenario.seed = seed;
+    }
+    let origin = if sets.is_empty() {
+        file_origin
+    } else {
+        format!("{file_origin} with --set overrides")
+    };
+    scenario.validate().map_err(|e| e.with_origin(origin))?;
+    Ok(scenario)
+}
+
+/// Reads and parses a scenario file into a table, unvalidated, so that a
+/// caller (a campaign) can set keys in it before [`from_table`].
+pub fn read_table(path: &Path) -> Result<Table, ScenarioError> {
+    let text = read_text(path)?;
+    toml::from_str(&text).map_err(|e| ScenarioError::parse(&path.display().to_string(), &e))
+}
+
+/// Deserializes and validates a scenario table; every error says `origin`.
+pub fn from_table(table: Table, origin: &str) -> Result<Scenario, ScenarioError> {
+    let scenario: Scenario = table
+        .try_into()
+        .map_err(|e| ScenarioError::parse(origin, &e))?;
+    scenario
+        .validate()
+        .map_err(|e| e.with_origin(origin.to_owned()))?;
+    Ok(scenario)
+}
+
+fn read_text(path: &Path) -> Result<String, ScenarioError> {
+    std::fs::read_to_string(path).map_err(|source| ScenarioError::Read {
+        path: path.to_owned(),
+        source,
+    })
+}
+
+/// Parses and validates a scenario text, with no overrides.
+pub fn from_toml_str(text: &str) -> Result<Scenario, ScenarioError> {
+    let scenario: Scenario =
+        toml::from_str(text).map_err(|e| ScenarioError::parse("scenario", &e))?;
+    scenario.validate()?;
+    Ok(scenario)
+}
+
+/// Applies one `a.b.c=value` with [`set_key`]. The value is TOML (`20`,
+/// `0.1`, `true`, `"x"`); anything else is taken as a string, so
+/// `controller.kind=R` needs no quotes.
+fn apply_set(table: &mut Table, arg: &str) -> Result<(), ScenarioError> {
+    let (key, raw) = arg
+        .split_once('=')
+        .ok_or_else(|| ScenarioError::set(arg, "expected KEY=VALUE"))?;
+    let raw = raw.trim();
+    let value = raw
+        .parse::<Value>()
+        .unwrap_or_else(|_| Value::String(raw.to_owned()));
+    set_key(table, key, value).map_err(|e| match e {
+        ScenarioError::Set { reason, .. } => ScenarioError::set(arg, reason),
+        other => other,
+    })
+}
+
+/// Sets the dotted key `a.b.c` to `value`, creating the tables on the way.
+/// Refuses (as [`ScenarioError::Set`] with `arg` = the key) an empty part
+/// and a path through a key that is a value, in the table or in the
+/// defaults; whether the key exists is left to deserialization.
+pub fn set_key(table: &mut Table, key: &str, value: Value) -> Result<(), ScenarioError> {
+    let parts: Vec<&str> = key.trim().split('.').map(str::trim).collect();
+    if parts.iter().any(|part| part.is_empty()) {
+        return Err(ScenarioError::set(key, "empty key"));
+    }
+    let (last, parents) = parts.split_last().expect("split yields at least one part");
+    // The defaults know which keys are values, for keys the file leaves out.
+    let defaults = Table::try_from(Scenario::default()).expect("defaults serialize to a table");
+    let mut default_at = Some(&defaults);
+    let mut current = table;
+    for (depth, part) in parents.iter().enumerate() {
+        let default_value = default_at.and_then(|t| t.get(*part));
+        default_at = default_value.and_then(Value::as_table);
+        let is_value = match current.get(*part) {
+            Some(value) => !value.is_table(),
+            None => default_value.is_some_and(|value| !value.is_table()),
+        };
+        if is_value {
+            return Err(ScenarioError::set(
+                key,
+                format!(
+                    "`{}` is not a table, so `{}` cannot be set",
+                    parts[..=depth].join("."),
+                    key.trim()
+                ),
+            ));
+        }
+        current = current
+            .entry(part.to_string())
+            .or_insert_with(|| Value::Table(Table::new()))
+            .as_table_mut()
+            .expect("checked above to be a table");
+    }
+    current.insert(last.to_string(), value);
+    Ok(())
+}

@@ -1,0 +1,538 @@
+//! The typed configuration of one run: a TOML scenario file whose every key
+//! defaults to the paper's value (see `scenarios/paper.toml`), `--set
+//! KEY=VALUE` overrides, and a validation that names the key, the value and
+//! the reason of every refusal.
+//!
+//! Loading goes file → `toml::Table` → overrides → serde → [`Scenario::validate`],
+//! so an override is checked by exactly the same code as a line of the file.
+
+use serde::{Deserialize, Deserializer, Serialize};
+
+mod error;
+mod failures;
+mod load;
+mod validate;
+
+pub use error::ScenarioError;
+pub use failures::{Agent, Failure, Kill};
+pub use load::{from_table, from_toml_str, load, read_table, set_key};
+pub use swarm_model::ControllerKind;
+
+/// Most robots in one run: every robot is a process, and one machine's
+/// process and file-descriptor limits bound how many can run side by side.
+pub const MAX_ROBOTS: u32 = 1000;
+/// Most line-search candidates per step; more only slows every control step.
+pub const MAX_LAMBDA_STEPS: u32 = 10_000;
+/// Most ticks in one run (`max_time_s / dt_s`), to keep a run and its records bounded.
+pub const MAX_HORIZON_TICKS: u64 = 1_000_000;
+
+// Float fields need no helper to accept TOML integers (`noise_km = 1`):
+// serde's own `f64` visitor takes integers too (tested below).
+
+/// One run. Every key is optional; the defaults are the paper's.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Scenario {
+    /// N: number of robots, ids 1..=N.
+    pub robots: u32,
+    /// Seed of every random draw of the run.
+    pub seed: u64,
+    /// dt: sampling interval (s).
+    pub dt_s: f64,
+    /// T: horizon (s); a run that has not rendezvoused by then failed.
+    pub max_time_s: f64,
+    /// δ: rendezvous when all pairwise distances are below it (km).
+    pub rendezvous_km: f64,
+    pub workspace: Workspace,
+    pub dynamics: Dynamics,
+    pub radar: Radar,
+    pub controller: Controller,
+    pub clock: Clock,
+    /// Robots placed by hand (`[[robot]]`); the others start uniformly at random.
+    pub robot: Vec<Placement>,
+    /// Scheduled kills (`[[failure]]`).
+    pub failure: Vec<Failure>,
+    /// Robots run by another program (`[[agent]]`).
+    pub agent: Vec<Agent>,
+}
+
+/// Where robots start.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Workspace {
+    /// Initial positions are uniform in the cube [0, size_km]^3 (km).
+    pub size_km: f64,
+}
+
+/// Ground-truth motion, applied by the world server.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Dynamics {
+    /// Ms: maximum speed, enforced by the world (km/s).
+    pub max_speed_km_s: f64,
+    /// D: process noise std per axis and step (km).
+    pub noise_km: f64,
+    /// Id of the static robot (no controller, still noisy); 0 = none.
+    pub anchor: u32,
+}
+
+/// The radar emulator.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Radar {
+    /// S_i(0): initial range of every robot (km).
+    pub initial_range_km: f64,
+    /// S_u: upper bound of any range (km).
+    pub max_range_km: f64,
+    /// D_R: measurement noise std per axis (km).
+    pub noise_km: f64,
+}
+
+/// The robots' controller.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Controller {
+    pub kind: ControllerKind,
+    /// N_min: [P] grows the range while fewer neighbours are seen; 0 = never grow.
+    pub n_min: u32,
+    /// β: range increment (km).
+    pub range_step_km: f64,
+    /// M: line-search grid, λ ∈ {1/M, 2/M, ..., 1}.
+    pub lambda_steps: u32,
+    /// false: the paper's Q = Ms·dt·T/‖T‖, which overshoots T when ‖T‖ < Ms·dt;
+    /// true: the step is clamped to T.
+    pub clamp_to_target: bool,
+}
+
+/// How the processes' time advances.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Clock {
+    pub mode: ClockMode,
+    /// A robot that has not answered this long after its detections were
+    /// sent is destroyed, and its process killed (ms).
+    pub robot_timeout_ms: u32,
+}
+
+impl Default for Clock {
+    fn default() -> Self {
+        Self {
+            mode: ClockMode::Lockstep,
+            robot_timeout_ms: 1000,
+        }
+    }
+}
+
+/// Serialized "lockstep".
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ClockMode {
+    /// Every process advances one tick together.
+    #[default]
+    Lockstep,
+}
+
+// By hand rather than derived, to refuse the planned "wallclock" mode with a
+// clearer message than "unknown variant".
+impl<'de> Deserialize<'de> for ClockMode {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        use serde::de::Error;
+        let mode = String::deserialize(deserializer)?;
+        match mode.as_str() {
+            "lockstep" => Ok(Self::Lockstep),
+            "wallclock" => Err(D::Error::custom(
+                "clock mode `wallclock` is not supported yet; use `lockstep`",
+            )),
+            other => Err(D::Error::unknown_variant(other, &["lockstep"])),
+        }
+    }
+}
+
+/// A robot placed by hand, for designed deployments.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Placement {
+    pub id: u32,
+    pub position_km: [f64; 3],
+}
+
+impl Default for Scenario {
+    fn default() -> Self {
+        Self {
+            robots: 10,
+            seed: 1,
+            dt_s: 1.0,
+            max_time_s: 300.0,
+            rendezvous_km: 3.0,
+            workspace: Workspace::default(),
+            dynamics: Dynamics::default(),
+            radar: Radar::default(),
+            controller: Controller::default(),
+            clock: Clock::default(),
+            robot: Vec::new(),
+            failure: Vec::new(),
+            agent: Vec::new(),
+        }
+    }
+}
+
+impl Default for Workspace {
+    fn default() -> Self {
+        Self { size_km: 20.0 }
+    }
+}
+
+impl Default for Dynamics {
+    fn default() -> Self {
+        Self {
+            max_speed_km_s: 0.2,
+            noise_km: 0.05,
+            anchor: 1,
+        }
+    }
+}
+
+impl Default for Radar {
+    fn default() -> Self {
+        Self {
+            initial_range_km: 5.0,
+            max_range_km: 50.0,
+            noise_km: 0.01,
+        }
+    }
+}
+
+impl Default for Controller {
+    fn default() -> Self {
+        Self {
+            kind: ControllerKind::P,
+            n_min: 5,
+            range_step_km: 5.0,
+            lambda_steps: 10,
+            clamp_to_target: false,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::path::{Path, PathBuf};
+
+    use toml::{Table, Value};
+
+    use super::*;
+
+    const PAPER_PATH: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/paper.toml");
+    const PAPER_TEXT: &str = include_str!(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/paper.toml"
+    ));
+
+    fn strings(items: &[&str]) -> Vec<String> {
+        items.iter().map(|s| s.to_string()).collect()
+    }
+
+    /// Asserts that `result` failed with a message containing every `needle`.
+    fn assert_refused(case: &str, result: Result<Scenario, ScenarioError>, needles: &[&str]) {
+        let message = match result {
+            Ok(scenario) => panic!("{case}: accepted as {scenario:?}"),
+            Err(error) => error.to_string(),
+        };
+        for needle in needles {
+            assert!(
+                message.contains(needle),
+                "{case}: message lacks {needle:?}:\n{message}"
+            );
+        }
+    }
+
+    #[test]
+    fn valid_texts_parse_to_the_expected_scenario() {
+        type Edit = fn(&mut Scenario);
+        let cases: &[(&str, &str, Edit)] = &[
+            ("empty text is the defaults", "", |_| {}),
+            ("paper.toml is the defaults", PAPER_TEXT, |_| {}),
+            (
+                "integer for a float field",
+                "dt_s = 2\n[radar]\nnoise_km = 1",
+                |s| {
+                    s.dt_s = 2.0;
+                    s.radar.noise_km = 1.0;
+                },
+            ),
+            ("reference controller", "[controller]\nkind = \"R\"", |s| {
+                s.controller.kind = ControllerKind::R
+            }),
+            (
+                "n_min = 0 means never grow",
+                "[controller]\nn_min = 0",
+                |s| s.controller.n_min = 0,
+            ),
+            ("no anchor", "[dynamics]\nanchor = 0", |s| {
+                s.dynamics.anchor = 0
+            }),
+            (
+                "placements, integer and edge coordinates",
+                "[[robot]]\nid = 3\nposition_km = [1.0, 2.0, 3.0]\n\
+                 [[robot]]\nid = 10\nposition_km = [0, 20, 20.0]",
+                |s| {
+                    s.robot = vec![
+                        Placement {
+                            id: 3,
+                            position_km: [1.0, 2.0, 3.0],
+                        },
+                        Placement {
+                            id: 10,
+                            position_km: [0.0, 20.0, 20.0],
+                        },
+                    ]
+                },
+            ),
+        ];
+        for (case, text, edit) in cases {
+            let mut expected = Scenario::default();
+            edit(&mut expected);
+            match from_toml_str(text) {
+                Ok(scenario) => assert_eq!(scenario, expected, "{case}"),
+                Err(error) => panic!("{case}: refused: {error}"),
+            }
+        }
+    }
+
+    #[test]
+    fn invalid_texts_are_refused_naming_key_and_value() {
+        let cases: &[(&str, &[&str])] = &[
+            ("robts = 10", &["robts", "unknown field"]),
+            ("[radar]\nrnage_km = 3", &["rnage_km", "unknown field"]),
+            ("robots = \"ten\"", &["robots", "ten", "invalid type"]),
+            ("robots = 0", &["robots = 0", "at least one"]),
+            ("robots = 1001", &["robots = 1001", "process"]),
+            ("dt_s = 0", &["dt_s = 0", "> 0"]),
+            ("dt_s = -1", &["dt_s = -1", "> 0"]),
+            ("dt_s = nan", &["dt_s = NaN", "finite"]),
+            ("max_time_s = inf", &["max_time_s = inf", "finite"]),
+            ("max_time_s = 0.5", &["max_time_s = 0.5", "one step"]),
+            ("dt_s = 0.0001", &["max_time_s = 300", "ticks"]),
+            ("rendezvous_km = 0", &["rendezvous_km = 0"]),
+            ("[workspace]\nsize_km = -2", &["workspace.size_km = -2"]),
+            (
+                "[dynamics]\nmax_speed_km_s = 0",
+                &["dynamics.max_speed_km_s = 0"],
+            ),
+            ("[dynamics]\nnoise_km = -0.1", &["dynamics.noise_km = -0.1"]),
+            ("[radar]\nnoise_km = -1", &["radar.noise_km = -1"]),
+            (
+                "[radar]\ninitial_range_km = 60",
+                &["radar.initial_range_km = 60", "above the maximum"],
+            ),
+            (
+                "[dynamics]\nanchor = 11",
+                &["dynamics.anchor = 11", "1..=10"],
+            ),
+            (
+                "[controller]\nlambda_steps = 0",
+                &["controller.lambda_steps = 0"],
+            ),
+            (
+                "[controller]\nrange_step_km = -5",
+                &["controller.range_step_km = -5"],
+            ),
+            (
+                "[[robot]]\nid = 0\nposition_km = [1, 1, 1]",
+                &["robot[0].id = 0", "no such robot"],
+            ),
+            (
+                "[[robot]]\nid = 11\nposition_km = [1, 1, 1]",
+                &["robot[0].id = 11", "no such robot"],
+            ),
+            (
+                "[[robot]]\nid = 2\nposition_km = [1, 1, 1]\n\
+                 [[robot]]\nid = 2\nposition_km = [2, 2, 2]",
+                &["robot[1].id = 2", "duplicate"],
+            ),
+            (
+                "[[robot]]\nid = 2\nposition_km = [1, 21, 1]",
+                &["robot[0].position_km", "21", "outside the workspace"],
+            ),
+            (
+                "[[robot]]\nid = 2\nposition_km = [1, nan, 1]",
+                &["robot[0].position_km", "NaN", "finite"],
+            ),
+            ("[[robot]]\nid = 2", &["position_km", "missing field"]),
+            (
+                "[clock]\nmode = \"wallclock\"",
+                &["mode", "wallclock", "not supported yet"],
+            ),
+            (
+                "[controller]\nkind = \"Q\"",
+                &["kind", "Q", "unknown variant"],
+            ),
+        ];
+        for (text, needles) in cases {
+            assert_refused(text, from_toml_str(text), needles);
+        }
+    }
+
+    #[test]
+    fn set_overrides_are_applied_in_order() {
+        type Edit = fn(&mut Scenario);
+        let cases: &[(&[&str], Edit)] = &[
+            (&["robots=20"], |s| s.robots = 20),
+            (&["controller.kind=R"], |s| {
+                s.controller.kind = ControllerKind::R
+            }),
+            (&["controller.kind=\"R\""], |s| {
+                s.controller.kind = ControllerKind::R
+            }),
+            (&["radar.noise_km=1"], |s| s.radar.noise_km = 1.0),
+            (&["workspace.size_km=10"], |s| s.workspace.size_km = 10.0),
+            (&["dynamics.noise_km = 0.1"], |s| s.dynamics.noise_km = 0.1),
+            (&["controller.clamp_to_target=true"], |s| {
+                s.controller.clamp_to_target = true
+            }),
+            (&["robots=20", "robots=30"], |s| s.robots = 30),
+        ];
+        for (sets, edit) in cases {
+            let mut expected = Scenario::default();
+            edit(&mut expected);
+            match load(None, &strings(sets), None) {
+                Ok(scenario) => assert_eq!(scenario, expected, "{sets:?}"),
+                Err(error) => panic!("{sets:?}: refused: {error}"),
+            }
+        }
+    }
+
+    #[test]
+    fn invalid_set_overrides_are_refused_naming_the_key() {
+        let cases: &[(&[&str], &[&str])] = &[
+            (&["nokey=1"], &["--set overrides", "nokey", "unknown field"]),
+            (&["radar.rnage_km=1"], &["rnage_km", "unknown field"]),
+            (&["robots"], &["--set `robots`", "KEY=VALUE"]),
+            (&["=3"], &["--set `=3`", "empty key"]),
+            (&["radar..noise_km=3"], &["empty key"]),
+            (&["robots=abc"], &["robots", "abc", "invalid type"]),
+            (&["robots.x=1"], &["robots.x", "`robots` is not a table"]),
+            (&["robots=3", "robots.x=1"], &["`robots` is not a table"]),
+            (&["robots=0"], &["with --set overrides", "robots = 0"]),
+            (&["clock.mode=wallclock"], &["not supported yet"]),
+        ];
+        for (sets, needles) in cases {
+            assert_refused(
+                &format!("{sets:?}"),
+                load(None, &strings(sets), None),
+                needles,
+            );
+        }
+    }
+
+    #[test]
+    fn paper_toml_loads_as_the_defaults() {
+        let scenario = load(Some(Path::new(PAPER_PATH)), &[], None).expect("paper.toml loads");
+        assert_eq!(scenario, Scenario::default());
+        assert_eq!(scenario.horizon_ticks(), 300);
+        assert_eq!(scenario.controller.kind.as_str(), "P");
+        assert_eq!(ControllerKind::R.as_str(), "R");
+    }
+
+    #[test]
+    fn seed_option_overrides_file_and_set() {
+        let sets = strings(&["seed=7"]);
+        let scenario = load(Some(Path::new(PAPER_PATH)), &sets, Some(42)).expect("loads");
+        assert_eq!(scenario.seed, 42);
+        assert_eq!(load(None, &sets, None).expect("loads").seed, 7);
+    }
+
+    #[test]
+    fn set_overrides_a_file_value_and_can_repair_it() {
+        let path = temp_file("repair", "robots = \"ten\"\n");
+        let repaired = load(Some(&path), &strings(&["robots=4"]), None);
+        let broken = load(Some(&path), &[], None);
+        std::fs::remove_file(&path).expect("remove temp file");
+        assert_eq!(repaired.expect("override repairs the file").robots, 4);
+        let shown = path.display().to_string();
+        assert_refused("broken file", broken, &[&shown, "robots", "line 1"]);
+    }
+
+    #[test]
+    fn unreadable_or_malformed_files_are_refused_naming_the_path() {
+        let missing = Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../scenarios/no-such-file.toml"
+        ));
+        assert_refused(
+            "missing file",
+            load(Some(missing), &[], None),
+            &["cannot read", "no-such-file.toml"],
+        );
+
+        let path = temp_file("syntax", "robots = = 3\n");
+        let result = load(Some(&path), &[], None);
+        std::fs::remove_file(&path).expect("remove temp file");
+        let shown = path.display().to_string();
+        assert_refused("bad syntax", result, &[&shown, "line 1"]);
+    }
+
+    #[test]
+    fn serialized_scenario_reads_back_equal() {
+        let mut scenario = Scenario::default();
+        scenario.controller.kind = ControllerKind::R;
+        scenario.robot.push(Placement {
+            id: 2,
+            position_km: [1.5, 0.0, 20.0],
+        });
+        let text = toml::to_string(&scenario).expect("serializes");
+        assert_eq!(from_toml_str(&text).expect("reads back"), scenario);
+    }
+
+    #[test]
+    fn set_key_and_from_table_build_a_scenario_from_a_table() {
+        let mut table = read_table(Path::new(PAPER_PATH)).expect("paper.toml reads");
+        set_key(&mut table, "controller.kind", Value::from("R")).expect("sets");
+        set_key(&mut table, "robots", Value::from(20)).expect("sets");
+        let scenario = from_table(table, "cell").expect("valid");
+        assert_eq!(scenario.controller.kind, ControllerKind::R);
+        assert_eq!(scenario.robots, 20);
+
+        let mut table = Table::new();
+        let error = set_key(&mut table, "robots.x", Value::from(1)).expect_err("robots is a value");
+        assert!(
+            error.to_string().contains("`robots` is not a table"),
+            "{error}"
+        );
+
+        let cases: &[(&str, Value, &[&str])] = &[
+            (
+                "robots",
+                Value::from(0),
+                &["cell a: robots = 0", "at least one"],
+            ),
+            (
+                "robots",
+                Value::from("ten"),
+                &["cell a", "robots", "invalid type"],
+            ),
+            (
+                "radar.rnage_km",
+                Value::from(1),
+                &["cell a", "rnage_km", "unknown field"],
+            ),
+        ];
+        for (key, value, needles) in cases {
+            let mut table = Table::new();
+            set_key(&mut table, key, value.clone()).expect("sets");
+            assert_refused(key, from_table(table, "cell a"), needles);
+        }
+
+        let missing = Path::new("/no/such/dir/x.toml");
+        let error = read_table(missing).expect_err("missing");
+        assert!(error.to_string().contains("/no/such/dir/x.toml"), "{error}");
+    }
+
+    /// A file under the system temp dir, unique to this process and test.
+    fn temp_file(name: &str, contents: &str) -> PathBuf {
+        let path =
+            std::env::temp_dir().join(format!("swarm-scenario-{}-{name}.toml", std::process::id()));
+        std::fs::write(&path, contents).expect("write temp file");
+        path
+    }
+}

@@ -1,0 +1,319 @@
+//! The scores of one run, kept tick by tick as frames arrive: a [`Scorer`]
+//! holds only what the summary needs (energy sums, deaths, splits), never
+//! the frames, so a long or large run's memory does not grow with its
+//! length. Pure: frames in, a [`Summary`] out.
+
+use std::collections::BTreeMap;
+
+use swarm_model::{Corrections, DeathCause, radar_energy};
+use swarm_protocol::RunStatus;
+use swarm_results::{DeathEvent, Summary, Tick};
+
+use crate::Frame;
+use crate::connectivity::{SplitTracker, of_tick};
+use crate::scenario::Scenario;
+
+/// How a robot's death reads in the summary, by the world's cause and what
+/// the orchestrator knows of its process.
+fn how(cause: DeathCause, died: Option<&String>, robot_timeout_ms: u32) -> String {
+    match cause {
+        DeathCause::Died => died.cloned().unwrap_or_else(|| "its process ended".into()),
+        DeathCause::TimedOut => {
+            format!("no command within {robot_timeout_ms} ms; killed by the orchestrator (SIGKILL)")
+        }
+        _ => "killed by the orchestrator (SIGKILL)".into(),
+    }
+}
+
+/// Scores a run frame by frame (ticks 0..=final, in order).
+#[derive(Debug, Clone)]
+pub struct Scorer {
+    max_range_km: f64,
+    robot_timeout_ms: u32,
+    energy: Vec<f64>,
+    dead: Vec<bool>,
+    deaths: Vec<DeathEvent>,
+    no_cut_vertex_ticks: Vec<u64>,
+    splits: SplitTracker,
+    /// The last frame's true graph.
+    adjacency: Vec<Vec<usize>>,
+}
+
+impl Scorer {
+    pub fn new(scenario: &Scenario) -> Self {
+        let n = scenario.robots as usize;
+        Self {
+            max_range_km: scenario.radar.max_range_km,
+            robot_timeout_ms: scenario.clock.robot_timeout_ms,
+            energy: vec![0.0; n],
+            dead: vec![false; n],
+            deaths: Vec::new(),
+            no_cut_vertex_ticks: Vec::new(),
+            splits: SplitTracker::new(scenario.dt_s),
+            adjacency: Vec::new(),
+        }
+    }
+
+    /// Takes the next frame; `how_died` says how the processes that died
+    /// on their own ended (the others were killed by the orchestrator on
+    /// the world's word). Returns the tick as the run's outputs see it.
+    pub fn observe<'a>(
+        &'a mut self,
+        frame: &'a Frame,
+        how_died: &BTreeMap<u32, String>,
+    ) -> Tick<'a> {
+        // Sensing happens at every tick but the final one (step 0 stops
+        // first), and only the final frame is not Running.
+        if frame.status == RunStatus::Running {
+            for (energy, body) in self.energy.iter_mut().zip(&frame.bodies) {
+                if body.is_alive() {
+                    *energy += radar_energy(body.range_km, self.max_range_km);
+                }
+            }
+        }
+        let first_new = self.deaths.len();
+        for (index, body) in frame.bodies.iter().enumerate() {
+            let Some(cause) = body.death else { continue };
+            if std::mem::replace(&mut self.dead[index], true) {
+                continue;
+            }
+            let robot = index as u32 + 1;
+            self.deaths.push(DeathEvent {
+                tick: frame.tick,
+                robot,
+                cause: cause.as_str().into(),
+                how: how(cause, how_died.get(&robot), self.robot_timeout_ms),
+            });
+        }
+        if frame.no_cut_vertex > 0 {
+            self.no_cut_vertex_ticks.push(frame.tick);
+        }
+        let (connectivity, adjacency) = of_tick(frame.tick, &frame.bodies);
+        self.splits.observe(&connectivity);
+        self.adjacency = adjacency;
+        Tick {
+            tick: frame.tick,
+            published_ns: frame.published_ns,
+            bodies: &frame.bodies,
+            adjacency: &self.adjacency,
+            connectivity,
+            deaths: &self.deaths[first_new..],
+        }
+    }
+
+    /// The summary, from the last frame observed.
+    pub fn finish(self, scenario: &Scenario, last: &Frame, wall_s: f64, startup_s: f64) -> Summary {
+        let success = last.status == RunStatus::Rendezvous;
+        let scores = self.splits.scores();
+        let mut radar_energy = BTreeMap::new();
+        let mut final_ranges_km = BTreeMap::new();
+        let mut corrected_commands = Corrections::default();
+        let mut corrected_commands_by_robot = BTreeMap::new();
+        for (index, (body, c)) in last.bodies.iter().zip(&last.corrections).enumerate() {
+            let id = (index + 1).to_string();
+            radar_energy.insert(id.clone(), self.energy[index]);
+            final_ranges_km.insert(id.clone(), body.range_km);
+            corrected_commands.add(*c);
+            if !c.is_zero() {
+                corrected_commands_by_robot.insert(id, *c);
+            }
+        }
+        Summary {
+            success,
+            rendezvous_time_s: success.then_some(last.tick as f64 * scenario.dt_s),
+            ticks: last.tick,
+            robots: scenario.robots,
+            alive: last.bodies.iter().filter(|b| b.is_alive()).count() as u32,
+            controller: scenario.controller.kind.as_str().to_string(),
+            seed: scenario.seed,
+            wall_s,
+            startup_s,
+            horizon_s: scenario.max_time_s,
+            rendezvous_km: scenario.rendezvous_km,
+            anchor: scenario.dynamics.anchor,
+            final_ranges_km,
+            radar_energy,
+            corrected_commands,
+            corrected_commands_by_robot,
+            deaths: self.deaths,
+            no_cut_vertex_ticks: self.no_cut_vertex_ticks,
+            split: scores.split,
+            recovered: scores.recovered,
+            time_to_recover_s: scores.time_to_recover_s,
+            splits: scores.splits,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use swarm_model::{Body, DVec3};
+
+    fn body(range_km: f64, alive: bool) -> Body {
+        let mut b = Body::new(DVec3::ZERO, range_km);
+        if !alive {
+            b.destroy(DeathCause::Scheduled);
+        }
+        b
+    }
+
+    fn frame(tick: u64, status: RunStatus, bodies: Vec<Body>) -> Frame {
+        Frame {
+            tick,
+            published_ns: 0,
+            status,
+            no_cut_vertex: 0,
+            corrections: vec![Corrections::default(); bodies.len()],
+            bodies,
+        }
+    }
+
+    fn score(s: &Scenario, frames: &[Frame], how_died: &BTreeMap<u32, String>) -> Summary {
+        let mut scorer = Scorer::new(s);
+        for f in frames {
+            scorer.observe(f, how_died);
+        }
+        scorer.finish(s, frames.last().unwrap(), 0.1, 0.0)
+    }
+
+    fn scenario(robots: u32) -> Scenario {
+        Scenario {
+            robots,
+            ..Scenario::default()
+        }
+    }
+
+    #[test]
+    fn success_time_is_the_final_tick_times_dt() {
+        let s = Scenario {
+            dt_s: 0.5,
+            ..scenario(2)
+        };
+        let frames = vec![
+            frame(
+                0,
+                RunStatus::Running,
+                vec![body(5.0, true), body(5.0, true)],
+            ),
+            frame(
+                1,
+                RunStatus::Running,
+                vec![body(10.0, true), body(5.0, true)],
+            ),
+            frame(
+                2,
+                RunStatus::Rendezvous,
+                vec![body(15.0, true), body(5.0, true)],
+            ),
+        ];
+        let sum = score(&s, &frames, &BTreeMap::new());
+        assert!(sum.success);
+        assert_eq!(sum.rendezvous_time_s, Some(1.0));
+        assert_eq!(sum.ticks, 2);
+        assert_eq!(sum.final_ranges_km["1"], 15.0);
+        assert_eq!((sum.anchor, sum.rendezvous_km), (1, 3.0));
+        // Energy over the two sensed ticks: (5/50)^4 + (10/50)^4.
+        let expected = 0.1f64.powi(4) + 0.2f64.powi(4);
+        assert!((sum.radar_energy["1"] - expected).abs() < 1e-15);
+        assert!((sum.radar_energy["2"] - 2.0 * 0.1f64.powi(4)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn failure_has_no_rendezvous_time_and_counts_the_living() {
+        let frames = vec![
+            frame(
+                0,
+                RunStatus::Running,
+                vec![body(5.0, true), body(5.0, true)],
+            ),
+            frame(
+                1,
+                RunStatus::Horizon,
+                vec![body(5.0, true), body(5.0, false)],
+            ),
+        ];
+        let sum = score(&scenario(2), &frames, &BTreeMap::new());
+        assert!(!sum.success);
+        assert_eq!(sum.rendezvous_time_s, None);
+        assert_eq!(sum.alive, 1);
+    }
+
+    #[test]
+    fn dead_robots_spend_no_energy_and_corrections_are_summed() {
+        let troubled = Corrections {
+            nonfinite: 2,
+            overspeed: 1,
+            ..Corrections::default()
+        };
+        let mut frames = vec![
+            frame(
+                0,
+                RunStatus::Running,
+                vec![body(50.0, false), body(5.0, true)],
+            ),
+            frame(
+                1,
+                RunStatus::Horizon,
+                vec![body(50.0, false), body(5.0, true)],
+            ),
+        ];
+        frames[1].corrections[1] = troubled;
+        let sum = score(&scenario(2), &frames, &BTreeMap::new());
+        assert_eq!(sum.radar_energy["1"], 0.0);
+        assert_eq!(sum.corrected_commands.nonfinite, 2);
+        assert_eq!(sum.corrected_commands.overspeed, 1);
+        assert_eq!(sum.corrected_commands_by_robot.len(), 1);
+        assert!(sum.corrected_commands_by_robot.contains_key("2"));
+    }
+
+    #[test]
+    fn each_death_is_told_once_at_its_first_tick_with_how_it_happened() {
+        let mut died = body(5.0, true);
+        died.destroy(DeathCause::Died);
+        let mut late = body(5.0, true);
+        late.destroy(DeathCause::TimedOut);
+        let frames = [
+            frame(
+                0,
+                RunStatus::Running,
+                vec![body(5.0, true), body(5.0, true), body(5.0, true)],
+            ),
+            frame(
+                1,
+                RunStatus::Running,
+                vec![died, body(5.0, true), body(5.0, false)],
+            ),
+            frame(2, RunStatus::Horizon, vec![died, late, body(5.0, false)]),
+        ];
+        let how_died = BTreeMap::from([(1, "was killed by signal 9 (SIGKILL)".to_string())]);
+        let s = scenario(3);
+        let mut scorer = Scorer::new(&s);
+        let told: Vec<Vec<(u64, u32)>> = frames
+            .iter()
+            .map(|f| {
+                let tick = scorer.observe(f, &how_died);
+                tick.deaths.iter().map(|d| (d.tick, d.robot)).collect()
+            })
+            .collect();
+        assert_eq!(told, [vec![], vec![(1, 1), (1, 3)], vec![(2, 2)]]);
+        let sum = scorer.finish(&s, &frames[2], 0.0, 0.0);
+        let deaths: Vec<(&str, &str)> = sum
+            .deaths
+            .iter()
+            .map(|d| (d.cause.as_str(), d.how.as_str()))
+            .collect();
+        assert_eq!(
+            deaths,
+            [
+                ("died", "was killed by signal 9 (SIGKILL)"),
+                ("scheduled", "killed by the orchestrator (SIGKILL)"),
+                (
+                    "timeout",
+                    "no command within 1000 ms; killed by the orchestrator (SIGKILL)"
+                ),
+            ]
+        );
+        assert_eq!(sum.alive, 0);
+    }
+}

@@ -1,0 +1,132 @@
+//! A scenario as the run's processes receive it: the run-config sample
+//! (every setting any process needs), the placements and the failure
+//! schedule with its ticks.
+
+use rand::RngExt;
+use swarm_model::streams::{Purpose, stream};
+use swarm_protocol::{FailureKind, FailureSpec, Placement, RunConfig};
+
+use crate::scenario::{Kill, Scenario};
+
+/// The run-config sample of run `run` of a pool.
+pub fn run_config(s: &Scenario, run: u64) -> RunConfig {
+    RunConfig {
+        run,
+        seed: s.seed,
+        robots: s.robots,
+        anchor: s.dynamics.anchor,
+        dt_s: s.dt_s,
+        max_time_s: s.max_time_s,
+        rendezvous_km: s.rendezvous_km,
+        workspace_km: s.workspace.size_km,
+        max_speed_km_s: s.dynamics.max_speed_km_s,
+        process_noise_km: s.dynamics.noise_km,
+        initial_range_km: s.radar.initial_range_km,
+        max_range_km: s.radar.max_range_km,
+        radar_noise_km: s.radar.noise_km,
+        range_step_km: s.controller.range_step_km,
+        controller: s.controller.kind.code(),
+        n_min: s.controller.n_min,
+        lambda_steps: s.controller.lambda_steps,
+        clamp_to_target: u32::from(s.controller.clamp_to_target),
+        robot_timeout_ms: s.clock.robot_timeout_ms,
+        _reserved: 0,
+    }
+}
+
+/// The `[[robot]]` placements, the payload of the run-config sample.
+pub fn placements(s: &Scenario) -> Vec<Placement> {
+    s.robot
+        .iter()
+        .map(|p| Placement {
+            position_km: p.position_km,
+            id: p.id,
+            _reserved: 0,
+        })
+        .collect()
+}
+
+/// What the world is sent: each failure with its tick, round(at_s / dt),
+/// the moment drawn from the seed (stream keyed by the failure's index)
+/// when the failure gives a window.
+pub fn failure_specs(s: &Scenario) -> Vec<FailureSpec> {
+    s.failure
+        .iter()
+        .enumerate()
+        .map(|(index, f)| {
+            let at_s = match f.until_s {
+                Some(until) => {
+                    let mut rng = stream(s.seed, Purpose::FailureTime, index as u32, 0, 0);
+                    f.at_s + (until - f.at_s) * rng.random::<f64>()
+                }
+                None => f.at_s,
+            };
+            let tick = (at_s / s.dt_s).round() as u64;
+            let (kind, target) = match &f.kill {
+                Kill::Robot(id) => (FailureKind::Robot, *id),
+                Kill::Named(k) if k == "cut-vertex" => (FailureKind::CutVertex, 0),
+                Kill::Named(_) => (FailureKind::Random, 0),
+            };
+            FailureSpec {
+                tick,
+                kind: kind as u32,
+                target,
+                count: f.count.unwrap_or(1),
+                fallback_random: u32::from(f.fallback.as_deref() == Some("random")),
+            }
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::from_toml_str;
+
+    #[test]
+    fn specs_carry_ticks_kinds_and_options() {
+        let s = from_toml_str(
+            "dt_s = 0.5\n[[failure]]\nat_s = 10.0\nkill = 7\n[[failure]]\nat_s = 20.2\nkill = \"cut-vertex\"\nfallback = \"random\"\n[[failure]]\nat_s = 30.0\nkill = \"random\"\ncount = 3\n",
+        )
+        .unwrap();
+        let specs = failure_specs(&s);
+        assert_eq!(specs.len(), 3);
+        assert_eq!((specs[0].tick, specs[0].target), (20, 7));
+        assert_eq!(specs[0].kind(), Some(FailureKind::Robot));
+        assert_eq!((specs[1].tick, specs[1].fallback_random), (40, 1));
+        assert_eq!(specs[1].kind(), Some(FailureKind::CutVertex));
+        assert_eq!((specs[2].tick, specs[2].count), (60, 3));
+        assert_eq!(specs[2].kind(), Some(FailureKind::Random));
+    }
+
+    #[test]
+    fn a_time_window_gives_a_seeded_tick_inside_it() {
+        let text = "[[failure]]\nat_s = 10.0\nuntil_s = 60.0\nkill = \"random\"\n";
+        let mut s = from_toml_str(text).unwrap();
+        let mut ticks = std::collections::BTreeSet::new();
+        for seed in 1..20 {
+            s.seed = seed;
+            let tick = failure_specs(&s)[0].tick;
+            assert!((10..=60).contains(&tick));
+            assert_eq!(tick, failure_specs(&s)[0].tick, "same seed, same tick");
+            ticks.insert(tick);
+        }
+        assert!(ticks.len() > 5, "the window is used: {ticks:?}");
+    }
+
+    #[test]
+    fn the_config_carries_every_setting() {
+        let s = from_toml_str(
+            "robots = 4\nseed = 9\n[controller]\nkind = \"R\"\nclamp_to_target = true\n\
+             [[robot]]\nid = 2\nposition_km = [1, 2, 3]\n",
+        )
+        .unwrap();
+        let c = run_config(&s, 3);
+        assert_eq!((c.run, c.seed, c.robots, c.anchor), (3, 9, 4, 1));
+        assert_eq!(c.controller(), Some(swarm_model::ControllerKind::R));
+        assert_eq!(c.clamp_to_target, 1);
+        assert_eq!(c.robot_timeout_ms, 1000);
+        let p = placements(&s);
+        assert_eq!((p[0].id, p[0].position_km), (2, [1.0, 2.0, 3.0]));
+    }
+}

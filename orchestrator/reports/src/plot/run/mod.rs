@@ -1,0 +1,399 @@
+//! A run's figures (Figures 2, 3 and 4 of the paper, and the connectivity
+//! timeline), one file each, and the reading of a run's `--out` folder they
+//! are drawn from: its `summary.json`, `trajectory.csv` and (when there)
+//! `connectivity.csv`, through the results schema.
+
+use std::collections::BTreeMap;
+use std::error::Error;
+use std::ops::Range;
+use std::path::Path;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+use swarm_results::{
+    CONNECTIVITY_FILE, ConnectivityRow, ResultsError, SUMMARY_FILE, Summary, TRAJECTORY_FILE,
+    TrajectoryRow,
+};
+
+use super::{PlotError, font, number};
+
+mod connectivity;
+mod figure2;
+mod figure3;
+mod figure4;
+
+pub(super) use connectivity::draw_connectivity;
+pub(super) use figure2::draw_trajectories;
+pub(super) use figure3::draw_final_positions;
+pub(super) use figure4::draw_final_ranges;
+
+pub(super) struct Run {
+    summary: Summary,
+    /// Each robot's rows in tick order.
+    tracks: BTreeMap<u32, Vec<TrajectoryRow>>,
+    last_tick: u64,
+    pub(super) connectivity: Option<Vec<ConnectivityRow>>,
+}
+
+impl Run {
+    pub(super) fn read(dir: &Path) -> Result<Self, PlotError> {
+        let not_a_run = |file| PlotError::NotARun {
+            dir: dir.to_path_buf(),
+            file,
+        };
+        let rows = swarm_results::trajectory::read(&dir.join(TRAJECTORY_FILE)).map_err(|e| {
+            if e.is_not_found() {
+                not_a_run(TRAJECTORY_FILE)
+            } else {
+                e.into()
+            }
+        })?;
+        let mut tracks: BTreeMap<u32, Vec<TrajectoryRow>> = BTreeMap::new();
+        let mut last_tick = 0;
+        for row in rows {
+            last_tick = last_tick.max(row.tick);
+            tracks.entry(row.robot).or_default().push(row);
+        }
+        let summary = Summary::read(&dir.join(SUMMARY_FILE)).map_err(|e| {
+            if e.is_not_found() {
+                not_a_run(SUMMARY_FILE)
+            } else {
+                e.into()
+            }
+        })?;
+        let connectivity = match swarm_results::connectivity::read(&dir.join(CONNECTIVITY_FILE)) {
+            Ok(rows) => Some(rows),
+            Err(e) if e.is_not_found() => None,
+            Err(e) => return Err(e.into()),
+        };
+        Ok(Self {
+            summary,
+            tracks,
+            last_tick,
+            connectivity,
+        })
+    }
+
+    /// Robots alive at the last tick, with their positions then.
+    fn final_live(&self) -> Vec<(u32, [f64; 3])> {
+        self.tracks
+            .iter()
+            .filter_map(|(&robot, track)| {
+                let last = track.last()?;
+                (last.alive && last.tick == self.last_tick).then_some((robot, last.position_km()))
+            })
+            .collect()
+    }
+
+    fn is_anchor(&self, robot: u32) -> bool {
+        self.summary.anchor != 0 && robot == self.summary.anchor
+    }
+
+    fn colour(&self, robot: u32) -> RGBColor {
+        if self.is_anchor(robot) {
+            BLACK
+        } else {
+            robot_colour(robot)
+        }
+    }
+
+    fn label(&self, robot: u32) -> String {
+        if self.is_anchor(robot) {
+            format!("robot {robot} (anchor)")
+        } else {
+            format!("robot {robot}")
+        }
+    }
+
+    fn outcome(&self) -> String {
+        let s = &self.summary;
+        match (s.success, s.rendezvous_time_s) {
+            (true, Some(t)) => format!("rendezvous at t = {t} s"),
+            _ => "no rendezvous".to_owned(),
+        }
+    }
+}
+
+impl From<ResultsError> for PlotError {
+    fn from(e: ResultsError) -> Self {
+        PlotError::Results(e)
+    }
+}
+
+/// A cube around `points` (km), equal on every axis so that distances look
+/// the same in every direction, at least `min_side` wide.
+pub(super) struct Cube {
+    x: Range<f64>,
+    y: Range<f64>,
+    z: Range<f64>,
+}
+
+impl Cube {
+    pub(super) fn around(points: impl Iterator<Item = [f64; 3]>, min_side: f64) -> Self {
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for p in points {
+            for i in 0..3 {
+                lo[i] = lo[i].min(p[i]);
+                hi[i] = hi[i].max(p[i]);
+            }
+        }
+        if lo[0] > hi[0] {
+            (lo, hi) = ([0.0; 3], [0.0; 3]);
+        }
+        let side = (0..3).map(|i| hi[i] - lo[i]).fold(min_side, f64::max) * 1.1;
+        let range = |i: usize| {
+            let mid = (lo[i] + hi[i]) / 2.0;
+            mid - side / 2.0..mid + side / 2.0
+        };
+        Self {
+            x: range(0),
+            y: range(1),
+            z: range(2),
+        }
+    }
+}
+
+/// plotters' 3D charts stand on their y axis; ours on z.
+pub(super) fn to_chart([x, y, z]: [f64; 3]) -> (f64, f64, f64) {
+    (x, z, y)
+}
+
+pub(super) type Chart3d<'a, DB> = ChartContext<
+    'a,
+    DB,
+    plotters::coord::cartesian::Cartesian3d<
+        plotters::coord::types::RangedCoordf64,
+        plotters::coord::types::RangedCoordf64,
+        plotters::coord::types::RangedCoordf64,
+    >,
+>;
+
+/// A 3D chart of `cube` seen from a fixed angle, with its axes and their
+/// titles drawn.
+pub(super) fn chart_3d<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    title: &str,
+    cube: &Cube,
+) -> Result<Chart3d<'a, DB>, Box<dyn Error>>
+where
+    DB::ErrorType: 'static,
+{
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, font(18))
+        .margin(20)
+        .build_cartesian_3d(cube.x.clone(), cube.z.clone(), cube.y.clone())?;
+    chart.with_projection(|mut p| {
+        p.yaw = 0.6;
+        p.pitch = 0.35;
+        p.scale = 0.8;
+        p.into_matrix()
+    });
+    chart
+        .configure_axes()
+        .x_formatter(&number)
+        .y_formatter(&number)
+        .z_formatter(&number)
+        .label_style(font(12))
+        .light_grid_style(BLACK.mix(0.08))
+        .bold_grid_style(BLACK.mix(0.2))
+        .max_light_lines(1)
+        .draw()?;
+    // plotters' 3D axes have no titles: put them beyond the labelled edges
+    // (seen from this angle: x along the front, y along the right, z up
+    // the front left).
+    let (x, y, z) = (&cube.x, &cube.y, &cube.z);
+    let side = x.end - x.start;
+    let titles = [
+        (
+            "x (km)",
+            [(x.start + x.end) / 2.0, y.end + 0.22 * side, z.start],
+        ),
+        (
+            "y (km)",
+            [x.end + 0.22 * side, (y.start + y.end) / 2.0, z.start],
+        ),
+        ("z (km)", [x.start, y.end, z.end + 0.1 * side]),
+    ];
+    let style = font(14).pos(Pos::new(HPos::Center, VPos::Center));
+    chart.draw_series(
+        titles
+            .iter()
+            .map(|(t, p)| Text::new(t.to_string(), to_chart(*p), style.clone())),
+    )?;
+    Ok(chart)
+}
+
+/// Labels only at whole numbers (robot ids, ticks), none between.
+pub(super) fn whole(v: &f64) -> String {
+    if (v - v.round()).abs() < 1e-6 {
+        format!("{}", v.round())
+    } else {
+        String::new()
+    }
+}
+
+/// One colour per robot: matplotlib's ten for the first robots (black is
+/// the anchor's), then plotters' 99.
+fn robot_colour(robot: u32) -> RGBColor {
+    const TEN: [RGBColor; 10] = [
+        RGBColor(31, 119, 180),
+        RGBColor(255, 127, 14),
+        RGBColor(44, 160, 44),
+        RGBColor(214, 39, 40),
+        RGBColor(148, 103, 189),
+        RGBColor(140, 86, 75),
+        RGBColor(227, 119, 194),
+        RGBColor(127, 127, 127),
+        RGBColor(188, 189, 34),
+        RGBColor(23, 190, 207),
+    ];
+    let i = (robot as usize).saturating_sub(1);
+    match TEN.get(i) {
+        Some(&c) => c,
+        None => {
+            let (r, g, b) = Palette99::COLORS[i % Palette99::COLORS.len()];
+            RGBColor(r, g, b)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::plot::testing::{TempDir, check_files};
+    use crate::plot::{SIZE_2D, SIZE_3D, plot_run};
+
+    /// The summary of the run below, as summary.json.
+    fn summary() -> String {
+        let json = serde_json::json!({
+            "success": true, "rendezvous_time_s": 4.0, "ticks": 4, "robots": 3, "alive": 2,
+            "controller": "P", "seed": 1, "wall_s": 0.0, "startup_s": 0.0, "horizon_s": 300.0,
+            "rendezvous_km": 3.0, "anchor": 1,
+            "final_ranges_km": {"1": 5.0, "2": 10.0, "3": 15.0}, "radar_energy": {},
+            "corrected_commands": {"nonfinite": 0, "overspeed": 0, "invalid_range": 0, "wrong_tick": 0, "flood": 0},
+            "corrected_commands_by_robot": {},
+            "deaths": [{"tick": 2, "robot": 3, "cause": "scheduled", "how": "killed"}],
+            "no_cut_vertex_ticks": [], "split": false, "recovered": false,
+            "time_to_recover_s": null, "splits": []
+        });
+        json.to_string()
+    }
+
+    /// 3 robots, 5 ticks; robot 3 is destroyed at tick 2.
+    fn trajectory() -> String {
+        let mut text = "tick,robot,x_km,y_km,z_km,range_km,alive\n".to_owned();
+        for tick in 0..5u32 {
+            let t = f64::from(tick);
+            for (robot, start) in [
+                (1, [1.0, 1.0, 1.0]),
+                (2, [9.0, 2.0, 5.0]),
+                (3, [4.0, 8.0, 2.0]),
+            ] {
+                // Everyone but the anchor (robot 1) walks towards it.
+                let p: Vec<String> = start
+                    .iter()
+                    .map(|&c: &f64| {
+                        let c = if robot == 1 {
+                            c
+                        } else {
+                            c + (1.0 - c) * t / 5.0
+                        };
+                        format!("{c:.9}")
+                    })
+                    .collect();
+                let alive = u8::from(robot != 3 || tick < 2);
+                text += &format!("{tick},{robot},{},5.000000000,{alive}\n", p.join(","));
+            }
+        }
+        text
+    }
+
+    /// Splits at tick 2 and recovers at tick 3.
+    const CONNECTIVITY: &str = "tick,alive,weak_components,strong_components\n\
+        0,3,1,2\n1,3,1,2\n2,2,2,2\n3,2,1,1\n4,2,1,1\n";
+
+    fn run_dir(name: &str) -> TempDir {
+        let dir = TempDir::new(name);
+        dir.write("summary.json", &summary());
+        dir.write("trajectory.csv", &trajectory());
+        dir.write("connectivity.csv", CONNECTIVITY);
+        dir
+    }
+
+    #[test]
+    fn a_run_gives_every_figure_as_svg_and_png() {
+        let dir = run_dir("run");
+        let files = plot_run(&dir.0, None).expect("plots");
+        assert!(files.iter().all(|f| f.parent() == Some(dir.0.as_path())));
+        check_files(
+            &files,
+            &[
+                ("figure2-trajectories", SIZE_3D),
+                ("figure3-final-positions", SIZE_3D),
+                ("figure4-final-ranges", SIZE_2D),
+                ("connectivity", SIZE_2D),
+            ],
+        );
+        // The connectivity figure marks the death with the robot's id.
+        let svg = std::fs::read_to_string(dir.0.join("connectivity.svg")).unwrap();
+        assert!(svg.contains("robot 3"), "no death label");
+    }
+
+    #[test]
+    fn a_run_plots_into_another_folder_the_same_bytes_each_time() {
+        let dir = run_dir("run-out");
+        // Without connectivity.csv: no connectivity figure.
+        std::fs::remove_file(dir.0.join("connectivity.csv")).unwrap();
+        let (a, b) = (TempDir::new("out-a"), TempDir::new("out-b"));
+        let first = plot_run(&dir.0, Some(&a.0)).expect("plots");
+        let second = plot_run(&dir.0, Some(&b.0)).expect("plots");
+        check_files(
+            &first,
+            &[
+                ("figure2-trajectories", SIZE_3D),
+                ("figure3-final-positions", SIZE_3D),
+                ("figure4-final-ranges", SIZE_2D),
+            ],
+        );
+        for (x, y) in first.iter().zip(&second) {
+            assert_eq!(
+                std::fs::read(x).unwrap(),
+                std::fs::read(y).unwrap(),
+                "{x:?}"
+            );
+        }
+        assert!(!dir.0.join("figure2-trajectories.svg").exists());
+        let svg = std::fs::read_to_string(a.0.join("figure3-final-positions.svg")).unwrap();
+        assert!(svg.contains("δ = 3 km"), "no ball");
+    }
+
+    #[test]
+    fn a_folder_without_a_trajectory_is_not_a_run() {
+        let dir = TempDir::new("no-trajectory");
+        dir.write("summary.json", &summary());
+        let err = plot_run(&dir.0, None).unwrap_err().to_string();
+        assert!(err.contains(&dir.0.display().to_string()), "{err}");
+        assert!(
+            err.contains("not a run's output folder: no trajectory.csv"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn a_garbled_or_truncated_row_is_named_with_its_file() {
+        for (row, bad) in [
+            (4, "1,3,4.0,8.0,abc,5.0,1"),
+            (4, "1,3,4.0"),
+            (4, "1,3,4.0,8.0,2.0,5.0,yes"),
+        ] {
+            let dir = run_dir("garbled");
+            let mut lines: Vec<String> = trajectory().lines().map(str::to_owned).collect();
+            lines[row - 1] = bad.to_owned();
+            dir.write("trajectory.csv", &lines.join("\n"));
+            let err = plot_run(&dir.0, None).unwrap_err().to_string();
+            let path = dir.0.join("trajectory.csv").display().to_string();
+            assert!(err.contains(&format!("bad row {row} of {path}")), "{err}");
+        }
+    }
+}

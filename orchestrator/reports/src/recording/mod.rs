@@ -1,0 +1,105 @@
+//! MCAP recordings of a finished run, for Foxglove and for replay.
+//!
+//! A recording holds the run's frames twice: as Foxglove scenes (`/robots`,
+//! `/links`), which its 3D panel draws without a plugin, and as the exact
+//! data (`/state`), from which [`read`] rebuilds the trajectory bit for bit.
+//! `/events` logs the deaths and the end. The scenario and the summary ride
+//! along as metadata. Every time in the file is `tick·dt`, never wall time,
+//! so the same run gives the same file.
+//!
+//! Written tick by tick as the run goes ([`Recorder`], a `TickSink`), from
+//! the results schema alone: the recorder knows nothing of the processes.
+
+use std::path::PathBuf;
+
+use mcap::McapError;
+use serde::{Deserialize, Serialize};
+
+mod read;
+mod scene;
+mod schemas;
+mod write;
+
+pub use read::read;
+pub use write::{Recorder, RunInfo};
+
+pub const ROBOTS_TOPIC: &str = "/robots";
+pub const LINKS_TOPIC: &str = "/links";
+pub const STATE_TOPIC: &str = "/state";
+pub const EVENTS_TOPIC: &str = "/events";
+
+const SCENE_SCHEMA: &str = "foxglove.SceneUpdate";
+const LOG_SCHEMA: &str = "foxglove.Log";
+const STATE_SCHEMA: &str = "swarm.RobotStates";
+
+#[derive(Debug, thiserror::Error)]
+pub enum RecordingError {
+    #[error("cannot write recording {path}: {source}")]
+    Write { path: PathBuf, source: McapError },
+    #[error("cannot read recording {path}: {source}")]
+    Read {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{path} is not a whole MCAP file (truncated, or not MCAP at all): {source}")]
+    NotMcap { path: PathBuf, source: McapError },
+    #[error("{path} has no MCAP summary section (truncated, or not written by swarm)")]
+    NoSummary { path: PathBuf },
+    #[error("{path} has no `{name}` metadata with a `json` entry (not a swarm recording)")]
+    MissingMetadata { path: PathBuf, name: &'static str },
+    #[error("{path}: bad {what}: {detail}")]
+    Invalid {
+        path: PathBuf,
+        what: String,
+        detail: String,
+    },
+}
+
+/// A recording as [`read`] gives it back.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Recording {
+    /// The scenario as written (JSON), for a replay to show or re-run.
+    pub scenario_json: String,
+    pub summary: swarm_results::Summary,
+    /// From `/state`, in the file's order (ticks 0..=final).
+    pub frames: Vec<RecordedFrame>,
+    /// (topic, schema name, message count), by channel id.
+    pub channels: Vec<(String, String, u64)>,
+}
+
+/// One tick of ground truth; also the `/state` message itself.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RecordedFrame {
+    pub tick: u64,
+    /// Every robot, dead ones too, by id.
+    pub robots: Vec<RecordedRobot>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RecordedRobot {
+    pub id: u32,
+    pub position_km: [f64; 3],
+    pub range_km: f64,
+    pub alive: bool,
+}
+
+impl RecordedFrame {
+    /// The frame's rows of `trajectory.csv`.
+    pub fn rows(&self) -> impl Iterator<Item = swarm_results::TrajectoryRow> + '_ {
+        self.robots.iter().map(move |r| {
+            let [x_km, y_km, z_km] = r.position_km;
+            swarm_results::TrajectoryRow {
+                tick: self.tick,
+                robot: r.id,
+                x_km,
+                y_km,
+                z_km,
+                range_km: r.range_km,
+                alive: r.alive,
+            }
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,342 @@
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde_json::Value;
+use swarm_model::{Body, Corrections, DVec3, DeathCause, graph};
+use swarm_results::{ConnectivityRow, DeathEvent, Summary, Tick, TickSink};
+
+use super::schemas::{log_schema, robot_states_schema, scene_update_schema};
+use super::*;
+
+/// 3 robots, ticks 0..=3 at dt = 0.5 s; robot 2 dies at tick 2; the
+/// others meet at tick 3. Positions have long decimal expansions, to test
+/// the exact round trip.
+fn ticks() -> Vec<Vec<Body>> {
+    (0..4u64)
+        .map(|tick| {
+            let t = tick as f64;
+            let s = 1.0 / (t + 3.0);
+            let mut second = Body::new(DVec3::new(4.0 - t * s, 0.7 * t, 1e-7 * t), 5.0 + t / 3.0);
+            if tick >= 2 {
+                second.destroy(DeathCause::Scheduled);
+            }
+            vec![
+                Body::new(DVec3::new(0.1 + 0.2, 1.0 / 3.0, -2.0 / 7.0), 5.0),
+                second,
+                Body::new(DVec3::new(6.0 - t * 1.7, -0.3 * t * s, 2.0f64.sqrt()), 10.0),
+            ]
+        })
+        .collect()
+}
+
+fn death() -> DeathEvent {
+    DeathEvent {
+        tick: 2,
+        robot: 2,
+        cause: "scheduled".into(),
+        how: "killed by the orchestrator (SIGKILL)".into(),
+    }
+}
+
+fn summary() -> Summary {
+    Summary {
+        success: true,
+        rendezvous_time_s: Some(1.5),
+        ticks: 3,
+        robots: 3,
+        alive: 2,
+        controller: "P".into(),
+        seed: 1,
+        wall_s: 0.0,
+        startup_s: 0.0,
+        horizon_s: 300.0,
+        rendezvous_km: 3.0,
+        anchor: 1,
+        final_ranges_km: BTreeMap::from([
+            ("1".into(), 5.0),
+            ("2".into(), 5.0 + 2.0 / 3.0),
+            ("3".into(), 10.0),
+        ]),
+        radar_energy: BTreeMap::new(),
+        corrected_commands: Corrections::default(),
+        corrected_commands_by_robot: BTreeMap::new(),
+        deaths: vec![death()],
+        no_cut_vertex_ticks: vec![],
+        split: false,
+        recovered: false,
+        time_to_recover_s: None,
+        splits: vec![],
+    }
+}
+
+fn info() -> RunInfo {
+    RunInfo {
+        scenario_json: "{\"robots\": 3}".into(),
+        dt_s: 0.5,
+        anchor: 1,
+    }
+}
+
+/// Records the run into `path` the way a run does, tick by tick.
+fn record(path: &Path) {
+    let mut recorder: Box<dyn TickSink> = Box::new(Recorder::create(path, info()).unwrap());
+    let deaths = [death()];
+    for (tick, bodies) in (0..).zip(ticks()) {
+        let adjacency = graph::adjacency(&bodies);
+        let row = ConnectivityRow {
+            tick,
+            alive: bodies.iter().filter(|b| b.is_alive()).count() as u32,
+            weak_components: 1,
+            strong_components: 1,
+        };
+        recorder
+            .tick(&Tick {
+                tick,
+                published_ns: 1_000 * tick,
+                bodies: &bodies,
+                adjacency: &adjacency,
+                connectivity: row,
+                deaths: if tick == 2 { &deaths } else { &[] },
+            })
+            .unwrap();
+    }
+    recorder.finish(&summary()).unwrap();
+}
+
+/// A file in a temporary folder of its own, removed with it.
+struct TempFile(tempfile::TempDir, PathBuf);
+
+impl TempFile {
+    fn new(name: &str) -> Self {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join(format!("{name}.mcap"));
+        Self(dir, path)
+    }
+}
+
+fn written(name: &str) -> TempFile {
+    let file = TempFile::new(name);
+    record(&file.1);
+    file
+}
+
+/// Every message on `topic`, read with the mcap crate directly.
+fn messages(bytes: &[u8], topic: &str) -> Vec<mcap::Message<'static>> {
+    mcap::MessageStream::new(bytes)
+        .unwrap()
+        .map(Result::unwrap)
+        .filter(|m| m.channel.topic == topic)
+        .collect()
+}
+
+#[test]
+fn channels_schemas_and_counts_as_documented() {
+    let file = written("channels");
+    let bytes = std::fs::read(&file.1).unwrap();
+    let index = mcap::Summary::read(&bytes).unwrap().unwrap();
+    let mut channels: Vec<_> = index
+        .channels
+        .values()
+        .map(|c| {
+            let schema = c.schema.as_ref().unwrap();
+            assert_eq!(c.message_encoding, "json");
+            assert_eq!(schema.encoding, "jsonschema");
+            let text: Value = serde_json::from_slice(&schema.data).unwrap();
+            assert_eq!(text["title"], schema.name.as_str());
+            (c.topic.as_str(), schema.name.as_str())
+        })
+        .collect();
+    channels.sort();
+    assert_eq!(
+        channels,
+        [
+            ("/events", "foxglove.Log"),
+            ("/links", "foxglove.SceneUpdate"),
+            ("/robots", "foxglove.SceneUpdate"),
+            ("/state", "swarm.RobotStates"),
+        ]
+    );
+    for topic in [ROBOTS_TOPIC, LINKS_TOPIC, STATE_TOPIC] {
+        let on_topic = messages(&bytes, topic);
+        assert_eq!(on_topic.len(), 4, "{topic}");
+        // Times are tick·dt, dt = 0.5 s.
+        let times: Vec<u64> = on_topic.iter().map(|m| m.log_time).collect();
+        assert_eq!(times, [0, 500_000_000, 1_000_000_000, 1_500_000_000]);
+    }
+    let events = messages(&bytes, EVENTS_TOPIC);
+    assert_eq!(events.len(), 2);
+    let death: Value = serde_json::from_slice(&events[0].data).unwrap();
+    assert_eq!(death["level"], 3);
+    assert_eq!(death["name"], "swarm");
+    let text = death["message"].as_str().unwrap();
+    assert!(
+        text.starts_with("robot 2 destroyed at tick 2 (scheduled): killed by"),
+        "{text}"
+    );
+    assert_eq!(events[0].log_time, 1_000_000_000);
+    let end: Value = serde_json::from_slice(&events[1].data).unwrap();
+    assert_eq!(end["level"], 2);
+    let text = end["message"].as_str().unwrap();
+    assert!(
+        text.contains("success") && text.contains("Tr = 1.5 s"),
+        "{text}"
+    );
+}
+
+#[test]
+fn state_and_metadata_round_trip_exactly() {
+    let file = written("round-trip");
+    let recording = read(&file.1).unwrap();
+    let ticks = ticks();
+    assert_eq!(recording.frames.len(), ticks.len());
+    for (recorded, bodies) in recording.frames.iter().zip(&ticks) {
+        for (r, b) in recorded.robots.iter().zip(bodies) {
+            assert_eq!(r.position_km, b.position.to_array());
+            assert_eq!(r.range_km, b.range_km);
+            assert_eq!(r.alive, b.is_alive());
+        }
+        let rows: Vec<_> = recorded.rows().collect();
+        assert_eq!(rows.len(), 3);
+        assert_eq!(rows[2].robot, 3);
+    }
+    assert_eq!(recording.summary, summary());
+    assert_eq!(recording.scenario_json, info().scenario_json);
+    let channels: Vec<(&str, &str, u64)> = recording
+        .channels
+        .iter()
+        .map(|(t, s, c)| (t.as_str(), s.as_str(), *c))
+        .collect();
+    assert_eq!(
+        channels,
+        [
+            ("/robots", "foxglove.SceneUpdate", 4),
+            ("/links", "foxglove.SceneUpdate", 4),
+            ("/state", "swarm.RobotStates", 4),
+            ("/events", "foxglove.Log", 2),
+        ]
+    );
+}
+
+#[test]
+fn scenes_draw_the_live_robots_and_the_true_graph() {
+    let file = written("scenes");
+    let bytes = std::fs::read(&file.1).unwrap();
+    let robots = messages(&bytes, ROBOTS_TOPIC);
+    let links = messages(&bytes, LINKS_TOPIC);
+    for ((scene, link), bodies) in robots.iter().zip(&links).zip(ticks()) {
+        let live = bodies.iter().filter(|b| b.is_alive()).count();
+        let scene: Value = serde_json::from_slice(&scene.data).unwrap();
+        assert_eq!(scene["entities"][0]["id"], "robots");
+        assert_eq!(scene["entities"][0]["frame_id"], "world");
+        assert_eq!(
+            scene["entities"][0]["spheres"].as_array().unwrap().len(),
+            live
+        );
+        assert_eq!(scene["entities"][1]["id"], "ranges");
+        let shells = scene["entities"][1]["spheres"].as_array().unwrap();
+        assert_eq!(shells.len(), live);
+        // Robot 1 is alive throughout: its shell's diameter is 2·S_1.
+        assert_eq!(shells[0]["size"]["x"], 2.0 * bodies[0].range_km);
+
+        let edges: usize = graph::adjacency(&bodies).iter().map(Vec::len).sum();
+        let link: Value = serde_json::from_slice(&link.data).unwrap();
+        let line = &link["entities"][0]["lines"][0];
+        assert_eq!(line["type"], 2, "LINE_LIST");
+        assert_eq!(line["points"].as_array().unwrap().len(), 2 * edges);
+        assert_eq!(line["colors"].as_array().unwrap().len(), 2 * edges);
+    }
+}
+
+#[test]
+fn the_same_run_gives_the_same_bytes() {
+    let (first, second) = (written("same-1"), written("same-2"));
+    assert_eq!(
+        std::fs::read(&first.1).unwrap(),
+        std::fs::read(&second.1).unwrap()
+    );
+}
+
+#[test]
+fn a_recording_appears_only_when_its_run_is_finished() {
+    let file = TempFile::new("unfinished");
+    {
+        let recorder = Recorder::create(&file.1, info()).unwrap();
+        assert!(!file.1.exists());
+        drop(recorder);
+    }
+    assert!(!file.1.exists());
+    assert_eq!(std::fs::read_dir(file.0.path()).unwrap().count(), 0);
+}
+
+/// Foxglove's JSON Schema reader needs a `type` (or a `oneOf` of numeric
+/// constants) on every field, `properties` on every object and `items` on
+/// every array.
+fn check_schema(schema: &Value, at: &str) {
+    if let Some(one_of) = schema.get("oneOf") {
+        let all_numbers = one_of
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|v| v["const"].is_u64());
+        assert!(all_numbers, "{at}: oneOf of numeric constants");
+        return;
+    }
+    match schema["type"].as_str() {
+        Some("object") => {
+            for (name, field) in schema["properties"].as_object().unwrap() {
+                check_schema(field, &format!("{at}.{name}"));
+            }
+        }
+        Some("array") => check_schema(&schema["items"], &format!("{at}[]")),
+        Some("string" | "number" | "integer" | "boolean") => {}
+        other => panic!("{at}: unsupported type {other:?}"),
+    }
+}
+
+#[test]
+fn schemas_are_readable_by_foxglove() {
+    check_schema(&scene_update_schema(), SCENE_SCHEMA);
+    check_schema(&log_schema(), LOG_SCHEMA);
+    check_schema(&robot_states_schema(), STATE_SCHEMA);
+}
+
+#[test]
+fn bad_files_are_refused_by_name() {
+    let good = written("good");
+    let bytes = std::fs::read(&good.1).unwrap();
+    let missing = TempFile::new("missing");
+    let empty = TempFile::new("empty");
+    std::fs::write(&empty.1, b"").unwrap();
+    let random = TempFile::new("random");
+    // Fixed "random" bytes (an LCG), so a failure reproduces.
+    let mut x = 12345u32;
+    let noise: Vec<u8> = (0..4096)
+        .map(|_| {
+            x = x.wrapping_mul(1_103_515_245).wrapping_add(12345);
+            (x >> 16) as u8
+        })
+        .collect();
+    std::fs::write(&random.1, noise).unwrap();
+    let truncated = TempFile::new("truncated");
+    std::fs::write(&truncated.1, &bytes[..bytes.len() / 2]).unwrap();
+    for file in [&missing, &empty, &random, &truncated] {
+        let err = read(&file.1).expect_err("a bad file is refused");
+        let text = err.to_string();
+        assert!(text.contains(&file.1.display().to_string()), "{text}");
+    }
+    assert!(matches!(read(&missing.1), Err(RecordingError::Read { .. })));
+    assert!(matches!(
+        read(&truncated.1),
+        Err(RecordingError::NotMcap { .. })
+    ));
+}
+
+#[test]
+fn writing_into_a_missing_folder_names_the_file() {
+    let path = std::env::temp_dir().join("swarm-no-such-dir-for-recording/run.mcap");
+    let err = Recorder::create(&path, info()).err().expect("refused");
+    assert!(
+        err.to_string().contains(&path.display().to_string()),
+        "{err}"
+    );
+}

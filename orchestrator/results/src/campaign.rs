@@ -1,0 +1,309 @@
+//! A campaign's files: one [`RunRecord`] per line of `runs.jsonl`, and one
+//! [`CellRow`] per cell of `table.csv`.
+
+use std::io::Write;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+use serde_json::{Map, Value};
+
+use crate::{ResultsError, Summary, csv_io};
+
+/// A finished run of a campaign, completed or not. As a line of
+/// `runs.jsonl`: every field of the run's summary at the top level (its
+/// `seed` among them), plus `cell`, `cell_index`, `run` and `status`; a
+/// failed run's line holds those, `seed` and its `reason`. Keys are sorted,
+/// so the same record is the same line.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunRecord {
+    /// The grid keys and their values for this run's cell.
+    pub cell: Map<String, Value>,
+    /// The cell's position in the campaign's list of cells.
+    pub cell_index: usize,
+    /// The run's index j within its cell, from 0.
+    pub run: u32,
+    #[serde(flatten)]
+    pub outcome: RunOutcome,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "status", rename_all = "lowercase")]
+pub enum RunOutcome {
+    Completed(Box<Summary>),
+    /// The run could not complete (a process of the run died, a stall).
+    Failed {
+        seed: u64,
+        reason: String,
+    },
+}
+
+impl RunRecord {
+    pub fn completed(&self) -> Option<&Summary> {
+        match &self.outcome {
+            RunOutcome::Completed(summary) => Some(summary),
+            RunOutcome::Failed { .. } => None,
+        }
+    }
+
+    /// The run's seed: the same for run j of every cell.
+    pub fn seed(&self) -> u64 {
+        match &self.outcome {
+            RunOutcome::Completed(summary) => summary.seed,
+            RunOutcome::Failed { seed, .. } => *seed,
+        }
+    }
+
+    /// The record as one line of JSON (no newline), keys sorted.
+    pub fn to_json_line(&self) -> String {
+        // Through a Value, whose objects keep their keys sorted.
+        let value = serde_json::to_value(self).expect("a record always serialises");
+        serde_json::to_string(&value).expect("a value always serialises")
+    }
+
+    /// Reads a line written by [`to_json_line`](Self::to_json_line).
+    pub fn from_json_line(line: &str) -> Result<Self, String> {
+        serde_json::from_str(line).map_err(|e| e.to_string())
+    }
+}
+
+/// One cell of a campaign's table: its settings and its scores. A missing
+/// score (no completed run, or no paper value) is `None`, an empty field.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CellRow {
+    /// The cell's label, e.g. `controller.kind=P robots=5`.
+    pub cell: String,
+    /// (grid key, value as shown), one per axis, in axis order: the
+    /// columns between `cell` and `runs`.
+    #[serde(skip)]
+    pub settings: Vec<(String, String)>,
+    /// Runs that completed.
+    pub runs: usize,
+    /// Runs that could not complete (0 when a table has no such column).
+    #[serde(default)]
+    pub failed: usize,
+    /// m(S) and its 95 % Wilson interval.
+    pub success: Option<f64>,
+    pub success_lo: Option<f64>,
+    pub success_hi: Option<f64>,
+    /// m(Tr) ± its 95 % half-width, failures counted as T.
+    pub tr_mean: Option<f64>,
+    pub tr_half_width: Option<f64>,
+    /// m(Tc).
+    pub tc_mean: Option<f64>,
+    /// Mean robots destroyed per run.
+    pub deaths_mean: Option<f64>,
+    /// m(split), m(recovered), mean time to recover (s).
+    pub split: Option<f64>,
+    pub recovered: Option<f64>,
+    pub ttr_mean: Option<f64>,
+    pub paper_success: Option<f64>,
+    pub paper_tr: Option<f64>,
+    pub paper_tc: Option<f64>,
+}
+
+impl CellRow {
+    /// The columns after the settings, in file order.
+    pub const SCORES: [&'static str; 15] = [
+        "runs",
+        "failed",
+        "success",
+        "success_lo",
+        "success_hi",
+        "tr_mean",
+        "tr_half_width",
+        "tc_mean",
+        "deaths_mean",
+        "split",
+        "recovered",
+        "ttr_mean",
+        "paper_success",
+        "paper_tr",
+        "paper_tc",
+    ];
+
+    fn fields(&self) -> Vec<String> {
+        let number = |v: Option<f64>| {
+            v.filter(|v| !v.is_nan())
+                .map_or_else(String::new, |v| v.to_string())
+        };
+        let mut fields = vec![self.cell.clone()];
+        fields.extend(self.settings.iter().map(|(_, value)| value.clone()));
+        fields.push(self.runs.to_string());
+        fields.push(self.failed.to_string());
+        fields.extend(
+            [
+                self.success,
+                self.success_lo,
+                self.success_hi,
+                self.tr_mean,
+                self.tr_half_width,
+                self.tc_mean,
+                self.deaths_mean,
+                self.split,
+                self.recovered,
+                self.ttr_mean,
+                self.paper_success,
+                self.paper_tr,
+                self.paper_tc,
+            ]
+            .map(number),
+        );
+        fields
+    }
+}
+
+/// `table.csv`: a header (`cell`, the grid keys, [`CellRow::SCORES`]) and a
+/// row per cell, numbers at full precision.
+pub fn write_table(
+    path: &Path,
+    out: impl Write,
+    axes: &[String],
+    rows: &[CellRow],
+) -> Result<(), ResultsError> {
+    let err = |e| ResultsError::write(path, csv_io::io_error(e));
+    let mut csv = csv_io::writer(out);
+    let header = std::iter::once("cell")
+        .chain(axes.iter().map(String::as_str))
+        .chain(CellRow::SCORES);
+    csv.write_record(header).map_err(err)?;
+    for row in rows {
+        csv.write_record(row.fields()).map_err(err)?;
+    }
+    csv.flush().map_err(|e| ResultsError::write(path, e))
+}
+
+/// Reads `table.csv`: the grid keys (every column that is neither `cell`
+/// nor a score, in file order) and the rows.
+pub fn read_table(path: &Path) -> Result<(Vec<String>, Vec<CellRow>), ResultsError> {
+    let (header, mut rows): (Vec<String>, Vec<CellRow>) = csv_io::read_rows_with_header(path)?;
+    let axes: Vec<(usize, String)> = header
+        .iter()
+        .enumerate()
+        .filter(|(_, name)| *name != "cell" && !CellRow::SCORES.contains(&name.as_str()))
+        .map(|(i, name)| (i, name.clone()))
+        .collect();
+    if !axes.is_empty() {
+        // The settings are the rows' text in the axes' columns.
+        let file = std::fs::File::open(path).map_err(|e| ResultsError::read(path, e))?;
+        let mut reader = csv::Reader::from_reader(std::io::BufReader::new(file));
+        for (row, record) in rows.iter_mut().zip(reader.records()) {
+            let record = record.map_err(|e| ResultsError::bad_file(path, e.to_string()))?;
+            row.settings = axes
+                .iter()
+                .map(|(i, key)| (key.clone(), record.get(*i).unwrap_or("").to_owned()))
+                .collect();
+        }
+    }
+    if rows.is_empty() {
+        return Err(ResultsError::bad_file(path, "no rows"));
+    }
+    Ok((axes.into_iter().map(|(_, key)| key).collect(), rows))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::summary::tests::example;
+
+    #[test]
+    fn records_are_one_sorted_line_and_read_back_equal() {
+        let completed = RunRecord {
+            cell: Map::from_iter([("robots".to_string(), Value::from(5))]),
+            cell_index: 3,
+            run: 9,
+            outcome: RunOutcome::Completed(Box::new(example())),
+        };
+        let line = completed.to_json_line();
+        assert!(!line.contains('\n'));
+        assert!(
+            line.starts_with("{\"alive\":2,\"anchor\":2,\"cell\":{\"robots\":5},\"cell_index\":3,"),
+            "{line}"
+        );
+        assert!(line.contains("\"status\":\"completed\""), "{line}");
+        assert_eq!(line.matches("\"seed\"").count(), 1, "{line}");
+        assert_eq!(RunRecord::from_json_line(&line).unwrap(), completed);
+        assert_eq!(completed.seed(), 7);
+
+        let failed = RunRecord {
+            outcome: RunOutcome::Failed {
+                seed: 11,
+                reason: "robot 3 died".into(),
+            },
+            ..completed
+        };
+        let line = failed.to_json_line();
+        assert_eq!(
+            line,
+            "{\"cell\":{\"robots\":5},\"cell_index\":3,\"reason\":\"robot 3 died\",\"run\":9,\"seed\":11,\"status\":\"failed\"}"
+        );
+        assert_eq!(RunRecord::from_json_line(&line).unwrap(), failed);
+        assert!(RunRecord::from_json_line("{\"status\":\"odd\"}").is_err());
+    }
+
+    fn row(cell: &str, kind: &str, success: Option<f64>) -> CellRow {
+        CellRow {
+            cell: cell.into(),
+            settings: vec![
+                ("controller.kind".into(), kind.into()),
+                ("grid".into(), "[1, 2]".into()),
+            ],
+            runs: 4,
+            failed: 1,
+            success,
+            success_lo: Some(0.3006),
+            success_hi: Some(1.0),
+            tr_mean: Some(135.0),
+            tr_half_width: Some(108.1),
+            tc_mean: None,
+            deaths_mean: Some(0.0),
+            split: Some(0.0),
+            recovered: None,
+            ttr_mean: None,
+            paper_success: Some(1.0),
+            paper_tr: Some(70.0),
+            paper_tc: None,
+        }
+    }
+
+    #[test]
+    fn the_table_quotes_what_needs_it_and_reads_back_by_name() {
+        let rows = vec![
+            row("controller.kind=P grid=[1, 2]", "P", Some(0.75)),
+            row("controller.kind=R", "R", None),
+        ];
+        let axes = vec!["controller.kind".to_string(), "grid".to_string()];
+        let mut text = Vec::new();
+        write_table(Path::new("t.csv"), &mut text, &axes, &rows).unwrap();
+        let text = String::from_utf8(text).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(
+            lines[0],
+            "cell,controller.kind,grid,runs,failed,success,success_lo,success_hi,tr_mean,\
+             tr_half_width,tc_mean,deaths_mean,split,recovered,ttr_mean,paper_success,paper_tr,paper_tc"
+        );
+        assert_eq!(
+            lines[1],
+            "\"controller.kind=P grid=[1, 2]\",P,\"[1, 2]\",4,1,0.75,0.3006,1,135,108.1,,0,0,,,1,70,"
+        );
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("table.csv");
+        std::fs::write(&path, &text).unwrap();
+        let (read_axes, read_rows) = read_table(&path).unwrap();
+        assert_eq!(read_axes, axes);
+        assert_eq!(read_rows, rows);
+    }
+
+    #[test]
+    fn a_table_without_its_columns_or_rows_is_refused_by_name() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("table.csv");
+        std::fs::write(&path, "cell,robots\nx,5\n").unwrap();
+        let err = read_table(&path).unwrap_err().to_string();
+        assert!(err.contains("table.csv") && err.contains("runs"), "{err}");
+        let mut text = Vec::new();
+        write_table(Path::new("t.csv"), &mut text, &[], &[]).unwrap();
+        std::fs::write(&path, text).unwrap();
+        let err = read_table(&path).unwrap_err().to_string();
+        assert!(err.contains("no rows"), "{err}");
+    }
+}

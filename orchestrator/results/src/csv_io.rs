@@ -1,0 +1,75 @@
+//! Reading a CSV file into serde rows, with errors that name the file and
+//! the row.
+
+use std::path::Path;
+
+use serde::de::DeserializeOwned;
+
+use crate::ResultsError;
+
+/// Every row of `path` (a header, then records) as `T`, matched to `T`'s
+/// fields by column name; unknown columns are ignored.
+pub(crate) fn read_rows<T: DeserializeOwned>(path: &Path) -> Result<Vec<T>, ResultsError> {
+    let (_, rows) = read_rows_with_header(path)?;
+    Ok(rows)
+}
+
+/// [`read_rows`], and the header.
+pub(crate) fn read_rows_with_header<T: DeserializeOwned>(
+    path: &Path,
+) -> Result<(Vec<String>, Vec<T>), ResultsError> {
+    let file = std::fs::File::open(path).map_err(|e| ResultsError::read(path, e))?;
+    let mut reader = csv::ReaderBuilder::new().from_reader(std::io::BufReader::new(file));
+    let bad = |e: csv::Error| {
+        let row = e.position().map_or(1, |p| p.line());
+        match e.into_kind() {
+            csv::ErrorKind::Io(source) => ResultsError::read(path, source),
+            csv::ErrorKind::UnequalLengths {
+                expected_len, len, ..
+            } => ResultsError::BadRow {
+                path: path.to_path_buf(),
+                row,
+                reason: format!("{len} fields where the header has {expected_len} (truncated?)"),
+            },
+            csv::ErrorKind::Deserialize { err, .. } => ResultsError::BadRow {
+                path: path.to_path_buf(),
+                row,
+                reason: err.to_string(),
+            },
+            other => ResultsError::BadRow {
+                path: path.to_path_buf(),
+                row,
+                reason: format!("{other:?}"),
+            },
+        }
+    };
+    let header: Vec<String> = reader
+        .headers()
+        .map_err(bad)?
+        .iter()
+        .map(str::to_owned)
+        .collect();
+    if header.iter().all(String::is_empty) {
+        return Err(ResultsError::bad_file(path, "empty, not even a header"));
+    }
+    let rows = reader
+        .deserialize()
+        .collect::<Result<Vec<T>, _>>()
+        .map_err(bad)?;
+    Ok((header, rows))
+}
+
+/// A CSV writer over `out` that writes exactly the records it is given.
+pub(crate) fn writer<W: std::io::Write>(out: W) -> csv::Writer<W> {
+    csv::WriterBuilder::new()
+        .has_headers(false)
+        .from_writer(out)
+}
+
+/// A csv writer's error as an I/O error (it only fails writing).
+pub(crate) fn io_error(e: csv::Error) -> std::io::Error {
+    match e.into_kind() {
+        csv::ErrorKind::Io(e) => e,
+        other => std::io::Error::other(format!("{other:?}")),
+    }
+}

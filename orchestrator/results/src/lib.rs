@@ -1,0 +1,43 @@
+//! The results schema: everything a run or a campaign writes, as serde
+//! types, with one way to write each file (atomically, [`atomic`]) and one
+//! way to read it back. The engine writes these files, the reports (plots,
+//! recordings) read them, and neither knows how the other works.
+//!
+//! | file | type | written by |
+//! |---|---|---|
+//! | `summary.json`, `--json` | [`Summary`] | `swarm run` |
+//! | `trajectory.csv` | [`TrajectoryRow`] | `swarm run --out`, `swarm replay --trajectory` |
+//! | `connectivity.csv` | [`ConnectivityRow`] | `swarm run --out` |
+//! | `runs.jsonl` | [`RunRecord`] | `swarm campaign` |
+//! | `table.csv` | [`CellRow`] | `swarm campaign` |
+
+pub mod atomic;
+pub mod campaign;
+pub mod connectivity;
+pub mod run_folder;
+pub mod summary;
+pub mod tick;
+pub mod trajectory;
+
+mod csv_io;
+mod error;
+
+pub use atomic::{AtomicFile, prepare_dir, write_atomic};
+pub use campaign::{CellRow, RunOutcome, RunRecord};
+pub use connectivity::{ConnectivityRow, ConnectivityWriter};
+pub use error::ResultsError;
+pub use run_folder::RunFolder;
+pub use summary::{DeathEvent, Split, Summary};
+pub use swarm_model::Corrections;
+pub use tick::{Tick, TickSink};
+pub use trajectory::{TrajectoryRow, TrajectoryWriter};
+
+/// The files a run's `--out` folder holds.
+pub const SUMMARY_FILE: &str = "summary.json";
+pub const TRAJECTORY_FILE: &str = "trajectory.csv";
+pub const CONNECTIVITY_FILE: &str = "connectivity.csv";
+/// The files a campaign's folder holds.
+pub const CAMPAIGN_FILE: &str = "campaign.toml";
+pub const RUNS_FILE: &str = "runs.jsonl";
+pub const TABLE_CSV_FILE: &str = "table.csv";
+pub const TABLE_MD_FILE: &str = "table.md";

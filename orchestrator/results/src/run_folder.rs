@@ -1,0 +1,94 @@
+//! A run's `--out DIR`: `trajectory.csv` and `connectivity.csv` written as
+//! the ticks arrive, `summary.json` when the run is finished, all three put
+//! in place only then (a run that fails leaves none of them half written).
+
+use std::path::{Path, PathBuf};
+
+use crate::{
+    AtomicFile, CONNECTIVITY_FILE, ConnectivityWriter, ResultsError, SUMMARY_FILE, Summary,
+    TRAJECTORY_FILE, Tick, TickSink, TrajectoryWriter, write_atomic,
+};
+
+pub struct RunFolder {
+    dir: PathBuf,
+    trajectory: TrajectoryWriter<AtomicFile>,
+    connectivity: ConnectivityWriter<AtomicFile>,
+}
+
+impl RunFolder {
+    /// Starts the files of a run in `dir` (which must exist).
+    pub fn create(dir: &Path) -> Result<Self, ResultsError> {
+        let trajectory = dir.join(TRAJECTORY_FILE);
+        let connectivity = dir.join(CONNECTIVITY_FILE);
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            trajectory: TrajectoryWriter::new(&trajectory, AtomicFile::create(&trajectory)?)?,
+            connectivity: ConnectivityWriter::new(
+                &connectivity,
+                AtomicFile::create(&connectivity)?,
+            )?,
+        })
+    }
+}
+
+impl TickSink for RunFolder {
+    fn tick(&mut self, tick: &Tick) -> Result<(), ResultsError> {
+        self.trajectory.write_tick(tick.tick, tick.bodies)?;
+        self.connectivity.write(&tick.connectivity)
+    }
+
+    fn finish(self: Box<Self>, summary: &Summary) -> Result<(), ResultsError> {
+        self.trajectory.into_inner()?.commit()?;
+        self.connectivity.into_inner()?.commit()?;
+        write_atomic(
+            &self.dir.join(SUMMARY_FILE),
+            summary.to_json_pretty().as_bytes(),
+        )?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ConnectivityRow;
+    use swarm_model::{Body, DVec3};
+
+    #[test]
+    fn the_files_appear_only_when_the_run_is_finished() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut folder: Box<dyn TickSink> = Box::new(RunFolder::create(dir.path()).unwrap());
+        let bodies = [Body::new(DVec3::new(1.0, 2.0, 3.0), 5.0)];
+        let tick = Tick {
+            tick: 0,
+            published_ns: 0,
+            bodies: &bodies,
+            adjacency: &[vec![]],
+            connectivity: ConnectivityRow {
+                tick: 0,
+                alive: 1,
+                weak_components: 1,
+                strong_components: 1,
+            },
+            deaths: &[],
+        };
+        folder.tick(&tick).unwrap();
+        assert!(!dir.path().join(TRAJECTORY_FILE).exists());
+        folder.finish(&crate::summary::tests::example()).unwrap();
+        let text = std::fs::read_to_string(dir.path().join(TRAJECTORY_FILE)).unwrap();
+        assert_eq!(
+            text,
+            "tick,robot,x_km,y_km,z_km,range_km,alive\n0,1,1.000000000,2.000000000,3.000000000,5.000000000,1\n"
+        );
+        let rows = crate::connectivity::read(&dir.path().join(CONNECTIVITY_FILE)).unwrap();
+        assert_eq!(rows.len(), 1);
+        assert!(Summary::read(&dir.path().join(SUMMARY_FILE)).is_ok());
+    }
+
+    #[test]
+    fn a_run_dropped_unfinished_leaves_its_folder_empty() {
+        let dir = tempfile::tempdir().unwrap();
+        drop(RunFolder::create(dir.path()).unwrap());
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+    }
+}

@@ -1,0 +1,226 @@
+//! The result of one run: `swarm run --json` prints exactly a [`Summary`],
+//! `--out DIR` writes it as `summary.json`, a recording carries it, and a
+//! campaign's `runs.jsonl` holds one per completed run.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+use swarm_model::Corrections;
+
+use crate::ResultsError;
+
+/// A robot destroyed during the run.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct DeathEvent {
+    /// The first tick at which it was dead.
+    pub tick: u64,
+    pub robot: u32,
+    /// "scheduled", "cut-vertex", "random" (the schedule), "died" (its
+    /// process ended on its own or was killed from outside), "timeout".
+    pub cause: String,
+    /// How the process ended, as far as the orchestrator knows.
+    pub how: String,
+}
+
+/// One split: the tick at which the weak components grew, how many there
+/// were then, and when (if ever) the live robots were one component again.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Split {
+    pub tick: u64,
+    pub components: u32,
+    pub recovered_tick: Option<u64>,
+    pub time_to_recover_s: Option<f64>,
+}
+
+/// The paper's anchor, for summaries written before `anchor` was one of
+/// their fields.
+fn paper_anchor() -> u32 {
+    1
+}
+
+/// The paper's δ, likewise.
+fn paper_rendezvous_km() -> f64 {
+    3.0
+}
+
+/// Maps are keyed by robot id (as strings, JSON's only key type) and
+/// sorted, so the same run serialises to the same bytes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    pub success: bool,
+    /// Tr = k·dt at the tick the rendezvous test passed; null on failure.
+    pub rendezvous_time_s: Option<f64>,
+    /// Control steps executed (the final frame's tick).
+    pub ticks: u64,
+    pub robots: u32,
+    /// Robots alive at the end.
+    pub alive: u32,
+    pub controller: String,
+    pub seed: u64,
+    /// Tc: wall-clock seconds from the start signal to the final frame.
+    pub wall_s: f64,
+    /// Wall-clock seconds to start the run's processes until all were ready.
+    pub startup_s: f64,
+    pub horizon_s: f64,
+    /// δ: the rendezvous threshold the run was tested against.
+    #[serde(default = "paper_rendezvous_km")]
+    pub rendezvous_km: f64,
+    /// The static robot's id (0: none).
+    #[serde(default = "paper_anchor")]
+    pub anchor: u32,
+    /// S_i at the final tick.
+    pub final_ranges_km: BTreeMap<String, f64>,
+    /// Σ over the ticks sensed of (S_i/S_u)^4.
+    pub radar_energy: BTreeMap<String, f64>,
+    /// Commands the world corrected, summed over robots.
+    pub corrected_commands: Corrections,
+    /// The same, for each robot that needed any correction.
+    pub corrected_commands_by_robot: BTreeMap<String, Corrections>,
+    /// Robots destroyed, in order of tick then id.
+    pub deaths: Vec<DeathEvent>,
+    /// Ticks at which a scheduled cut-vertex kill found no cut vertex.
+    pub no_cut_vertex_ticks: Vec<u64>,
+    /// Whether the true graph's weak components ever grew.
+    pub split: bool,
+    /// Whether every split was followed by one component again.
+    pub recovered: bool,
+    /// The last split's time to recover, null if none or never.
+    pub time_to_recover_s: Option<f64>,
+    pub splits: Vec<Split>,
+}
+
+impl Summary {
+    /// `summary.json`'s text: pretty JSON and a final newline.
+    pub fn to_json_pretty(&self) -> String {
+        let mut text = serde_json::to_string_pretty(self).expect("a summary always serialises");
+        text.push('\n');
+        text
+    }
+
+    /// The one line `--json` prints.
+    pub fn to_json_line(&self) -> String {
+        serde_json::to_string(self).expect("a summary always serialises")
+    }
+
+    pub fn from_json(path: &Path, text: &str) -> Result<Self, ResultsError> {
+        let summary: Self =
+            serde_json::from_str(text).map_err(|e| ResultsError::bad_file(path, e.to_string()))?;
+        if let Some(key) = summary
+            .final_ranges_km
+            .keys()
+            .chain(summary.radar_energy.keys())
+            .find(|k| k.parse::<u32>().is_err())
+        {
+            return Err(ResultsError::bad_file(
+                path,
+                format!("a robot map has the key {key:?}, not a robot id"),
+            ));
+        }
+        Ok(summary)
+    }
+
+    /// Reads a `summary.json`.
+    pub fn read(path: &Path) -> Result<Self, ResultsError> {
+        let text = std::fs::read_to_string(path).map_err(|e| ResultsError::read(path, e))?;
+        Self::from_json(path, &text)
+    }
+
+    /// The final ranges by robot id, in id order.
+    pub fn final_ranges(&self) -> Vec<(u32, f64)> {
+        by_id(&self.final_ranges_km)
+    }
+}
+
+/// A map keyed by robot ids as (id, value) in id order; keys that are not
+/// ids are skipped (a read summary has none).
+pub fn by_id<V: Copy>(map: &BTreeMap<String, V>) -> Vec<(u32, V)> {
+    let mut v: Vec<(u32, V)> = map
+        .iter()
+        .filter_map(|(k, v)| Some((k.parse().ok()?, *v)))
+        .collect();
+    v.sort_by_key(|(id, _)| *id);
+    v
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+
+    /// A summary with every field set, for the tests of this crate.
+    pub(crate) fn example() -> Summary {
+        Summary {
+            success: true,
+            rendezvous_time_s: Some(42.0),
+            ticks: 42,
+            robots: 3,
+            alive: 2,
+            controller: "P".into(),
+            seed: 7,
+            wall_s: 0.25,
+            startup_s: 0.5,
+            horizon_s: 300.0,
+            rendezvous_km: 3.0,
+            anchor: 2,
+            final_ranges_km: BTreeMap::from([
+                ("1".into(), 5.0),
+                ("10".into(), 15.0),
+                ("2".into(), 10.0),
+            ]),
+            radar_energy: BTreeMap::from([("1".into(), 0.1)]),
+            corrected_commands: Corrections {
+                nonfinite: 1,
+                ..Corrections::default()
+            },
+            corrected_commands_by_robot: BTreeMap::new(),
+            deaths: vec![DeathEvent {
+                tick: 5,
+                robot: 3,
+                cause: "random".into(),
+                how: "killed by the orchestrator (SIGKILL)".into(),
+            }],
+            no_cut_vertex_ticks: vec![],
+            split: true,
+            recovered: false,
+            time_to_recover_s: None,
+            splits: vec![Split {
+                tick: 5,
+                components: 2,
+                recovered_tick: None,
+                time_to_recover_s: None,
+            }],
+        }
+    }
+
+    #[test]
+    fn a_summary_reads_back_equal_and_ids_sort_numerically() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("summary.json");
+        let s = example();
+        std::fs::write(&path, s.to_json_pretty()).unwrap();
+        assert_eq!(Summary::read(&path).unwrap(), s);
+        assert_eq!(s.final_ranges(), [(1, 5.0), (2, 10.0), (10, 15.0)]);
+    }
+
+    #[test]
+    fn an_older_summary_without_anchor_or_delta_reads_with_the_papers() {
+        let mut json: serde_json::Value = serde_json::to_value(example()).unwrap();
+        let obj = json.as_object_mut().unwrap();
+        obj.remove("anchor");
+        obj.remove("rendezvous_km");
+        let s = Summary::from_json(Path::new("old.json"), &json.to_string()).unwrap();
+        assert_eq!((s.anchor, s.rendezvous_km), (1, 3.0));
+    }
+
+    #[test]
+    fn a_bad_summary_is_named() {
+        for text in ["{", "{\"success\": true}"] {
+            let err = Summary::from_json(Path::new("x/summary.json"), text).unwrap_err();
+            assert!(err.to_string().contains("x/summary.json"), "{err}");
+        }
+        let mut json = serde_json::to_value(example()).unwrap();
+        json["final_ranges_km"]["robot"] = 1.0.into();
+        let err = Summary::from_json(Path::new("s.json"), &json.to_string()).unwrap_err();
+        assert!(err.to_string().contains("\"robot\""), "{err}");
+    }
+}

@@ -1,0 +1,166 @@
+//! What each command of `swarm` does: parse what it was given, refuse bad
+//! input before anything starts, call the engine, the campaign runner or
+//! the reports, and print.
+
+use std::path::{Path, PathBuf};
+
+use swarm_campaign::{CampaignOptions, Recorder};
+use swarm_engine::scenario::{self, Scenario};
+use swarm_engine::signals::interrupt_flag;
+use swarm_engine::{RunOptions, run};
+use swarm_reports::recording::{self, RunInfo};
+use swarm_results::{
+    AtomicFile, ResultsError, RunFolder, Summary, TickSink, TrajectoryWriter, prepare_dir,
+};
+
+use crate::cli::{CampaignArgs, Cli, Commands, PlotArgs, ReplayArgs, RunArgs};
+use crate::error::CliError;
+use crate::summary_text::readable;
+
+/// Runs the command `cli` names; returns the name its messages go under
+/// (`swarm`, `swarm campaign`, ...) and how it ended.
+pub fn dispatch(cli: Cli) -> (&'static str, Result<(), CliError>) {
+    match cli.command {
+        None => ("swarm", run_command(&cli.run)),
+        Some(Commands::Run(args)) => ("swarm", run_command(&args)),
+        Some(Commands::Campaign(args)) => ("swarm campaign", campaign_command(&args)),
+        Some(Commands::Replay(args)) => ("swarm replay", replay_command(&args)),
+        Some(Commands::Plot(args)) => ("swarm plot", plot_command(&args)),
+        Some(Commands::Bench(args)) => ("swarm bench", crate::bench::main(&args)),
+    }
+}
+
+fn executable() -> Result<PathBuf, CliError> {
+    std::env::current_exe().map_err(CliError::Executable)
+}
+
+/// The folder a file goes into (`.` for a bare name).
+fn parent_of(file: &Path) -> &Path {
+    file.parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."))
+}
+
+/// A run's recording: what it needs of the scenario.
+pub fn recorder_for(path: &Path, scenario: &Scenario) -> Result<Box<dyn TickSink>, ResultsError> {
+    let info = RunInfo {
+        scenario_json: serde_json::to_string_pretty(scenario).expect("a scenario serialises"),
+        dt_s: scenario.dt_s,
+        anchor: scenario.dynamics.anchor,
+    };
+    let recorder = recording::Recorder::create(path, info)
+        .map_err(|e| ResultsError::bad_file(path, e.to_string()))?;
+    Ok(Box::new(recorder))
+}
+
+fn run_command(args: &RunArgs) -> Result<(), CliError> {
+    let scenario = scenario::load(args.scenario.as_deref(), &args.sets, args.seed)?;
+    if let Some(dir) = &args.out {
+        prepare_dir(dir).map_err(|source| CliError::Option {
+            option: "--out",
+            source,
+        })?;
+    }
+    if let Some(file) = &args.record {
+        prepare_dir(parent_of(file)).map_err(|source| CliError::Option {
+            option: "--record",
+            source,
+        })?;
+    }
+    if let Some(tag) = &args.domain_tag
+        && !swarm_protocol::domain::valid_tag(tag)
+    {
+        return Err(CliError::DomainTag(tag.clone()));
+    }
+    let mut options = RunOptions::new(executable()?);
+    options.domain_tag = args.domain_tag.clone();
+    swarm_protocol::domain::remove_stale(None);
+    let interrupted = interrupt_flag();
+
+    let mut sinks: Vec<Box<dyn TickSink>> = Vec::new();
+    if let Some(dir) = &args.out {
+        sinks.push(Box::new(RunFolder::create(dir).map_err(CliError::Output)?));
+    }
+    if let Some(file) = &args.record {
+        sinks.push(recorder_for(file, &scenario).map_err(CliError::Output)?);
+    }
+    let outcome = run(&scenario, &options, &interrupted, &mut sinks)?;
+    for sink in sinks {
+        sink.finish(&outcome.summary).map_err(CliError::Output)?;
+    }
+    print_summary(&outcome.summary, args.json);
+    Ok(())
+}
+
+fn print_summary(summary: &Summary, json: bool) {
+    if json {
+        println!("{}", summary.to_json_line());
+    } else {
+        print!("{}", readable(summary));
+    }
+}
+
+/// The binary's recorder, for the campaign's recorded cells.
+struct McapRecorder;
+
+impl Recorder for McapRecorder {
+    fn recorder(
+        &self,
+        path: &Path,
+        scenario: &Scenario,
+    ) -> Result<Box<dyn TickSink>, ResultsError> {
+        recorder_for(path, scenario)
+    }
+}
+
+fn campaign_command(args: &CampaignArgs) -> Result<(), CliError> {
+    let options = CampaignOptions {
+        campaign: args.campaign.clone(),
+        runs: args.runs,
+        jobs: args.jobs,
+        out: args.out.clone(),
+        resume: args.resume,
+        record_cells: args.record_cells.clone(),
+        fresh_processes: args.fresh_processes,
+        executable: executable()?,
+    };
+    let interrupted = interrupt_flag();
+    let finished = swarm_campaign::run(&options, Some(&McapRecorder), &interrupted)?;
+    print!("{}", finished.table_md);
+    Ok(())
+}
+
+fn plot_command(args: &PlotArgs) -> Result<(), CliError> {
+    let files = if args.campaign {
+        swarm_reports::plot::plot_campaign(&args.dir, args.out.as_deref())?
+    } else {
+        swarm_reports::plot::plot_run(&args.dir, args.out.as_deref())?
+    };
+    for f in files {
+        println!("{}", f.display());
+    }
+    Ok(())
+}
+
+fn replay_command(args: &ReplayArgs) -> Result<(), CliError> {
+    let recording = recording::read(&args.recording)?;
+    if let Some(path) = &args.trajectory {
+        let option = |source| CliError::Option {
+            option: "--trajectory",
+            source,
+        };
+        prepare_dir(parent_of(path)).map_err(option)?;
+        let mut out = TrajectoryWriter::new(path, AtomicFile::create(path).map_err(option)?)
+            .map_err(option)?;
+        for frame in &recording.frames {
+            for row in frame.rows() {
+                out.write(&row).map_err(option)?;
+            }
+        }
+        out.into_inner()
+            .and_then(AtomicFile::commit)
+            .map_err(option)?;
+    }
+    print_summary(&recording.summary, args.json);
+    Ok(())
+}

@@ -1,0 +1,68 @@
+//! The one error of `swarm`'s commands, and the exit code of each kind: a
+//! contract, documented in README.md.
+
+use swarm_campaign::CampaignError;
+use swarm_engine::{RunError, ScenarioError};
+use swarm_reports::plot::PlotError;
+use swarm_reports::recording::RecordingError;
+use swarm_results::ResultsError;
+
+/// The exit codes of `swarm`.
+pub mod exit_codes {
+    /// The command did its job (a run completed, whether or not the robots
+    /// met).
+    pub const OK: u8 = 0;
+    /// Unexpected internal failure (a bug, a panic).
+    pub const INTERNAL: u8 = 1;
+    /// Bad input: nothing was started.
+    pub const BAD_INPUT: u8 = 2;
+    /// The run could not complete: a process of the run died, a start
+    /// failed, it stalled, or its outputs could not be written.
+    pub const RUN_FAILED: u8 = 3;
+    /// Interrupted by SIGINT or SIGTERM; stopped and cleaned up.
+    pub const INTERRUPTED: u8 = 130;
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    #[error("bad scenario: {0}")]
+    Scenario(#[from] ScenarioError),
+    #[error("bad {option}: {source}")]
+    Option {
+        option: &'static str,
+        #[source]
+        source: ResultsError,
+    },
+    #[error("bad --domain-tag {0:?}: use 1 to 10 lowercase letters or digits")]
+    DomainTag(String),
+    #[error(transparent)]
+    Run(#[from] RunError),
+    /// The run completed, but its outputs could not be written.
+    #[error(transparent)]
+    Output(ResultsError),
+    #[error(transparent)]
+    Campaign(#[from] CampaignError),
+    #[error(transparent)]
+    Plot(#[from] PlotError),
+    #[error(transparent)]
+    Recording(#[from] RecordingError),
+    #[error("cannot find its own executable: {0}")]
+    Executable(std::io::Error),
+}
+
+impl CliError {
+    pub fn exit_code(&self) -> u8 {
+        use exit_codes::*;
+        match self {
+            Self::Scenario(_) | Self::Option { .. } | Self::DomainTag(_) => BAD_INPUT,
+            // A recording, a figure's folder: a bad input file.
+            Self::Plot(_) | Self::Recording(_) => BAD_INPUT,
+            Self::Run(RunError::Interrupted { .. }) => INTERRUPTED,
+            Self::Run(_) | Self::Output(_) => RUN_FAILED,
+            Self::Campaign(CampaignError::Interrupted { .. }) => INTERRUPTED,
+            Self::Campaign(e) if e.is_bad_input() => BAD_INPUT,
+            Self::Campaign(_) => RUN_FAILED,
+            Self::Executable(_) => INTERNAL,
+        }
+    }
+}

@@ -1,0 +1,65 @@
+//! A run's summary for a person (`swarm run` without `--json`).
+
+use swarm_results::Summary;
+
+pub fn readable(s: &Summary) -> String {
+    let result = match s.rendezvous_time_s {
+        Some(t) => format!("rendezvous at t = {t:.1} s (tick {})", s.ticks),
+        None => format!(
+            "no rendezvous within {:.1} s ({} ticks)",
+            s.horizon_s, s.ticks
+        ),
+    };
+    let ranges: Vec<String> = s
+        .final_ranges()
+        .into_iter()
+        .map(|(id, r)| format!("{id}:{r:.1}"))
+        .collect();
+    let energy: f64 = s.radar_energy.values().sum();
+    let mut text = format!(
+        "swarm run: {} robots, controller [{}], seed {}\n\
+         \x20 success        {}\n\
+         \x20 result         {result}\n\
+         \x20 wall time      {:.3} s ticking, {:.3} s starting {} processes\n\
+         \x20 alive          {} of {}\n\
+         \x20 final ranges   km by robot: {}\n\
+         \x20 radar energy   {energy:.4} in all (sum of (S/S_u)^4 over ticks)\n",
+        s.robots,
+        s.controller,
+        s.seed,
+        if s.success { "yes" } else { "no" },
+        s.wall_s,
+        s.startup_s,
+        s.robots + 2,
+        s.alive,
+        s.robots,
+        ranges.join(" "),
+    );
+    let c = s.corrected_commands;
+    if !c.is_zero() {
+        text.push_str(&format!(
+            "  corrected      {} non-finite, {} over-speed, {} bad range, {} wrong-tick, {} flood commands\n",
+            c.nonfinite, c.overspeed, c.invalid_range, c.wrong_tick, c.flood
+        ));
+    }
+    for d in &s.deaths {
+        text.push_str(&format!(
+            "  destroyed      robot {} at tick {} ({}): {}\n",
+            d.robot, d.tick, d.cause, d.how
+        ));
+    }
+    for t in &s.no_cut_vertex_ticks {
+        text.push_str(&format!("  no cut vertex  at tick {t}: nobody killed\n"));
+    }
+    if s.split {
+        let recovery = match s.time_to_recover_s {
+            Some(t) if s.recovered => format!("recovered, the last after {t:.1} s"),
+            _ => "not recovered".into(),
+        };
+        text.push_str(&format!(
+            "  network        split {} time(s), {recovery}\n",
+            s.splits.len()
+        ));
+    }
+    text
+}
