@@ -7,13 +7,10 @@ use std::time::Duration;
 use crate::harness::*;
 
 fn campaign(file: &str, out: &Path, extra: &[&str]) -> std::process::Command {
-    let mut c = std::process::Command::new(SWARM);
+    let mut c = command(SWARM);
     c.args(["campaign", fixture_path(file).to_str().unwrap(), "--out"])
         .arg(out)
-        .args(extra)
-        .stdin(std::process::Stdio::null())
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped());
+        .args(extra);
     c
 }
 
@@ -158,9 +155,11 @@ fn a_sigkilled_campaign_resumes_to_the_tables_of_an_uninterrupted_one() {
     assert!(r.status.success(), "{}", stderr(&r));
 
     let cut = TempDir::new("resume");
-    let child = campaign("two-n-campaign.toml", cut.path(), &["--jobs", "2"])
-        .spawn()
-        .unwrap();
+    let child = spawn(campaign(
+        "two-n-campaign.toml",
+        cut.path(),
+        &["--jobs", "2"],
+    ));
     let jsonl = cut.path().join("runs.jsonl");
     let recorded = wait_for(Duration::from_secs(60), || {
         let n = lines_count(&jsonl);
@@ -235,7 +234,7 @@ fn bad_campaigns_are_refused_with_exit_2() {
         let file = dir.path().join(format!("c{i}.toml"));
         std::fs::write(&file, text).unwrap();
         let out = dir.path().join(format!("out{i}"));
-        let r = std::process::Command::new(SWARM)
+        let r = command(SWARM)
             .args([
                 "campaign",
                 file.to_str().unwrap(),
@@ -249,7 +248,7 @@ fn bad_campaigns_are_refused_with_exit_2() {
         assert!(!out.join("runs.jsonl").exists());
     }
     // An output folder that cannot be written.
-    let r = std::process::Command::new(SWARM)
+    let r = command(SWARM)
         .args([
             "campaign",
             fixture_path("split-campaign.toml").to_str().unwrap(),
@@ -280,9 +279,11 @@ fn bad_campaigns_are_refused_with_exit_2() {
 #[test]
 fn a_run_whose_radar_dies_is_recorded_as_failed_and_the_campaign_goes_on() {
     let out = TempDir::new("death");
-    let child = campaign("two-n-campaign.toml", out.path(), &["--jobs", "1"])
-        .spawn()
-        .unwrap();
+    let child = spawn(campaign(
+        "two-n-campaign.toml",
+        out.path(),
+        &["--jobs", "1"],
+    ));
     let victim = wait_for(Duration::from_secs(30), || {
         children_of(child.id())
             .into_iter()
@@ -317,4 +318,85 @@ fn a_run_whose_radar_dies_is_recorded_as_failed_and_the_campaign_goes_on() {
         .sum();
     assert_eq!(total_failed, 1);
     assert_clean(&campaign_tag(&stderr(&result)));
+}
+
+#[test]
+fn two_campaigns_into_one_fresh_folder_cannot_both_run() {
+    for _ in 0..3 {
+        let out = TempDir::new("twice");
+        let dir = out.path().join("fresh");
+        let both: Vec<Running> = (0..2)
+            .map(|_| spawn(campaign("split-campaign.toml", &dir, &["--jobs", "1"])))
+            .collect();
+        let results: Vec<_> = both
+            .into_iter()
+            .map(|c| wait_with_deadline(c, Duration::from_secs(120)))
+            .collect();
+        let codes: Vec<Option<i32>> = results.iter().map(|r| r.status.code()).collect();
+        let recorded = lines(&dir.join("runs.jsonl")).len();
+        let all = format!(
+            "{codes:?}, {recorded} runs recorded:\n{}\n---\n{}",
+            stderr(&results[0]),
+            stderr(&results[1])
+        );
+        let mut sorted = codes.clone();
+        sorted.sort();
+        assert_eq!(sorted, [Some(0), Some(2)], "exactly one runs: {all}");
+        let loser = codes.iter().position(|c| *c == Some(2)).unwrap();
+        // Refused for the lock if the two overlapped, for the finished
+        // campaign if the second started late: a refusal either way.
+        let err = stderr(&results[loser]);
+        assert!(
+            err.contains("in use by another campaign") || err.contains("already holds a campaign"),
+            "{all}"
+        );
+        assert_eq!(recorded, 6, "one campaign's runs: {all}");
+        assert_clean(&campaign_tag(&stderr(&results[1 - loser])));
+    }
+}
+
+#[test]
+fn a_campaign_into_a_folder_in_use_is_refused_naming_the_holder() {
+    let out = TempDir::new("inuse");
+    let first = spawn(campaign(
+        "two-n-campaign.toml",
+        out.path(),
+        &["--jobs", "1"],
+    ));
+    // It holds the folder once its lock names it.
+    let lock = out.path().join(".lock");
+    let held = wait_for(Duration::from_secs(30), || {
+        let pid = std::fs::read_to_string(&lock).unwrap_or_default();
+        (pid.trim() == first.id().to_string())
+            .then_some(())
+            .ok_or(pid)
+    });
+    assert!(held.is_ok(), "{held:?}");
+    let second = campaign("two-n-campaign.toml", out.path(), &["--jobs", "1"])
+        .output()
+        .unwrap();
+    assert_eq!(second.status.code(), Some(2), "{}", stderr(&second));
+    let err = stderr(&second);
+    assert!(
+        err.contains("in use by another campaign") && err.contains(&format!("pid {}", first.id())),
+        "{err}"
+    );
+    // A resume is refused alike while the first still runs.
+    let resume = campaign(
+        "two-n-campaign.toml",
+        out.path(),
+        &["--jobs", "1", "--resume"],
+    )
+    .output()
+    .unwrap();
+    assert_eq!(resume.status.code(), Some(2), "{}", stderr(&resume));
+    assert!(
+        stderr(&resume).contains("in use by another campaign"),
+        "{}",
+        stderr(&resume)
+    );
+    let first = wait_with_deadline(first, Duration::from_secs(300));
+    assert!(first.status.success(), "{}", stderr(&first));
+    assert_eq!(lines(&out.path().join("runs.jsonl")).len(), 48);
+    assert_clean(&campaign_tag(&stderr(&first)));
 }

@@ -2,7 +2,7 @@
 //! misbehaving robots, splits and recovery. Every run must end, record the
 //! right event, and leave nothing behind.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use crate::harness::*;
@@ -105,9 +105,7 @@ fn scheduled_kills_choose_the_same_victims_and_give_the_same_bytes() {
 fn a_robot_killed_from_outside_is_an_unscheduled_death_and_the_run_goes_on() {
     let tag = fresh_tag("outside");
     let medium = fixture_path("medium.toml");
-    let child = swarm(&tag, &["run", medium.to_str().unwrap(), "--json"])
-        .spawn()
-        .unwrap();
+    let child = spawn(swarm(&tag, &["run", medium.to_str().unwrap(), "--json"]));
     let pid = robot_pid(&tag, 4);
     std::thread::sleep(Duration::from_millis(300));
     send("KILL", pid);
@@ -231,9 +229,7 @@ fn a_flooding_robot_is_counted_and_disturbs_nobody() {
 fn the_radar_dying_ends_the_run_naming_it() {
     let tag = fresh_tag("radar");
     let medium = fixture_path("medium.toml");
-    let child = swarm(&tag, &["run", medium.to_str().unwrap()])
-        .spawn()
-        .unwrap();
+    let child = spawn(swarm(&tag, &["run", medium.to_str().unwrap()]));
     robot_pid(&tag, 1);
     let radar = wait_for(Duration::from_secs(20), || {
         processes_with(&tag)
@@ -282,12 +278,10 @@ fn chaos_fifty_runs_with_kills_at_random_moments() {
             .enumerate()
             .map(|(i, tag)| {
                 let seed = (round * 2 + i + 1).to_string();
-                swarm(
+                spawn(swarm(
                     tag,
                     &["run", scenario.to_str().unwrap(), "--seed", &seed, "--json"],
-                )
-                .spawn()
-                .unwrap()
+                ))
             })
             .collect();
         for tag in &tags {
@@ -323,4 +317,194 @@ fn chaos_fifty_runs_with_kills_at_random_moments() {
             assert_clean(tag);
         }
     }
+}
+
+/// Writes an executable shell script.
+fn script(dir: &TempDir, name: &str, body: &str) -> PathBuf {
+    use std::os::unix::fs::PermissionsExt;
+    let path = dir.path().join(name);
+    std::fs::write(&path, format!("#!/bin/sh\n{body}\n")).unwrap();
+    std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o755)).unwrap();
+    path
+}
+
+/// A scenario of 5 robots where robot 3 runs `program`.
+fn with_program(dir: &TempDir, program: &Path, extra: &str) -> PathBuf {
+    let path = dir.path().join("scenario.toml");
+    std::fs::write(
+        &path,
+        format!(
+            "robots = 5\n{extra}\n[[agent]]\nid = 3\nprogram = {:?}\n",
+            program.display().to_string()
+        ),
+    )
+    .unwrap();
+    path
+}
+
+#[test]
+fn a_launch_script_and_what_it_started_leave_nothing_behind() {
+    let dir = TempDir::new("wrapper");
+    // The real robot under its own name, started as a child of a script
+    // that also leaves a helper running.
+    std::os::unix::fs::symlink(SWARM, dir.path().join("robot-agent")).unwrap();
+    let marker = format!("1000.{}", std::process::id());
+    let wrapper = script(
+        &dir,
+        "launch.sh",
+        &format!("sleep {marker} &\n\"$(dirname \"$0\")/robot-agent\" \"$@\""),
+    );
+    let out = run_swarm(
+        "wrapper",
+        &[
+            "run",
+            with_program(&dir, &wrapper, "").to_str().unwrap(),
+            "--json",
+        ],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let s = json_of(&out);
+    assert!(s["deaths"].as_array().unwrap().is_empty(), "{s}");
+    let helpers = || {
+        swarm_engine::procs::processes()
+            .into_iter()
+            .filter(|p| p.cmdline.contains(&format!("sleep {marker}")))
+            .collect::<Vec<_>>()
+    };
+    let gone = wait_for(Duration::from_secs(10), || {
+        let left = helpers();
+        left.is_empty().then_some(()).ok_or(left)
+    });
+    assert!(
+        gone.is_ok(),
+        "the script's helper outlived the run: {gone:?}"
+    );
+}
+
+#[test]
+fn a_robot_deadline_longer_than_the_stall_limit_is_waited_for() {
+    let dir = TempDir::new("longdeadline");
+    let path = dir.path().join("scenario.toml");
+    std::fs::write(
+        &path,
+        format!(
+            "robots = 6\n[clock]\nrobot_timeout_ms = 20000\n[[agent]]\nid = 3\nprogram = {:?}\nargs = [\"--from-tick\", \"4\"]\n",
+            agent("hang-agent").display().to_string()
+        ),
+    )
+    .unwrap();
+    let out = run_swarm("longdeadline", &["run", path.to_str().unwrap(), "--json"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let s = json_of(&out);
+    assert_eq!(s["deaths"][0]["robot"], 3, "{s}");
+    assert_eq!(s["deaths"][0]["cause"], "timeout", "{s}");
+    assert_eq!(s["deaths"][0]["tick"], 5, "{s}");
+    assert!(
+        s["deaths"][0]["how"].as_str().unwrap().contains("20000 ms"),
+        "{s}"
+    );
+}
+
+#[test]
+fn an_agent_that_fails_before_it_is_ready_is_a_start_failure_showing_why() {
+    let dir = TempDir::new("badagent");
+    let failing = script(
+        &dir,
+        "agent.sh",
+        "echo \"agent: cannot connect: protocol version mismatch\" >&2\nexit 7",
+    );
+    let out = run_swarm(
+        "badagent",
+        &[
+            "run",
+            with_program(&dir, &failing, "").to_str().unwrap(),
+            "--json",
+        ],
+    );
+    assert_eq!(out.status.code(), Some(3), "{}", stderr(&out));
+    assert!(
+        out.stdout.is_empty(),
+        "no summary for a run that never started"
+    );
+    let err = stderr(&out);
+    for needle in [
+        "robot-agent 3",
+        "exited with status 7",
+        "before it was ready",
+        "agent.sh",
+        "protocol version mismatch",
+    ] {
+        assert!(err.contains(needle), "lacks {needle:?}: {err}");
+    }
+
+    // A program that cannot even be started is refused too, by name.
+    let out = run_swarm(
+        "badagent",
+        &[
+            "run",
+            with_program(&dir, Path::new("/no/such/agent"), "")
+                .to_str()
+                .unwrap(),
+        ],
+    );
+    assert_eq!(out.status.code(), Some(3), "{}", stderr(&out));
+    assert!(stderr(&out).contains("/no/such/agent"), "{}", stderr(&out));
+}
+
+#[test]
+fn the_orchestrators_memory_does_not_grow_with_the_runs_length() {
+    // The peak resident memory of `swarm` over a run, sampled from /proc.
+    let peak_kib = |ticks: u32| -> u64 {
+        let tag = fresh_tag("memory");
+        let long = fixture_path("long.toml");
+        let out_dir = TempDir::new("memory");
+        let child = spawn(swarm(
+            &tag,
+            &[
+                "run",
+                long.to_str().unwrap(),
+                "--set",
+                &format!("max_time_s={ticks}"),
+                "--out",
+                out_dir.path().to_str().unwrap(),
+            ],
+        ));
+        let pid = child.id();
+        let mut peak = 0;
+        let mut started = false;
+        let status = format!("/proc/{pid}/status");
+        loop {
+            let rss = std::fs::read_to_string(&status).ok().and_then(|s| {
+                s.lines()
+                    .find(|l| l.starts_with("VmRSS:"))?
+                    .split_whitespace()
+                    .nth(1)?
+                    .parse::<u64>()
+                    .ok()
+            });
+            match rss {
+                Some(kib) => peak = peak.max(kib),
+                None => break,
+            }
+            let children = !processes_with(&tag).is_empty();
+            if started && !children {
+                // The children are gone: the run is over.
+                break;
+            }
+            started |= children;
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        let out = wait_with_deadline(child, Duration::from_secs(300));
+        assert!(out.status.success(), "{}", stderr(&out));
+        assert_clean(&tag);
+        peak
+    };
+    let short = peak_kib(5_000);
+    let long = peak_kib(100_000);
+    // Keeping every frame, as a run once did, grew it by ~330 bytes a
+    // tick: 30 MiB more for the long run.
+    assert!(
+        long < short + 12 * 1024,
+        "peak RSS {short} KiB for 5,000 ticks, {long} KiB for 100,000"
+    );
 }

@@ -1,7 +1,14 @@
 //! The end-to-end harness: runs the real `swarm` binary, each run in its own
 //! iceoryx2 domain (tagged so that its leftovers can be found), waits for
 //! conditions with deadlines, and never asserts a run time.
+//!
+//! Safe when tests run as separate processes (`cargo nextest run`) as well
+//! as threads of one (`cargo test`): a tag holds the test process's pid, a
+//! scratch folder is a `tempfile` folder of its own, and every `swarm` a
+//! test starts dies with the test (a guard kills it on drop or panic, and a
+//! parent-death signal if the test process itself is killed).
 
+use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
 use std::sync::atomic::{AtomicU32, Ordering};
@@ -9,16 +16,35 @@ use std::time::{Duration, Instant};
 
 pub const SWARM: &str = env!("CARGO_BIN_EXE_swarm");
 
-/// A fresh tag for one run of one test: names the run's domain.
+/// A fresh tag for one run of one test: names the run's domain. Unique on
+/// the machine while the test process lives: its letters come from the
+/// test's name, then the process's pid and a counter, within the 10
+/// characters a tag may have.
 pub fn fresh_tag(test: &str) -> String {
     static N: AtomicU32 = AtomicU32::new(0);
     let n = N.fetch_add(1, Ordering::Relaxed);
+    let unique = format!("{:x}{}", std::process::id(), base36(n));
     let short: String = test
         .chars()
         .filter(|c| c.is_ascii_alphanumeric())
-        .take(4)
+        .map(|c| c.to_ascii_lowercase())
+        .take(10usize.saturating_sub(unique.len()).max(1))
         .collect();
-    format!("{}{n:x}", short.to_lowercase())
+    format!("{short}{unique}")
+}
+
+fn base36(mut n: u32) -> String {
+    let digits = b"0123456789abcdefghijklmnopqrstuvwxyz";
+    let mut out = Vec::new();
+    loop {
+        out.push(digits[(n % 36) as usize]);
+        n /= 36;
+        if n == 0 {
+            break;
+        }
+    }
+    out.reverse();
+    String::from_utf8(out).expect("ASCII digits")
 }
 
 pub fn scenario_path(name: &str) -> PathBuf {
@@ -33,38 +59,68 @@ pub fn fixture_path(name: &str) -> PathBuf {
         .join(name)
 }
 
-/// A scratch folder removed on drop.
-pub struct TempDir(pub PathBuf);
+/// A scratch folder of its own, removed on drop.
+pub struct TempDir(tempfile::TempDir);
 
 impl TempDir {
     pub fn new(test: &str) -> Self {
-        let dir = std::env::temp_dir().join(format!("swarm-e2e-{}", fresh_tag(test)));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
+        let dir = tempfile::Builder::new()
+            .prefix(&format!("swarm-e2e-{test}-"))
+            .tempdir()
+            .expect("a temporary folder");
         Self(dir)
     }
 
     pub fn path(&self) -> &Path {
-        &self.0
+        self.0.path()
     }
 }
 
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
+/// `program` with piped output, dying with the test process.
+pub fn command(program: impl AsRef<std::ffi::OsStr>) -> Command {
+    let mut c = Command::new(program);
+    c.stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped());
+    // SAFETY: one async-signal-safe system call between fork and exec.
+    unsafe {
+        c.pre_exec(|| {
+            rustix::process::set_parent_process_death_signal(Some(rustix::process::Signal::KILL))
+                .map_err(std::io::Error::from)
+        });
     }
+    c
 }
 
 /// `swarm` with the given arguments and a domain tag.
 pub fn swarm(tag: &str, args: &[&str]) -> Command {
-    let mut c = Command::new(SWARM);
-    c.args(args)
-        .arg("--domain-tag")
-        .arg(tag)
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped());
+    let mut c = command(SWARM);
+    c.args(args).arg("--domain-tag").arg(tag);
     c
+}
+
+/// A `swarm` started by a test: killed (SIGKILL; its children die with it)
+/// if the test drops it still running, or panics.
+pub struct Running(Option<Child>);
+
+impl Running {
+    pub fn id(&self) -> u32 {
+        self.0.as_ref().expect("running").id()
+    }
+}
+
+impl Drop for Running {
+    fn drop(&mut self) {
+        if let Some(mut child) = self.0.take() {
+            let _ = child.kill();
+            let _ = child.wait();
+        }
+    }
+}
+
+/// Starts `command` under a [`Running`] guard.
+pub fn spawn(mut command: Command) -> Running {
+    Running(Some(command.spawn().expect("the command starts")))
 }
 
 /// Runs `swarm run ...` to the end and checks it left nothing behind.
@@ -143,22 +199,42 @@ pub fn wait_for<T, E>(deadline: Duration, mut f: impl FnMut() -> Result<T, E>) -
     }
 }
 
-/// Waits for a child with a deadline; kills it and fails the test if it hangs.
-pub fn wait_with_deadline(mut child: Child, deadline: Duration) -> Output {
+/// Waits for a child with a deadline, reading its output meanwhile (so that
+/// a full pipe cannot stall it); kills it and fails the test if it hangs.
+pub fn wait_with_deadline(mut running: Running, deadline: Duration) -> Output {
+    let mut child = running.0.take().expect("running");
+    let (stdout, stderr_pipe) = (child.stdout.take(), child.stderr.take());
+    let read = |pipe: Option<Box<dyn std::io::Read + Send>>| {
+        std::thread::spawn(move || {
+            let mut bytes = Vec::new();
+            if let Some(mut pipe) = pipe {
+                let _ = pipe.read_to_end(&mut bytes);
+            }
+            bytes
+        })
+    };
+    let stdout = read(stdout.map(|p| Box::new(p) as Box<dyn std::io::Read + Send>));
+    let stderr_thread = read(stderr_pipe.map(|p| Box::new(p) as Box<dyn std::io::Read + Send>));
     let end = Instant::now() + deadline;
-    loop {
-        if child.try_wait().unwrap().is_some() {
-            return child.wait_with_output().unwrap();
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
         }
         if Instant::now() >= end {
             let _ = child.kill();
-            let out = child.wait_with_output().unwrap();
+            let _ = child.wait();
+            let err = stderr_thread.join().unwrap_or_default();
             panic!(
                 "swarm did not finish within {deadline:?}; stderr: {}",
-                stderr(&out)
+                String::from_utf8_lossy(&err)
             );
         }
         std::thread::sleep(Duration::from_millis(10));
+    };
+    Output {
+        status,
+        stdout: stdout.join().unwrap_or_default(),
+        stderr: stderr_thread.join().unwrap_or_default(),
     }
 }
 

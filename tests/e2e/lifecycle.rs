@@ -8,9 +8,7 @@ use crate::harness::*;
 fn every_robot_is_its_own_named_process() {
     let tag = fresh_tag("ps");
     let long = fixture_path("long.toml");
-    let child = swarm(&tag, &["run", long.to_str().unwrap(), "--json"])
-        .spawn()
-        .unwrap();
+    let child = spawn(swarm(&tag, &["run", long.to_str().unwrap(), "--json"]));
     robot_pid(&tag, 4);
     let procs = processes_with(&tag);
     let robots: Vec<_> = procs
@@ -57,9 +55,7 @@ fn every_robot_is_its_own_named_process() {
 fn the_world_dying_ends_the_run_naming_it() {
     let tag = fresh_tag("world");
     let long = fixture_path("long.toml");
-    let child = swarm(&tag, &["run", long.to_str().unwrap()])
-        .spawn()
-        .unwrap();
+    let child = spawn(swarm(&tag, &["run", long.to_str().unwrap()]));
     robot_pid(&tag, 1);
     let world = wait_for(Duration::from_secs(20), || {
         processes_with(&tag)
@@ -85,9 +81,7 @@ fn the_world_dying_ends_the_run_naming_it() {
 fn sigterm_to_the_orchestrator_stops_the_run_cleanly() {
     let tag = fresh_tag("term");
     let long = fixture_path("long.toml");
-    let child = swarm(&tag, &["run", long.to_str().unwrap()])
-        .spawn()
-        .unwrap();
+    let child = spawn(swarm(&tag, &["run", long.to_str().unwrap()]));
     robot_pid(&tag, 3);
     std::thread::sleep(Duration::from_millis(200));
     send("TERM", child.id());
@@ -101,9 +95,7 @@ fn sigterm_to_the_orchestrator_stops_the_run_cleanly() {
 fn a_sigkilled_orchestrator_takes_its_children_with_it() {
     let tag = fresh_tag("orphan");
     let long = fixture_path("long.toml");
-    let child = swarm(&tag, &["run", long.to_str().unwrap()])
-        .spawn()
-        .unwrap();
+    let child = spawn(swarm(&tag, &["run", long.to_str().unwrap()]));
     robot_pid(&tag, 4);
     send("KILL", child.id());
     let _ = wait_with_deadline(child, Duration::from_secs(10));

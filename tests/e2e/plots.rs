@@ -20,11 +20,7 @@ fn check_figures(files: &[String]) {
 }
 
 fn plot(args: &[&str]) -> std::process::Output {
-    std::process::Command::new(SWARM)
-        .arg("plot")
-        .args(args)
-        .output()
-        .unwrap()
+    command(SWARM).arg("plot").args(args).output().unwrap()
 }
 
 #[test]
@@ -63,7 +59,7 @@ fn a_run_and_a_campaign_are_drawn_as_svg_and_png() {
     check_figures(&files);
 
     let campaign = TempDir::new("plot");
-    let c = std::process::Command::new(SWARM)
+    let c = command(SWARM)
         .args([
             "campaign",
             fixture_path("two-n-campaign.toml").to_str().unwrap(),

@@ -54,7 +54,7 @@ fn a_recording_holds_every_tick_and_replays_to_the_same_trajectory_and_summary()
     assert_eq!(counts["/events"], ("foxglove.Log".to_string(), 2));
 
     let trajectory = dir.path().join("replayed.csv");
-    let replay = std::process::Command::new(SWARM)
+    let replay = command(SWARM)
         .args([
             "replay",
             file.to_str().unwrap(),
@@ -113,7 +113,7 @@ fn a_missing_or_truncated_recording_is_refused_naming_the_file() {
     std::fs::write(&garbage, b"not an mcap file at all").unwrap();
     let missing = dir.path().join("missing.mcap");
     for file in [&truncated, &garbage, &missing] {
-        let out = std::process::Command::new(SWARM)
+        let out = command(SWARM)
             .args(["replay", file.to_str().unwrap()])
             .output()
             .unwrap();
@@ -135,7 +135,7 @@ fn a_missing_or_truncated_recording_is_refused_naming_the_file() {
 #[test]
 fn a_campaign_records_the_runs_of_the_chosen_cells() {
     let out = TempDir::new("recamp");
-    let r = std::process::Command::new(SWARM)
+    let r = command(SWARM)
         .args([
             "campaign",
             fixture_path("split-campaign.toml").to_str().unwrap(),
@@ -155,7 +155,7 @@ fn a_campaign_records_the_runs_of_the_chosen_cells() {
         files,
         ["cell1-run0.mcap", "cell1-run1.mcap", "cell1-run2.mcap"]
     );
-    let bad = std::process::Command::new(SWARM)
+    let bad = command(SWARM)
         .args([
             "campaign",
             fixture_path("split-campaign.toml").to_str().unwrap(),

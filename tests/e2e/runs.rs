@@ -146,9 +146,10 @@ fn two_runs_in_parallel_both_complete_and_agree() {
     let children: Vec<_> = tags
         .iter()
         .map(|tag| {
-            swarm(tag, &["run", "--set", "robots=8", "--seed", "5", "--json"])
-                .spawn()
-                .unwrap()
+            spawn(swarm(
+                tag,
+                &["run", "--set", "robots=8", "--seed", "5", "--json"],
+            ))
         })
         .collect();
     let outs: Vec<_> = children

@@ -51,19 +51,73 @@ pub fn campaign_tag(resolved: &str, dir: &Path) -> String {
     format!("c{:08x}", h as u32)
 }
 
-/// Refuses to resume a campaign whose orchestrator is still alive.
-pub fn check_not_running(dir: &Path) -> Result<(), String> {
-    let Ok(pid) = std::fs::read_to_string(dir.join(".lock")) else {
-        return Ok(());
-    };
-    let pid = pid.trim();
-    let alive = std::fs::read(format!("/proc/{pid}/cmdline"))
-        .map(|c| String::from_utf8_lossy(&c).contains("campaign"))
-        .unwrap_or(false);
-    if alive && pid != std::process::id().to_string() {
-        return Err(format!("its campaign is still running (pid {pid})"));
+/// The name of a campaign folder's lock file.
+pub const LOCK_FILE: &str = ".lock";
+
+/// A campaign folder, locked for as long as this value lives. The lock is
+/// an `flock` on `DIR/.lock`, which the kernel releases when its holder
+/// ends however it ends, so a resume after a SIGKILL finds it free. The
+/// file holds the holder's pid, to name it; it stays when the campaign
+/// ends (removing it would let a process that opened it before the removal
+/// lock a file nobody else sees).
+#[derive(Debug)]
+pub struct FolderLock {
+    _file: std::fs::File,
+}
+
+/// Why a folder could not be locked.
+#[derive(Debug)]
+pub enum LockError {
+    /// Another campaign holds it (its pid, as its lock file says).
+    Held {
+        holder: String,
+    },
+    Io(std::io::Error),
+}
+
+/// Locks `dir` (which must exist) for this campaign, or says who holds it.
+pub fn lock(dir: &Path) -> Result<FolderLock, LockError> {
+    use rustix::fs::{FlockOperation, flock};
+    use std::io::{Read, Seek, Write};
+    let mut file = std::fs::OpenOptions::new()
+        .read(true)
+        .write(true)
+        .create(true)
+        .truncate(false)
+        .open(dir.join(LOCK_FILE))
+        .map_err(LockError::Io)?;
+    if let Err(e) = flock(&file, FlockOperation::NonBlockingLockExclusive) {
+        if e == rustix::io::Errno::WOULDBLOCK {
+            // The holder writes its pid right after it takes the lock.
+            let mut holder = String::new();
+            for _ in 0..100 {
+                holder.clear();
+                let _ = file
+                    .rewind()
+                    .and_then(|()| file.read_to_string(&mut holder));
+                if !holder.trim().is_empty() {
+                    break;
+                }
+                std::thread::sleep(std::time::Duration::from_millis(10));
+            }
+            let holder = holder.trim().to_owned();
+            return Err(LockError::Held {
+                holder: if holder.is_empty() {
+                    "a process that has not written its pid yet".into()
+                } else {
+                    format!("pid {holder}")
+                },
+            });
+        }
+        return Err(LockError::Io(e.into()));
     }
-    Ok(())
+    let pid = std::process::id().to_string();
+    file.set_len(0)
+        .and_then(|()| file.rewind())
+        .and_then(|()| file.write_all(pid.as_bytes()))
+        .and_then(|()| file.sync_data())
+        .map_err(LockError::Io)?;
+    Ok(FolderLock { _file: file })
 }
 
 /// Kills any process of the dead campaign's domains and removes the
@@ -140,6 +194,20 @@ pub fn read_records(path: &Path, campaign: &Campaign) -> Result<Vec<RunRecord>, 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_folder_is_locked_once_and_free_again_when_its_holder_is_gone() {
+        let dir = tempfile::tempdir().unwrap();
+        let held = lock(dir.path()).unwrap();
+        match lock(dir.path()) {
+            Err(LockError::Held { holder }) => {
+                assert_eq!(holder, format!("pid {}", std::process::id()))
+            }
+            other => panic!("locked twice: {other:?}"),
+        }
+        drop(held);
+        assert!(lock(dir.path()).is_ok());
+    }
 
     #[test]
     fn utc_stamps() {

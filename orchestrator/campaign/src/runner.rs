@@ -65,6 +65,11 @@ pub enum CampaignError {
     Exists { dir: PathBuf },
     #[error("cannot --resume {}: {why}", dir.display())]
     Resume { dir: PathBuf, why: String },
+    #[error(
+        "{} is in use by another campaign ({holder}); wait for it to finish, or choose another --out",
+        dir.display()
+    )]
+    Locked { dir: PathBuf, holder: String },
     #[error("cannot append to {}: {source}", path.display())]
     Records {
         path: PathBuf,
@@ -97,6 +102,7 @@ impl CampaignError {
                 | Self::NoSuchCell { .. }
                 | Self::Exists { .. }
                 | Self::Resume { .. }
+                | Self::Locked { .. }
         )
     }
 }
@@ -127,6 +133,8 @@ struct Done {
 /// Everything a campaign is refused for is refused here, before any
 /// process starts.
 struct Prepared {
+    /// Held until the campaign ends.
+    _lock: folder::FolderLock,
     /// Whether to record the runs of each cell, by cell index.
     record: Vec<bool>,
     campaign: Campaign,
@@ -160,6 +168,18 @@ fn prepare(options: &CampaignOptions) -> Result<Prepared, CampaignError> {
         .clone()
         .unwrap_or_else(|| folder::default_dir(&campaign.name));
     let resolved = campaign.resolved_toml();
+    // The folder is locked before anything in it is read or written, so
+    // two campaigns started into one folder at once cannot both run.
+    prepare_dir(&dir).map_err(CampaignError::Folder)?;
+    let lock = folder::lock(&dir).map_err(|e| match e {
+        folder::LockError::Held { holder } => CampaignError::Locked {
+            dir: dir.clone(),
+            holder,
+        },
+        folder::LockError::Io(e) => {
+            CampaignError::Folder(ResultsError::write(dir.join(folder::LOCK_FILE), e))
+        }
+    })?;
     let records = if options.resume {
         let resume_err = |why: String| CampaignError::Resume {
             dir: dir.clone(),
@@ -173,23 +193,15 @@ fn prepare(options: &CampaignOptions) -> Result<Prepared, CampaignError> {
                 options.campaign.display()
             )));
         }
-        folder::check_not_running(&dir).map_err(resume_err)?;
         folder::read_records(&dir.join(RUNS_FILE), &campaign).map_err(resume_err)?
     } else {
         if dir.join(RUNS_FILE).exists() {
             return Err(CampaignError::Exists { dir });
         }
-        prepare_dir(&dir).map_err(CampaignError::Folder)?;
         write_atomic(&dir.join(CAMPAIGN_FILE), resolved.as_bytes())
             .map_err(CampaignError::Folder)?;
         Vec::new()
     };
-    prepare_dir(&dir).map_err(CampaignError::Folder)?;
-    write_atomic(
-        &dir.join(".lock"),
-        std::process::id().to_string().as_bytes(),
-    )
-    .map_err(CampaignError::Folder)?;
     let tag = folder::campaign_tag(&resolved, &dir);
     if options.resume {
         folder::clean_up_dead_campaign(&tag);
@@ -199,6 +211,7 @@ fn prepare(options: &CampaignOptions) -> Result<Prepared, CampaignError> {
         prepare_dir(&dir.join("recordings")).map_err(CampaignError::Folder)?;
     }
     Ok(Prepared {
+        _lock: lock,
         record,
         campaign,
         dir,
@@ -216,6 +229,7 @@ pub fn run(
     interrupted: &AtomicBool,
 ) -> Result<Finished, CampaignError> {
     let Prepared {
+        _lock,
         record,
         campaign,
         dir,
@@ -334,7 +348,6 @@ pub fn run(
         .and_then(|()| write_atomic(&dir.join(TABLE_MD_FILE), table_md.as_bytes()))
         .and_then(|_| write_atomic(&csv_path, &csv))
         .map_err(CampaignError::Tables)?;
-    let _ = std::fs::remove_file(dir.join(".lock"));
     if ran > 0 {
         let outside_s = (running_s - ticking_s).max(0.0);
         eprintln!(

@@ -17,6 +17,8 @@ pub mod supervisor;
 pub mod wire;
 
 mod frame;
+mod logs;
+mod readiness;
 
 pub use frame::Frame;
 pub use pool::{Pool, RunError, RunOptions, RunOutcome, run};

@@ -13,11 +13,12 @@ use iceoryx2::port::notifier::Notifier;
 use iceoryx2::prelude::EventId;
 use swarm_protocol::services::{
     AllServices, ConfigPublisher, DeathsPublisher, FRAME_BUFFER, FailuresPublisher,
-    FrameSubscriber, Ipc, control, deaths_event_id, radar_ready_id, world_ready_id,
+    FrameSubscriber, Ipc, control, deaths_event_id,
 };
 use swarm_protocol::{DeathNotice, Domain, DomainError, RunTag, ServiceError, Services};
 use swarm_results::{ResultsError, Summary, TickSink};
 
+use crate::readiness::Readiness;
 use crate::scenario::{Agent, Scenario};
 use crate::score::Scorer;
 use crate::supervisor::{Death, Role, Supervisor, describe};
@@ -78,10 +79,30 @@ pub enum RunError {
         after: Duration,
         missing: Vec<String>,
     },
-    #[error("{death} at tick {tick}; the run was stopped")]
-    ProcessDied { death: Death, tick: u64 },
-    #[error("{death} before the run was ready; the run was stopped")]
-    DiedAtStart { death: Death },
+    #[error("could not start the run: cannot collect its processes' output: {0}")]
+    Logs(std::io::Error),
+    #[error("{death} at tick {tick}; the run was stopped{}", last_output(.output))]
+    ProcessDied {
+        death: Death,
+        tick: u64,
+        output: String,
+    },
+    /// The world or the radar ended before the run was ready.
+    #[error("{death} before the run was ready; the run was stopped{}", last_output(.output))]
+    DiedAtStart { death: Death, output: String },
+    /// A robot's program ended by itself before it was ready (a wrong
+    /// program, a crash at connect, a refused protocol): a start failure,
+    /// not a robot lost in the run.
+    #[error(
+        "could not start the run: {death} before it was ready{}{}",
+        program.as_ref().map(|p| format!(" (its program: {})", p.display())).unwrap_or_default(),
+        last_output(.output)
+    )]
+    FailedAtStart {
+        death: Death,
+        program: Option<PathBuf>,
+        output: String,
+    },
     #[error("no progress for {seconds:.1} s at tick {tick}; the run was stopped")]
     Stalled { tick: u64, seconds: f64 },
     #[error("interrupted at tick {tick}; the run was stopped and cleaned up")]
@@ -89,6 +110,20 @@ pub enum RunError {
     #[error(transparent)]
     Output(#[from] ResultsError),
 }
+
+/// A process's last output, for an error message; nothing if it said
+/// nothing.
+fn last_output(output: &str) -> String {
+    let lines: Vec<&str> = output.lines().filter(|l| !l.trim().is_empty()).collect();
+    if lines.is_empty() {
+        return String::new();
+    }
+    let shown = &lines[lines.len().saturating_sub(12)..];
+    format!("; its last output:\n    {}", shown.join("\n    "))
+}
+
+/// How long a process that just ended may take to deliver its last output.
+const OUTPUT_GRACE: Duration = Duration::from_millis(300);
 
 fn publish_err(
     what: &'static str,
@@ -172,8 +207,9 @@ impl Pool {
             options.domain_base.as_deref(),
             options.domain_tag.as_deref(),
         )?;
+        raise_descriptor_limit();
         let mut resources = Resources {
-            supervisor: Supervisor::new(),
+            supervisor: Supervisor::new().map_err(RunError::Logs)?,
             domain,
         };
         let domain = resources.domain.clone();
@@ -196,6 +232,7 @@ impl Pool {
             &mut resources.supervisor,
             &ready,
             robots,
+            agents,
             options,
             interrupted,
         )?;
@@ -258,6 +295,10 @@ impl Pool {
         for &id in how_died.keys() {
             self.report_death(run, id)?;
         }
+        // No progress is a stall only beyond the longest a tick may wait
+        // for a silent robot.
+        let stall_timeout = options.stall_timeout
+            + Duration::from_millis(u64::from(scenario.clock.robot_timeout_ms));
         let mut last_progress = Instant::now();
         loop {
             let mut progressed = false;
@@ -297,7 +338,15 @@ impl Pool {
             for death in self.resources.supervisor.poll() {
                 let Role::Robot(id) = death.role else {
                     // The world or the radar: the run cannot go on.
-                    return Err(RunError::ProcessDied { death, tick });
+                    let output = self
+                        .resources
+                        .supervisor
+                        .output_tail(death.role, OUTPUT_GRACE);
+                    return Err(RunError::ProcessDied {
+                        death,
+                        tick,
+                        output,
+                    });
                 };
                 if destroyed[id as usize - 1] {
                     continue;
@@ -312,7 +361,7 @@ impl Pool {
             }
             if progressed {
                 last_progress = Instant::now();
-            } else if last_progress.elapsed() > options.stall_timeout {
+            } else if last_progress.elapsed() > stall_timeout {
                 return Err(RunError::Stalled {
                     tick,
                     seconds: last_progress.elapsed().as_secs_f64(),
@@ -455,64 +504,72 @@ fn spawn_all(
     Ok(())
 }
 
+/// Waits until every process has said it is ready. A robot killed
+/// before (SIGKILL: someone else did it) is destroyed at the first tick; a
+/// robot whose program ended by itself before it was ready, or the world or
+/// the radar ending, is a start failure. Returns how the dead robots died.
 fn wait_until_ready(
     supervisor: &mut Supervisor,
     ready: &Listener<Ipc>,
     robots: u32,
+    agents: &[Agent],
     options: &RunOptions,
     interrupted: &AtomicBool,
 ) -> Result<BTreeMap<u32, String>, RunError> {
-    let mut expected = robots as usize + 2;
-    // Robots that die before the start are destroyed at the first tick;
-    // the world or the radar dying ends the start.
+    let mut readiness = Readiness::new(robots);
     let mut died = BTreeMap::new();
-    let mut seen = vec![false; radar_ready_id(robots) + 1];
-    let mut count = 0;
     let deadline = Instant::now() + options.startup_timeout;
-    while count < expected {
+    while !readiness.complete() {
         let _ = ready.timed_wait(
-            |a| {
-                let id = a.id.as_value();
-                if (1..=radar_ready_id(robots)).contains(&id) && !seen[id] {
-                    seen[id] = true;
-                    count += 1;
-                }
-            },
+            |a| readiness.ready(a.id.as_value()),
             Duration::from_millis(5),
         );
         for death in supervisor.poll() {
+            let output = || supervisor.output_tail(death.role, OUTPUT_GRACE);
             match death.role {
-                Role::Robot(id) => {
+                Role::Robot(id) if readiness.is_ready(id) || death.was_killed() => {
                     died.insert(id, describe(death.status));
-                    if !seen[id as usize] {
-                        expected -= 1;
-                    } else {
-                        count -= 1;
-                        expected -= 1;
-                    }
+                    readiness.died(id);
                 }
-                _ => return Err(RunError::DiedAtStart { death }),
+                Role::Robot(id) => {
+                    let program = agents
+                        .iter()
+                        .find(|a| a.id == id)
+                        .map(|a| a.program.clone());
+                    let output = output();
+                    return Err(RunError::FailedAtStart {
+                        death,
+                        program,
+                        output,
+                    });
+                }
+                _ => {
+                    let output = output();
+                    return Err(RunError::DiedAtStart { death, output });
+                }
             }
         }
         if interrupted.load(Ordering::Relaxed) {
             return Err(RunError::Interrupted { tick: 0 });
         }
         if Instant::now() > deadline {
-            let mut missing: Vec<String> = (1..=robots)
-                .filter(|id| !seen[*id as usize] && !died.contains_key(id))
-                .map(|id| format!("robot-agent {id}"))
-                .collect();
-            if !seen[world_ready_id(robots)] {
-                missing.push("world-server".into());
-            }
-            if !seen[radar_ready_id(robots)] {
-                missing.push("radar-emulator".into());
-            }
             return Err(RunError::NotReady {
                 after: options.startup_timeout,
-                missing,
+                missing: readiness.missing(),
             });
         }
     }
     Ok(died)
+}
+
+/// Every child and every pipe to it is a descriptor of the orchestrator
+/// (and iceoryx2 holds several per service): lift the soft limit to the
+/// hard one, which needs no privilege.
+fn raise_descriptor_limit() {
+    use rustix::process::{Resource, getrlimit, setrlimit};
+    let mut limit = getrlimit(Resource::Nofile);
+    if limit.current < limit.maximum {
+        limit.current = limit.maximum;
+        let _ = setrlimit(Resource::Nofile, limit);
+    }
 }

@@ -1,10 +1,15 @@
-//! Spawns a run's processes and makes sure none outlives it.
+//! Spawns a run's processes and makes sure none outlives it, nor anything
+//! they started.
 //!
-//! The nextest way: every child in its own process group (a Ctrl-C at the
-//! terminal reaches only the orchestrator, which then stops the run in
-//! order), a parent-death signal (if the orchestrator itself is SIGKILLed,
-//! the kernel kills its children), and on the way out SIGTERM, a grace
-//! period, SIGKILL, and always a reap.
+//! The nextest way: every child leads a process group of its own (a Ctrl-C
+//! at the terminal reaches only the orchestrator, which then stops the run
+//! in order), dies with the orchestrator (a parent-death signal, checked
+//! against a parent that died before it was set), and on the way out gets
+//! SIGTERM, a grace period, SIGKILL, and always a reap. Signals go to the
+//! whole group, so a program that forks (a launch script, a helper) takes
+//! its children with it; a child that ended is left a zombie until its
+//! group has been killed, so that its pid, and with it its group's id,
+//! cannot be reused by another process meanwhile.
 
 use std::fmt;
 use std::os::unix::process::{CommandExt, ExitStatusExt};
@@ -12,7 +17,9 @@ use std::path::Path;
 use std::process::{Child, Command, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
 
-use rustix::process::{Pid, Signal};
+use rustix::process::{Pid, Signal, WaitId, WaitIdOptions};
+
+use crate::logs::Logs;
 
 /// Which process of the run a child is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
@@ -74,6 +81,14 @@ pub struct Death {
     pub status: ExitStatus,
 }
 
+impl Death {
+    /// Whether it was SIGKILLed: by someone else, since a process cannot
+    /// fail that way by itself.
+    pub fn was_killed(&self) -> bool {
+        self.status.signal() == Some(9)
+    }
+}
+
 impl fmt::Display for Death {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(
@@ -93,19 +108,21 @@ struct Supervised {
 }
 
 /// The children of one run.
-#[derive(Default)]
 pub struct Supervisor {
     children: Vec<Supervised>,
+    logs: Logs,
 }
 
 impl Supervisor {
-    pub fn new() -> Self {
-        Self::default()
+    pub fn new() -> std::io::Result<Self> {
+        Ok(Self {
+            children: Vec::new(),
+            logs: Logs::new()?,
+        })
     }
 
     /// Starts `executable` as `role`: argv[0] is the role's program name, so
-    /// `ps` shows `robot-agent --id 3 ...`. stdout is discarded (children
-    /// log to stderr, which is inherited).
+    /// `ps` shows `robot-agent --id 3 ...`.
     pub fn spawn(
         &mut self,
         role: Role,
@@ -115,7 +132,8 @@ impl Supervisor {
         self.spawn_named(role, executable, role.program_name(), args)
     }
 
-    /// [`spawn`](Self::spawn) with another argv[0].
+    /// [`spawn`](Self::spawn) with another argv[0]. The child's stdout and
+    /// stderr go to the run's [`Logs`].
     pub fn spawn_named(
         &mut self,
         role: Role,
@@ -123,19 +141,28 @@ impl Supervisor {
         arg0: &str,
         args: &[String],
     ) -> std::io::Result<u32> {
-        mark_descriptors_close_on_exec();
+        let output = self.logs.watch(role)?;
+        let parent = rustix::process::getpid();
         let mut command = Command::new(executable);
         command
             .arg0(arg0)
             .args(args)
             .stdin(Stdio::null())
-            .stdout(Stdio::null())
+            .stdout(Stdio::from(output.try_clone()?))
+            .stderr(Stdio::from(output))
             .process_group(0);
-        // SAFETY: the closure only makes one async-signal-safe system call.
+        // SAFETY: the closure makes only async-signal-safe system calls and
+        // allocates nothing.
         unsafe {
-            command.pre_exec(|| {
-                rustix::process::set_parent_process_death_signal(Some(Signal::KILL))
-                    .map_err(std::io::Error::from)
+            command.pre_exec(move || {
+                rustix::process::set_parent_process_death_signal(Some(Signal::KILL))?;
+                // A parent that died before the signal was set would leave
+                // this child an orphan: it had better not start at all.
+                if rustix::process::getppid() != Some(parent) {
+                    return Err(std::io::Error::from_raw_os_error(libc::ESRCH));
+                }
+                mark_descriptors_close_on_exec();
+                Ok(())
             });
         }
         let child = command.spawn()?;
@@ -165,14 +192,21 @@ impl Supervisor {
             .collect()
     }
 
+    /// The last output of `role`, waiting up to `wait` for the rest of it.
+    pub fn output_tail(&self, role: Role, wait: Duration) -> String {
+        self.logs.tail(role, wait)
+    }
+
     /// Reaps whatever has ended since the last call; returns those deaths.
+    /// What each ended child started (its process group) is killed first.
     pub fn poll(&mut self) -> Vec<Death> {
         let mut deaths = Vec::new();
         for c in &mut self.children {
-            if c.status.is_some() {
+            if c.status.is_some() || !has_ended(&c.child) {
                 continue;
             }
-            if let Ok(Some(status)) = c.child.try_wait() {
+            signal_group(&c.child, Signal::KILL);
+            if let Ok(status) = c.child.wait() {
                 c.status = Some(status);
                 deaths.push(Death {
                     role: c.role,
@@ -184,14 +218,12 @@ impl Supervisor {
         deaths
     }
 
-    /// Sends SIGKILL to the child `role` if it is still running.
+    /// Sends SIGKILL to the child `role` and its group if it is still
+    /// running.
     pub fn kill(&mut self, role: Role) {
         for c in &self.children {
-            if c.role == role
-                && c.status.is_none()
-                && let Some(pid) = Pid::from_raw(c.child.id() as i32)
-            {
-                let _ = rustix::process::kill_process(pid, Signal::KILL);
+            if c.role == role && c.status.is_none() {
+                signal_group(&c.child, Signal::KILL);
             }
         }
     }
@@ -212,8 +244,9 @@ impl Supervisor {
         }
     }
 
-    /// Ends every child still running: SIGTERM, up to `grace` for them to
-    /// go, then SIGKILL, and reaps all. Never leaves an orphan or a zombie.
+    /// Ends every child still running, and what they started: SIGTERM to
+    /// their groups, up to `grace` for them to go, then SIGKILL, and reaps
+    /// all. Never leaves an orphan or a zombie.
     pub fn terminate_all(&mut self, grace: Duration) {
         self.signal_running(Signal::TERM);
         if !self.wait_all(grace) {
@@ -221,6 +254,7 @@ impl Supervisor {
         }
         for c in &mut self.children {
             if c.status.is_none() {
+                signal_group(&c.child, Signal::KILL);
                 c.status = c.child.wait().ok();
             }
         }
@@ -228,10 +262,8 @@ impl Supervisor {
 
     fn signal_running(&mut self, signal: Signal) {
         for c in &self.children {
-            if c.status.is_none()
-                && let Some(pid) = Pid::from_raw(c.child.id() as i32)
-            {
-                let _ = rustix::process::kill_process(pid, signal);
+            if c.status.is_none() {
+                signal_group(&c.child, signal);
             }
         }
     }
@@ -243,21 +275,54 @@ impl Drop for Supervisor {
     }
 }
 
-/// iceoryx2 opens its files without close-on-exec, so a child would inherit
-/// every descriptor of the orchestrator's node (thousands at large N). Mark
-/// them all before spawning.
-fn mark_descriptors_close_on_exec() {
-    let Ok(dir) = std::fs::read_dir("/proc/self/fd") else {
-        return;
+/// Whether `child` has ended, leaving it unreaped (a zombie keeps its pid,
+/// and so its group's id, from being reused until it is reaped).
+fn has_ended(child: &Child) -> bool {
+    let Some(pid) = Pid::from_raw(child.id() as i32) else {
+        return true;
     };
-    let fds: Vec<i32> = dir
-        .filter_map(Result::ok)
-        .filter_map(|e| e.file_name().to_str()?.parse().ok())
-        .filter(|fd| *fd > 2)
-        .collect();
-    for fd in fds {
-        // SAFETY: the descriptor is only borrowed for one fcntl; one that
-        // closed since the listing makes the call fail harmlessly.
+    let options = WaitIdOptions::EXITED | WaitIdOptions::NOHANG | WaitIdOptions::NOWAIT;
+    matches!(
+        rustix::process::waitid(WaitId::Pid(pid), options),
+        Ok(Some(_))
+    )
+}
+
+/// Sends `signal` to the process group `child` leads (every child leads
+/// its own); one whose group is already empty is not an error.
+fn signal_group(child: &Child, signal: Signal) {
+    if let Some(pid) = Pid::from_raw(child.id() as i32) {
+        let _ = rustix::process::kill_process_group(pid, signal);
+    }
+}
+
+/// iceoryx2 opens its files without close-on-exec, so a child would inherit
+/// every descriptor of the orchestrator's node (thousands at large N). In
+/// the child, between fork and exec, every descriptor above stderr is
+/// marked close-on-exec with one `close_range` call (Linux 5.11); on an
+/// older kernel, one by one up to the descriptor limit. Async-signal-safe:
+/// system calls only.
+fn mark_descriptors_close_on_exec() {
+    const CLOSE_RANGE_CLOEXEC: libc::c_uint = 1 << 2;
+    // SAFETY: a plain system call on this process's descriptor table.
+    let marked = unsafe {
+        libc::syscall(
+            libc::SYS_close_range,
+            3 as libc::c_uint,
+            libc::c_uint::MAX,
+            CLOSE_RANGE_CLOEXEC,
+        )
+    };
+    if marked == 0 {
+        return;
+    }
+    let limit = rustix::process::getrlimit(rustix::process::Resource::Nofile)
+        .current
+        .unwrap_or(65_536)
+        .min(65_536) as i32;
+    for fd in 3..limit {
+        // SAFETY: the descriptor is only borrowed for two fcntl calls; one
+        // that is not open makes them fail harmlessly.
         let borrowed = unsafe { rustix::fd::BorrowedFd::borrow_raw(fd) };
         if let Ok(flags) = rustix::io::fcntl_getfd(borrowed) {
             let _ = rustix::io::fcntl_setfd(borrowed, flags | rustix::io::FdFlags::CLOEXEC);
@@ -269,9 +334,22 @@ fn mark_descriptors_close_on_exec() {
 mod tests {
     use super::*;
 
+    fn running(pid: u32) -> bool {
+        rustix::process::test_kill_process(Pid::from_raw(pid as i32).unwrap()).is_ok()
+    }
+
+    /// Pids of live processes whose command line contains `needle`.
+    fn processes_with(needle: &str) -> Vec<u32> {
+        crate::procs::processes()
+            .into_iter()
+            .filter(|p| p.cmdline.contains(needle))
+            .map(|p| p.pid)
+            .collect()
+    }
+
     #[test]
     fn a_dead_child_is_reported_with_its_signal() {
-        let mut s = Supervisor::new();
+        let mut s = Supervisor::new().unwrap();
         let pid = s
             .spawn(Role::Robot(3), Path::new("/bin/sleep"), &["30".into()])
             .unwrap();
@@ -286,12 +364,13 @@ mod tests {
         };
         assert_eq!(deaths.len(), 1);
         assert_eq!(deaths[0].role, Role::Robot(3));
+        assert!(deaths[0].was_killed());
         assert!(deaths[0].to_string().contains("SIGKILL"), "{}", deaths[0]);
     }
 
     #[test]
     fn terminate_all_reaps_children_that_ignore_sigterm() {
-        let mut s = Supervisor::new();
+        let mut s = Supervisor::new().unwrap();
         let pid = s
             .spawn(
                 Role::World,
@@ -302,6 +381,86 @@ mod tests {
         s.terminate_all(Duration::from_millis(100));
         assert!(s.running().is_empty());
         // The pid is reaped: no such process any more.
-        assert!(rustix::process::test_kill_process(Pid::from_raw(pid as i32).unwrap()).is_err());
+        assert!(!running(pid));
+    }
+
+    #[test]
+    fn what_a_child_started_dies_with_it() {
+        // A launch script that leaves a helper behind and exits.
+        let marker = format!("1000.{}", std::process::id());
+        let mut s = Supervisor::new().unwrap();
+        s.spawn(
+            Role::Robot(1),
+            Path::new("/bin/sh"),
+            &[
+                "-c".into(),
+                format!("sleep {marker} & sleep {marker}2 & exit 3"),
+            ],
+        )
+        .unwrap();
+        let left = |m: &str| processes_with(&format!("sleep {m}"));
+        let deadline = Instant::now() + Duration::from_secs(10);
+        let mut deaths = Vec::new();
+        while deaths.is_empty() && Instant::now() < deadline {
+            deaths = s.poll();
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        assert_eq!(deaths.len(), 1, "the script ended");
+        assert!(deaths[0].to_string().contains("status 3"), "{}", deaths[0]);
+        let gone = (0..500).any(|_| {
+            std::thread::sleep(Duration::from_millis(10));
+            left(&marker).is_empty()
+        });
+        assert!(
+            gone,
+            "the script's helpers outlived it: {:?}",
+            left(&marker)
+        );
+    }
+
+    #[test]
+    fn terminate_all_ends_the_groups_of_running_children() {
+        let marker = format!("1001.{}", std::process::id());
+        let mut s = Supervisor::new().unwrap();
+        s.spawn(
+            Role::Radar,
+            Path::new("/bin/sh"),
+            &["-c".into(), format!("sleep {marker} & wait")],
+        )
+        .unwrap();
+        let started = (0..500).any(|_| {
+            std::thread::sleep(Duration::from_millis(10));
+            !processes_with(&format!("sleep {marker}")).is_empty()
+        });
+        assert!(started);
+        s.terminate_all(Duration::from_millis(200));
+        let gone = (0..500).any(|_| {
+            std::thread::sleep(Duration::from_millis(10));
+            processes_with(&format!("sleep {marker}")).is_empty()
+        });
+        assert!(gone, "a grandchild survived");
+    }
+
+    #[test]
+    fn a_childs_output_is_kept_and_its_descriptors_are_not_inherited() {
+        let mut s = Supervisor::new().unwrap();
+        // An open descriptor of the parent without close-on-exec.
+        let (_r, w) = rustix::pipe::pipe().unwrap();
+        let inherited = std::os::fd::AsRawFd::as_raw_fd(&w);
+        s.spawn(
+            Role::Robot(2),
+            Path::new("/bin/sh"),
+            &[
+                "-c".into(),
+                format!(
+                    "echo out; echo err >&2; ls /proc/self/fd | grep -qx {inherited} && echo leaked"
+                ),
+            ],
+        )
+        .unwrap();
+        assert!(s.wait_all(Duration::from_secs(10)));
+        let tail = s.output_tail(Role::Robot(2), Duration::from_secs(10));
+        assert!(tail.contains("out\n") && tail.contains("err\n"), "{tail:?}");
+        assert!(!tail.contains("leaked"), "{tail:?}");
     }
 }
