@@ -97,3 +97,57 @@ mod tests {
         assert!((std - 0.5).abs() < 0.01, "std {std}");
     }
 }
+
+/// Pinned values of every keyed stream: a dependency update (rand,
+/// rand_pcg, rand_distr) or an edit that changes one would change every
+/// result in RESULTS.md, and must not pass unnoticed.
+#[cfg(test)]
+mod golden {
+    use super::*;
+    use rand::RngExt;
+
+    #[test]
+    fn every_purpose_gives_its_pinned_numbers() {
+        let purposes = [
+            (Purpose::InitialPosition, 3, 0, 0),
+            (Purpose::ProcessNoise, 3, 0, 17),
+            (Purpose::RadarNoise, 3, 4, 17),
+            (Purpose::DetectionOrder, 3, 0, 17),
+            (Purpose::Victim, 1, 0, 17),
+            (Purpose::FailureTime, 2, 0, 0),
+        ];
+        let got: Vec<(u64, f64)> = purposes
+            .iter()
+            .map(|&(purpose, a, b, tick)| {
+                let mut rng = stream(1, purpose, a, b, tick);
+                (rng.random::<u64>(), rng.random::<f64>())
+            })
+            .collect();
+        let pinned: [(u64, f64); 6] = PINNED;
+        assert_eq!(got, pinned, "a keyed stream changed: {got:?}");
+    }
+
+    #[test]
+    fn gaussian_draws_are_pinned() {
+        let mut rng = stream(1, Purpose::ProcessNoise, 1, 0, 0);
+        let draws = [gaussian3(&mut rng, 0.05), gaussian3(&mut rng, 1.0)];
+        assert_eq!(draws, GAUSSIAN, "the normal draws changed: {draws:?}");
+    }
+
+    const PINNED: [(u64, f64); 6] = [
+        (12158547709241633248, 0.2681079052370754),
+        (17430329685109001542, 0.6971291547199568),
+        (11409010582674734022, 0.8222389159146366),
+        (2480380687653327545, 0.339318073189978),
+        (16048551626708283546, 0.5635904046618376),
+        (10718260202626686459, 0.5215597357229675),
+    ];
+    const GAUSSIAN: [[f64; 3]; 2] = [
+        [
+            -0.006103202164080397,
+            0.03556135670930787,
+            -0.01691367848651455,
+        ],
+        [-0.23857985887490052, -1.14392156768833, 1.0323750305287445],
+    ];
+}

@@ -8,6 +8,7 @@ pub mod bench;
 pub mod cli;
 pub mod commands;
 pub mod error;
+pub mod in_process;
 pub mod summary_text;
 
 pub use error::{CliError, exit_codes};

@@ -14,12 +14,13 @@ use swarm_protocol::services::{
     FrameSubscriber, Ipc, deaths_event_id,
 };
 use swarm_protocol::{
-    BodyState, CommandStatus, Detection, DetectionHeader, Domain, ForwardedCommand, RobotId,
-    RunStatus, SenseControl, ServiceError, Services, TickHeader,
+    BodyState, Command, Detection, DetectionHeader, Domain, ForwardedCommand, RobotId, RunStatus,
+    SenseControl, ServiceError, Services, TickHeader,
 };
 
 use swarm_model::Body;
 
+use crate::gather::Gathering;
 use crate::model::{RadarParams, detect};
 
 /// How long one wait for commands lasts before the radar looks again at
@@ -263,19 +264,11 @@ impl Radar {
         Ok(owed)
     }
 
-    /// Waits until every robot owed has answered for `tick`. Commands for
-    /// another tick are ignored: a late or confused robot cannot make the
-    /// world apply a stale decision.
-    fn gather(
-        &mut self,
-        tick: u64,
-        mut owed: Vec<bool>,
-    ) -> Result<Vec<ForwardedCommand>, RadarError> {
+    /// Waits until every robot owed has answered for `tick`, has died, or
+    /// has missed its deadline ([`Gathering`] keeps the books).
+    fn gather(&mut self, tick: u64, owed: Vec<bool>) -> Result<Vec<ForwardedCommand>, RadarError> {
         let n = self.links.len();
-        let mut commands = vec![ForwardedCommand::MISSING; n];
-        let mut extra = vec![0u32; n];
-        let mut wrong_tick = vec![0u32; n];
-        let mut remaining = owed.iter().filter(|o| **o).count();
+        let mut gathering = Gathering::new(self.run, tick, owed);
         let mut notified = Vec::with_capacity(n);
         let deadline = Instant::now() + self.robot_timeout;
         let deaths_id = deaths_event_id(n as u32);
@@ -287,25 +280,17 @@ impl Radar {
                 self.read_deaths()?;
                 look_at_deaths = false;
             }
-            for index in 0..n {
-                if self.dead[index] {
-                    commands[index] = ForwardedCommand::without_command(CommandStatus::Died);
-                    if owed[index] {
-                        owed[index] = false;
-                        remaining -= 1;
-                    }
-                }
+            for index in (0..n).filter(|&i| self.dead[i]) {
+                gathering.died(index);
             }
-            if remaining == 0 {
+            if gathering.is_complete() {
                 break;
             }
             let now = Instant::now();
             if now >= deadline {
                 // Past the deadline: the world destroys the silent ones and
                 // the orchestrator kills their processes.
-                for index in (0..n).filter(|i| owed[*i]) {
-                    commands[index] = ForwardedCommand::without_command(CommandStatus::TimedOut);
-                }
+                gathering.expire();
                 break;
             }
             notified.clear();
@@ -317,7 +302,7 @@ impl Radar {
                         if id == deaths_id {
                             look_at_deaths = true;
                         } else if (1..=n).contains(&id) {
-                            notified.push(id);
+                            notified.push(id - 1);
                         }
                     },
                     GATHER_POLL.min(deadline - now),
@@ -326,29 +311,17 @@ impl Radar {
             // After a quiet poll (or on the first pass, for answers that came
             // before we listened) look at every robot still owed.
             if woke == 0 || first {
-                notified.extend((1..=n).filter(|id| owed[id - 1]));
+                notified.extend(gathering.owed());
             }
             first = false;
-            for &id in &notified {
-                let index = id - 1;
-                if !owed[index] {
-                    continue;
-                }
-                let (command, wrong, duplicates) = self.latest_for(index, tick)?;
-                wrong_tick[index] += wrong;
-                extra[index] += duplicates;
-                if let Some(command) = command {
-                    commands[index] = command;
-                    owed[index] = false;
-                    remaining -= 1;
+            for &index in &notified {
+                if gathering.is_owed(index) {
+                    let sent = self.queued(index)?;
+                    gathering.answer(index, sent);
                 }
             }
         }
-        for (index, command) in commands.iter_mut().enumerate() {
-            command.wrong_tick = wrong_tick[index];
-            command.extra = extra[index];
-        }
-        Ok(commands)
+        Ok(gathering.finish())
     }
 
     /// Marks the robots the orchestrator reported dead in this run.
@@ -370,37 +343,17 @@ impl Radar {
         Ok(())
     }
 
-    /// The robot's command for this tick, if it sent one; how many commands
-    /// for another run or tick it sent; and how many more for this tick
-    /// than the one the protocol allows (a flood: the command service keeps
-    /// the newest few, so this counts at most that many per look).
-    fn latest_for(
-        &self,
-        index: usize,
-        tick: u64,
-    ) -> Result<(Option<ForwardedCommand>, u32, u32), RadarError> {
-        let mut found = None;
-        let mut wrong = 0;
-        let mut duplicates = 0;
+    /// Every command waiting in robot `index`'s queue, oldest first.
+    fn queued(&self, index: usize) -> Result<Vec<Command>, RadarError> {
+        let mut sent = Vec::new();
         while let Some(sample) = self.links[index]
             .commands
             .receive()
             .map_err(|e| failed("receiving a command", e))?
         {
-            let command = *sample.payload();
-            if command.run == self.run && command.tick == tick {
-                if found.is_some() {
-                    duplicates += 1;
-                }
-                found = Some(ForwardedCommand::received(
-                    command.velocity_km_s,
-                    command.next_range_km,
-                ));
-            } else {
-                wrong += 1;
-            }
+            sent.push(*sample.payload());
         }
-        Ok((found, wrong, duplicates))
+        Ok(sent)
     }
 
     fn forward(&self, tick: u64, commands: &[ForwardedCommand]) -> Result<(), RadarError> {

@@ -4,6 +4,7 @@
 
 mod campaigns;
 mod failures;
+mod golden;
 mod harness;
 mod lifecycle;
 mod plots;
