@@ -1,13 +1,15 @@
 //! The figures' files: SVG and PNG written (atomically, like every
-//! output), and the font PNG text is drawn with registered.
+//! output), and the font PNG text is drawn with loaded.
 
 use std::error::Error;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
+use ab_glyph::FontVec;
 use plotters::prelude::*;
 
-use super::{FONT, FONT_PATH, Figure, PlotError};
+use super::png_text::PngText;
+use super::{FONT_PATH, Figure, PlotError};
 
 /// Writes every figure as SVG, then (once the font is known to load) as PNG.
 pub(super) fn render(figures: &[Figure], out: &Path) -> Result<Vec<PathBuf>, PlotError> {
@@ -17,9 +19,9 @@ pub(super) fn render(figures: &[Figure], out: &Path) -> Result<Vec<PathBuf>, Plo
     for figure in figures {
         written.push(write_svg(figure, out)?);
     }
-    load_font()?;
+    let font = load_font()?;
     for figure in figures {
-        written.push(write_png(figure, out)?);
+        written.push(write_png(figure, font, out)?);
     }
     Ok(written)
 }
@@ -38,12 +40,13 @@ fn write_svg(figure: &Figure, out: &Path) -> Result<PathBuf, PlotError> {
     Ok(path)
 }
 
-fn write_png(figure: &Figure, out: &Path) -> Result<PathBuf, PlotError> {
+fn write_png(figure: &Figure, font: &FontVec, out: &Path) -> Result<PathBuf, PlotError> {
     let path = out.join(format!("{}.png", figure.stem()));
     let (width, height) = figure.size();
     let mut pixels = vec![0u8; 3 * width as usize * height as usize];
     {
-        let area = BitMapBackend::with_buffer(&mut pixels, (width, height)).into_drawing_area();
+        let backend = BitMapBackend::with_buffer(&mut pixels, (width, height));
+        let area = PngText { backend, font }.into_drawing_area();
         figure
             .draw(&area)
             .and_then(|()| Ok(area.present()?))
@@ -78,24 +81,22 @@ fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), PlotError> {
         .map_err(PlotError::Results)
 }
 
-/// Registers DejaVu Sans as [`FONT`], once per process.
-fn load_font() -> Result<(), PlotError> {
-    static LOADED: OnceLock<Result<(), String>> = OnceLock::new();
+/// Loads DejaVu Sans, once per process.
+pub(super) fn load_font() -> Result<&'static FontVec, PlotError> {
+    static LOADED: OnceLock<Result<FontVec, String>> = OnceLock::new();
     LOADED
-        .get_or_init(|| register_font_file(Path::new(FONT_PATH)))
-        .clone()
+        .get_or_init(|| read_font_file(Path::new(FONT_PATH)))
+        .as_ref()
         .map_err(|reason| PlotError::Font {
             path: FONT_PATH.into(),
-            reason,
+            reason: reason.clone(),
         })
 }
 
-/// Reads and registers a font file as [`FONT`], or says why it cannot.
-/// plotters keeps fonts as `'static` bytes, hence the leak.
-fn register_font_file(path: &Path) -> Result<(), String> {
+/// Reads a font file, or says why it cannot.
+fn read_font_file(path: &Path) -> Result<FontVec, String> {
     let bytes = std::fs::read(path).map_err(|e| e.to_string())?;
-    plotters::style::register_font(FONT, FontStyle::Normal, Box::leak(bytes.into_boxed_slice()))
-        .map_err(|_| "not a font file plotters can read".to_owned())
+    FontVec::try_from_vec(bytes).map_err(|_| "not a font file ab_glyph can read".to_owned())
 }
 
 /// Apart, because its backend traits' methods share names with the
@@ -222,7 +223,7 @@ mod tests {
     #[test]
     fn a_missing_or_bad_font_is_named() {
         let missing = Path::new("/no/such/folder/DejaVuSans.ttf");
-        let reason = register_font_file(missing).unwrap_err();
+        let reason = read_font_file(missing).unwrap_err();
         assert!(reason.contains("No such file"), "{reason}");
         let err = PlotError::Font {
             path: missing.to_path_buf(),
@@ -234,7 +235,7 @@ mod tests {
 
         let dir = TempDir::new("bad-font");
         dir.write("font.ttf", "not a font");
-        let reason = register_font_file(&dir.0.join("font.ttf")).unwrap_err();
+        let reason = read_font_file(&dir.0.join("font.ttf")).unwrap_err();
         assert!(reason.contains("not a font file"), "{reason}");
     }
 

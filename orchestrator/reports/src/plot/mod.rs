@@ -20,6 +20,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 mod campaign;
 mod files;
+mod png_text;
 mod run;
 
 use campaign::{Campaign, Metric, draw_campaign_panel};
@@ -28,7 +29,8 @@ use run::{Run, draw_connectivity, draw_final_positions, draw_final_ranges, draw_
 
 /// Debian's fonts-dejavu-core: the font PNG text is drawn with.
 pub const FONT_PATH: &str = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
-/// The family every text style names; registered from [`FONT_PATH`].
+/// The family every text style names: what SVG text asks the viewer for;
+/// PNG text is drawn from [`FONT_PATH`] whatever the family.
 const FONT: &str = "sans-serif";
 
 const SIZE_3D: (u32, u32) = (900, 700);
