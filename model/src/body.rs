@@ -119,6 +119,17 @@ impl Corrections {
     }
 }
 
+/// How punctual one robot's commands were, counted over a run (realtime
+/// mode; in lockstep nothing is ever late).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Lateness {
+    /// Ticks whose command was not in by the tick's cutoff: the late
+    /// policy was applied.
+    pub missed: u32,
+    /// Commands that arrived after their tick had been applied, discarded.
+    pub late: u32,
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -7,7 +7,8 @@
 //!   and the choice of the robots a scheduled failure destroys;
 //! - [`rendezvous_reached`] and [`horizon_ticks`]: when a run ends;
 //! - [`radar_energy`]: what a radar range costs;
-//! - [`ControllerKind`]: which controller a robot runs;
+//! - [`ControllerKind`]: which controller a robot runs, and [`delay`]: how
+//!   long its controller is made to take;
 //! - [`streams`]: the keyed random streams that keep a lockstep run
 //!   deterministic.
 //!
@@ -15,15 +16,19 @@
 //! and reports all take these definitions from here, so each rule is
 //! written once.
 
+pub mod delay;
 pub mod graph;
 pub mod sensing;
 pub mod streams;
 
 mod body;
+mod clock;
 mod controller;
 
-pub use body::{Body, Corrections, DeathCause};
+pub use body::{Body, Corrections, DeathCause, Lateness};
+pub use clock::{ClockMode, LatePolicy};
 pub use controller::{ControllerKind, UnknownController};
+pub use delay::{Delay, RandomDelay, Spend};
 pub use glam::DVec3;
 
 /// Robot ids are 1..=N, as in the paper; index = id − 1.

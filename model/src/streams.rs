@@ -29,6 +29,8 @@ pub enum Purpose {
     Victim = 5,
     /// When scheduled failure `a` (its index) happens, when given a window.
     FailureTime = 6,
+    /// Robot `a`'s injected controller delay at tick `tick`.
+    ControllerDelay = 7,
 }
 
 /// SplitMix64's finaliser: a bijective 64-bit mix.

@@ -55,6 +55,9 @@ pub fn recorder_for(path: &Path, scenario: &Scenario) -> Result<Box<dyn TickSink
 
 fn run_command(args: &RunArgs) -> Result<(), CliError> {
     let scenario = scenario::load(args.scenario.as_deref(), &args.sets, args.seed)?;
+    for warning in scenario.warnings() {
+        eprintln!("swarm: warning: {warning}");
+    }
     if let Some(dir) = &args.out {
         prepare_dir(dir).map_err(|source| CliError::Option {
             option: "--out",

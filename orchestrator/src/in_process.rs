@@ -7,7 +7,7 @@ use glam::DVec3;
 use radar_emulator::model::{RadarParams, detect};
 use robot_agent::agent::controller_of;
 use robot_agent::controllers::decide;
-use swarm_protocol::{BodyState, FailureSpec, ForwardedCommand, Placement, RunConfig, RunStatus};
+use swarm_protocol::{BodyState, FailureSpec, ForwardedCommand, RobotSetup, RunConfig, RunStatus};
 use world_server::server::params_of;
 use world_server::world::World;
 
@@ -24,7 +24,7 @@ pub struct SimulatedFrame {
 /// the world's step.
 pub fn simulate(
     config: &RunConfig,
-    placements: &[Placement],
+    placements: &[RobotSetup],
     failures: &[FailureSpec],
 ) -> Vec<SimulatedFrame> {
     let mut world = World::new(params_of(config, placements));

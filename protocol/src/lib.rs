@@ -14,24 +14,25 @@ pub mod process_args;
 pub mod radar_to_agent;
 pub mod radar_to_world;
 pub mod services;
+pub mod wait;
 pub mod world_to_all;
 
 pub use agent_to_radar::Command;
 pub use domain::{Domain, DomainError};
 pub use orchestrator_to_all::{
-    DeathNotice, FailureKind, FailureSpec, Placement, RunConfig, RunTag,
+    DeathNotice, DelaySpec, FailureKind, FailureSpec, RobotSetup, RunConfig, RunTag,
 };
 pub use process_args::ProcessArgs;
 pub use radar_to_agent::{Detection, DetectionHeader, SenseControl};
 pub use radar_to_world::{CommandStatus, ForwardedCommand, TickHeader};
 pub use services::{ServiceError, Services};
-pub use world_to_all::{BodyState, FrameHeader, RunStatus};
+pub use world_to_all::{BodyState, FrameHeader, Latency, RunStatus};
 
 /// Bumped whenever a payload's layout or meaning changes. Every service is
 /// created with this version as an attribute and opened only by processes
 /// that require the same one, so mismatched binaries fail at connect time
 /// instead of misreading shared memory.
-pub const PROTOCOL_VERSION: u32 = 3;
+pub const PROTOCOL_VERSION: u32 = 4;
 
 /// A 3D vector as it travels in shared memory (km or km/s).
 pub type Vec3 = [f64; 3];

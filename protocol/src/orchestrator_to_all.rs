@@ -7,11 +7,12 @@
 
 use iceoryx2::prelude::*;
 
-use swarm_model::ControllerKind;
+use swarm_model::{ClockMode, ControllerKind, Delay, LatePolicy, RandomDelay, Spend};
 
 use crate::Vec3;
 
-/// Header of a run-config sample; the payload is the `[[robot]]` placements.
+/// Header of a run-config sample; the payload is one [`RobotSetup`] per
+/// robot.
 #[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
 #[repr(C)]
 #[type_name("swarm::RunConfig")]
@@ -43,23 +44,128 @@ pub struct RunConfig {
     /// A robot that has not answered this long after its detections were
     /// sent is destroyed.
     pub robot_timeout_ms: u32,
+    /// A [`ClockMode`] code.
+    pub clock_mode: u32,
+    /// A [`LatePolicy`] code (realtime).
+    pub late_policy: u32,
     pub _reserved: u32,
+    /// Simulated seconds per wall-clock second (realtime).
+    pub time_scale: f64,
 }
 
 impl RunConfig {
     pub fn controller(&self) -> Option<ControllerKind> {
         ControllerKind::from_code(self.controller)
     }
+
+    pub fn clock_mode(&self) -> Option<ClockMode> {
+        ClockMode::from_code(self.clock_mode)
+    }
+
+    pub fn late_policy(&self) -> Option<LatePolicy> {
+        LatePolicy::from_code(self.late_policy)
+    }
+
+    /// The wall-clock period of a tick in realtime mode (ns).
+    pub fn tick_period_ns(&self) -> u64 {
+        (self.dt_s / self.time_scale * 1e9).round() as u64
+    }
 }
 
-/// A robot placed by hand.
-#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+/// One robot's setup for a run: the payload of the run-config sample has
+/// one per robot, index = id − 1.
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
 #[repr(C)]
-#[type_name("swarm::Placement")]
-pub struct Placement {
+#[type_name("swarm::RobotSetup")]
+pub struct RobotSetup {
+    /// Where the robot starts, when `placed` (else drawn from the seed).
     pub position_km: Vec3,
     pub id: u32,
-    pub _reserved: u32,
+    /// 1: placed by hand at `position_km`.
+    pub placed: u32,
+    /// Its injected controller delay.
+    pub delay: DelaySpec,
+}
+
+/// An injected controller delay as it travels (see `swarm_model::Delay`):
+/// fixed + random + a rare spike, in ms, from tick `from_tick` on.
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[repr(C)]
+#[type_name("swarm::DelaySpec")]
+pub struct DelaySpec {
+    pub fixed_ms: f64,
+    /// Normal and exponential: the mean.
+    pub mean_ms: f64,
+    /// Normal: the standard deviation.
+    pub std_ms: f64,
+    /// Log-normal: the median.
+    pub median_ms: f64,
+    /// Log-normal: the shape.
+    pub sigma: f64,
+    pub spike_probability: f64,
+    pub spike_ms: f64,
+    pub from_tick: u64,
+    /// 0 none, 1 normal, 2 log-normal, 3 exponential.
+    pub distribution: u32,
+    /// 0 sleep, 1 busy.
+    pub spend: u32,
+}
+
+impl DelaySpec {
+    pub fn from_delay(d: &Delay) -> Self {
+        let (distribution, mean_ms, std_ms, median_ms, sigma) = match d.random {
+            RandomDelay::None => (0, 0.0, 0.0, 0.0, 0.0),
+            RandomDelay::Normal { mean_ms, std_ms } => (1, mean_ms, std_ms, 0.0, 0.0),
+            RandomDelay::LogNormal { median_ms, sigma } => (2, 0.0, 0.0, median_ms, sigma),
+            RandomDelay::Exponential { mean_ms } => (3, mean_ms, 0.0, 0.0, 0.0),
+        };
+        Self {
+            fixed_ms: d.fixed_ms,
+            mean_ms,
+            std_ms,
+            median_ms,
+            sigma,
+            spike_probability: d.spike_probability,
+            spike_ms: d.spike_ms,
+            from_tick: d.from_tick,
+            distribution,
+            spend: match d.spend {
+                Spend::Sleep => 0,
+                Spend::Busy => 1,
+            },
+        }
+    }
+
+    /// The delay this spec carries; an unknown distribution is no random
+    /// part, an unknown way to spend it is sleeping.
+    pub fn delay(&self) -> Delay {
+        let random = match self.distribution {
+            1 => RandomDelay::Normal {
+                mean_ms: self.mean_ms,
+                std_ms: self.std_ms,
+            },
+            2 => RandomDelay::LogNormal {
+                median_ms: self.median_ms,
+                sigma: self.sigma,
+            },
+            3 => RandomDelay::Exponential {
+                mean_ms: self.mean_ms,
+            },
+            _ => RandomDelay::None,
+        };
+        Delay {
+            fixed_ms: self.fixed_ms,
+            random,
+            spike_probability: self.spike_probability,
+            spike_ms: self.spike_ms,
+            from_tick: self.from_tick,
+            spend: if self.spend == 1 {
+                Spend::Busy
+            } else {
+                Spend::Sleep
+            },
+        }
+    }
 }
 
 /// What a scheduled failure kills.

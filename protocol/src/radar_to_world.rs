@@ -15,6 +15,10 @@ use crate::Vec3;
 pub struct TickHeader {
     pub run: u64,
     pub tick: u64,
+    /// Commands the radar found only by looking at every robot after a
+    /// quiet wait, with no wake-up announcing them.
+    pub fallback_found: u32,
+    pub _reserved: u32,
 }
 
 /// Whether the radar got a command for this tick from the robot.
@@ -29,6 +33,9 @@ pub enum CommandStatus {
     /// The robot did not answer within `robot_timeout_ms`: destroy it (the
     /// orchestrator then kills its process).
     TimedOut = 3,
+    /// Realtime: no command by the tick's cutoff; the world applies the
+    /// late policy.
+    Late = 4,
 }
 
 /// A robot's command as the radar received it: unvalidated; the world
@@ -45,7 +52,13 @@ pub struct ForwardedCommand {
     pub wrong_tick: u32,
     /// Commands for this tick beyond the first (a flooding robot).
     pub extra: u32,
-    pub _reserved: u32,
+    /// Commands for an earlier tick, which that tick missed, received now
+    /// (late), ignored.
+    pub late: u32,
+    /// From detections published to this command received (µs; 0: none).
+    pub latency_us: u32,
+    /// The largest latency of the late ones (µs; 0: none).
+    pub late_latency_us: u32,
 }
 
 impl ForwardedCommand {
@@ -59,7 +72,9 @@ impl ForwardedCommand {
             status: status as u32,
             wrong_tick: 0,
             extra: 0,
-            _reserved: 0,
+            late: 0,
+            latency_us: 0,
+            late_latency_us: 0,
         }
     }
 
@@ -81,6 +96,7 @@ impl ForwardedCommand {
             1 => Some(CommandStatus::Missing),
             2 => Some(CommandStatus::Died),
             3 => Some(CommandStatus::TimedOut),
+            4 => Some(CommandStatus::Late),
             _ => None,
         }
     }

@@ -27,7 +27,7 @@ use iceoryx2::service::port_factory::{event, publish_subscribe};
 
 use crate::{
     BodyState, Command, DeathNotice, Detection, DetectionHeader, FailureSpec, ForwardedCommand,
-    FrameHeader, PROTOCOL_VERSION, Placement, RobotId, RunConfig, RunTag, TickHeader,
+    FrameHeader, PROTOCOL_VERSION, RobotId, RobotSetup, RunConfig, RunTag, TickHeader,
 };
 
 /// The service type of every port: inter-process, shared memory.
@@ -41,8 +41,8 @@ pub type DetectionPublisher = Publisher<Ipc, [Detection], DetectionHeader>;
 pub type DetectionSubscriber = Subscriber<Ipc, [Detection], DetectionHeader>;
 pub type CommandPublisher = Publisher<Ipc, Command, ()>;
 pub type CommandSubscriber = Subscriber<Ipc, Command, ()>;
-pub type ConfigPublisher = Publisher<Ipc, [Placement], RunConfig>;
-pub type ConfigSubscriber = Subscriber<Ipc, [Placement], RunConfig>;
+pub type ConfigPublisher = Publisher<Ipc, [RobotSetup], RunConfig>;
+pub type ConfigSubscriber = Subscriber<Ipc, [RobotSetup], RunConfig>;
 pub type FailuresPublisher = Publisher<Ipc, [FailureSpec], RunTag>;
 pub type FailuresSubscriber = Subscriber<Ipc, [FailureSpec], RunTag>;
 pub type DeathsPublisher = Publisher<Ipc, DeathNotice, ()>;
@@ -238,7 +238,7 @@ impl Service {
             // frames: the orchestrator records every tick.
             Self::Frame => pubsub(4, FRAME_BUFFER, 2, n, false),
             Self::Commands => pubsub(2, 2, 2, n, true),
-            // Sized for a placement of every robot.
+            // One setup per robot.
             Self::Config => pubsub(n + 2, 2, 2, n.max(1), true),
             Self::Failures => pubsub(2, 2, 2, MAX_FAILURES, true),
             Self::Deaths => pubsub(2, n.max(1), n.max(1), 1, true),
@@ -477,7 +477,7 @@ impl Services {
                     self.pubsub_slice::<ForwardedCommand, TickHeader>(service)?,
                 )),
                 Service::Config => pubsub.push(Box::new(
-                    self.pubsub_slice::<Placement, RunConfig>(service)?,
+                    self.pubsub_slice::<RobotSetup, RunConfig>(service)?,
                 )),
                 Service::Failures => {
                     pubsub.push(Box::new(self.pubsub_slice::<FailureSpec, RunTag>(service)?))
@@ -658,12 +658,14 @@ mod tests {
     use super::*;
     use core::mem::{align_of, size_of};
 
+    use crate::DelaySpec;
+
     // The layouts are part of the protocol: a change here must bump
     // PROTOCOL_VERSION.
     #[test]
     fn payload_layouts_are_fixed() {
         assert_eq!((size_of::<Command>(), align_of::<Command>()), (48, 8));
-        assert_eq!((size_of::<RunConfig>(), align_of::<RunConfig>()), (128, 8));
+        assert_eq!((size_of::<RunConfig>(), align_of::<RunConfig>()), (144, 8));
         assert_eq!(
             (size_of::<FailureSpec>(), align_of::<FailureSpec>()),
             (24, 8)
@@ -672,25 +674,29 @@ mod tests {
             (size_of::<DeathNotice>(), align_of::<DeathNotice>()),
             (16, 8)
         );
-        assert_eq!((size_of::<Placement>(), align_of::<Placement>()), (32, 8));
+        assert_eq!(
+            (size_of::<RobotSetup>(), align_of::<RobotSetup>()),
+            (104, 8)
+        );
+        assert_eq!((size_of::<DelaySpec>(), align_of::<DelaySpec>()), (72, 8));
         assert_eq!((size_of::<Detection>(), align_of::<Detection>()), (24, 8));
         assert_eq!(
             (size_of::<DetectionHeader>(), align_of::<DetectionHeader>()),
             (32, 8)
         );
-        assert_eq!((size_of::<TickHeader>(), align_of::<TickHeader>()), (16, 8));
+        assert_eq!((size_of::<TickHeader>(), align_of::<TickHeader>()), (24, 8));
         assert_eq!(
             (
                 size_of::<ForwardedCommand>(),
                 align_of::<ForwardedCommand>()
             ),
-            (48, 8)
+            (56, 8)
         );
         assert_eq!(
             (size_of::<FrameHeader>(), align_of::<FrameHeader>()),
-            (40, 8)
+            (64, 8)
         );
-        assert_eq!((size_of::<BodyState>(), align_of::<BodyState>()), (64, 8));
+        assert_eq!((size_of::<BodyState>(), align_of::<BodyState>()), (80, 8));
     }
 
     #[test]

@@ -2,7 +2,7 @@
 //! tick. No robot process ever opens this service.
 
 use iceoryx2::prelude::*;
-use swarm_model::{Body, Corrections, DVec3, DeathCause};
+use swarm_model::{Body, Corrections, DVec3, DeathCause, Lateness};
 
 use crate::Vec3;
 
@@ -49,13 +49,25 @@ pub struct FrameHeader {
     /// CLOCK_MONOTONIC when the world published the frame (ns): for latency
     /// figures only, never for results.
     pub published_ns: u64,
+    /// When the frame was due (CLOCK_MONOTONIC ns): in realtime, start +
+    /// tick·dt/time_scale; in lockstep, the moment it was ready.
+    pub scheduled_ns: u64,
+    /// Realtime: when the radar must hand the world this tick's commands
+    /// (CLOCK_MONOTONIC ns); 0 in lockstep (wait for every live robot).
+    pub commands_due_ns: u64,
     /// A [`RunStatus`] as u32.
     pub status: u32,
     pub robots: u32,
     /// Scheduled cut-vertex kills at this tick that found no cut vertex
     /// (and killed nobody).
     pub no_cut_vertex: u32,
-    pub _reserved: u32,
+    /// 1: the world was not ready before the frame was due (realtime).
+    pub overrun: u32,
+    /// Commands of the last tick the radar found only by looking at every
+    /// robot after a quiet wait, with no wake-up announcing them.
+    pub fallback_found: u32,
+    /// 1: the world ticks under SCHED_FIFO.
+    pub realtime_priority: u32,
 }
 
 impl FrameHeader {
@@ -87,12 +99,29 @@ pub struct BodyState {
     pub flood_commands: u32,
     /// Why the robot is dead: a [`DeathCause`] code (0 while alive).
     pub death_cause: u32,
+    /// Ticks whose command missed its cutoff (realtime), the late policy
+    /// applied instead.
+    pub missed_ticks: u32,
+    /// Commands that arrived after their tick was applied, ignored.
+    pub late_commands: u32,
+    /// From detections published to the command received by the radar, of
+    /// the command applied at the last step (µs; 0: none).
+    pub latency_us: u32,
+    /// The same for the late commands the radar received during the last
+    /// tick, the largest (µs; 0: none).
+    pub late_latency_us: u32,
     pub _reserved: u32,
 }
 
 impl BodyState {
-    /// The frame entry of a robot's true state and its corrected commands.
-    pub fn new(body: &Body, corrections: &Corrections) -> Self {
+    /// The frame entry of a robot's true state, its corrected commands,
+    /// how punctual they were and the latencies of the last tick.
+    pub fn new(
+        body: &Body,
+        corrections: &Corrections,
+        lateness: &Lateness,
+        latency: Latency,
+    ) -> Self {
         Self {
             position_km: body.position.to_array(),
             range_km: body.range_km,
@@ -103,6 +132,10 @@ impl BodyState {
             wrong_tick_commands: corrections.wrong_tick,
             flood_commands: corrections.flood,
             death_cause: body.death.map_or(0, DeathCause::code),
+            missed_ticks: lateness.missed,
+            late_commands: lateness.late,
+            latency_us: latency.applied_us,
+            late_latency_us: latency.late_us,
             _reserved: 0,
         }
     }
@@ -122,6 +155,20 @@ impl BodyState {
         }
     }
 
+    pub fn lateness(&self) -> Lateness {
+        Lateness {
+            missed: self.missed_ticks,
+            late: self.late_commands,
+        }
+    }
+
+    pub fn latency(&self) -> Latency {
+        Latency {
+            applied_us: self.latency_us,
+            late_us: self.late_latency_us,
+        }
+    }
+
     pub fn corrections(&self) -> Corrections {
         Corrections {
             nonfinite: self.nonfinite_commands,
@@ -131,6 +178,15 @@ impl BodyState {
             flood: self.flood_commands,
         }
     }
+}
+
+/// The latencies of one robot's commands at one tick (µs; 0: none).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Latency {
+    /// Of the command applied.
+    pub applied_us: u32,
+    /// The largest of the late commands received.
+    pub late_us: u32,
 }
 
 /// CLOCK_MONOTONIC now, in ns: one clock shared by every process of the

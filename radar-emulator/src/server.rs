@@ -20,7 +20,11 @@ use swarm_protocol::{
 
 use swarm_model::Body;
 
-use crate::gather::Gathering;
+use swarm_model::ClockMode;
+use swarm_protocol::wait::wait;
+use swarm_protocol::world_to_all::monotonic_ns;
+
+use crate::gather::{Gathering, Ledger};
 use crate::model::{RadarParams, detect};
 
 /// How long one wait for commands lasts before the radar looks again at
@@ -68,6 +72,11 @@ struct Radar {
     run: u64,
     params: RadarParams,
     robot_timeout: Duration,
+    /// How long a wait for commands lasts before the radar looks at every
+    /// robot still owed (shorter in realtime: a tick is short).
+    poll: Duration,
+    /// What the radar remembers of each robot across the run's ticks.
+    ledger: Ledger,
     /// Robots whose processes died in this run (the orchestrator said so).
     dead: Vec<bool>,
     configs: ConfigSubscriber,
@@ -102,6 +111,8 @@ pub fn run(domain: &Domain, robots: u32) -> Result<u64, RadarError> {
             noise_km: 0.0,
         },
         robot_timeout: Duration::from_secs(1),
+        poll: GATHER_POLL,
+        ledger: Ledger::new(robots as usize),
         dead: vec![false; robots as usize],
         configs: services.config_subscriber()?,
         deaths: services.deaths_subscriber()?,
@@ -152,8 +163,9 @@ impl Radar {
             }
             let owed = self.sense(header.tick, frame.payload())?;
             drop(frame);
-            let commands = self.gather(header.tick, owed)?;
-            self.forward(header.tick, &commands)?;
+            let cutoff = (header.commands_due_ns > 0).then_some(header.commands_due_ns);
+            let (commands, fallback_found) = self.gather(header.tick, owed, cutoff)?;
+            self.forward(header.tick, &commands, fallback_found)?;
             sensed += 1;
         }
     }
@@ -177,6 +189,12 @@ impl Radar {
             noise_km: config.radar_noise_km,
         };
         self.robot_timeout = Duration::from_millis(u64::from(config.robot_timeout_ms.max(1)));
+        self.poll = match config.clock_mode() {
+            Some(ClockMode::Realtime) => Duration::from_nanos(config.tick_period_ns() / 8)
+                .clamp(Duration::from_micros(200), GATHER_POLL),
+            _ => GATHER_POLL,
+        };
+        self.ledger = Ledger::new(self.links.len());
         self.dead.fill(false);
         Ok(())
     }
@@ -213,8 +231,8 @@ impl Radar {
             }
             std::hint::spin_loop();
         }
-        self.frame_ready
-            .blocking_wait(|_| {})
+        // Not relying on the wake-up: after a quiet while, look anyway.
+        wait(&self.frame_ready, GATHER_POLL, |_| {})
             .map_err(|e| failed("waiting for a frame", e))?;
         while let Some(sample) = self
             .frames
@@ -256,6 +274,7 @@ impl Radar {
                 relative_km: scratch[i],
             });
             sample.send().map_err(|e| failed("sending detections", e))?;
+            self.ledger.sent(index, tick, monotonic_ns());
             link.wake
                 .notify()
                 .map_err(|e| failed("waking a robot", e))?;
@@ -265,19 +284,29 @@ impl Radar {
     }
 
     /// Waits until every robot owed has answered for `tick`, has died, or
-    /// has missed its deadline ([`Gathering`] keeps the books).
-    fn gather(&mut self, tick: u64, owed: Vec<bool>) -> Result<Vec<ForwardedCommand>, RadarError> {
+    /// has missed its deadline — in realtime, until the tick's `cutoff` at
+    /// the latest ([`Gathering`] keeps the books). Returns the commands and
+    /// how many of them only a look at every robot after a quiet wait found
+    /// (their wake-up was lost).
+    fn gather(
+        &mut self,
+        tick: u64,
+        owed: Vec<bool>,
+        cutoff: Option<u64>,
+    ) -> Result<(Vec<ForwardedCommand>, u32), RadarError> {
         let n = self.links.len();
-        let mut gathering = Gathering::new(self.run, tick, owed);
+        let timeout_ns = self.robot_timeout.as_nanos() as u64;
+        let deadline_ns = cutoff.unwrap_or_else(|| monotonic_ns() + timeout_ns);
+        let mut gathering = Gathering::new(&mut self.ledger, self.run, tick, owed);
         let mut notified = Vec::with_capacity(n);
-        let deadline = Instant::now() + self.robot_timeout;
         let deaths_id = deaths_event_id(n as u32);
         let mut look_at_deaths = true;
         let mut first = true;
+        let mut fallback_found = 0;
         loop {
             // A robot whose process died is owed nothing: the world destroys it.
             if look_at_deaths {
-                self.read_deaths()?;
+                read_deaths(&self.deaths, self.run, &mut self.dead)?;
                 look_at_deaths = false;
             }
             for index in (0..n).filter(|&i| self.dead[i]) {
@@ -286,77 +315,57 @@ impl Radar {
             if gathering.is_complete() {
                 break;
             }
-            let now = Instant::now();
-            if now >= deadline {
-                // Past the deadline: the world destroys the silent ones and
-                // the orchestrator kills their processes.
-                gathering.expire();
+            let now = monotonic_ns();
+            if now >= deadline_ns {
+                match cutoff {
+                    // Realtime: whoever has not answered missed the tick.
+                    Some(_) => gathering.cutoff(now, timeout_ns),
+                    // Lockstep: past the deadline, the world destroys the
+                    // silent ones and the orchestrator kills their processes.
+                    None => gathering.expire(),
+                }
                 break;
             }
             notified.clear();
-            let woke = self
-                .command_ready
-                .timed_wait(
-                    |activation| {
-                        let id = activation.id.as_value();
-                        if id == deaths_id {
-                            look_at_deaths = true;
-                        } else if (1..=n).contains(&id) {
-                            notified.push(id - 1);
-                        }
-                    },
-                    GATHER_POLL.min(deadline - now),
-                )
-                .map_err(|e| failed("waiting for commands", e))?;
-            // After a quiet poll (or on the first pass, for answers that came
-            // before we listened) look at every robot still owed.
+            let wait_for = self.poll.min(Duration::from_nanos(deadline_ns - now));
+            let woke = wait(&self.command_ready, wait_for, |activation| {
+                let id = activation.id.as_value();
+                if id == deaths_id {
+                    look_at_deaths = true;
+                } else if (1..=n).contains(&id) {
+                    notified.push(id - 1);
+                }
+            })
+            .map_err(|e| failed("waiting for commands", e))?;
+            // On the first pass (answers may already be in) and after a
+            // quiet wait (a wake-up may have been lost), look at every
+            // robot still owed; what the quiet look finds, no wake-up
+            // announced.
+            let quiet = woke == 0 && !first;
+            let announced = notified.len();
             if woke == 0 || first {
                 notified.extend(gathering.owed());
             }
             first = false;
-            for &index in &notified {
+            for (k, &index) in notified.iter().enumerate() {
                 if gathering.is_owed(index) {
-                    let sent = self.queued(index)?;
-                    gathering.answer(index, sent);
+                    let sent = queued(&self.links[index].commands)?;
+                    let answered = gathering.answer(index, sent, monotonic_ns());
+                    if answered && quiet && k >= announced {
+                        fallback_found += 1;
+                    }
                 }
             }
         }
-        Ok(gathering.finish())
+        Ok((gathering.finish(), fallback_found))
     }
 
-    /// Marks the robots the orchestrator reported dead in this run.
-    fn read_deaths(&mut self) -> Result<(), RadarError> {
-        while let Some(sample) = self
-            .deaths
-            .receive()
-            .map_err(|e| failed("receiving a death notice", e))?
-        {
-            let notice = *sample.payload();
-            if notice.run == self.run
-                && let Some(dead) = (notice.robot as usize)
-                    .checked_sub(1)
-                    .and_then(|i| self.dead.get_mut(i))
-            {
-                *dead = true;
-            }
-        }
-        Ok(())
-    }
-
-    /// Every command waiting in robot `index`'s queue, oldest first.
-    fn queued(&self, index: usize) -> Result<Vec<Command>, RadarError> {
-        let mut sent = Vec::new();
-        while let Some(sample) = self.links[index]
-            .commands
-            .receive()
-            .map_err(|e| failed("receiving a command", e))?
-        {
-            sent.push(*sample.payload());
-        }
-        Ok(sent)
-    }
-
-    fn forward(&self, tick: u64, commands: &[ForwardedCommand]) -> Result<(), RadarError> {
+    fn forward(
+        &self,
+        tick: u64,
+        commands: &[ForwardedCommand],
+        fallback_found: u32,
+    ) -> Result<(), RadarError> {
         let mut sample = self
             .gathered
             .loan_slice_uninit(commands.len())
@@ -364,6 +373,8 @@ impl Radar {
         *sample.user_header_mut() = TickHeader {
             run: self.run,
             tick,
+            fallback_found,
+            _reserved: 0,
         };
         let sample = sample.write_from_slice(commands);
         sample
@@ -399,4 +410,34 @@ impl Radar {
         }
         Ok(())
     }
+}
+
+/// Marks the robots the orchestrator reported dead in run `run`.
+fn read_deaths(deaths: &DeathsSubscriber, run: u64, dead: &mut [bool]) -> Result<(), RadarError> {
+    while let Some(sample) = deaths
+        .receive()
+        .map_err(|e| failed("receiving a death notice", e))?
+    {
+        let notice = *sample.payload();
+        if notice.run == run
+            && let Some(dead) = (notice.robot as usize)
+                .checked_sub(1)
+                .and_then(|i| dead.get_mut(i))
+        {
+            *dead = true;
+        }
+    }
+    Ok(())
+}
+
+/// Every command waiting in a robot's queue, oldest first.
+fn queued(commands: &CommandSubscriber) -> Result<Vec<Command>, RadarError> {
+    let mut sent = Vec::new();
+    while let Some(sample) = commands
+        .receive()
+        .map_err(|e| failed("receiving a command", e))?
+    {
+        sent.push(*sample.payload());
+    }
+    Ok(sent)
 }

@@ -3,11 +3,36 @@
 //! One wake-up per tick: the detection sample is also the tick signal, and
 //! the power setting for tick k+1 travels with the command for tick k.
 
+use std::time::{Duration, Instant};
+
 use glam::DVec3;
 use iceoryx2::prelude::EventId;
+use swarm_model::{Delay, Spend};
+use swarm_protocol::wait::wait;
 use swarm_protocol::{Command, Domain, RobotId, RunConfig, SenseControl, ServiceError, Services};
 
 use crate::controllers::{ControllerKind, ControllerParams, decide};
+
+/// How long a wait for detections lasts before the robot looks anyway.
+const POLL: Duration = Duration::from_millis(50);
+
+/// Spends an injected controller delay of `ms`, as the delay says: asleep,
+/// or spinning on the core so that the OS really schedules it.
+fn spend(delay: &Delay, ms: f64) {
+    if ms <= 0.0 {
+        return;
+    }
+    let length = Duration::from_secs_f64(ms / 1e3);
+    match delay.spend {
+        Spend::Sleep => std::thread::sleep(length),
+        Spend::Busy => {
+            let began = Instant::now();
+            while began.elapsed() < length {
+                std::hint::spin_loop();
+            }
+        }
+    }
+}
 
 #[derive(Debug, thiserror::Error)]
 pub enum AgentError {
@@ -106,72 +131,86 @@ pub fn run_with(
     let mut relative = Vec::with_capacity(config.robots as usize);
     let mut answered = 0;
     let mut run = 0;
+    let mut seed = 0;
     let mut controller = controller_of(id, &RunConfig::default());
+    let mut delay = Delay::default();
     loop {
-        wake.blocking_wait(|_| {})
-            .map_err(|e| failed(id, "waiting for detections", e))?;
+        // Not relying on the wake-up: after a quiet while, look anyway.
+        wait(&wake, POLL, |_| {}).map_err(|e| failed(id, "waiting for detections", e))?;
+        // Only the newest detections count: a robot that fell behind
+        // answers the tick that is, never a backlog.
+        let mut newest = None;
         while let Some(sample) = detections
             .receive()
             .map_err(|e| failed(id, "receiving detections", e))?
         {
-            let header = *sample.user_header();
-            match header.control() {
+            match sample.user_header().control() {
                 Some(SenseControl::Stop) => return Ok(answered),
+                Some(SenseControl::Sense) => newest = Some(sample),
                 // A header we do not understand is not ours to act on.
-                None => continue,
-                Some(SenseControl::Sense) => {}
+                None => {}
             }
-            if header.run != run {
-                // A new run: everything this robot knows comes from its config.
-                let mut found = None;
-                while let Some(c) = configs
-                    .receive()
-                    .map_err(|e| failed(id, "receiving the run config", e))?
-                {
-                    if c.user_header().run == header.run {
-                        found = Some(*c.user_header());
-                    }
-                }
-                let Some(new) = found else {
-                    return Err(AgentError::NoConfig {
-                        id,
-                        run: header.run,
-                    });
-                };
-                run = header.run;
-                controller = controller_of(id, &new);
-            }
-            relative.clear();
-            relative.extend(
-                sample
-                    .payload()
-                    .iter()
-                    .map(|d| DVec3::from_array(d.relative_km)),
-            );
-            drop(sample);
-            let decision = decide(&controller, &relative, header.range_km);
-            let decided = Command {
-                run,
-                tick: header.tick,
-                velocity_km_s: decision.velocity_km_s.to_array(),
-                next_range_km: decision.next_range_km,
-            };
-            let (first, more) = match act(decided) {
-                Act::Send(c) => (c, Vec::new()),
-                Act::Flood(c, more) => (c, more),
-                Act::Hang => loop {
-                    std::thread::sleep(std::time::Duration::from_secs(3600));
-                },
-            };
-            for c in std::iter::once(first).chain(more) {
-                command
-                    .send_copy(c)
-                    .map_err(|e| failed(id, "sending the command", e))?;
-            }
-            command_ready
-                .notify_with_custom_event_id(EventId::new(id as usize))
-                .map_err(|e| failed(id, "notifying the radar", e))?;
-            answered += 1;
         }
+        let Some(sample) = newest else { continue };
+        let header = *sample.user_header();
+        if header.run != run {
+            // A new run: everything this robot knows comes from its config.
+            let mut found = None;
+            while let Some(c) = configs
+                .receive()
+                .map_err(|e| failed(id, "receiving the run config", e))?
+            {
+                if c.user_header().run == header.run {
+                    let setup = c
+                        .payload()
+                        .get(id as usize - 1)
+                        .copied()
+                        .unwrap_or_default();
+                    found = Some((*c.user_header(), setup));
+                }
+            }
+            let Some((new, setup)) = found else {
+                return Err(AgentError::NoConfig {
+                    id,
+                    run: header.run,
+                });
+            };
+            run = header.run;
+            seed = new.seed;
+            controller = controller_of(id, &new);
+            delay = setup.delay.delay();
+        }
+        relative.clear();
+        relative.extend(
+            sample
+                .payload()
+                .iter()
+                .map(|d| DVec3::from_array(d.relative_km)),
+        );
+        drop(sample);
+        let decision = decide(&controller, &relative, header.range_km);
+        spend(&delay, delay.at(seed, id, header.tick));
+        let decided = Command {
+            run,
+            tick: header.tick,
+            velocity_km_s: decision.velocity_km_s.to_array(),
+            next_range_km: decision.next_range_km,
+        };
+        let (first, more) = match act(decided) {
+            Act::Send(c) => (c, Vec::new()),
+            Act::Flood(c, more) => (c, more),
+            Act::Hang => loop {
+                std::thread::sleep(std::time::Duration::from_secs(3600));
+            },
+        };
+        for c in std::iter::once(first).chain(more) {
+            command
+                .send_copy(c)
+                .map_err(|e| failed(id, "sending the command", e))?;
+        }
+        command_ready
+            .notify_with_custom_event_id(EventId::new(id as usize))
+            .map_err(|e| failed(id, "notifying the radar", e))?;
+        answered += 1;
     }
 }

@@ -257,6 +257,7 @@ pub fn deterministic_part(summary: &serde_json::Value) -> serde_json::Value {
     let obj = s.as_object_mut().unwrap();
     obj.remove("wall_s");
     obj.remove("startup_s");
+    obj.remove("timing");
     s
 }
 

@@ -8,6 +8,7 @@ mod golden;
 mod harness;
 mod lifecycle;
 mod plots;
+mod realtime;
 mod recordings;
 mod runs;
 mod scenarios;

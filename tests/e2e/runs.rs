@@ -69,15 +69,18 @@ fn one_seed_gives_identical_outputs() {
     let sa: serde_json::Value = serde_json::from_slice(&read(&a, "summary.json")).unwrap();
     let sb: serde_json::Value = serde_json::from_slice(&read(&b, "summary.json")).unwrap();
     assert_eq!(deterministic_part(&sa), deterministic_part(&sb));
-    // Byte for byte, once the two wall-clock figures are blanked.
+    // Byte for byte, once the wall-clock figures are blanked: the two
+    // times, and the timing object (the summary's last field).
     let blank = |bytes: Vec<u8>| -> String {
         String::from_utf8(bytes)
             .unwrap()
             .lines()
+            .take_while(|l| !l.starts_with("  \"timing\""))
             .filter(|l| !l.contains("\"wall_s\"") && !l.contains("\"startup_s\""))
             .collect::<Vec<_>>()
             .join("\n")
     };
+    assert!(blank(read(&a, "summary.json")).contains("\"splits\""));
     assert_eq!(
         blank(read(&a, "summary.json")),
         blank(read(&b, "summary.json"))

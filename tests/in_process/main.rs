@@ -29,7 +29,7 @@ fn threads_over_shared_memory_give_the_frames_of_the_pure_model() {
     let s = scenario();
     let n = s.robots;
     let config = wire::run_config(&s, 1);
-    let placements = wire::placements(&s);
+    let placements = wire::robot_setups(&s);
     let failures = wire::failure_specs(&s);
     let expected = simulate(&config, &placements, &failures);
     assert!(expected.len() > 20, "the run lasts a while");
@@ -133,7 +133,16 @@ fn threads_over_shared_memory_give_the_frames_of_the_pure_model() {
     domain.remove().unwrap();
     assert!(domain.shm_entries().is_empty());
     assert_eq!(frames.len(), expected.len(), "same number of ticks");
+    // Everything but the latencies, which measure the machine.
+    let model = |f: &SimulatedFrame| {
+        let states: Vec<_> = f
+            .states
+            .iter()
+            .map(|b| (b.body(), b.corrections(), b.lateness()))
+            .collect();
+        (f.tick, f.status, states)
+    };
     for (got, want) in frames.iter().zip(&expected) {
-        assert_eq!(got, want, "tick {}", want.tick);
+        assert_eq!(model(got), model(want), "tick {}", want.tick);
     }
 }

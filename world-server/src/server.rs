@@ -1,20 +1,41 @@
 //! The world process: owns the ground truth, and each tick publishes the
-//! frame, lets a driver supply the tick's commands, and steps.
+//! frame when it is due, takes the tick's commands from the radar, and
+//! steps.
 //!
-//! The tick loop is written against [`TickDriver`], so that lockstep (wait
-//! for every live robot) and a wall-clock mode (wait until the tick's
-//! deadline) are two drivers of one loop.
+//! When a tick is due is a [`TickDriver`]'s: in lockstep at once (time
+//! waits for every live robot, through the radar), in realtime on absolute
+//! deadlines of the monotonic clock, tick k at start + k·dt/time_scale: no
+//! drift, and a tick the world itself could not start on time is published
+//! at once and marked an overrun (never skipped: the model needs every
+//! tick).
+//!
+//! No wait here relies on a wake-up arriving: every wait has a timeout
+//! after which the world looks for itself.
+
+use std::time::Duration;
 
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::prelude::EventId;
-use swarm_protocol::services::{CommandsSubscriber, FramePublisher, Ipc, control, world_ready_id};
+use swarm_model::{ClockMode, LatePolicy};
+use swarm_protocol::services::{
+    CommandsSubscriber, ConfigSubscriber, FramePublisher, Ipc, control, world_ready_id,
+};
+use swarm_protocol::wait::wait;
+use swarm_protocol::world_to_all::monotonic_ns;
 use swarm_protocol::{
-    BodyState, Domain, FailureSpec, ForwardedCommand, FrameHeader, Placement, RunConfig, RunStatus,
-    ServiceError, Services,
+    BodyState, Domain, FailureSpec, ForwardedCommand, FrameHeader, RobotSetup, RunConfig,
+    RunStatus, ServiceError, Services,
 };
 
 use crate::world::{World, WorldParams};
+
+/// How long a wait lasts before the world looks again by itself.
+const POLL: Duration = Duration::from_millis(50);
+
+/// Before a realtime deadline the world sleeps until this close, then
+/// spins: a stock kernel's wake-ups are tens of µs late.
+const SPIN_NS: u64 = 200_000;
 
 #[derive(Debug, thiserror::Error)]
 pub enum WorldError {
@@ -32,8 +53,6 @@ pub enum WorldError {
         got: usize,
         expected: usize,
     },
-    #[error("world: told to start a run but no new run config arrived")]
-    NoConfig,
     #[error("world: run config is for {got} robots, this world serves {expected}")]
     WrongSize { got: u32, expected: u32 },
 }
@@ -45,21 +64,117 @@ fn failed(what: &'static str, e: impl std::error::Error + Send + Sync + 'static)
     }
 }
 
-/// Where the commands of a tick come from.
-pub trait TickDriver {
-    /// The commands for `tick` of `run`, one per robot (index = id − 1).
-    fn commands(&mut self, run: u64, tick: u64) -> Result<&[ForwardedCommand], WorldError>;
+/// When a tick was due, and what the radar must know of it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Due {
+    pub scheduled_ns: u64,
+    /// When the radar must hand over the tick's commands (0: no cutoff).
+    pub commands_due_ns: u64,
+    /// The world was not ready before the tick was due.
+    pub overrun: bool,
 }
 
-/// Lockstep: the radar gathers every live robot's command and wakes the
-/// world once; the world steps only then.
-pub struct Lockstep {
+/// When ticks are due.
+pub trait TickDriver {
+    /// Waits until tick `tick` may be published.
+    fn due(&mut self, tick: u64) -> Due;
+}
+
+/// Lockstep: a tick is due as soon as the last one's commands are in.
+pub struct Lockstep;
+
+impl TickDriver for Lockstep {
+    fn due(&mut self, _tick: u64) -> Due {
+        Due {
+            scheduled_ns: monotonic_ns(),
+            commands_due_ns: 0,
+            overrun: false,
+        }
+    }
+}
+
+/// Realtime: tick k is due at `start + k·period` of the monotonic clock.
+pub struct Wallclock {
+    start_ns: u64,
+    period_ns: u64,
+}
+
+impl Wallclock {
+    /// Tick 0 due in a millisecond (so that the first tick, too, is
+    /// waited for rather than already late).
+    pub fn starting_now(period_ns: u64) -> Self {
+        Self {
+            start_ns: monotonic_ns() + 1_000_000,
+            period_ns: period_ns.max(1),
+        }
+    }
+
+    /// The time the radar's gathering ends before the next tick is due,
+    /// for the radar to hand over and the world to step: a tenth of the
+    /// period, within [50 µs, 2 ms].
+    fn handover_ns(&self) -> u64 {
+        (self.period_ns / 10).clamp(50_000, 2_000_000)
+    }
+}
+
+impl TickDriver for Wallclock {
+    fn due(&mut self, tick: u64) -> Due {
+        let scheduled_ns = self.start_ns + tick * self.period_ns;
+        let overrun = monotonic_ns() > scheduled_ns;
+        sleep_until(scheduled_ns);
+        Due {
+            scheduled_ns,
+            commands_due_ns: scheduled_ns + self.period_ns.saturating_sub(self.handover_ns()),
+            overrun,
+        }
+    }
+}
+
+/// Sleeps on the monotonic clock until shortly before `deadline_ns`, then
+/// spins to it.
+fn sleep_until(deadline_ns: u64) {
+    use rustix::thread::{ClockId, clock_nanosleep_absolute};
+    loop {
+        let now = monotonic_ns();
+        if now >= deadline_ns {
+            return;
+        }
+        if deadline_ns - now > SPIN_NS {
+            let wake = deadline_ns - SPIN_NS;
+            let at = rustix::time::Timespec {
+                tv_sec: (wake / 1_000_000_000) as i64,
+                tv_nsec: (wake % 1_000_000_000) as i64,
+            };
+            let _ = clock_nanosleep_absolute(ClockId::Monotonic, &at);
+        } else {
+            std::hint::spin_loop();
+        }
+    }
+}
+
+/// The world under SCHED_FIFO in realtime mode where it is permitted, back
+/// to the normal policy otherwise; says whether it runs under SCHED_FIFO.
+fn choose_scheduling(mode: ClockMode) -> bool {
+    let (policy, priority) = match mode {
+        ClockMode::Realtime => (libc::SCHED_FIFO, 10),
+        ClockMode::Lockstep => (libc::SCHED_OTHER, 0),
+    };
+    let param = libc::sched_param {
+        sched_priority: priority,
+    };
+    // SAFETY: a plain system call on this process with a valid parameter.
+    let set = unsafe { libc::sched_setscheduler(0, policy, &param) } == 0;
+    set && mode == ClockMode::Realtime
+}
+
+/// The radar's gathered commands, tick by tick.
+pub struct CommandsIn {
     ready: Listener<Ipc>,
     gathered: CommandsSubscriber,
     buffer: Vec<ForwardedCommand>,
 }
 
-impl Lockstep {
+impl CommandsIn {
     pub fn new(services: &Services) -> Result<Self, WorldError> {
         Ok(Self {
             ready: services.commands_ready_listener()?,
@@ -67,32 +182,34 @@ impl Lockstep {
             buffer: Vec::with_capacity(services.robots() as usize),
         })
     }
-}
 
-impl TickDriver for Lockstep {
-    fn commands(&mut self, run: u64, tick: u64) -> Result<&[ForwardedCommand], WorldError> {
+    /// The commands for `tick` of `run`, one per robot (index = id − 1),
+    /// and how many of them the radar found only by its fallback look.
+    pub fn commands(
+        &mut self,
+        run: u64,
+        tick: u64,
+    ) -> Result<(&[ForwardedCommand], u32), WorldError> {
         loop {
-            self.ready
-                .blocking_wait(|_| {})
-                .map_err(|e| failed("waiting for commands", e))?;
             while let Some(sample) = self
                 .gathered
                 .receive()
                 .map_err(|e| failed("receiving commands", e))?
             {
-                let header = sample.user_header();
+                let header = *sample.user_header();
                 if header.run == run && header.tick == tick {
                     self.buffer.clear();
                     self.buffer.extend_from_slice(sample.payload());
-                    return Ok(&self.buffer);
+                    return Ok((&self.buffer, header.fallback_found));
                 }
             }
+            wait(&self.ready, POLL, |_| {}).map_err(|e| failed("waiting for commands", e))?;
         }
     }
 }
 
 /// The world's parameters for one run, from its config sample alone.
-pub fn params_of(config: &RunConfig, placements: &[Placement]) -> WorldParams {
+pub fn params_of(config: &RunConfig, setups: &[RobotSetup]) -> WorldParams {
     WorldParams {
         robots: config.robots,
         seed: config.seed,
@@ -105,8 +222,20 @@ pub fn params_of(config: &RunConfig, placements: &[Placement]) -> WorldParams {
         initial_range_km: config.initial_range_km,
         max_range_km: config.max_range_km,
         workspace_km: config.workspace_km,
-        placements: placements.iter().map(|p| (p.id, p.position_km)).collect(),
+        placements: setups
+            .iter()
+            .filter(|s| s.placed != 0)
+            .map(|s| (s.id, s.position_km))
+            .collect(),
+        late_policy: config.late_policy().unwrap_or(LatePolicy::Zero),
     }
+}
+
+/// What the orchestrator asks of the world next.
+enum Control {
+    /// Run this config (its failure schedule is read after it).
+    Start(RunConfig, Vec<RobotSetup>),
+    Shutdown,
 }
 
 /// The world process: waits for the orchestrator's start, runs the run
@@ -119,7 +248,7 @@ pub fn run(domain: &Domain, robots: u32) -> Result<u64, WorldError> {
     let control = services.control_listener()?;
     let configs = services.config_subscriber()?;
     let failures_in = services.failures_subscriber()?;
-    let mut driver = Lockstep::new(&services)?;
+    let mut commands = CommandsIn::new(&services)?;
     services
         .ready_notifier()?
         .notify_with_custom_event_id(EventId::new(world_ready_id(robots)))
@@ -127,17 +256,7 @@ pub fn run(domain: &Domain, robots: u32) -> Result<u64, WorldError> {
 
     let mut runs = 0;
     let mut last_run = 0;
-    while wait_for_control(&control)? == control::START {
-        let mut config = None;
-        while let Some(sample) = configs
-            .receive()
-            .map_err(|e| failed("receiving the run config", e))?
-        {
-            config = Some((*sample.user_header(), sample.payload().to_vec()));
-        }
-        let Some((config, placements)) = config.filter(|(c, _)| c.run > last_run) else {
-            return Err(WorldError::NoConfig);
-        };
+    while let Control::Start(config, setups) = next_control(&control, &configs, last_run)? {
         if config.robots != robots {
             return Err(WorldError::WrongSize {
                 got: config.robots,
@@ -145,7 +264,7 @@ pub fn run(domain: &Domain, robots: u32) -> Result<u64, WorldError> {
             });
         }
         last_run = config.run;
-        // The run's failure schedule, published with its config.
+        // The run's failure schedule, published before its config.
         let mut failures = Vec::new();
         while let Some(sample) = failures_in
             .receive()
@@ -155,55 +274,61 @@ pub fn run(domain: &Domain, robots: u32) -> Result<u64, WorldError> {
                 failures = sample.payload().to_vec();
             }
         }
-        let world = World::new(params_of(&config, &placements));
+        let mode = config.clock_mode().unwrap_or(ClockMode::Lockstep);
+        let fifo = choose_scheduling(mode);
+        let mut driver: Box<dyn TickDriver> = match mode {
+            ClockMode::Lockstep => Box::new(Lockstep),
+            ClockMode::Realtime => Box::new(Wallclock::starting_now(config.tick_period_ns())),
+        };
+        let ports = Ports {
+            frames: &frames,
+            frame_ready: &frame_ready,
+            realtime_priority: fifo,
+        };
+        let world = World::new(params_of(&config, &setups));
         run_one(
             config.run,
             world,
             &failures,
-            &frames,
-            &frame_ready,
-            &mut driver,
+            &ports,
+            driver.as_mut(),
+            &mut commands,
         )?;
         runs += 1;
     }
     // Tell the radar (and through it the robots) to leave too.
-    publish(
-        &frames,
-        last_run,
-        0,
-        RunStatus::Shutdown,
-        0,
-        |_| unreachable!(),
-        0,
-    )?;
+    let header = FrameHeader {
+        run: last_run,
+        status: RunStatus::Shutdown as u32,
+        ..FrameHeader::default()
+    };
+    publish(&frames, header, 0, |_| unreachable!())?;
     frame_ready
         .notify()
         .map_err(|e| failed("notifying the radar", e))?;
     Ok(runs)
 }
 
+/// Where frames go.
+struct Ports<'a> {
+    frames: &'a FramePublisher,
+    frame_ready: &'a Notifier<Ipc>,
+    realtime_priority: bool,
+}
+
 fn publish(
     frames: &FramePublisher,
-    run: u64,
-    tick: u64,
-    status: RunStatus,
+    mut header: FrameHeader,
     robots: usize,
     state: impl FnMut(usize) -> BodyState,
-    no_cut_vertex: u32,
 ) -> Result<(), WorldError> {
     let sample = frames
         .loan_slice_uninit(robots)
         .map_err(|e| failed("loaning a frame", e))?;
     let mut sample = sample.write_from_fn(state);
-    *sample.user_header_mut() = FrameHeader {
-        run,
-        tick,
-        published_ns: swarm_protocol::world_to_all::monotonic_ns(),
-        status: status as u32,
-        robots: robots as u32,
-        no_cut_vertex,
-        _reserved: 0,
-    };
+    header.robots = robots as u32;
+    header.published_ns = monotonic_ns();
+    *sample.user_header_mut() = header;
     sample.send().map_err(|e| failed("publishing a frame", e))?;
     Ok(())
 }
@@ -213,32 +338,39 @@ fn run_one(
     run: u64,
     mut world: World,
     failures: &[FailureSpec],
-    frames: &FramePublisher,
-    frame_ready: &Notifier<Ipc>,
-    driver: &mut impl TickDriver,
+    ports: &Ports,
+    driver: &mut dyn TickDriver,
+    commands_in: &mut CommandsIn,
 ) -> Result<(), WorldError> {
     let robots = world.params().robots as usize;
+    let mut fallback_found = 0;
     loop {
         // Scheduled kills take effect at the start of their tick.
         let no_cut_vertex = world.apply_failures(failures);
         let status = world.status();
-        publish(
-            frames,
+        let tick = world.tick();
+        let due = driver.due(tick);
+        let header = FrameHeader {
             run,
-            world.tick(),
-            status,
-            robots,
-            |i| world.state(i),
+            tick,
+            scheduled_ns: due.scheduled_ns,
+            commands_due_ns: due.commands_due_ns,
+            status: status as u32,
             no_cut_vertex,
-        )?;
-        frame_ready
+            overrun: u32::from(due.overrun),
+            fallback_found,
+            realtime_priority: u32::from(ports.realtime_priority),
+            ..FrameHeader::default()
+        };
+        publish(ports.frames, header, robots, |i| world.state(i))?;
+        ports
+            .frame_ready
             .notify()
             .map_err(|e| failed("notifying the radar", e))?;
         if status.is_final() {
             return Ok(());
         }
-        let tick = world.tick();
-        let commands = driver.commands(run, tick)?;
+        let (commands, found) = commands_in.commands(run, tick)?;
         if commands.len() != robots {
             return Err(WorldError::CommandsSize {
                 tick,
@@ -246,25 +378,74 @@ fn run_one(
                 expected: robots,
             });
         }
+        fallback_found = found;
         world.step(commands);
     }
 }
 
-/// Waits for START or SHUTDOWN from the orchestrator; returns which.
-fn wait_for_control(control: &Listener<Ipc>) -> Result<usize, WorldError> {
+/// Waits for the next run (a config newer than `last_run`; its START is
+/// only the wake-up) or SHUTDOWN from the orchestrator.
+fn next_control(
+    control: &Listener<Ipc>,
+    configs: &ConfigSubscriber,
+    last_run: u64,
+) -> Result<Control, WorldError> {
     loop {
-        let mut seen = None;
-        control
-            .blocking_wait(|a| {
-                let id = a.id.as_value();
-                if id == control::START || id == control::SHUTDOWN {
-                    // SHUTDOWN wins if both are pending.
-                    seen = Some(seen.map_or(id, |s: usize| s.max(id)));
-                }
-            })
-            .map_err(|e| failed("waiting for the orchestrator", e))?;
-        if let Some(id) = seen {
-            return Ok(id);
+        let mut shutdown = false;
+        wait(control, POLL, |a| {
+            shutdown |= a.id.as_value() == control::SHUTDOWN
+        })
+        .map_err(|e| failed("waiting for the orchestrator", e))?;
+        if shutdown {
+            return Ok(Control::Shutdown);
         }
+        let mut newest = None;
+        while let Some(sample) = configs
+            .receive()
+            .map_err(|e| failed("receiving the run config", e))?
+        {
+            if sample.user_header().run > last_run {
+                newest = Some((*sample.user_header(), sample.payload().to_vec()));
+            }
+        }
+        if let Some((config, setups)) = newest {
+            return Ok(Control::Start(config, setups));
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wallclock_ticks_are_due_on_absolute_deadlines() {
+        let period = 2_000_000;
+        let mut clock = Wallclock::starting_now(period);
+        let first = clock.due(0);
+        assert!(!first.overrun);
+        let due = clock.due(3);
+        assert_eq!(due.scheduled_ns, first.scheduled_ns + 3 * period);
+        assert!(monotonic_ns() >= due.scheduled_ns, "not before its time");
+        assert_eq!(due.commands_due_ns, due.scheduled_ns + period - 200_000);
+        // Ready after its deadline: published at once, an overrun.
+        std::thread::sleep(Duration::from_millis(5));
+        let late = clock.due(4);
+        assert!(late.overrun);
+        assert_eq!(late.scheduled_ns, first.scheduled_ns + 4 * period);
+    }
+
+    #[test]
+    fn the_handover_is_a_tenth_of_the_period_within_bounds() {
+        let at = |period| {
+            Wallclock {
+                start_ns: 0,
+                period_ns: period,
+            }
+            .handover_ns()
+        };
+        assert_eq!(at(1_000_000), 100_000);
+        assert_eq!(at(100_000), 50_000);
+        assert_eq!(at(100_000_000), 2_000_000);
     }
 }

@@ -11,9 +11,11 @@
 use glam::DVec3;
 use rand::RngExt;
 use swarm_model::streams::{Purpose, gaussian3, stream};
-use swarm_model::{Body, Corrections, DeathCause, graph, horizon_ticks, rendezvous_reached};
+use swarm_model::{
+    Body, Corrections, DeathCause, LatePolicy, Lateness, graph, horizon_ticks, rendezvous_reached,
+};
 use swarm_protocol::{
-    BodyState, CommandStatus, FailureKind, FailureSpec, ForwardedCommand, RunStatus,
+    BodyState, CommandStatus, FailureKind, FailureSpec, ForwardedCommand, Latency, RunStatus,
 };
 
 /// Relative slack on the speed bound, so that a command of exactly Ms that
@@ -46,6 +48,8 @@ pub struct WorldParams {
     pub workspace_km: f64,
     /// Robots placed by hand: (id, position).
     pub placements: Vec<(u32, [f64; 3])>,
+    /// What a robot whose command missed its tick gets (realtime).
+    pub late_policy: LatePolicy,
 }
 
 /// Initial positions, index = id − 1: placed robots at their placement,
@@ -117,9 +121,15 @@ fn accept_range(
 pub struct World {
     params: WorldParams,
     tick: u64,
-    /// Index = id − 1, as are `corrections`.
+    /// Index = id − 1, as are the other vectors.
     bodies: Vec<Body>,
     corrections: Vec<Corrections>,
+    lateness: Vec<Lateness>,
+    /// The latencies of the commands gathered for the last step.
+    latency: Vec<Latency>,
+    /// The velocity each robot was last moved with (what `hold` applies
+    /// again; its range stays as it was set).
+    last_velocity: Vec<DVec3>,
 }
 
 impl World {
@@ -130,8 +140,12 @@ impl World {
             .into_iter()
             .map(|position| Body::new(position, params.initial_range_km))
             .collect();
+        let n = bodies.len();
         World {
-            corrections: vec![Corrections::default(); bodies.len()],
+            corrections: vec![Corrections::default(); n],
+            lateness: vec![Lateness::default(); n],
+            latency: vec![Latency::default(); n],
+            last_velocity: vec![DVec3::ZERO; n],
             params,
             tick: 0,
             bodies,
@@ -177,18 +191,24 @@ impl World {
     /// without an entry in `commands` is treated as missing.
     pub fn step(&mut self, commands: &[ForwardedCommand]) {
         let p = &self.params;
-        let robots = self.bodies.iter_mut().zip(&mut self.corrections);
-        for (index, (body, corrections)) in robots.enumerate() {
-            if !body.is_alive() {
-                continue;
-            }
-            let id = index as u32 + 1;
+        for index in 0..self.bodies.len() {
+            let body = &mut self.bodies[index];
+            let corrections = &mut self.corrections[index];
             let command = commands
                 .get(index)
                 .copied()
                 .unwrap_or(ForwardedCommand::MISSING);
+            self.latency[index] = Latency {
+                applied_us: command.latency_us,
+                late_us: command.late_latency_us,
+            };
+            if !body.is_alive() {
+                continue;
+            }
+            let id = index as u32 + 1;
             corrections.wrong_tick += command.wrong_tick;
             corrections.flood += command.extra;
+            self.lateness[index].late += command.late;
             // A robot whose process died, or that missed its deadline, is
             // destroyed now: it moves no more.
             match command.status() {
@@ -206,11 +226,19 @@ impl World {
             // controller), but the world's noise still moves it (eq. 10).
             let velocity = if id == p.anchor {
                 DVec3::ZERO
+            } else if command.status() == Some(CommandStatus::Late) {
+                // Missed its tick: the late policy, the range kept either way.
+                self.lateness[index].missed += 1;
+                match p.late_policy {
+                    LatePolicy::Zero => DVec3::ZERO,
+                    LatePolicy::Hold => self.last_velocity[index],
+                }
             } else {
                 let v = accept_velocity(&command, p.max_speed_km_s, corrections);
                 accept_range(&command, p.max_range_km, body, corrections);
                 v
             };
+            self.last_velocity[index] = velocity;
             let mut rng = stream(p.seed, Purpose::ProcessNoise, id, 0, self.tick);
             let noise = DVec3::from_array(gaussian3(&mut rng, p.noise_km));
             body.position += velocity * p.dt_s + noise;
@@ -266,7 +294,12 @@ impl World {
 
     /// The frame entry of robot `index` (id − 1).
     pub fn state(&self, index: usize) -> BodyState {
-        BodyState::new(&self.bodies[index], &self.corrections[index])
+        BodyState::new(
+            &self.bodies[index],
+            &self.corrections[index],
+            &self.lateness[index],
+            self.latency[index],
+        )
     }
 }
 
@@ -294,6 +327,7 @@ mod tests {
             max_range_km: 50.0,
             workspace_km: 20.0,
             placements: Vec::new(),
+            late_policy: LatePolicy::Zero,
         }
     }
 
@@ -528,6 +562,54 @@ mod tests {
         ]);
         assert_eq!(w.bodies()[2], frozen);
         assert_eq!(frozen.death, Some(DeathCause::Scheduled));
+    }
+
+    fn late() -> ForwardedCommand {
+        ForwardedCommand::without_command(CommandStatus::Late)
+    }
+
+    #[test]
+    fn a_late_robot_under_zero_stays_and_keeps_its_range() {
+        let mut w = World::new(WorldParams {
+            placements: vec![(1, [1.0, 1.0, 1.0])],
+            ..params(1)
+        });
+        w.step(&[go([0.1, 0.0, 0.0], 10.0)]);
+        let before = w.bodies()[0];
+        w.step(&[late()]);
+        w.step(&[late()]);
+        assert_eq!(w.bodies()[0], before);
+        assert_eq!(w.state(0).missed_ticks, 2);
+    }
+
+    #[test]
+    fn a_late_robot_under_hold_moves_as_last_time() {
+        let mut w = World::new(WorldParams {
+            placements: vec![(1, [1.0, 1.0, 1.0])],
+            late_policy: LatePolicy::Hold,
+            ..params(1)
+        });
+        // An over-speed command is held as the world applied it, once
+        // corrected.
+        w.step(&[go([0.4, 0.0, 0.0], 10.0)]);
+        w.step(&[late()]);
+        w.step(&[late()]);
+        let b = w.bodies()[0];
+        assert!((b.position - v(1.6, 1.0, 1.0)).length() < 1e-12, "{b:?}");
+        assert_eq!(b.range_km, 10.0);
+        assert_eq!(fixed(&w, 0).overspeed, 1, "counted once");
+        assert_eq!(w.state(0).missed_ticks, 2);
+        // Late commands and latencies are carried to the frame.
+        let mut command = go([0.0; 3], 10.0);
+        command.late = 2;
+        command.latency_us = 150;
+        command.late_latency_us = 1_200_000;
+        w.step(&[command]);
+        let s = w.state(0);
+        assert_eq!(
+            (s.late_commands, s.latency_us, s.late_latency_us),
+            (2, 150, 1_200_000)
+        );
     }
 
     #[test]

@@ -253,6 +253,12 @@ pub fn run(
         records.len(),
         dir.display()
     );
+    let mut warned = BTreeSet::new();
+    for warning in campaign.cells.iter().flat_map(|c| c.scenario.warnings()) {
+        if warned.insert(warning.clone()) {
+            eprintln!("swarm campaign: warning: {warning}");
+        }
+    }
     let mut run_options = RunOptions::new(options.executable.clone());
     run_options.domain_tag = Some(tag);
 

@@ -86,6 +86,20 @@ pub fn cell_rows(campaign: &Campaign, records: &[RunRecord]) -> Vec<CellRow> {
                         .filter_map(|s| s.time_to_recover_s)
                         .collect(),
                 ),
+                late_mean: mean(
+                    completed
+                        .iter()
+                        .filter_map(|s| s.timing.as_ref())
+                        .map(|t| t.late as f64)
+                        .collect(),
+                ),
+                missed_mean: mean(
+                    completed
+                        .iter()
+                        .filter_map(|s| s.timing.as_ref())
+                        .map(|t| t.missed as f64)
+                        .collect(),
+                ),
                 paper_success: paper.success,
                 paper_tr: paper.rendezvous_time_s,
                 paper_tc: paper.wall_s,
@@ -97,6 +111,11 @@ pub fn cell_rows(campaign: &Campaign, records: &[RunRecord]) -> Vec<CellRow> {
 /// Whether the failure columns say anything (a run lost a robot or split).
 fn has_failures(row: &CellRow) -> bool {
     row.deaths_mean.is_some_and(|d| d > 0.0) || row.split.is_some_and(|s| s > 0.0)
+}
+
+/// Whether the timing columns say anything (a command was late).
+fn has_lateness(row: &CellRow) -> bool {
+    row.late_mean.is_some_and(|v| v > 0.0) || row.missed_mean.is_some_and(|v| v > 0.0)
 }
 
 fn has_paper(row: &CellRow) -> bool {
@@ -112,6 +131,7 @@ fn fixed(value: Option<f64>, decimals: usize) -> String {
 pub fn table_markdown(campaign: &Campaign, rows: &[CellRow]) -> String {
     let with_paper = rows.iter().any(has_paper);
     let with_failures = rows.iter().any(has_failures);
+    let with_lateness = rows.iter().any(has_lateness);
     let mut header: Vec<String> = campaign.axes.iter().map(|(key, _)| key.clone()).collect();
     header.extend(
         [
@@ -126,6 +146,9 @@ pub fn table_markdown(campaign: &Campaign, rows: &[CellRow]) -> String {
     if with_failures {
         header
             .extend(["deaths", "m(split)", "m(recovered)", "time to recover s"].map(String::from));
+    }
+    if with_lateness {
+        header.extend(["late", "missed"].map(String::from));
     }
     if with_paper {
         header.extend(["paper m(S)", "paper m(Tr) s", "paper m(Tc) s"].map(String::from));
@@ -160,6 +183,10 @@ pub fn table_markdown(campaign: &Campaign, rows: &[CellRow]) -> String {
             cells.push(fixed(row.recovered, 3));
             cells.push(fixed(row.ttr_mean, 1));
         }
+        if with_lateness {
+            cells.push(fixed(row.late_mean, 1));
+            cells.push(fixed(row.missed_mean, 1));
+        }
         if with_paper {
             for value in [row.paper_success, row.paper_tr, row.paper_tc] {
                 cells.push(value.map_or_else(|| "—".to_owned(), |v| v.to_string()));
@@ -176,6 +203,11 @@ pub fn table_markdown(campaign: &Campaign, rows: &[CellRow]) -> String {
                  weak components grew at some tick. m(recovered): share of the runs that split \
                  in which every split was followed by one component again. Time to recover: the \
                  last split's, mean over the runs that recovered.\n";
+    }
+    if with_lateness {
+        text += "late: mean commands per run that arrived after their tick had been applied \
+                 (ignored). missed: mean ticks per run, over all robots, whose command missed \
+                 its cutoff, the late policy applied instead.\n";
     }
     text
 }
@@ -212,6 +244,7 @@ mod tests {
             recovered: false,
             time_to_recover_s: None,
             splits: Vec::new(),
+            timing: None,
         }
     }
 
@@ -337,7 +370,7 @@ mod tests {
         assert_eq!(
             lines[1],
             format!(
-                "controller.kind=P robots=5,P,5,4,1,0.75,{},{},135,{},0.25,0,0,,,1,70,0.1",
+                "controller.kind=P robots=5,P,5,4,1,0.75,{},{},135,{},0.25,0,0,,,,,1,70,0.1",
                 p.success_lo.unwrap(),
                 p.success_hi.unwrap(),
                 p.tr_half_width.unwrap()
@@ -345,7 +378,7 @@ mod tests {
         );
         assert_eq!(
             lines[2],
-            "controller.kind=R robots=5,R,5,0,0,,0,1,,,,,,,,,,"
+            "controller.kind=R robots=5,R,5,0,0,,0,1,,,,,,,,,,,,"
         );
     }
 }

@@ -1,13 +1,21 @@
 //! One tick of ground truth as the orchestrator receives it from the world.
 
-use swarm_model::{Body, Corrections};
-use swarm_protocol::{BodyState, FrameHeader, RunStatus};
+use swarm_model::{Body, Corrections, Lateness};
+use swarm_protocol::{BodyState, FrameHeader, Latency, RunStatus};
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Frame {
     pub tick: u64,
-    /// When the world published it (CLOCK_MONOTONIC ns); latency only.
+    /// When the world published it (CLOCK_MONOTONIC ns); timing only.
     pub published_ns: u64,
+    /// When it was due (realtime: start + tick·dt/time_scale).
+    pub scheduled_ns: u64,
+    /// The world was not ready when the tick was due.
+    pub overrun: bool,
+    /// Commands of the last tick only the radar's fallback look found.
+    pub fallback_found: u32,
+    /// The world runs under SCHED_FIFO.
+    pub realtime_priority: bool,
     pub status: RunStatus,
     /// Cut-vertex kills at this tick that found no cut vertex.
     pub no_cut_vertex: u32,
@@ -15,6 +23,10 @@ pub struct Frame {
     pub bodies: Vec<Body>,
     /// The commands the world corrected so far, by robot.
     pub corrections: Vec<Corrections>,
+    /// How punctual each robot was so far.
+    pub lateness: Vec<Lateness>,
+    /// The latencies of each robot's commands at the last step.
+    pub latency: Vec<Latency>,
 }
 
 impl Frame {
@@ -22,10 +34,16 @@ impl Frame {
         Self {
             tick: 0,
             published_ns: 0,
+            scheduled_ns: 0,
+            overrun: false,
+            fallback_found: 0,
+            realtime_priority: false,
             status: RunStatus::Running,
             no_cut_vertex: 0,
             bodies: Vec::with_capacity(robots),
             corrections: Vec::with_capacity(robots),
+            lateness: Vec::with_capacity(robots),
+            latency: Vec::with_capacity(robots),
         }
     }
 
@@ -33,6 +51,10 @@ impl Frame {
     pub fn fill(&mut self, header: &FrameHeader, states: &[BodyState]) {
         self.tick = header.tick;
         self.published_ns = header.published_ns;
+        self.scheduled_ns = header.scheduled_ns;
+        self.overrun = header.overrun != 0;
+        self.fallback_found = header.fallback_found;
+        self.realtime_priority = header.realtime_priority != 0;
         self.status = header.status().unwrap_or(RunStatus::Running);
         self.no_cut_vertex = header.no_cut_vertex;
         self.bodies.clear();
@@ -40,5 +62,9 @@ impl Frame {
         self.corrections.clear();
         self.corrections
             .extend(states.iter().map(BodyState::corrections));
+        self.lateness.clear();
+        self.lateness.extend(states.iter().map(BodyState::lateness));
+        self.latency.clear();
+        self.latency.extend(states.iter().map(BodyState::latency));
     }
 }

@@ -14,6 +14,7 @@ pub mod scenario;
 pub mod score;
 pub mod signals;
 pub mod supervisor;
+pub mod timing;
 pub mod wire;
 
 mod frame;

@@ -394,12 +394,12 @@ impl Pool {
         sample
             .send()
             .map_err(|e| publish_err("publish the failure schedule")(Box::new(e)))?;
-        let placements = wire::placements(scenario);
+        let setups = wire::robot_setups(scenario);
         let sample = self
             .configs
-            .loan_slice_uninit(placements.len())
+            .loan_slice_uninit(setups.len())
             .map_err(|e| publish_err("loan the run config")(Box::new(e)))?;
-        let mut sample = sample.write_from_slice(&placements);
+        let mut sample = sample.write_from_slice(&setups);
         *sample.user_header_mut() = wire::run_config(scenario, run);
         sample
             .send()
@@ -520,10 +520,9 @@ fn wait_until_ready(
     let mut died = BTreeMap::new();
     let deadline = Instant::now() + options.startup_timeout;
     while !readiness.complete() {
-        let _ = ready.timed_wait(
-            |a| readiness.ready(a.id.as_value()),
-            Duration::from_millis(5),
-        );
+        let _ = swarm_protocol::wait::wait(ready, Duration::from_millis(5), |a| {
+            readiness.ready(a.id.as_value())
+        });
         for death in supervisor.poll() {
             let output = || supervisor.output_tail(death.role, OUTPUT_GRACE);
             match death.role {

@@ -12,6 +12,7 @@ use swarm_results::{DeathEvent, Summary, Tick};
 use crate::Frame;
 use crate::connectivity::{SplitTracker, of_tick};
 use crate::scenario::Scenario;
+use crate::timing::TimingScorer;
 
 /// How a robot's death reads in the summary, by the world's cause and what
 /// the orchestrator knows of its process.
@@ -37,6 +38,7 @@ pub struct Scorer {
     splits: SplitTracker,
     /// The last frame's true graph.
     adjacency: Vec<Vec<usize>>,
+    timing: TimingScorer,
 }
 
 impl Scorer {
@@ -51,6 +53,7 @@ impl Scorer {
             no_cut_vertex_ticks: Vec::new(),
             splits: SplitTracker::new(scenario.dt_s),
             adjacency: Vec::new(),
+            timing: TimingScorer::new(scenario),
         }
     }
 
@@ -91,6 +94,7 @@ impl Scorer {
         let (connectivity, adjacency) = of_tick(frame.tick, &frame.bodies);
         self.splits.observe(&connectivity);
         self.adjacency = adjacency;
+        let (timing, missed) = self.timing.observe(frame);
         Tick {
             tick: frame.tick,
             published_ns: frame.published_ns,
@@ -98,6 +102,8 @@ impl Scorer {
             adjacency: &self.adjacency,
             connectivity,
             deaths: &self.deaths[first_new..],
+            timing,
+            missed,
         }
     }
 
@@ -105,6 +111,7 @@ impl Scorer {
     pub fn finish(self, scenario: &Scenario, last: &Frame, wall_s: f64, startup_s: f64) -> Summary {
         let success = last.status == RunStatus::Rendezvous;
         let scores = self.splits.scores();
+        let timing = self.timing.finish(last);
         let mut radar_energy = BTreeMap::new();
         let mut final_ranges_km = BTreeMap::new();
         let mut corrected_commands = Corrections::default();
@@ -141,6 +148,7 @@ impl Scorer {
             recovered: scores.recovered,
             time_to_recover_s: scores.time_to_recover_s,
             splits: scores.splits,
+            timing: Some(timing),
         }
     }
 }
@@ -164,7 +172,13 @@ mod tests {
             published_ns: 0,
             status,
             no_cut_vertex: 0,
+            scheduled_ns: 0,
+            overrun: false,
+            fallback_found: 0,
+            realtime_priority: false,
             corrections: vec![Corrections::default(); bodies.len()],
+            lateness: vec![Default::default(); bodies.len()],
+            latency: vec![Default::default(); bodies.len()],
             bodies,
         }
     }

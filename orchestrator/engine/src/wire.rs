@@ -4,7 +4,7 @@
 
 use rand::RngExt;
 use swarm_model::streams::{Purpose, stream};
-use swarm_protocol::{FailureKind, FailureSpec, Placement, RunConfig};
+use swarm_protocol::{DelaySpec, FailureKind, FailureSpec, RobotSetup, RunConfig};
 
 use crate::scenario::{Kill, Scenario};
 
@@ -30,18 +30,25 @@ pub fn run_config(s: &Scenario, run: u64) -> RunConfig {
         lambda_steps: s.controller.lambda_steps,
         clamp_to_target: u32::from(s.controller.clamp_to_target),
         robot_timeout_ms: s.clock.robot_timeout_ms,
+        clock_mode: s.clock.mode.code(),
+        late_policy: s.clock.late.code(),
         _reserved: 0,
+        time_scale: s.clock.time_scale,
     }
 }
 
-/// The `[[robot]]` placements, the payload of the run-config sample.
-pub fn placements(s: &Scenario) -> Vec<Placement> {
-    s.robot
-        .iter()
-        .map(|p| Placement {
-            position_km: p.position_km,
-            id: p.id,
-            _reserved: 0,
+/// Every robot's setup (its `[[robot]]` placement, its delay), the
+/// payload of the run-config sample.
+pub fn robot_setups(s: &Scenario) -> Vec<RobotSetup> {
+    (1..=s.robots)
+        .map(|id| {
+            let placed = s.robot.iter().find(|p| p.id == id);
+            RobotSetup {
+                position_km: placed.map_or([0.0; 3], |p| p.position_km),
+                id,
+                placed: u32::from(placed.is_some()),
+                delay: DelaySpec::from_delay(&s.delay_of(id)),
+            }
         })
         .collect()
 }
@@ -115,6 +122,25 @@ mod tests {
     }
 
     #[test]
+    fn each_robot_gets_its_own_delay_or_everyones() {
+        let s = from_toml_str(
+            "robots = 3\ndt_s = 0.5\n[delay]\nfixed_ms = 5\nhow = \"busy\"\n\
+             [[robot_delay]]\nid = 2\ndistribution = \"exponential\"\nmean_ms = 40\nfrom_s = 2\n",
+        )
+        .unwrap();
+        let delays: Vec<_> = robot_setups(&s).iter().map(|r| r.delay.delay()).collect();
+        assert_eq!(delays[0], s.delay_of(1));
+        assert_eq!(delays[0].fixed_ms, 5.0);
+        assert_eq!(delays[0].spend, swarm_model::Spend::Busy);
+        assert_eq!(
+            delays[1].random,
+            swarm_model::RandomDelay::Exponential { mean_ms: 40.0 }
+        );
+        assert_eq!((delays[1].fixed_ms, delays[1].from_tick), (0.0, 4));
+        assert_eq!(delays[2], delays[0]);
+    }
+
+    #[test]
     fn the_config_carries_every_setting() {
         let s = from_toml_str(
             "robots = 4\nseed = 9\n[controller]\nkind = \"R\"\nclamp_to_target = true\n\
@@ -126,7 +152,14 @@ mod tests {
         assert_eq!(c.controller(), Some(swarm_model::ControllerKind::R));
         assert_eq!(c.clamp_to_target, 1);
         assert_eq!(c.robot_timeout_ms, 1000);
-        let p = placements(&s);
-        assert_eq!((p[0].id, p[0].position_km), (2, [1.0, 2.0, 3.0]));
+        assert_eq!(c.clock_mode(), Some(swarm_model::ClockMode::Lockstep));
+        assert_eq!(c.time_scale, 1.0);
+        let setups = robot_setups(&s);
+        assert_eq!(setups.len(), 4);
+        assert_eq!(
+            (setups[1].id, setups[1].placed, setups[1].position_km),
+            (2, 1, [1.0, 2.0, 3.0])
+        );
+        assert_eq!((setups[0].id, setups[0].placed), (1, 0));
     }
 }

@@ -96,6 +96,10 @@ pub struct CellRow {
     pub split: Option<f64>,
     pub recovered: Option<f64>,
     pub ttr_mean: Option<f64>,
+    /// Mean late commands and missed ticks per run, over all its robots
+    /// (realtime).
+    pub late_mean: Option<f64>,
+    pub missed_mean: Option<f64>,
     pub paper_success: Option<f64>,
     pub paper_tr: Option<f64>,
     pub paper_tc: Option<f64>,
@@ -103,7 +107,7 @@ pub struct CellRow {
 
 impl CellRow {
     /// The columns after the settings, in file order.
-    pub const SCORES: [&'static str; 15] = [
+    pub const SCORES: [&'static str; 17] = [
         "runs",
         "failed",
         "success",
@@ -116,6 +120,8 @@ impl CellRow {
         "split",
         "recovered",
         "ttr_mean",
+        "late_mean",
+        "missed_mean",
         "paper_success",
         "paper_tr",
         "paper_tc",
@@ -142,6 +148,8 @@ impl CellRow {
                 self.split,
                 self.recovered,
                 self.ttr_mean,
+                self.late_mean,
+                self.missed_mean,
                 self.paper_success,
                 self.paper_tr,
                 self.paper_tc,
@@ -259,6 +267,8 @@ mod tests {
             split: Some(0.0),
             recovered: None,
             ttr_mean: None,
+            late_mean: Some(0.5),
+            missed_mean: None,
             paper_success: Some(1.0),
             paper_tr: Some(70.0),
             paper_tc: None,
@@ -279,11 +289,11 @@ mod tests {
         assert_eq!(
             lines[0],
             "cell,controller.kind,grid,runs,failed,success,success_lo,success_hi,tr_mean,\
-             tr_half_width,tc_mean,deaths_mean,split,recovered,ttr_mean,paper_success,paper_tr,paper_tc"
+             tr_half_width,tc_mean,deaths_mean,split,recovered,ttr_mean,late_mean,missed_mean,paper_success,paper_tr,paper_tc"
         );
         assert_eq!(
             lines[1],
-            "\"controller.kind=P grid=[1, 2]\",P,\"[1, 2]\",4,1,0.75,0.3006,1,135,108.1,,0,0,,,1,70,"
+            "\"controller.kind=P grid=[1, 2]\",P,\"[1, 2]\",4,1,0.75,0.3006,1,135,108.1,,0,0,,,0.5,,1,70,"
         );
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("table.csv");

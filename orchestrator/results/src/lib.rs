@@ -8,6 +8,7 @@
 //! | `summary.json`, `--json` | [`Summary`] | `swarm run` |
 //! | `trajectory.csv` | [`TrajectoryRow`] | `swarm run --out`, `swarm replay --trajectory` |
 //! | `connectivity.csv` | [`ConnectivityRow`] | `swarm run --out` |
+//! | `timing.csv` | [`TimingRow`] | `swarm run --out` |
 //! | `runs.jsonl` | [`RunRecord`] | `swarm campaign` |
 //! | `table.csv` | [`CellRow`] | `swarm campaign` |
 
@@ -17,6 +18,7 @@ pub mod connectivity;
 pub mod run_folder;
 pub mod summary;
 pub mod tick;
+pub mod timing;
 pub mod trajectory;
 
 mod csv_io;
@@ -30,12 +32,14 @@ pub use run_folder::RunFolder;
 pub use summary::{DeathEvent, Split, Summary};
 pub use swarm_model::Corrections;
 pub use tick::{Tick, TickSink};
+pub use timing::{Quantiles, RobotTiming, Timing, TimingRow, TimingWriter};
 pub use trajectory::{TrajectoryRow, TrajectoryWriter};
 
 /// The files a run's `--out` folder holds.
 pub const SUMMARY_FILE: &str = "summary.json";
 pub const TRAJECTORY_FILE: &str = "trajectory.csv";
 pub const CONNECTIVITY_FILE: &str = "connectivity.csv";
+pub const TIMING_FILE: &str = "timing.csv";
 /// The files a campaign's folder holds.
 pub const CAMPAIGN_FILE: &str = "campaign.toml";
 pub const RUNS_FILE: &str = "runs.jsonl";

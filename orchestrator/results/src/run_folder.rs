@@ -1,18 +1,19 @@
-//! A run's `--out DIR`: `trajectory.csv` and `connectivity.csv` written as
-//! the ticks arrive, `summary.json` when the run is finished, all three put
-//! in place only then (a run that fails leaves none of them half written).
+//! A run's `--out DIR`: `trajectory.csv`, `connectivity.csv` and
+//! `timing.csv` written as the ticks arrive, `summary.json` when the run is
+//! finished, all put in place only then (a run that fails leaves none of them half written).
 
 use std::path::{Path, PathBuf};
 
 use crate::{
     AtomicFile, CONNECTIVITY_FILE, ConnectivityWriter, ResultsError, SUMMARY_FILE, Summary,
-    TRAJECTORY_FILE, Tick, TickSink, TrajectoryWriter, write_atomic,
+    TIMING_FILE, TRAJECTORY_FILE, Tick, TickSink, TimingWriter, TrajectoryWriter, write_atomic,
 };
 
 pub struct RunFolder {
     dir: PathBuf,
     trajectory: TrajectoryWriter<AtomicFile>,
     connectivity: ConnectivityWriter<AtomicFile>,
+    timing: TimingWriter<AtomicFile>,
 }
 
 impl RunFolder {
@@ -20,7 +21,9 @@ impl RunFolder {
     pub fn create(dir: &Path) -> Result<Self, ResultsError> {
         let trajectory = dir.join(TRAJECTORY_FILE);
         let connectivity = dir.join(CONNECTIVITY_FILE);
+        let timing = dir.join(TIMING_FILE);
         Ok(Self {
+            timing: TimingWriter::new(&timing, AtomicFile::create(&timing)?)?,
             dir: dir.to_path_buf(),
             trajectory: TrajectoryWriter::new(&trajectory, AtomicFile::create(&trajectory)?)?,
             connectivity: ConnectivityWriter::new(
@@ -34,12 +37,14 @@ impl RunFolder {
 impl TickSink for RunFolder {
     fn tick(&mut self, tick: &Tick) -> Result<(), ResultsError> {
         self.trajectory.write_tick(tick.tick, tick.bodies)?;
-        self.connectivity.write(&tick.connectivity)
+        self.connectivity.write(&tick.connectivity)?;
+        self.timing.write(&tick.timing)
     }
 
     fn finish(self: Box<Self>, summary: &Summary) -> Result<(), ResultsError> {
         self.trajectory.into_inner()?.commit()?;
         self.connectivity.into_inner()?.commit()?;
+        self.timing.into_inner()?.commit()?;
         write_atomic(
             &self.dir.join(SUMMARY_FILE),
             summary.to_json_pretty().as_bytes(),
@@ -71,6 +76,8 @@ mod tests {
                 strong_components: 1,
             },
             deaths: &[],
+            timing: crate::TimingRow::default(),
+            missed: &[],
         };
         folder.tick(&tick).unwrap();
         assert!(!dir.path().join(TRAJECTORY_FILE).exists());

@@ -88,6 +88,10 @@ pub struct Summary {
     /// The last split's time to recover, null if none or never.
     pub time_to_recover_s: Option<f64>,
     pub splits: Vec<Split>,
+    /// How the run kept time (wall-clock figures; absent from summaries
+    /// written before it was measured).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub timing: Option<crate::Timing>,
 }
 
 impl Summary {
@@ -189,6 +193,7 @@ pub(crate) mod tests {
                 recovered_tick: None,
                 time_to_recover_s: None,
             }],
+            timing: None,
         }
     }
 

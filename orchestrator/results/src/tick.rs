@@ -4,7 +4,7 @@
 
 use swarm_model::Body;
 
-use crate::{ConnectivityRow, DeathEvent, ResultsError, Summary};
+use crate::{ConnectivityRow, DeathEvent, ResultsError, Summary, TimingRow};
 
 /// One tick of a run, as the outputs see it.
 #[derive(Debug, Clone, Copy)]
@@ -20,6 +20,10 @@ pub struct Tick<'a> {
     pub connectivity: ConnectivityRow,
     /// The robots destroyed at this tick.
     pub deaths: &'a [DeathEvent],
+    /// How the tick kept time.
+    pub timing: TimingRow,
+    /// The robots (ids) whose command missed the last tick's cutoff.
+    pub missed: &'a [u32],
 }
 
 /// An output written tick by tick and finished with the run's summary.

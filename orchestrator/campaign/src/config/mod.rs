@@ -389,6 +389,26 @@ mod tests {
     }
 
     #[test]
+    fn clock_and_delay_keys_are_swept_like_any_other() {
+        let campaign = parse(
+            "[base]\nclock.mode = \"realtime\"\n[grid]\n\"clock.late\" = [\"zero\", \"hold\"]\n\
+             \"clock.time_scale\" = [10, 100]\n\"delay.mean_ms\" = [0, 20]\n\
+             robot_delay = [[], [{ id = 2, fixed_ms = 150.0 }]]\n\"delay.distribution\" = [\"exponential\"]\n",
+        )
+        .expect("valid");
+        assert_eq!(campaign.cells.len(), 16);
+        let last = &campaign.cells[15].scenario;
+        assert_eq!(last.clock.late, scenario::LatePolicy::Hold);
+        assert_eq!((last.clock.time_scale, last.delay.mean_ms), (100.0, 20.0));
+        assert_eq!(last.delay_of(2).fixed_ms, 150.0);
+        assert_eq!(last.clock.mode, scenario::ClockMode::Realtime);
+        let bad = parse("[grid]\n\"clock.time_scale\" = [10, 0]")
+            .unwrap_err()
+            .to_string();
+        assert!(bad.contains("clock.time_scale = 0"), "{bad}");
+    }
+
+    #[test]
     fn cell_helpers() {
         let campaign = parse(
             "[grid]\n\"controller.kind\" = [\"P\"]\n\"radar.noise_km\" = [0.01]\nrobots = [5]",

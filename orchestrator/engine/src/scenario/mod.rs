@@ -6,7 +6,7 @@
 //! Loading goes file → `toml::Table` → overrides → serde → [`Scenario::validate`],
 //! so an override is checked by exactly the same code as a line of the file.
 
-use serde::{Deserialize, Deserializer, Serialize};
+use serde::{Deserialize, Serialize};
 
 mod error;
 mod failures;
@@ -16,7 +16,8 @@ mod validate;
 pub use error::ScenarioError;
 pub use failures::{Agent, Failure, Kill};
 pub use load::{from_table, from_toml_str, load, read_table, set_key};
-pub use swarm_model::ControllerKind;
+pub use swarm_model::{ClockMode, ControllerKind, LatePolicy};
+use swarm_model::{Delay, RandomDelay, Spend};
 
 /// Most robots in one run: every robot is a process, and one machine's
 /// process and file-descriptor limits bound how many can run side by side.
@@ -54,6 +55,10 @@ pub struct Scenario {
     pub failure: Vec<Failure>,
     /// Robots run by another program (`[[agent]]`).
     pub agent: Vec<Agent>,
+    /// Every robot's injected controller delay (`[delay]`).
+    pub delay: DelayConfig,
+    /// One robot's instead (`[[robot_delay]]`, with its `id`).
+    pub robot_delay: Vec<DelayConfig>,
 }
 
 /// Where robots start.
@@ -108,7 +113,15 @@ pub struct Controller {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Clock {
+    /// "lockstep" (time waits for every robot) or "realtime" (the world
+    /// ticks on the wall clock).
     pub mode: ClockMode,
+    /// Realtime: simulated seconds per wall-clock second (1 = real time;
+    /// with dt_s = 1, 10 means 10 ticks a second).
+    pub time_scale: f64,
+    /// Realtime: what a robot whose command missed its tick gets, "zero"
+    /// (v = 0, range kept) or "hold" (its last command again).
+    pub late: LatePolicy,
     /// A robot that has not answered this long after its detections were
     /// sent is destroyed, and its process killed (ms).
     pub robot_timeout_ms: u32,
@@ -118,32 +131,104 @@ impl Default for Clock {
     fn default() -> Self {
         Self {
             mode: ClockMode::Lockstep,
+            time_scale: 1.0,
+            late: LatePolicy::Zero,
             robot_timeout_ms: 1000,
         }
     }
 }
 
-/// Serialized "lockstep".
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum ClockMode {
-    /// Every process advances one tick together.
-    #[default]
-    Lockstep,
+/// An injected controller delay (`[delay]` for every robot, `[[robot_delay]]`
+/// with an `id` for one robot instead): fixed + random + a rare spike, spent
+/// in the robot's process between its detections and its command.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DelayConfig {
+    /// Only in `[[robot_delay]]`: the robot this delay is for.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub id: Option<u32>,
+    /// "sleep" (the process sleeps) or "busy" (it spins on its core).
+    pub how: DelaySpend,
+    pub fixed_ms: f64,
+    /// "none", "normal" (mean_ms, std_ms), "lognormal" (median_ms, sigma)
+    /// or "exponential" (mean_ms).
+    pub distribution: DelayDistribution,
+    pub mean_ms: f64,
+    pub std_ms: f64,
+    pub median_ms: f64,
+    pub sigma: f64,
+    /// A spike of `spike_ms` at a tick with this probability.
+    pub spike_probability: f64,
+    pub spike_ms: f64,
+    /// Delays start at this time (s).
+    pub from_s: f64,
 }
 
-// By hand rather than derived, to refuse the planned "wallclock" mode with a
-// clearer message than "unknown variant".
-impl<'de> Deserialize<'de> for ClockMode {
-    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        use serde::de::Error;
-        let mode = String::deserialize(deserializer)?;
-        match mode.as_str() {
-            "lockstep" => Ok(Self::Lockstep),
-            "wallclock" => Err(D::Error::custom(
-                "clock mode `wallclock` is not supported yet; use `lockstep`",
-            )),
-            other => Err(D::Error::unknown_variant(other, &["lockstep"])),
+impl Default for DelayConfig {
+    fn default() -> Self {
+        Self {
+            id: None,
+            how: DelaySpend::Sleep,
+            fixed_ms: 0.0,
+            distribution: DelayDistribution::None,
+            mean_ms: 0.0,
+            std_ms: 0.0,
+            median_ms: 0.0,
+            sigma: 0.0,
+            spike_probability: 0.0,
+            spike_ms: 0.0,
+            from_s: 0.0,
+        }
+    }
+}
+
+/// Serialized "sleep", "busy".
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DelaySpend {
+    #[default]
+    Sleep,
+    Busy,
+}
+
+/// Serialized "none", "normal", "lognormal", "exponential".
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DelayDistribution {
+    #[default]
+    None,
+    Normal,
+    Lognormal,
+    Exponential,
+}
+
+impl DelayConfig {
+    /// The model's delay, its start in ticks of `dt_s`.
+    pub fn delay(&self, dt_s: f64) -> Delay {
+        let random = match self.distribution {
+            DelayDistribution::None => RandomDelay::None,
+            DelayDistribution::Normal => RandomDelay::Normal {
+                mean_ms: self.mean_ms,
+                std_ms: self.std_ms,
+            },
+            DelayDistribution::Lognormal => RandomDelay::LogNormal {
+                median_ms: self.median_ms,
+                sigma: self.sigma,
+            },
+            DelayDistribution::Exponential => RandomDelay::Exponential {
+                mean_ms: self.mean_ms,
+            },
+        };
+        Delay {
+            fixed_ms: self.fixed_ms,
+            random,
+            spike_probability: self.spike_probability,
+            spike_ms: self.spike_ms,
+            from_tick: (self.from_s / dt_s).round() as u64,
+            spend: match self.how {
+                DelaySpend::Sleep => Spend::Sleep,
+                DelaySpend::Busy => Spend::Busy,
+            },
         }
     }
 }
@@ -154,6 +239,22 @@ impl<'de> Deserialize<'de> for ClockMode {
 pub struct Placement {
     pub id: u32,
     pub position_km: [f64; 3],
+}
+
+impl Scenario {
+    /// Robot `id`'s injected delay: its `[[robot_delay]]`, else `[delay]`.
+    pub fn delay_of(&self, id: u32) -> Delay {
+        self.robot_delay
+            .iter()
+            .find(|d| d.id == Some(id))
+            .unwrap_or(&self.delay)
+            .delay(self.dt_s)
+    }
+
+    /// Realtime: a tick's wall-clock period (s).
+    pub fn tick_period_s(&self) -> f64 {
+        self.dt_s / self.clock.time_scale
+    }
 }
 
 impl Default for Scenario {
@@ -172,6 +273,8 @@ impl Default for Scenario {
             robot: Vec::new(),
             failure: Vec::new(),
             agent: Vec::new(),
+            delay: DelayConfig::default(),
+            robot_delay: Vec::new(),
         }
     }
 }
@@ -361,16 +464,106 @@ mod tests {
             ("[[robot]]\nid = 2", &["position_km", "missing field"]),
             (
                 "[clock]\nmode = \"wallclock\"",
-                &["mode", "wallclock", "not supported yet"],
+                &["mode", "wallclock", "lockstep", "realtime"],
             ),
             (
                 "[controller]\nkind = \"Q\"",
                 &["kind", "Q", "unknown variant"],
             ),
+            ("[clock]\ntime_scale = 0", &["clock.time_scale = 0", "> 0"]),
+            (
+                "[clock]\ntime_scale = -2",
+                &["clock.time_scale = -2", "> 0"],
+            ),
+            (
+                "[clock]\ntime_scale = nan",
+                &["clock.time_scale = NaN", "finite"],
+            ),
+            (
+                "[clock]\ntime_scale = inf",
+                &["clock.time_scale = inf", "finite"],
+            ),
+            (
+                "[clock]\nlate = \"later\"",
+                &["late", "later", "zero", "hold"],
+            ),
+            (
+                "[delay]\ndistribution = \"gamma\"",
+                &["distribution", "gamma", "lognormal", "exponential"],
+            ),
+            ("[delay]\nhow = \"nap\"", &["how", "nap", "sleep", "busy"]),
+            ("[delay]\nmean_ms = -1", &["delay.mean_ms = -1", ">= 0"]),
+            (
+                "[delay]\nfixed_ms = nan",
+                &["delay.fixed_ms = NaN", "finite"],
+            ),
+            ("[delay]\nsigma = inf", &["delay.sigma = inf", "finite"]),
+            (
+                "[delay]\nspike_probability = 1.5",
+                &["delay.spike_probability = 1.5", "[0, 1]"],
+            ),
+            (
+                "[delay]\nspike_probability = -0.1",
+                &["delay.spike_probability = -0.1", "[0, 1]"],
+            ),
+            (
+                "[delay]\nfrom_s = 400",
+                &["delay.from_s = 400", "max_time_s"],
+            ),
+            ("[delay]\nid = 3", &["delay.id = 3", "robot_delay"]),
+            (
+                "[[robot_delay]]\nfixed_ms = 5",
+                &["robot_delay[0].id = 0", "names its robot"],
+            ),
+            (
+                "[[robot_delay]]\nid = 11",
+                &["robot_delay[0].id = 11", "1..=10"],
+            ),
+            (
+                "[[robot_delay]]\nid = 2\n[[robot_delay]]\nid = 2",
+                &["robot_delay[1].id = 2", "duplicate"],
+            ),
+            (
+                "[[robot_delay]]\nid = 2\nstd_ms = -3",
+                &["robot_delay[0].std_ms = -3", ">= 0"],
+            ),
+            ("[delay]\nfixed_ms = 4e6", &["delay.fixed_ms", "an hour"]),
         ];
         for (text, needles) in cases {
             assert_refused(text, from_toml_str(text), needles);
         }
+    }
+
+    #[test]
+    fn clock_and_delay_keys_parse_and_a_too_short_tick_is_warned_about() {
+        let s = from_toml_str(
+            "[clock]\nmode = \"realtime\"\ntime_scale = 10\nlate = \"hold\"\n\
+             [delay]\nhow = \"busy\"\ndistribution = \"lognormal\"\nmedian_ms = 3\nsigma = 0.5\n\
+             [[robot_delay]]\nid = 4\nfixed_ms = 250\n",
+        )
+        .expect("valid");
+        assert_eq!(s.clock.mode, ClockMode::Realtime);
+        assert_eq!((s.clock.time_scale, s.clock.late), (10.0, LatePolicy::Hold));
+        assert_eq!(s.tick_period_s(), 0.1);
+        assert_eq!(s.delay.how, DelaySpend::Busy);
+        assert_eq!(s.delay_of(4).fixed_ms, 250.0);
+        assert_eq!(s.delay_of(3), s.delay.delay(1.0));
+        assert!(s.warnings().is_empty());
+        let fast = load(
+            None,
+            &strings(&["clock.mode=realtime", "clock.time_scale=100000"]),
+            None,
+        )
+        .expect("valid, only warned about");
+        let warnings = fast.warnings();
+        assert_eq!(warnings.len(), 1);
+        assert!(
+            warnings[0].contains("clock.time_scale = 100000"),
+            "{warnings:?}"
+        );
+        // Lockstep never waits for the clock: nothing to warn about.
+        let lockstep = load(None, &strings(&["clock.time_scale=100000"]), None).unwrap();
+        assert!(lockstep.warnings().is_empty());
     }
 
     #[test]
@@ -414,7 +607,7 @@ mod tests {
             (&["robots.x=1"], &["robots.x", "`robots` is not a table"]),
             (&["robots=3", "robots.x=1"], &["`robots` is not a table"]),
             (&["robots=0"], &["with --set overrides", "robots = 0"]),
-            (&["clock.mode=wallclock"], &["not supported yet"]),
+            (&["clock.mode=wallclock"], &["unknown variant", "realtime"]),
         ];
         for (sets, needles) in cases {
             assert_refused(

@@ -99,8 +99,67 @@ impl Scenario {
             self.clock.robot_timeout_ms,
             "a robot's deadline per tick must be 1 ms to 1 hour",
         )?;
+        let time_scale = self.clock.time_scale;
+        ensure(
+            time_scale.is_finite() && time_scale > 0.0,
+            "clock.time_scale",
+            time_scale,
+            "simulated seconds per wall-clock second must be a finite number > 0",
+        )?;
+        self.validate_delays()?;
         super::failures::validate_failures(&self.failure, self.robots, self.max_time_s)?;
         super::failures::validate_agents(&self.agent, self.robots)
+    }
+
+    fn validate_delays(&self) -> Result<(), ScenarioError> {
+        ensure(
+            self.delay.id.is_none(),
+            "delay.id",
+            self.delay.id.unwrap_or(0),
+            "[delay] is every robot's; give one robot's in a [[robot_delay]] with its id",
+        )?;
+        validate_delay("delay", &self.delay, self.max_time_s)?;
+        let n = self.robots;
+        for (index, d) in self.robot_delay.iter().enumerate() {
+            let key = format!("robot_delay[{index}]");
+            let id = d.id.unwrap_or(0);
+            ensure(
+                (1..=n).contains(&id),
+                &format!("{key}.id"),
+                id,
+                format!("each [[robot_delay]] names its robot: ids are 1..={n}"),
+            )?;
+            if let Some(first) = self.robot_delay[..index].iter().position(|o| o.id == d.id) {
+                ensure(
+                    false,
+                    &format!("{key}.id"),
+                    id,
+                    format!("duplicate: robot_delay[{first}] already delays this robot"),
+                )?;
+            }
+            validate_delay(&key, d, self.max_time_s)?;
+        }
+        Ok(())
+    }
+
+    /// A note for each setting that will work but hardly as asked: a
+    /// realtime tick shorter than this machine class can plausibly serve
+    /// (about 50 µs + 15 µs a robot on 2 cores, BENCHMARKS.md).
+    pub fn warnings(&self) -> Vec<String> {
+        let mut notes = Vec::new();
+        if self.clock.mode == super::ClockMode::Realtime {
+            let period_us = self.tick_period_s() * 1e6;
+            let floor_us = 50.0 + 15.0 * f64::from(self.robots);
+            if period_us < floor_us {
+                notes.push(format!(
+                    "clock.time_scale = {}: a tick of {period_us:.0} µs of wall time for {} robots is \
+                     shorter than a machine like the one of BENCHMARKS.md serves (about {floor_us:.0} µs): \
+                     expect late commands and overruns",
+                    self.clock.time_scale, self.robots
+                ));
+            }
+        }
+        notes
     }
 
     fn validate_placements(&self) -> Result<(), ScenarioError> {
@@ -142,4 +201,45 @@ impl Scenario {
         }
         Ok(())
     }
+}
+
+/// A delay's parameters: finite, not negative, a probability within [0, 1].
+fn validate_delay(key: &str, d: &super::DelayConfig, max_time_s: f64) -> Result<(), ScenarioError> {
+    let durations = [
+        ("fixed_ms", d.fixed_ms),
+        ("mean_ms", d.mean_ms),
+        ("std_ms", d.std_ms),
+        ("median_ms", d.median_ms),
+        ("sigma", d.sigma),
+        ("spike_ms", d.spike_ms),
+        ("from_s", d.from_s),
+    ];
+    for (name, value) in durations {
+        ensure(
+            value.is_finite() && value >= 0.0,
+            &format!("{key}.{name}"),
+            value,
+            "must be a finite number >= 0",
+        )?;
+    }
+    ensure(
+        (0.0..=1.0).contains(&d.spike_probability),
+        &format!("{key}.spike_probability"),
+        d.spike_probability,
+        "a probability is within [0, 1]",
+    )?;
+    ensure(
+        d.from_s <= max_time_s,
+        &format!("{key}.from_s"),
+        d.from_s,
+        format!("must be a time within the run, 0 to max_time_s = {max_time_s}"),
+    )?;
+    // An hour a tick is no controller's delay, and the wait would overflow.
+    let largest = d.fixed_ms + d.mean_ms + 10.0 * d.std_ms + d.spike_ms;
+    ensure(
+        largest <= 3_600_000.0,
+        &format!("{key}.fixed_ms"),
+        d.fixed_ms,
+        "a controller delay of more than an hour a tick is not one",
+    )
 }

@@ -27,10 +27,12 @@ pub const ROBOTS_TOPIC: &str = "/robots";
 pub const LINKS_TOPIC: &str = "/links";
 pub const STATE_TOPIC: &str = "/state";
 pub const EVENTS_TOPIC: &str = "/events";
+pub const TIMING_TOPIC: &str = "/timing";
 
 const SCENE_SCHEMA: &str = "foxglove.SceneUpdate";
 const LOG_SCHEMA: &str = "foxglove.Log";
 const STATE_SCHEMA: &str = "swarm.RobotStates";
+const TIMING_SCHEMA: &str = "swarm.TickTiming";
 
 #[derive(Debug, thiserror::Error)]
 pub enum RecordingError {

@@ -41,12 +41,16 @@ fn entity(id: &str, stamp: &Value, spheres: Vec<Value>, lines: Vec<Value>) -> Va
     })
 }
 
-/// The live robots (the anchor in orange) and their range shells.
-pub(super) fn robots_scene(bodies: &[Body], anchor: u32, stamp: &Value) -> Value {
+/// The live robots (the anchor in orange, a robot whose command missed
+/// the last tick in red) and their range shells.
+pub(super) fn robots_scene(bodies: &[Body], anchor: u32, missed: &[u32], stamp: &Value) -> Value {
     let live = || bodies.iter().enumerate().filter(|(_, b)| b.is_alive());
     let robots = live()
         .map(|(index, b)| {
-            let c = if index as u32 + 1 == anchor {
+            let id = index as u32 + 1;
+            let c = if missed.contains(&id) {
+                color(0.9, 0.1, 0.1, 1.0)
+            } else if id == anchor {
                 color(1.0, 0.55, 0.1, 1.0)
             } else {
                 color(0.2, 0.6, 1.0, 1.0)

@@ -6,7 +6,7 @@
 
 use serde_json::{Value, json};
 
-use super::{LOG_SCHEMA, SCENE_SCHEMA, STATE_SCHEMA};
+use super::{LOG_SCHEMA, SCENE_SCHEMA, STATE_SCHEMA, TIMING_SCHEMA};
 
 fn typed(name: &str) -> Value {
     json!({ "type": name })
@@ -169,5 +169,24 @@ pub(super) fn robot_states_schema() -> Value {
     object(
         STATE_SCHEMA,
         vec![("tick", typed("integer")), ("robots", array(robot))],
+    )
+}
+
+pub(super) fn tick_timing_schema() -> Value {
+    let n = || typed("number");
+    let i = || typed("integer");
+    object(
+        TIMING_SCHEMA,
+        vec![
+            ("tick", i()),
+            ("due_ms", n()),
+            ("start_late_us", i()),
+            ("overrun", i()),
+            ("missed", array(i())),
+            ("late", i()),
+            ("latency_mean_us", n()),
+            ("latency_max_us", i()),
+            ("fallback_found", i()),
+        ],
     )
 }

@@ -66,6 +66,7 @@ fn summary() -> Summary {
         recovered: false,
         time_to_recover_s: None,
         splits: vec![],
+        timing: None,
     }
 }
 
@@ -97,6 +98,12 @@ fn record(path: &Path) {
                 adjacency: &adjacency,
                 connectivity: row,
                 deaths: if tick == 2 { &deaths } else { &[] },
+                timing: swarm_results::TimingRow {
+                    tick,
+                    missed: u32::from(tick == 1),
+                    ..Default::default()
+                },
+                missed: if tick == 1 { &[3] } else { &[] },
             })
             .unwrap();
     }
@@ -118,6 +125,12 @@ fn written(name: &str) -> TempFile {
     let file = TempFile::new(name);
     record(&file.1);
     file
+}
+
+/// The tick of a scene (its timestamp at dt = 0.5 s).
+fn frame_tick(scene: &Value) -> u64 {
+    let stamp = &scene["entities"][0]["timestamp"];
+    (stamp["sec"].as_u64().unwrap() * 2) + stamp["nsec"].as_u64().unwrap() / 500_000_000
 }
 
 /// Every message on `topic`, read with the mcap crate directly.
@@ -154,9 +167,10 @@ fn channels_schemas_and_counts_as_documented() {
             ("/links", "foxglove.SceneUpdate"),
             ("/robots", "foxglove.SceneUpdate"),
             ("/state", "swarm.RobotStates"),
+            ("/timing", "swarm.TickTiming"),
         ]
     );
-    for topic in [ROBOTS_TOPIC, LINKS_TOPIC, STATE_TOPIC] {
+    for topic in [ROBOTS_TOPIC, LINKS_TOPIC, STATE_TOPIC, TIMING_TOPIC] {
         let on_topic = messages(&bytes, topic);
         assert_eq!(on_topic.len(), 4, "{topic}");
         // Times are tick·dt, dt = 0.5 s.
@@ -213,6 +227,7 @@ fn state_and_metadata_round_trip_exactly() {
             ("/links", "foxglove.SceneUpdate", 4),
             ("/state", "swarm.RobotStates", 4),
             ("/events", "foxglove.Log", 2),
+            ("/timing", "swarm.TickTiming", 4),
         ]
     );
 }
@@ -235,6 +250,9 @@ fn scenes_draw_the_live_robots_and_the_true_graph() {
         assert_eq!(scene["entities"][1]["id"], "ranges");
         let shells = scene["entities"][1]["spheres"].as_array().unwrap();
         assert_eq!(shells.len(), live);
+        // Robot 3 missed tick 0's cutoff: drawn red in frame 1.
+        let red = &scene["entities"][0]["spheres"][live - 1]["color"]["r"];
+        assert_eq!(*red == 0.9, frame_tick(&scene) == 1, "{scene}");
         // Robot 1 is alive throughout: its shell's diameter is 2·S_1.
         assert_eq!(shells[0]["size"]["x"], 2.0 * bodies[0].range_km);
 
@@ -298,6 +316,7 @@ fn schemas_are_readable_by_foxglove() {
     check_schema(&scene_update_schema(), SCENE_SCHEMA);
     check_schema(&log_schema(), LOG_SCHEMA);
     check_schema(&robot_states_schema(), STATE_SCHEMA);
+    check_schema(&super::schemas::tick_timing_schema(), TIMING_SCHEMA);
 }
 
 #[test]

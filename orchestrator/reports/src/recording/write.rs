@@ -10,10 +10,10 @@ use serde::Serialize;
 use swarm_results::{AtomicFile, ResultsError, Summary, Tick, TickSink};
 
 use super::scene::{links_scene, log_entry, robots_scene, time};
-use super::schemas::{log_schema, robot_states_schema, scene_update_schema};
+use super::schemas::{log_schema, robot_states_schema, scene_update_schema, tick_timing_schema};
 use super::{
     EVENTS_TOPIC, LINKS_TOPIC, LOG_SCHEMA, ROBOTS_TOPIC, RecordedFrame, RecordedRobot,
-    RecordingError, SCENE_SCHEMA, STATE_SCHEMA, STATE_TOPIC,
+    RecordingError, SCENE_SCHEMA, STATE_SCHEMA, STATE_TOPIC, TIMING_SCHEMA, TIMING_TOPIC,
 };
 
 /// What a recording needs to know of its run besides the ticks.
@@ -32,6 +32,7 @@ struct Channels {
     links: u16,
     state: u16,
     events: u16,
+    timing: u16,
 }
 
 /// An MCAP recording being written (zstd, one compression thread: the same
@@ -86,6 +87,9 @@ impl Recorder {
         let state = out
             .add_schema(STATE_SCHEMA, "jsonschema", &schema(robot_states_schema()))
             .map_err(&err)?;
+        let timing = out
+            .add_schema(TIMING_SCHEMA, "jsonschema", &schema(tick_timing_schema()))
+            .map_err(&err)?;
         let none = BTreeMap::new();
         let channels = Channels {
             robots: out
@@ -99,6 +103,9 @@ impl Recorder {
                 .map_err(&err)?,
             events: out
                 .add_channel(log, EVENTS_TOPIC, "json", &none)
+                .map_err(&err)?,
+            timing: out
+                .add_channel(timing, TIMING_TOPIC, "json", &none)
                 .map_err(&err)?,
         };
         Ok(Self {
@@ -137,7 +144,7 @@ impl Recorder {
         let ns = self.log_time(tick.tick);
         let stamp = time(ns);
         let sequence = self.sequence;
-        let scene = robots_scene(tick.bodies, self.info.anchor, &stamp);
+        let scene = robots_scene(tick.bodies, self.info.anchor, tick.missed, &stamp);
         self.put(self.channels.robots, sequence, ns, &scene)?;
         let links = links_scene(tick.bodies, tick.adjacency, &stamp);
         self.put(self.channels.links, sequence, ns, &links)?;
@@ -154,6 +161,14 @@ impl Recorder {
                 .collect(),
         };
         self.put(self.channels.state, sequence, ns, &state)?;
+        let t = tick.timing;
+        let timing = serde_json::json!({
+            "tick": t.tick, "due_ms": t.due_ms, "start_late_us": t.start_late_us,
+            "overrun": t.overrun, "missed": tick.missed, "late": t.late,
+            "latency_mean_us": t.latency_mean_us, "latency_max_us": t.latency_max_us,
+            "fallback_found": t.fallback_found,
+        });
+        self.put(self.channels.timing, sequence, ns, &timing)?;
         for death in tick.deaths {
             let text = format!(
                 "robot {} destroyed at tick {} ({}): {}",

@@ -1,0 +1,155 @@
+//! How a run kept time, followed frame by frame: the world's lateness
+//! against its schedule, each robot's command latencies (HDR histograms,
+//! not sorted vectors), late commands and missed ticks.
+
+use std::collections::BTreeMap;
+
+use hdrhistogram::Histogram;
+use swarm_model::ClockMode;
+use swarm_results::{Quantiles, RobotTiming, Timing, TimingRow};
+
+use crate::Frame;
+use crate::scenario::Scenario;
+
+/// Latencies up to an hour (µs), two significant figures: about 10 KiB a
+/// histogram.
+fn histogram() -> Histogram<u32> {
+    Histogram::new_with_bounds(1, 3_600_000_000, 2).expect("valid bounds")
+}
+
+fn quantiles(h: &Histogram<u32>) -> Quantiles {
+    if h.is_empty() {
+        return Quantiles::default();
+    }
+    Quantiles {
+        p50: h.value_at_quantile(0.5),
+        p99: h.value_at_quantile(0.99),
+        max: h.max(),
+        count: h.len(),
+    }
+}
+
+/// Follows a run's timing frame by frame.
+#[derive(Debug, Clone)]
+pub struct TimingScorer {
+    mode: ClockMode,
+    time_scale: f64,
+    dt_s: f64,
+    world_late: Histogram<u32>,
+    overruns: u64,
+    realtime_priority: bool,
+    fallback_found: u64,
+    latencies: Vec<Histogram<u32>>,
+    first: Option<(u64, u64)>,
+    last: Option<(u64, u64)>,
+    /// Each robot's missed count at the last frame.
+    missed: Vec<u32>,
+    missed_now: Vec<u32>,
+}
+
+impl TimingScorer {
+    pub fn new(scenario: &Scenario) -> Self {
+        let n = scenario.robots as usize;
+        Self {
+            mode: scenario.clock.mode,
+            time_scale: scenario.clock.time_scale,
+            dt_s: scenario.dt_s,
+            world_late: histogram(),
+            overruns: 0,
+            realtime_priority: false,
+            fallback_found: 0,
+            latencies: (0..n).map(|_| histogram()).collect(),
+            first: None,
+            last: None,
+            missed: vec![0; n],
+            missed_now: Vec::new(),
+        }
+    }
+
+    /// Takes the next frame; returns its timing row and the robots whose
+    /// command missed the last tick's cutoff.
+    pub fn observe(&mut self, frame: &Frame) -> (TimingRow, &[u32]) {
+        let first = *self.first.get_or_insert((frame.tick, frame.scheduled_ns));
+        self.last = Some((frame.tick, frame.published_ns));
+        let start_late_us = frame.published_ns.saturating_sub(frame.scheduled_ns) / 1000;
+        if self.mode == ClockMode::Realtime {
+            let _ = self.world_late.record(start_late_us.max(1));
+        }
+        self.overruns += u64::from(frame.overrun);
+        self.realtime_priority = frame.realtime_priority;
+        self.fallback_found += u64::from(frame.fallback_found);
+        let (mut sum, mut count, mut max, mut late) = (0u64, 0u64, 0u32, 0u32);
+        self.missed_now.clear();
+        for (index, (latency, lateness)) in frame.latency.iter().zip(&frame.lateness).enumerate() {
+            let h = &mut self.latencies[index];
+            if latency.applied_us > 0 {
+                let _ = h.record(u64::from(latency.applied_us));
+                sum += u64::from(latency.applied_us);
+                count += 1;
+                max = max.max(latency.applied_us);
+            }
+            if latency.late_us > 0 {
+                let _ = h.record(u64::from(latency.late_us));
+            }
+            if lateness.missed > self.missed[index] {
+                self.missed_now.push(index as u32 + 1);
+            }
+            self.missed[index] = lateness.missed;
+            late += lateness.late;
+        }
+        let row = TimingRow {
+            tick: frame.tick,
+            due_ms: frame.scheduled_ns.saturating_sub(first.1) as f64 / 1e6,
+            start_late_us,
+            overrun: u8::from(frame.overrun),
+            missed: self.missed_now.len() as u32,
+            late,
+            latency_mean_us: if count == 0 {
+                0.0
+            } else {
+                sum as f64 / count as f64
+            },
+            latency_max_us: max,
+            fallback_found: frame.fallback_found,
+        };
+        (row, &self.missed_now)
+    }
+
+    /// The run's timing, from the last frame observed.
+    pub fn finish(self, last: &Frame) -> Timing {
+        let realtime = self.mode == ClockMode::Realtime;
+        let achieved_time_scale = match (self.first, self.last) {
+            (Some((t0, ns0)), Some((t1, ns1))) if ns1 > ns0 && t1 > t0 => {
+                Some((t1 - t0) as f64 * self.dt_s / ((ns1 - ns0) as f64 / 1e9))
+            }
+            _ => None,
+        };
+        let mut all = histogram();
+        let mut robots = BTreeMap::new();
+        for (index, h) in self.latencies.iter().enumerate() {
+            let _ = all.add(h);
+            let lateness = last.lateness.get(index).copied().unwrap_or_default();
+            robots.insert(
+                (index + 1).to_string(),
+                RobotTiming {
+                    latency_us: quantiles(h),
+                    late: lateness.late,
+                    missed: lateness.missed,
+                },
+            );
+        }
+        Timing {
+            mode: self.mode.as_str().into(),
+            time_scale: realtime.then_some(self.time_scale),
+            achieved_time_scale,
+            tick_start_late_us: realtime.then(|| quantiles(&self.world_late)),
+            overruns: self.overruns,
+            realtime_priority: self.realtime_priority,
+            command_latency_us: quantiles(&all),
+            late: robots.values().map(|r| u64::from(r.late)).sum(),
+            missed: robots.values().map(|r| u64::from(r.missed)).sum(),
+            fallback_found: self.fallback_found,
+            robots,
+        }
+    }
+}

@@ -1,0 +1,169 @@
+//! How a run kept time: the summary's `timing` object and `timing.csv`, a
+//! row per tick. Wall-clock figures, so they are never part of what a
+//! lockstep run reproduces byte for byte.
+
+use std::collections::BTreeMap;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::{ResultsError, csv_io};
+
+/// The median, the 99th percentile and the largest of a set of times (µs).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct Quantiles {
+    pub p50: u64,
+    pub p99: u64,
+    pub max: u64,
+    /// How many times it summarises.
+    pub count: u64,
+}
+
+/// One robot's timing over a run.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct RobotTiming {
+    /// From its detections published to its command received by the
+    /// radar, late commands included.
+    pub latency_us: Quantiles,
+    /// Commands that arrived after their tick had been applied.
+    pub late: u32,
+    /// Ticks whose command missed the cutoff (the late policy applied).
+    pub missed: u32,
+}
+
+/// A run's timing (`summary.json`'s `timing`).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Timing {
+    /// "lockstep" or "realtime".
+    pub mode: String,
+    /// Realtime: the time scale asked for (simulated s per wall s).
+    pub time_scale: Option<f64>,
+    /// Simulated time over the wall time between the first and the last
+    /// frame.
+    pub achieved_time_scale: Option<f64>,
+    /// Realtime: how late the world published each tick after it was due.
+    pub tick_start_late_us: Option<Quantiles>,
+    /// Realtime: ticks the world itself was not ready for when they were due.
+    pub overruns: u64,
+    /// Realtime: the world ran under SCHED_FIFO.
+    pub realtime_priority: bool,
+    /// Every robot's command latencies together.
+    pub command_latency_us: Quantiles,
+    pub late: u64,
+    pub missed: u64,
+    /// Commands the radar found only by looking at every robot after a
+    /// quiet wait: their wake-up was lost.
+    pub fallback_found: u64,
+    /// By robot id.
+    pub robots: BTreeMap<String, RobotTiming>,
+}
+
+/// One tick's timing, a row of `timing.csv`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct TimingRow {
+    pub tick: u64,
+    /// When the tick was due, since tick 0 was (ms).
+    pub due_ms: f64,
+    /// How late the world published it after it was due (µs).
+    pub start_late_us: u64,
+    /// 1: the world was not ready when the tick was due.
+    pub overrun: u8,
+    /// Robots whose command missed the last tick's cutoff.
+    pub missed: u32,
+    /// Late commands the radar received during the last tick.
+    pub late: u32,
+    /// The commands applied at the last step: mean and largest latency (µs).
+    pub latency_mean_us: f64,
+    pub latency_max_us: u32,
+    /// Commands of the last tick only the radar's fallback look found.
+    pub fallback_found: u32,
+}
+
+impl TimingRow {
+    pub const HEADER: [&'static str; 9] = [
+        "tick",
+        "due_ms",
+        "start_late_us",
+        "overrun",
+        "missed",
+        "late",
+        "latency_mean_us",
+        "latency_max_us",
+        "fallback_found",
+    ];
+}
+
+/// Writes timing rows as ticks arrive.
+pub struct TimingWriter<W: Write> {
+    path: PathBuf,
+    csv: csv::Writer<W>,
+}
+
+impl<W: Write> TimingWriter<W> {
+    pub fn new(path: &Path, out: W) -> Result<Self, ResultsError> {
+        let mut csv = csv_io::writer(out);
+        csv.write_record(TimingRow::HEADER)
+            .map_err(|e| ResultsError::write(path, csv_io::io_error(e)))?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            csv,
+        })
+    }
+
+    pub fn write(&mut self, row: &TimingRow) -> Result<(), ResultsError> {
+        self.csv
+            .serialize(row)
+            .map_err(|e| ResultsError::write(&self.path, csv_io::io_error(e)))
+    }
+
+    pub fn into_inner(self) -> Result<W, ResultsError> {
+        let path = self.path;
+        self.csv
+            .into_inner()
+            .map_err(|e| ResultsError::write(&path, e.into_error()))
+    }
+}
+
+/// Reads a timing file.
+pub fn read(path: &Path) -> Result<Vec<TimingRow>, ResultsError> {
+    csv_io::read_rows(path)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rows_are_written_and_read_back() {
+        let rows = [
+            TimingRow {
+                tick: 0,
+                ..TimingRow::default()
+            },
+            TimingRow {
+                tick: 1,
+                due_ms: 100.0,
+                start_late_us: 42,
+                overrun: 1,
+                missed: 2,
+                late: 1,
+                latency_mean_us: 12.5,
+                latency_max_us: 30,
+                fallback_found: 0,
+            },
+        ];
+        let mut w = TimingWriter::new(Path::new("t.csv"), Vec::new()).unwrap();
+        for row in &rows {
+            w.write(row).unwrap();
+        }
+        let text = String::from_utf8(w.into_inner().unwrap()).unwrap();
+        assert!(text.starts_with(
+            "tick,due_ms,start_late_us,overrun,missed,late,latency_mean_us,latency_max_us,fallback_found\n"
+        ));
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("timing.csv");
+        std::fs::write(&path, &text).unwrap();
+        assert_eq!(read(&path).unwrap(), rows);
+    }
+}
