@@ -27,6 +27,14 @@ pub struct BenchArgs {
     /// start-up over runs).
     #[arg(long, default_value_t = 3)]
     pub repeats: u32,
+    /// Measure realtime runs instead: at each of these rates (ticks per
+    /// wall-clock second), for each robot count, the world's tick jitter,
+    /// the deadline misses, the achieved time scale and the CPU used.
+    #[arg(long, value_delimiter = ',', num_args = 0.., default_missing_value = "10,100,1000")]
+    pub realtime: Option<Vec<f64>>,
+    /// With --realtime: wall-clock seconds per run.
+    #[arg(long, default_value_t = 10.0)]
+    pub seconds: f64,
 }
 
 /// Ticks of the run that times a recording (a recording of a dense N = 100
@@ -147,6 +155,9 @@ impl TickSink for Timed {
 pub fn main(args: &BenchArgs) -> Result<(), CliError> {
     let executable = std::env::current_exe().map_err(CliError::Executable)?;
     let interrupted = interrupt_flag();
+    if let Some(rates) = &args.realtime {
+        return realtime(args, rates, &executable, &interrupted);
+    }
     println!(
         "swarm bench: lockstep, [P], {} ticks per run, {} runs per N, {} cores",
         args.ticks,
@@ -227,6 +238,73 @@ fn recording_cost(
     finished?;
     let (time, ticks) = *spent.lock().unwrap();
     Ok(time.as_secs_f64() * 1e6 / ticks.max(1) as f64)
+}
+
+/// CPU seconds used so far by this process and its reaped children.
+fn cpu_seconds() -> f64 {
+    let seconds = |who| {
+        // SAFETY: getrusage fills the zeroed struct it is given.
+        let u = unsafe {
+            let mut u: libc::rusage = std::mem::zeroed();
+            libc::getrusage(who, &mut u);
+            u
+        };
+        let t = |tv: libc::timeval| tv.tv_sec as f64 + tv.tv_usec as f64 / 1e6;
+        t(u.ru_utime) + t(u.ru_stime)
+    };
+    seconds(libc::RUSAGE_SELF) + seconds(libc::RUSAGE_CHILDREN)
+}
+
+/// `swarm bench --realtime`: for each rate and N, one run of `seconds` of
+/// wall time.
+fn realtime(
+    args: &BenchArgs,
+    rates: &[f64],
+    executable: &std::path::Path,
+    interrupted: &AtomicBool,
+) -> Result<(), CliError> {
+    let cores = std::thread::available_parallelism().map_or(0, |n| n.get());
+    println!(
+        "swarm bench --realtime: [P], no injected delay, {} s of wall time per run, {cores} cores",
+        args.seconds
+    );
+    println!(
+        "| N | ticks/s | ticks | jitter p50 µs | p99 µs | max µs | overruns | misses per 10k robot-ticks | achieved time scale | CPU (cores) | lost wake-ups | SCHED_FIFO |"
+    );
+    println!("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|:---:|");
+    for &robots in &args.robots {
+        for &rate in rates {
+            let ticks = (rate * args.seconds).round().max(10.0) as u32;
+            let mut scenario = bench_scenario(robots, ticks, 1);
+            scenario.clock.mode = swarm_engine::scenario::ClockMode::Realtime;
+            scenario.clock.time_scale = rate * scenario.dt_s;
+            let mut options = RunOptions::new(executable.to_path_buf());
+            options.domain_tag = Some(format!("rt{robots}"));
+            let cpu_before = cpu_seconds();
+            let began = Instant::now();
+            let outcome = run(&scenario, &options, interrupted, &mut [])?;
+            let wall = began.elapsed().as_secs_f64();
+            let cpu = (cpu_seconds() - cpu_before) / wall;
+            let timing = outcome.summary.timing.unwrap_or_default();
+            let jitter = timing.tick_start_late_us.unwrap_or_default();
+            let misses = timing.missed as f64 * 1e4 / (f64::from(robots) * f64::from(ticks));
+            println!(
+                "| {robots} | {rate} | {ticks} | {} | {} | {} | {} | {misses:.1} | {:.3} | {cpu:.2} | {} | {} |",
+                jitter.p50,
+                jitter.p99,
+                jitter.max,
+                timing.overruns,
+                timing.achieved_time_scale.unwrap_or(f64::NAN) / scenario.clock.time_scale,
+                timing.lost_wakeups,
+                if timing.realtime_priority {
+                    "yes"
+                } else {
+                    "no"
+                },
+            );
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -15,9 +15,9 @@ use crate::Vec3;
 pub struct TickHeader {
     pub run: u64,
     pub tick: u64,
-    /// Commands the radar found only by looking at every robot after a
-    /// quiet wait, with no wake-up announcing them.
-    pub fallback_found: u32,
+    /// Answers of the run so far that no wake-up came for (the radar found
+    /// them only by looking at every robot after a quiet wait).
+    pub lost_wakeups: u32,
     pub _reserved: u32,
 }
 

@@ -63,9 +63,9 @@ pub struct FrameHeader {
     pub no_cut_vertex: u32,
     /// 1: the world was not ready before the frame was due (realtime).
     pub overrun: u32,
-    /// Commands of the last tick the radar found only by looking at every
-    /// robot after a quiet wait, with no wake-up announcing them.
-    pub fallback_found: u32,
+    /// Answers of the run so far that no wake-up came for (the radar found
+    /// them only by looking at every robot after a quiet wait).
+    pub lost_wakeups: u32,
     /// 1: the world ticks under SCHED_FIFO.
     pub realtime_priority: u32,
 }

@@ -164,8 +164,8 @@ impl Radar {
             let owed = self.sense(header.tick, frame.payload())?;
             drop(frame);
             let cutoff = (header.commands_due_ns > 0).then_some(header.commands_due_ns);
-            let (commands, fallback_found) = self.gather(header.tick, owed, cutoff)?;
-            self.forward(header.tick, &commands, fallback_found)?;
+            let (commands, lost_wakeups) = self.gather(header.tick, owed, cutoff)?;
+            self.forward(header.tick, &commands, lost_wakeups)?;
             sensed += 1;
         }
     }
@@ -286,8 +286,8 @@ impl Radar {
     /// Waits until every robot owed has answered for `tick`, has died, or
     /// has missed its deadline — in realtime, until the tick's `cutoff` at
     /// the latest ([`Gathering`] keeps the books). Returns the commands and
-    /// how many of them only a look at every robot after a quiet wait found
-    /// (their wake-up was lost).
+    /// how many answers of the run so far no wake-up came for (found only
+    /// by a look at every robot after a quiet wait).
     fn gather(
         &mut self,
         tick: u64,
@@ -302,7 +302,6 @@ impl Radar {
         let deaths_id = deaths_event_id(n as u32);
         let mut look_at_deaths = true;
         let mut first = true;
-        let mut fallback_found = 0;
         loop {
             // A robot whose process died is owed nothing: the world destroys it.
             if look_at_deaths {
@@ -337,34 +336,44 @@ impl Radar {
                 }
             })
             .map_err(|e| failed("waiting for commands", e))?;
+            for &index in &notified {
+                gathering.woken_by(index);
+            }
             // On the first pass (answers may already be in) and after a
             // quiet wait (a wake-up may have been lost), look at every
-            // robot still owed; what the quiet look finds, no wake-up
-            // announced.
-            let quiet = woke == 0 && !first;
-            let announced = notified.len();
+            // robot still owed.
             if woke == 0 || first {
                 notified.extend(gathering.owed());
             }
             first = false;
-            for (k, &index) in notified.iter().enumerate() {
+            for &index in &notified {
                 if gathering.is_owed(index) {
                     let sent = queued(&self.links[index].commands)?;
-                    let answered = gathering.answer(index, sent, monotonic_ns());
-                    if answered && quiet && k >= announced {
-                        fallback_found += 1;
-                    }
+                    gathering.answer(index, sent, monotonic_ns());
                 }
             }
         }
-        Ok((gathering.finish(), fallback_found))
+        let commands = gathering.finish();
+        // The wake-ups of answers found before them, counted now rather
+        // than at the next tick.
+        let ledger = &mut self.ledger;
+        self.command_ready
+            .try_wait(|activation| {
+                let id = activation.id.as_value();
+                if (1..=n).contains(&id) {
+                    ledger.woken_by(id - 1);
+                }
+            })
+            .map_err(|e| failed("counting wake-ups", e))?;
+        let lost = self.ledger.lost_wakeups().min(u64::from(u32::MAX)) as u32;
+        Ok((commands, lost))
     }
 
     fn forward(
         &self,
         tick: u64,
         commands: &[ForwardedCommand],
-        fallback_found: u32,
+        lost_wakeups: u32,
     ) -> Result<(), RadarError> {
         let mut sample = self
             .gathered
@@ -373,7 +382,7 @@ impl Radar {
         *sample.user_header_mut() = TickHeader {
             run: self.run,
             tick,
-            fallback_found,
+            lost_wakeups,
             _reserved: 0,
         };
         let sample = sample.write_from_slice(commands);

@@ -18,11 +18,16 @@ fn summary_of(dir: &Path) -> serde_json::Value {
 fn lateness_report(dir: &Path) -> String {
     let s = summary_of(dir);
     let late: Vec<String> = s["timing"]["robots"]
-        .as_object()
+        .as_array()
         .unwrap()
         .iter()
-        .filter(|(_, r)| r["late"] != 0 || r["missed"] != 0)
-        .map(|(id, r)| format!("robot {id}: {} late, {} missed", r["late"], r["missed"]))
+        .filter(|r| r["late"] != 0 || r["missed"] != 0)
+        .map(|r| {
+            format!(
+                "robot {}: {} late, {} missed",
+                r["id"], r["late"], r["missed"]
+            )
+        })
         .collect();
     let ticks: Vec<String> = read(dir, "timing.csv")
         .lines()
@@ -63,6 +68,10 @@ fn with_ample_slack_a_realtime_run_gives_the_lockstep_trajectory() {
         "achieved time scale {achieved}"
     );
     assert!(s["timing"]["tick_start_late_us"]["count"].as_u64().unwrap() > 10);
+    // Five robots cannot fill the radar's notification queue: every answer
+    // came with its wake-up, in either mode.
+    assert_eq!(s["timing"]["lost_wakeups"], 0, "{s}");
+    assert_eq!(summary_of(lockstep.path())["timing"]["lost_wakeups"], 0);
     assert!(
         read(lockstep.path(), "trajectory.csv") == read(realtime.path(), "trajectory.csv"),
         "the realtime run differs from the lockstep one; {}",
@@ -138,21 +147,23 @@ fn a_robot_slower_than_the_tick_is_late_every_tick_under_either_policy() {
         let s = json_of(&out);
         let ticks = s["ticks"].as_u64().unwrap();
         let robots = &s["timing"]["robots"];
+        assert_eq!(robots[2]["id"], 3);
         // Every tick from 5 on went without robot 3's command, and every
         // command it sent then came too late to be applied.
-        assert_eq!(robots["3"]["missed"], ticks - 5, "{late}: {s}");
-        let late_commands = robots["3"]["late"].as_u64().unwrap();
+        assert_eq!(robots[2]["missed"], ticks - 5, "{late}: {s}");
+        let late_commands = robots[2]["late"].as_u64().unwrap();
         assert!(
             late_commands > 0 && late_commands <= ticks - 5,
             "{late}: {s}"
         );
         assert!(
-            robots["3"]["latency_us"]["p50"].as_u64().unwrap() > 50_000,
+            robots[2]["latency_us"]["p50"].as_u64().unwrap() > 50_000,
             "{late}: its commands take longer than a tick: {s}"
         );
-        for id in ["1", "2", "4", "5"] {
-            assert_eq!(robots[id]["missed"], 0, "{late}: robot {id}: {s}");
-            assert_eq!(robots[id]["late"], 0, "{late}: robot {id}: {s}");
+        for index in [0, 1, 3, 4] {
+            let robot = &robots[index];
+            assert_eq!(robot["missed"], 0, "{late}: robot {}: {s}", robot["id"]);
+            assert_eq!(robot["late"], 0, "{late}: robot {}: {s}", robot["id"]);
         }
         assert_eq!(s["timing"]["missed"], ticks - 5);
         assert!(

@@ -200,7 +200,7 @@ impl CommandsIn {
                 if header.run == run && header.tick == tick {
                     self.buffer.clear();
                     self.buffer.extend_from_slice(sample.payload());
-                    return Ok((&self.buffer, header.fallback_found));
+                    return Ok((&self.buffer, header.lost_wakeups));
                 }
             }
             wait(&self.ready, POLL, |_| {}).map_err(|e| failed("waiting for commands", e))?;
@@ -343,7 +343,7 @@ fn run_one(
     commands_in: &mut CommandsIn,
 ) -> Result<(), WorldError> {
     let robots = world.params().robots as usize;
-    let mut fallback_found = 0;
+    let mut lost_wakeups = 0;
     loop {
         // Scheduled kills take effect at the start of their tick.
         let no_cut_vertex = world.apply_failures(failures);
@@ -358,7 +358,7 @@ fn run_one(
             status: status as u32,
             no_cut_vertex,
             overrun: u32::from(due.overrun),
-            fallback_found,
+            lost_wakeups,
             realtime_priority: u32::from(ports.realtime_priority),
             ..FrameHeader::default()
         };
@@ -378,7 +378,7 @@ fn run_one(
                 expected: robots,
             });
         }
-        fallback_found = found;
+        lost_wakeups = found;
         world.step(commands);
     }
 }

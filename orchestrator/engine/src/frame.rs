@@ -12,8 +12,8 @@ pub struct Frame {
     pub scheduled_ns: u64,
     /// The world was not ready when the tick was due.
     pub overrun: bool,
-    /// Commands of the last tick only the radar's fallback look found.
-    pub fallback_found: u32,
+    /// Answers of the run so far that no wake-up came for.
+    pub lost_wakeups: u32,
     /// The world runs under SCHED_FIFO.
     pub realtime_priority: bool,
     pub status: RunStatus,
@@ -36,7 +36,7 @@ impl Frame {
             published_ns: 0,
             scheduled_ns: 0,
             overrun: false,
-            fallback_found: 0,
+            lost_wakeups: 0,
             realtime_priority: false,
             status: RunStatus::Running,
             no_cut_vertex: 0,
@@ -53,7 +53,7 @@ impl Frame {
         self.published_ns = header.published_ns;
         self.scheduled_ns = header.scheduled_ns;
         self.overrun = header.overrun != 0;
-        self.fallback_found = header.fallback_found;
+        self.lost_wakeups = header.lost_wakeups;
         self.realtime_priority = header.realtime_priority != 0;
         self.status = header.status().unwrap_or(RunStatus::Running);
         self.no_cut_vertex = header.no_cut_vertex;

@@ -174,7 +174,7 @@ mod tests {
             no_cut_vertex: 0,
             scheduled_ns: 0,
             overrun: false,
-            fallback_found: 0,
+            lost_wakeups: 0,
             realtime_priority: false,
             corrections: vec![Corrections::default(); bodies.len()],
             lateness: vec![Default::default(); bodies.len()],

@@ -2,8 +2,6 @@
 //! against its schedule, each robot's command latencies (HDR histograms,
 //! not sorted vectors), late commands and missed ticks.
 
-use std::collections::BTreeMap;
-
 use hdrhistogram::Histogram;
 use swarm_model::ClockMode;
 use swarm_results::{Quantiles, RobotTiming, Timing, TimingRow};
@@ -38,7 +36,7 @@ pub struct TimingScorer {
     world_late: Histogram<u32>,
     overruns: u64,
     realtime_priority: bool,
-    fallback_found: u64,
+    lost_wakeups: u64,
     latencies: Vec<Histogram<u32>>,
     first: Option<(u64, u64)>,
     last: Option<(u64, u64)>,
@@ -57,7 +55,7 @@ impl TimingScorer {
             world_late: histogram(),
             overruns: 0,
             realtime_priority: false,
-            fallback_found: 0,
+            lost_wakeups: 0,
             latencies: (0..n).map(|_| histogram()).collect(),
             first: None,
             last: None,
@@ -77,7 +75,8 @@ impl TimingScorer {
         }
         self.overruns += u64::from(frame.overrun);
         self.realtime_priority = frame.realtime_priority;
-        self.fallback_found += u64::from(frame.fallback_found);
+        // A running count: the last frame's is the run's.
+        self.lost_wakeups = self.lost_wakeups.max(u64::from(frame.lost_wakeups));
         let (mut sum, mut count, mut max, mut late) = (0u64, 0u64, 0u32, 0u32);
         self.missed_now.clear();
         for (index, (latency, lateness)) in frame.latency.iter().zip(&frame.lateness).enumerate() {
@@ -110,7 +109,7 @@ impl TimingScorer {
                 sum as f64 / count as f64
             },
             latency_max_us: max,
-            fallback_found: frame.fallback_found,
+            lost_wakeups: frame.lost_wakeups,
         };
         (row, &self.missed_now)
     }
@@ -125,18 +124,16 @@ impl TimingScorer {
             _ => None,
         };
         let mut all = histogram();
-        let mut robots = BTreeMap::new();
+        let mut robots = Vec::with_capacity(self.latencies.len());
         for (index, h) in self.latencies.iter().enumerate() {
             let _ = all.add(h);
             let lateness = last.lateness.get(index).copied().unwrap_or_default();
-            robots.insert(
-                (index + 1).to_string(),
-                RobotTiming {
-                    latency_us: quantiles(h),
-                    late: lateness.late,
-                    missed: lateness.missed,
-                },
-            );
+            robots.push(RobotTiming {
+                id: index as u32 + 1,
+                latency_us: quantiles(h),
+                late: lateness.late,
+                missed: lateness.missed,
+            });
         }
         Timing {
             mode: self.mode.as_str().into(),
@@ -146,9 +143,9 @@ impl TimingScorer {
             overruns: self.overruns,
             realtime_priority: self.realtime_priority,
             command_latency_us: quantiles(&all),
-            late: robots.values().map(|r| u64::from(r.late)).sum(),
-            missed: robots.values().map(|r| u64::from(r.missed)).sum(),
-            fallback_found: self.fallback_found,
+            late: robots.iter().map(|r| u64::from(r.late)).sum(),
+            missed: robots.iter().map(|r| u64::from(r.missed)).sum(),
+            lost_wakeups: self.lost_wakeups,
             robots,
         }
     }

@@ -2,7 +2,6 @@
 //! row per tick. Wall-clock figures, so they are never part of what a
 //! lockstep run reproduces byte for byte.
 
-use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -23,6 +22,7 @@ pub struct Quantiles {
 /// One robot's timing over a run.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct RobotTiming {
+    pub id: u32,
     /// From its detections published to its command received by the
     /// radar, late commands included.
     pub latency_us: Quantiles,
@@ -52,11 +52,11 @@ pub struct Timing {
     pub command_latency_us: Quantiles,
     pub late: u64,
     pub missed: u64,
-    /// Commands the radar found only by looking at every robot after a
-    /// quiet wait: their wake-up was lost.
-    pub fallback_found: u64,
-    /// By robot id.
-    pub robots: BTreeMap<String, RobotTiming>,
+    /// Answers no wake-up came for: the radar found them only by looking
+    /// at every robot after a quiet wait.
+    pub lost_wakeups: u64,
+    /// Each robot's, in id order.
+    pub robots: Vec<RobotTiming>,
 }
 
 /// One tick's timing, a row of `timing.csv`.
@@ -76,8 +76,8 @@ pub struct TimingRow {
     /// The commands applied at the last step: mean and largest latency (µs).
     pub latency_mean_us: f64,
     pub latency_max_us: u32,
-    /// Commands of the last tick only the radar's fallback look found.
-    pub fallback_found: u32,
+    /// Answers so far in the run that no wake-up came for (a running count).
+    pub lost_wakeups: u32,
 }
 
 impl TimingRow {
@@ -90,7 +90,7 @@ impl TimingRow {
         "late",
         "latency_mean_us",
         "latency_max_us",
-        "fallback_found",
+        "lost_wakeups",
     ];
 }
 
@@ -150,7 +150,7 @@ mod tests {
                 late: 1,
                 latency_mean_us: 12.5,
                 latency_max_us: 30,
-                fallback_found: 0,
+                lost_wakeups: 0,
             },
         ];
         let mut w = TimingWriter::new(Path::new("t.csv"), Vec::new()).unwrap();
@@ -159,7 +159,7 @@ mod tests {
         }
         let text = String::from_utf8(w.into_inner().unwrap()).unwrap();
         assert!(text.starts_with(
-            "tick,due_ms,start_late_us,overrun,missed,late,latency_mean_us,latency_max_us,fallback_found\n"
+            "tick,due_ms,start_late_us,overrun,missed,late,latency_mean_us,latency_max_us,lost_wakeups\n"
         ));
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("timing.csv");

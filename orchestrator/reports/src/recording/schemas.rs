@@ -186,7 +186,7 @@ pub(super) fn tick_timing_schema() -> Value {
             ("late", i()),
             ("latency_mean_us", n()),
             ("latency_max_us", i()),
-            ("fallback_found", i()),
+            ("lost_wakeups", i()),
         ],
     )
 }

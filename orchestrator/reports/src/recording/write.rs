@@ -166,7 +166,7 @@ impl Recorder {
             "tick": t.tick, "due_ms": t.due_ms, "start_late_us": t.start_late_us,
             "overrun": t.overrun, "missed": tick.missed, "late": t.late,
             "latency_mean_us": t.latency_mean_us, "latency_max_us": t.latency_max_us,
-            "fallback_found": t.fallback_found,
+            "lost_wakeups": t.lost_wakeups,
         });
         self.put(self.channels.timing, sequence, ns, &timing)?;
         for death in tick.deaths {
