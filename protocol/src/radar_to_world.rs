@@ -15,8 +15,8 @@ use crate::Vec3;
 pub struct TickHeader {
     pub run: u64,
     pub tick: u64,
-    /// Answers of the run so far that no wake-up came for (the radar found
-    /// them only by looking at every robot after a quiet wait).
+    /// Commands and frames of the run so far that reached the radar without
+    /// waking it (found when its wait ran out).
     pub lost_wakeups: u32,
     pub _reserved: u32,
 }

@@ -63,8 +63,8 @@ pub struct FrameHeader {
     pub no_cut_vertex: u32,
     /// 1: the world was not ready before the frame was due (realtime).
     pub overrun: u32,
-    /// Answers of the run so far that no wake-up came for (the radar found
-    /// them only by looking at every robot after a quiet wait).
+    /// Commands and frames of the run so far that reached the radar without
+    /// waking it (found when its wait ran out).
     pub lost_wakeups: u32,
     /// 1: the world ticks under SCHED_FIFO.
     pub realtime_priority: u32,

@@ -32,10 +32,6 @@ struct RobotLedger {
     /// When the robot was first sent detections it has not answered since
     /// its last command (of any tick).
     silent_since: Option<u64>,
-    /// Its answers (on time or late) and the wake-ups that came for them:
-    /// a robot wakes the radar once per answer.
-    answers: u64,
-    wakeups: u64,
 }
 
 /// What the radar remembers of each robot across the ticks of a run.
@@ -68,22 +64,6 @@ impl Ledger {
     /// Since when robot `index` has been silent, if it has.
     pub fn silent_since(&self, index: usize) -> Option<u64> {
         self.robots.get(index).and_then(|r| r.silent_since)
-    }
-
-    /// A wake-up came from robot `index`.
-    pub fn woken_by(&mut self, index: usize) {
-        if let Some(robot) = self.robots.get_mut(index) {
-            robot.wakeups += 1;
-        }
-    }
-
-    /// Answers no wake-up came for, so far in the run: found only because
-    /// the radar looked at every robot after a quiet wait.
-    pub fn lost_wakeups(&self) -> u64 {
-        self.robots
-            .iter()
-            .map(|r| r.answers.saturating_sub(r.wakeups))
-            .sum()
     }
 
     fn entry(&mut self, index: usize, tick: u64) -> Option<&mut Sent> {
@@ -132,11 +112,6 @@ impl<'a> Gathering<'a> {
         (0..self.owed.len()).filter(|&i| self.owed[i])
     }
 
-    /// A wake-up came from robot `index`.
-    pub fn woken_by(&mut self, index: usize) {
-        self.ledger.woken_by(index);
-    }
-
     /// Every robot has answered or is accounted for.
     pub fn is_complete(&self) -> bool {
         self.remaining == 0
@@ -172,22 +147,17 @@ impl<'a> Gathering<'a> {
                 found = Some(command);
                 continue;
             }
-            let robot = &mut self.ledger.robots[index];
-            match robot.recent.iter_mut().find(|s| s.tick == command.tick) {
+            match self.ledger.entry(index, command.tick) {
                 Some(s) if s.outcome == Outcome::Missed => {
                     // The first copy of a missed tick's command is late.
                     s.outcome = Outcome::Answered;
-                    robot.answers += 1;
                     entry.late += 1;
                     let latency = micros(now_ns.saturating_sub(s.sent_ns));
                     entry.late_latency_us = entry.late_latency_us.max(latency);
                 }
                 Some(_) => entry.extra += 1,
                 // Too old to remember: it did not answer in time.
-                None => {
-                    robot.answers += 1;
-                    entry.late += 1;
-                }
+                None => entry.late += 1,
             }
         }
         let Some(command) = found else {
@@ -199,7 +169,6 @@ impl<'a> Gathering<'a> {
             entry.late,
             entry.late_latency_us,
         );
-        self.ledger.robots[index].answers += 1;
         let sent_ns = self.ledger.entry(index, self.tick).map(|s| {
             s.outcome = Outcome::Answered;
             s.sent_ns
@@ -437,20 +406,5 @@ mod tests {
         }
         assert_eq!(ledger.silent_since(0), Some(0));
         assert_eq!(ledger.silent_since(1), None);
-    }
-
-    #[test]
-    fn an_answer_no_wake_up_came_for_is_a_lost_wake_up() {
-        let mut ledger = Ledger::new(2);
-        sent(&mut ledger, 2, 0);
-        let mut g = Gathering::new(&mut ledger, 1, 0, vec![true, true]);
-        g.answer(0, [command(1, 0, 0.1)], 0);
-        g.answer(1, [command(1, 0, 0.1)], 0);
-        g.finish();
-        ledger.woken_by(0);
-        assert_eq!(ledger.lost_wakeups(), 1);
-        // A wake-up that comes late still came.
-        ledger.woken_by(1);
-        assert_eq!(ledger.lost_wakeups(), 0);
     }
 }

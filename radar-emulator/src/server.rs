@@ -28,8 +28,16 @@ use crate::gather::{Gathering, Ledger};
 use crate::model::{RadarParams, detect};
 
 /// How long one wait for commands lasts before the radar looks again at
-/// every robot still owed (a notification is never lost, but a look is cheap).
-const GATHER_POLL: Duration = Duration::from_millis(50);
+/// every robot still owed. N robots notify one listener at once, and
+/// iceoryx2 0.10 can lose a wake-up when a notifier races the listener's
+/// drain (the id stays pending; nothing wakes the wait): the wait's end
+/// finds it, so this bounds what a lost wake-up costs.
+const GATHER_POLL: Duration = Duration::from_millis(5);
+
+/// How long one wait for the next frame lasts before the radar looks
+/// anyway (between runs it may wait a long while; one notifier, the
+/// world, never races its drain).
+const FRAME_POLL: Duration = Duration::from_millis(50);
 
 /// How long the radar polls for the next frame before it blocks.
 const FRAME_SPIN: Duration = Duration::from_micros(40);
@@ -77,6 +85,9 @@ struct Radar {
     poll: Duration,
     /// What the radar remembers of each robot across the run's ticks.
     ledger: Ledger,
+    /// Commands and frames of this run that came without waking the radar:
+    /// found only when its wait ran out.
+    lost_wakeups: u64,
     /// Robots whose processes died in this run (the orchestrator said so).
     dead: Vec<bool>,
     configs: ConfigSubscriber,
@@ -113,6 +124,7 @@ pub fn run(domain: &Domain, robots: u32) -> Result<u64, RadarError> {
         robot_timeout: Duration::from_secs(1),
         poll: GATHER_POLL,
         ledger: Ledger::new(robots as usize),
+        lost_wakeups: 0,
         dead: vec![false; robots as usize],
         configs: services.config_subscriber()?,
         deaths: services.deaths_subscriber()?,
@@ -195,6 +207,7 @@ impl Radar {
             _ => GATHER_POLL,
         };
         self.ledger = Ledger::new(self.links.len());
+        self.lost_wakeups = 0;
         self.dead.fill(false);
         Ok(())
     }
@@ -204,7 +217,7 @@ impl Radar {
     /// short while: blocking would cost a wake-up on the tick's critical
     /// path, and no robot needs the core at that moment.
     fn next_frame(
-        &self,
+        &mut self,
     ) -> Result<
         Option<iceoryx2::sample::Sample<Ipc, [BodyState], swarm_protocol::FrameHeader>>,
         RadarError,
@@ -232,7 +245,7 @@ impl Radar {
             std::hint::spin_loop();
         }
         // Not relying on the wake-up: after a quiet while, look anyway.
-        wait(&self.frame_ready, GATHER_POLL, |_| {})
+        let waited = wait(&self.frame_ready, FRAME_POLL, |_| {})
             .map_err(|e| failed("waiting for a frame", e))?;
         while let Some(sample) = self
             .frames
@@ -240,6 +253,9 @@ impl Radar {
             .map_err(|e| failed("receiving a frame", e))?
         {
             newest = Some(sample);
+        }
+        if newest.is_some() && !waited.woken {
+            self.lost_wakeups += 1;
         }
         Ok(newest)
     }
@@ -286,8 +302,7 @@ impl Radar {
     /// Waits until every robot owed has answered for `tick`, has died, or
     /// has missed its deadline — in realtime, until the tick's `cutoff` at
     /// the latest ([`Gathering`] keeps the books). Returns the commands and
-    /// how many answers of the run so far no wake-up came for (found only
-    /// by a look at every robot after a quiet wait).
+    /// the run's lost wake-ups so far.
     fn gather(
         &mut self,
         tick: u64,
@@ -327,7 +342,7 @@ impl Radar {
             }
             notified.clear();
             let wait_for = self.poll.min(Duration::from_nanos(deadline_ns - now));
-            let woke = wait(&self.command_ready, wait_for, |activation| {
+            let waited = wait(&self.command_ready, wait_for, |activation| {
                 let id = activation.id.as_value();
                 if id == deaths_id {
                     look_at_deaths = true;
@@ -336,37 +351,25 @@ impl Radar {
                 }
             })
             .map_err(|e| failed("waiting for commands", e))?;
-            for &index in &notified {
-                gathering.woken_by(index);
-            }
             // On the first pass (answers may already be in) and after a
-            // quiet wait (a wake-up may have been lost), look at every
-            // robot still owed.
-            if woke == 0 || first {
+            // quiet wait, look at every robot still owed: a look is cheap.
+            if waited.notifications == 0 || first {
                 notified.extend(gathering.owed());
             }
             first = false;
             for &index in &notified {
                 if gathering.is_owed(index) {
                     let sent = queued(&self.links[index].commands)?;
-                    gathering.answer(index, sent, monotonic_ns());
+                    let answered = gathering.answer(index, sent, monotonic_ns());
+                    // Found only because the wait ran out: its wake-up was lost.
+                    if answered && !waited.woken {
+                        self.lost_wakeups += 1;
+                    }
                 }
             }
         }
-        let commands = gathering.finish();
-        // The wake-ups of answers found before them, counted now rather
-        // than at the next tick.
-        let ledger = &mut self.ledger;
-        self.command_ready
-            .try_wait(|activation| {
-                let id = activation.id.as_value();
-                if (1..=n).contains(&id) {
-                    ledger.woken_by(id - 1);
-                }
-            })
-            .map_err(|e| failed("counting wake-ups", e))?;
-        let lost = self.ledger.lost_wakeups().min(u64::from(u32::MAX)) as u32;
-        Ok((commands, lost))
+        let lost = self.lost_wakeups.min(u64::from(u32::MAX)) as u32;
+        Ok((gathering.finish(), lost))
     }
 
     fn forward(

@@ -25,7 +25,7 @@ use swarm_protocol::wait::wait;
 use swarm_protocol::world_to_all::monotonic_ns;
 use swarm_protocol::{
     BodyState, Domain, FailureSpec, ForwardedCommand, FrameHeader, RobotSetup, RunConfig,
-    RunStatus, ServiceError, Services,
+    RunStatus, ServiceError, Services, TickHeader,
 };
 
 use crate::world::{World, WorldParams};
@@ -184,12 +184,12 @@ impl CommandsIn {
     }
 
     /// The commands for `tick` of `run`, one per robot (index = id − 1),
-    /// and how many of them the radar found only by its fallback look.
+    /// and the header the radar sent them with.
     pub fn commands(
         &mut self,
         run: u64,
         tick: u64,
-    ) -> Result<(&[ForwardedCommand], u32), WorldError> {
+    ) -> Result<(&[ForwardedCommand], TickHeader), WorldError> {
         loop {
             while let Some(sample) = self
                 .gathered
@@ -200,7 +200,7 @@ impl CommandsIn {
                 if header.run == run && header.tick == tick {
                     self.buffer.clear();
                     self.buffer.extend_from_slice(sample.payload());
-                    return Ok((&self.buffer, header.lost_wakeups));
+                    return Ok((&self.buffer, header));
                 }
             }
             wait(&self.ready, POLL, |_| {}).map_err(|e| failed("waiting for commands", e))?;
@@ -343,7 +343,8 @@ fn run_one(
     commands_in: &mut CommandsIn,
 ) -> Result<(), WorldError> {
     let robots = world.params().robots as usize;
-    let mut lost_wakeups = 0;
+    // What the radar said with the last commands (nothing yet at tick 0).
+    let mut radar = TickHeader::default();
     loop {
         // Scheduled kills take effect at the start of their tick.
         let no_cut_vertex = world.apply_failures(failures);
@@ -358,7 +359,7 @@ fn run_one(
             status: status as u32,
             no_cut_vertex,
             overrun: u32::from(due.overrun),
-            lost_wakeups,
+            lost_wakeups: radar.lost_wakeups,
             realtime_priority: u32::from(ports.realtime_priority),
             ..FrameHeader::default()
         };
@@ -370,7 +371,7 @@ fn run_one(
         if status.is_final() {
             return Ok(());
         }
-        let (commands, found) = commands_in.commands(run, tick)?;
+        let (commands, header) = commands_in.commands(run, tick)?;
         if commands.len() != robots {
             return Err(WorldError::CommandsSize {
                 tick,
@@ -378,7 +379,7 @@ fn run_one(
                 expected: robots,
             });
         }
-        lost_wakeups = found;
+        radar = header;
         world.step(commands);
     }
 }

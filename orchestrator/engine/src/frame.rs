@@ -12,7 +12,8 @@ pub struct Frame {
     pub scheduled_ns: u64,
     /// The world was not ready when the tick was due.
     pub overrun: bool,
-    /// Answers of the run so far that no wake-up came for.
+    /// Commands and frames of the run so far that reached the radar without
+    /// waking it (found when its wait ran out).
     pub lost_wakeups: u32,
     /// The world runs under SCHED_FIFO.
     pub realtime_priority: bool,

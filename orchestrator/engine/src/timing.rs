@@ -42,6 +42,8 @@ pub struct TimingScorer {
     last: Option<(u64, u64)>,
     /// Each robot's missed count at the last frame.
     missed: Vec<u32>,
+    /// Each robot's late count at the last frame.
+    late: Vec<u32>,
     missed_now: Vec<u32>,
 }
 
@@ -60,6 +62,7 @@ impl TimingScorer {
             first: None,
             last: None,
             missed: vec![0; n],
+            late: vec![0; n],
             missed_now: Vec::new(),
         }
     }
@@ -94,7 +97,9 @@ impl TimingScorer {
                 self.missed_now.push(index as u32 + 1);
             }
             self.missed[index] = lateness.missed;
-            late += lateness.late;
+            // The frame carries running counts; the row, this tick's.
+            late += lateness.late.saturating_sub(self.late[index]);
+            self.late[index] = lateness.late;
         }
         let row = TimingRow {
             tick: frame.tick,
@@ -148,5 +153,53 @@ impl TimingScorer {
             lost_wakeups: self.lost_wakeups,
             robots,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use swarm_model::Lateness;
+    use swarm_protocol::Latency;
+
+    fn frame(tick: u64, lateness: [(u32, u32); 2]) -> Frame {
+        let mut f = Frame::new(2);
+        f.tick = tick;
+        f.scheduled_ns = tick * 1_000_000;
+        f.published_ns = f.scheduled_ns + 30_000;
+        f.lateness = lateness
+            .iter()
+            .map(|&(missed, late)| Lateness { missed, late })
+            .collect();
+        f.latency = vec![
+            Latency {
+                applied_us: 100,
+                late_us: 0
+            };
+            2
+        ];
+        f
+    }
+
+    #[test]
+    fn rows_count_this_ticks_misses_and_late_commands_and_the_summary_the_runs() {
+        let scenario = Scenario {
+            robots: 2,
+            ..Scenario::default()
+        };
+        let mut scorer = TimingScorer::new(&scenario);
+        let (row, missed) = scorer.observe(&frame(0, [(0, 0), (0, 0)]));
+        assert_eq!((row.missed, row.late, missed.len()), (0, 0, 0));
+        let (row, missed) = scorer.observe(&frame(1, [(1, 0), (0, 0)]));
+        assert_eq!((row.missed, row.late, missed.to_vec()), (1, 0, vec![1]));
+        let (row, _) = scorer.observe(&frame(2, [(2, 1), (0, 2)]));
+        assert_eq!((row.missed, row.late), (1, 3));
+        let last = frame(3, [(2, 1), (0, 2)]);
+        let (row, _) = scorer.observe(&last);
+        assert_eq!((row.missed, row.late, row.start_late_us), (0, 0, 30));
+        let timing = scorer.finish(&last);
+        assert_eq!((timing.missed, timing.late), (2, 3));
+        assert_eq!(timing.robots[1].id, 2);
+        assert_eq!(timing.robots[1].late, 2);
     }
 }

@@ -52,8 +52,9 @@ pub struct Timing {
     pub command_latency_us: Quantiles,
     pub late: u64,
     pub missed: u64,
-    /// Answers no wake-up came for: the radar found them only by looking
-    /// at every robot after a quiet wait.
+    /// Commands and frames that reached the radar without waking it: found
+    /// only when its wait ran out (up to 50 ms later; in realtime, at the
+    /// tick's cutoff).
     pub lost_wakeups: u64,
     /// Each robot's, in id order.
     pub robots: Vec<RobotTiming>,
@@ -76,7 +77,7 @@ pub struct TimingRow {
     /// The commands applied at the last step: mean and largest latency (µs).
     pub latency_mean_us: f64,
     pub latency_max_us: u32,
-    /// Answers so far in the run that no wake-up came for (a running count).
+    /// Lost wake-ups so far in the run (a running count).
     pub lost_wakeups: u32,
 }
 
