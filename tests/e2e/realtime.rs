@@ -78,7 +78,7 @@ fn with_ample_slack_a_realtime_run_gives_the_lockstep_trajectory() {
         deterministic_part(&summary_of(lockstep.path())),
         deterministic_part(&s)
     );
-    // timing.csv: a row per tick, the ticks due a period apart.
+    // timing.csv: a row per tick.
     let timing = read(realtime.path(), "timing.csv");
     let rows: Vec<&str> = timing.lines().skip(1).collect();
     assert_eq!(rows.len() as u64, s["ticks"].as_u64().unwrap() + 1);
@@ -86,8 +86,12 @@ fn with_ample_slack_a_realtime_run_gives_the_lockstep_trajectory() {
         .iter()
         .map(|r| r.split(',').nth(1).unwrap().parse().unwrap())
         .collect();
+    // Tick 0 warms up off the clock; from tick 1 the ticks are a period apart.
+    assert!(due[1] > 1.0, "tick 1 is due after the warm-up: {due:?}");
     assert!(
-        due.windows(2).all(|w| (w[1] - w[0] - 100.0).abs() < 1e-6),
+        due[1..]
+            .windows(2)
+            .all(|w| (w[1] - w[0] - 100.0).abs() < 1e-6),
         "{due:?}"
     );
 }

@@ -93,18 +93,29 @@ impl TickDriver for Lockstep {
     }
 }
 
-/// Realtime: tick k is due at `start + k·period` of the monotonic clock.
+/// Realtime: tick 0 warms the processes up, and the clock starts after it.
+///
+/// A run's first exchange is slow (each process touches its shared memory
+/// and makes its first connections and wake-ups: 3–8 ms for N = 20 on the
+/// benchmark machine against 0.5 ms later), and on an absolute schedule
+/// every tick it made late would go without commands. So tick 0 is served
+/// as in lockstep: due when published, its commands waited for (up to the
+/// robots' deadline). Tick k ≥ 1 is then due at `start + (k − 1)·period`,
+/// `start` a millisecond after tick 0's commands were in.
 pub struct Wallclock {
-    start_ns: u64,
+    /// When tick 1 is due; unknown until tick 0 is served.
+    start_ns: Option<u64>,
     period_ns: u64,
 }
 
+/// The slack given to tick 1, so that it too is waited for rather than
+/// already late.
+const START_SLACK_NS: u64 = 1_000_000;
+
 impl Wallclock {
-    /// Tick 0 due in a millisecond (so that the first tick, too, is
-    /// waited for rather than already late).
-    pub fn starting_now(period_ns: u64) -> Self {
+    pub fn new(period_ns: u64) -> Self {
         Self {
-            start_ns: monotonic_ns() + 1_000_000,
+            start_ns: None,
             period_ns: period_ns.max(1),
         }
     }
@@ -119,7 +130,14 @@ impl Wallclock {
 
 impl TickDriver for Wallclock {
     fn due(&mut self, tick: u64) -> Due {
-        let scheduled_ns = self.start_ns + tick * self.period_ns;
+        if tick == 0 {
+            self.start_ns = None;
+            return Lockstep.due(0);
+        }
+        let start_ns = *self
+            .start_ns
+            .get_or_insert_with(|| monotonic_ns() + START_SLACK_NS);
+        let scheduled_ns = start_ns + (tick - 1) * self.period_ns;
         let overrun = monotonic_ns() > scheduled_ns;
         sleep_until(scheduled_ns);
         Due {
@@ -278,7 +296,7 @@ pub fn run(domain: &Domain, robots: u32) -> Result<u64, WorldError> {
         let fifo = choose_scheduling(mode);
         let mut driver: Box<dyn TickDriver> = match mode {
             ClockMode::Lockstep => Box::new(Lockstep),
-            ClockMode::Realtime => Box::new(Wallclock::starting_now(config.tick_period_ns())),
+            ClockMode::Realtime => Box::new(Wallclock::new(config.tick_period_ns())),
         };
         let ports = Ports {
             frames: &frames,
@@ -420,31 +438,32 @@ mod tests {
     use super::*;
 
     #[test]
-    fn wallclock_ticks_are_due_on_absolute_deadlines() {
+    fn tick_zero_warms_up_and_later_ticks_are_due_on_absolute_deadlines() {
         let period = 2_000_000;
-        let mut clock = Wallclock::starting_now(period);
-        let first = clock.due(0);
+        let mut clock = Wallclock::new(period);
+        let warm_up = clock.due(0);
+        assert_eq!((warm_up.commands_due_ns, warm_up.overrun), (0, false));
+        // However long tick 0 took, tick 1 is due a little after it.
+        std::thread::sleep(Duration::from_millis(3));
+        let before = monotonic_ns();
+        let first = clock.due(1);
         assert!(!first.overrun);
-        let due = clock.due(3);
+        assert!(first.scheduled_ns >= before + START_SLACK_NS);
+        assert!(first.scheduled_ns <= monotonic_ns());
+        let due = clock.due(4);
         assert_eq!(due.scheduled_ns, first.scheduled_ns + 3 * period);
         assert!(monotonic_ns() >= due.scheduled_ns, "not before its time");
         assert_eq!(due.commands_due_ns, due.scheduled_ns + period - 200_000);
         // Ready after its deadline: published at once, an overrun.
         std::thread::sleep(Duration::from_millis(5));
-        let late = clock.due(4);
+        let late = clock.due(5);
         assert!(late.overrun);
         assert_eq!(late.scheduled_ns, first.scheduled_ns + 4 * period);
     }
 
     #[test]
     fn the_handover_is_a_tenth_of_the_period_within_bounds() {
-        let at = |period| {
-            Wallclock {
-                start_ns: 0,
-                period_ns: period,
-            }
-            .handover_ns()
-        };
+        let at = |period| Wallclock::new(period).handover_ns();
         assert_eq!(at(1_000_000), 100_000);
         assert_eq!(at(100_000), 50_000);
         assert_eq!(at(100_000_000), 2_000_000);

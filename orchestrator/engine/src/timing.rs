@@ -38,6 +38,10 @@ pub struct TimingScorer {
     realtime_priority: bool,
     lost_wakeups: u64,
     latencies: Vec<Histogram<u32>>,
+    /// When tick 0 was due.
+    origin: Option<u64>,
+    /// The first and the last tick on the clock: (tick, when due) and
+    /// (tick, when published).
     first: Option<(u64, u64)>,
     last: Option<(u64, u64)>,
     /// Each robot's missed count at the last frame.
@@ -59,6 +63,7 @@ impl TimingScorer {
             realtime_priority: false,
             lost_wakeups: 0,
             latencies: (0..n).map(|_| histogram()).collect(),
+            origin: None,
             first: None,
             last: None,
             missed: vec![0; n],
@@ -70,10 +75,16 @@ impl TimingScorer {
     /// Takes the next frame; returns its timing row and the robots whose
     /// command missed the last tick's cutoff.
     pub fn observe(&mut self, frame: &Frame) -> (TimingRow, &[u32]) {
-        let first = *self.first.get_or_insert((frame.tick, frame.scheduled_ns));
-        self.last = Some((frame.tick, frame.published_ns));
+        // Realtime tick 0 is the warm-up, off the clock: the schedule (and
+        // what it achieved) starts at tick 1.
+        let on_the_clock = self.mode == ClockMode::Lockstep || frame.tick > 0;
+        let origin = *self.origin.get_or_insert(frame.scheduled_ns);
+        if on_the_clock {
+            self.first.get_or_insert((frame.tick, frame.scheduled_ns));
+            self.last = Some((frame.tick, frame.published_ns));
+        }
         let start_late_us = frame.published_ns.saturating_sub(frame.scheduled_ns) / 1000;
-        if self.mode == ClockMode::Realtime {
+        if self.mode == ClockMode::Realtime && on_the_clock {
             let _ = self.world_late.record(start_late_us.max(1));
         }
         self.overruns += u64::from(frame.overrun);
@@ -103,7 +114,7 @@ impl TimingScorer {
         }
         let row = TimingRow {
             tick: frame.tick,
-            due_ms: frame.scheduled_ns.saturating_sub(first.1) as f64 / 1e6,
+            due_ms: frame.scheduled_ns.saturating_sub(origin) as f64 / 1e6,
             start_late_us,
             overrun: u8::from(frame.overrun),
             missed: self.missed_now.len() as u32,

@@ -40,9 +40,10 @@ pub struct Timing {
     /// Realtime: the time scale asked for (simulated s per wall s).
     pub time_scale: Option<f64>,
     /// Simulated time over the wall time between the first and the last
-    /// frame.
+    /// frame (realtime: from tick 1, when the clock starts).
     pub achieved_time_scale: Option<f64>,
-    /// Realtime: how late the world published each tick after it was due.
+    /// Realtime: how late the world published each tick after it was due
+    /// (tick 0, the warm-up, is not on the clock).
     pub tick_start_late_us: Option<Quantiles>,
     /// Realtime: ticks the world itself was not ready for when they were due.
     pub overruns: u64,
