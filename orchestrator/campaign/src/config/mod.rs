@@ -295,6 +295,7 @@ mod tests {
             ("table2.toml", 3, 200),
             ("study-nmin.toml", 5, 200),
             ("study-beta.toml", 4, 200),
+            ("study-delay.toml", 18, 40),
         ];
         let folder = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios"));
         for (file, cells, runs) in cases {
