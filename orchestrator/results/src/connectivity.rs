@@ -1,12 +1,12 @@
 //! `connectivity.csv`: the components of the true directed graph among the
 //! live robots at every tick.
 
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::{ResultsError, csv_io};
+use crate::ResultsError;
+use crate::csv_io::{self, CsvRow, RowWriter};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct ConnectivityRow {
@@ -16,40 +16,13 @@ pub struct ConnectivityRow {
     pub strong_components: u32,
 }
 
-impl ConnectivityRow {
-    pub const HEADER: [&'static str; 4] = ["tick", "alive", "weak_components", "strong_components"];
+impl CsvRow for ConnectivityRow {
+    const HEADER: &'static [&'static str] =
+        &["tick", "alive", "weak_components", "strong_components"];
 }
 
 /// Writes connectivity rows as ticks arrive.
-pub struct ConnectivityWriter<W: Write> {
-    path: PathBuf,
-    csv: csv::Writer<W>,
-}
-
-impl<W: Write> ConnectivityWriter<W> {
-    pub fn new(path: &Path, out: W) -> Result<Self, ResultsError> {
-        let mut csv = csv_io::writer(out);
-        csv.write_record(ConnectivityRow::HEADER)
-            .map_err(|e| ResultsError::write(path, csv_io::io_error(e)))?;
-        Ok(Self {
-            path: path.to_path_buf(),
-            csv,
-        })
-    }
-
-    pub fn write(&mut self, row: &ConnectivityRow) -> Result<(), ResultsError> {
-        self.csv
-            .serialize(row)
-            .map_err(|e| ResultsError::write(&self.path, csv_io::io_error(e)))
-    }
-
-    pub fn into_inner(self) -> Result<W, ResultsError> {
-        let path = self.path;
-        self.csv
-            .into_inner()
-            .map_err(|e| ResultsError::write(&path, e.into_error()))
-    }
-}
+pub type ConnectivityWriter<W> = RowWriter<ConnectivityRow, W>;
 
 /// Reads a connectivity timeline; ticks must increase.
 pub fn read(path: &Path) -> Result<Vec<ConnectivityRow>, ResultsError> {

@@ -1,8 +1,11 @@
 //! Reading a CSV file into serde rows, with errors that name the file and
-//! the row.
+//! the row; writing rows as they come.
 
-use std::path::Path;
+use std::io::Write;
+use std::marker::PhantomData;
+use std::path::{Path, PathBuf};
 
+use serde::Serialize;
 use serde::de::DeserializeOwned;
 
 use crate::ResultsError;
@@ -60,10 +63,51 @@ pub(crate) fn read_rows_with_header<T: DeserializeOwned>(
 }
 
 /// A CSV writer over `out` that writes exactly the records it is given.
-pub(crate) fn writer<W: std::io::Write>(out: W) -> csv::Writer<W> {
+pub(crate) fn writer<W: Write>(out: W) -> csv::Writer<W> {
     csv::WriterBuilder::new()
         .has_headers(false)
         .from_writer(out)
+}
+
+/// A row of one of the run's CSV files.
+pub trait CsvRow: Serialize {
+    /// Its columns, in order.
+    const HEADER: &'static [&'static str];
+}
+
+/// Writes rows of `R` as ticks arrive, under `R`'s header.
+pub struct RowWriter<R, W: Write> {
+    path: PathBuf,
+    csv: csv::Writer<W>,
+    rows: PhantomData<fn(&R)>,
+}
+
+impl<R: CsvRow, W: Write> RowWriter<R, W> {
+    /// Writes the header into `out`; `path` names it in errors.
+    pub fn new(path: &Path, out: W) -> Result<Self, ResultsError> {
+        let mut csv = writer(out);
+        csv.write_record(R::HEADER)
+            .map_err(|e| ResultsError::write(path, io_error(e)))?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            csv,
+            rows: PhantomData,
+        })
+    }
+
+    pub fn write(&mut self, row: &R) -> Result<(), ResultsError> {
+        self.csv
+            .serialize(row)
+            .map_err(|e| ResultsError::write(&self.path, io_error(e)))
+    }
+
+    /// The output, flushed.
+    pub fn into_inner(self) -> Result<W, ResultsError> {
+        let path = self.path;
+        self.csv
+            .into_inner()
+            .map_err(|e| ResultsError::write(&path, e.into_error()))
+    }
 }
 
 /// A csv writer's error as an I/O error (it only fails writing).

@@ -27,6 +27,7 @@ mod error;
 pub use atomic::{AtomicFile, prepare_dir, write_atomic};
 pub use campaign::{CellRow, RunOutcome, RunRecord};
 pub use connectivity::{ConnectivityRow, ConnectivityWriter};
+pub use csv_io::{CsvRow, RowWriter};
 pub use error::ResultsError;
 pub use run_folder::RunFolder;
 pub use summary::{DeathEvent, Split, Summary};

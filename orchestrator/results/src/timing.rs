@@ -2,12 +2,12 @@
 //! row per tick. Wall-clock figures, so they are never part of what a
 //! lockstep run reproduces byte for byte.
 
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::{ResultsError, csv_io};
+use crate::ResultsError;
+use crate::csv_io::{self, CsvRow, RowWriter};
 
 /// The median, the 99th percentile and the largest of a set of times (µs).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
@@ -82,8 +82,8 @@ pub struct TimingRow {
     pub lost_wakeups: u32,
 }
 
-impl TimingRow {
-    pub const HEADER: [&'static str; 9] = [
+impl CsvRow for TimingRow {
+    const HEADER: &'static [&'static str] = &[
         "tick",
         "due_ms",
         "start_late_us",
@@ -97,35 +97,7 @@ impl TimingRow {
 }
 
 /// Writes timing rows as ticks arrive.
-pub struct TimingWriter<W: Write> {
-    path: PathBuf,
-    csv: csv::Writer<W>,
-}
-
-impl<W: Write> TimingWriter<W> {
-    pub fn new(path: &Path, out: W) -> Result<Self, ResultsError> {
-        let mut csv = csv_io::writer(out);
-        csv.write_record(TimingRow::HEADER)
-            .map_err(|e| ResultsError::write(path, csv_io::io_error(e)))?;
-        Ok(Self {
-            path: path.to_path_buf(),
-            csv,
-        })
-    }
-
-    pub fn write(&mut self, row: &TimingRow) -> Result<(), ResultsError> {
-        self.csv
-            .serialize(row)
-            .map_err(|e| ResultsError::write(&self.path, csv_io::io_error(e)))
-    }
-
-    pub fn into_inner(self) -> Result<W, ResultsError> {
-        let path = self.path;
-        self.csv
-            .into_inner()
-            .map_err(|e| ResultsError::write(&path, e.into_error()))
-    }
-}
+pub type TimingWriter<W> = RowWriter<TimingRow, W>;
 
 /// Reads a timing file.
 pub fn read(path: &Path) -> Result<Vec<TimingRow>, ResultsError> {

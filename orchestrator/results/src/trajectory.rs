@@ -3,12 +3,13 @@
 //! fixed 1e-9 km (so the same run gives the same bytes), `alive` 0 or 1.
 
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use swarm_model::Body;
 
-use crate::{ResultsError, csv_io};
+use crate::ResultsError;
+use crate::csv_io::{self, CsvRow, RowWriter};
 
 /// One row: robot `robot` at tick `tick`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -27,10 +28,12 @@ pub struct TrajectoryRow {
     pub alive: bool,
 }
 
-impl TrajectoryRow {
-    pub const HEADER: [&'static str; 7] =
-        ["tick", "robot", "x_km", "y_km", "z_km", "range_km", "alive"];
+impl CsvRow for TrajectoryRow {
+    const HEADER: &'static [&'static str] =
+        &["tick", "robot", "x_km", "y_km", "z_km", "range_km", "alive"];
+}
 
+impl TrajectoryRow {
     /// Robot `index + 1`'s row at `tick`.
     pub fn of(tick: u64, index: usize, body: &Body) -> Self {
         let [x_km, y_km, z_km] = body.position.to_array();
@@ -73,43 +76,15 @@ mod zero_one {
 }
 
 /// Writes trajectory rows as ticks arrive.
-pub struct TrajectoryWriter<W: Write> {
-    path: PathBuf,
-    csv: csv::Writer<W>,
-}
+pub type TrajectoryWriter<W> = RowWriter<TrajectoryRow, W>;
 
-impl<W: Write> TrajectoryWriter<W> {
-    /// Writes the header into `out`; `path` names it in errors.
-    pub fn new(path: &Path, out: W) -> Result<Self, ResultsError> {
-        let mut csv = csv_io::writer(out);
-        csv.write_record(TrajectoryRow::HEADER)
-            .map_err(|e| ResultsError::write(path, csv_io::io_error(e)))?;
-        Ok(Self {
-            path: path.to_path_buf(),
-            csv,
-        })
-    }
-
-    pub fn write(&mut self, row: &TrajectoryRow) -> Result<(), ResultsError> {
-        self.csv
-            .serialize(row)
-            .map_err(|e| ResultsError::write(&self.path, csv_io::io_error(e)))
-    }
-
+impl<W: Write> RowWriter<TrajectoryRow, W> {
     /// Every robot's row at `tick` (index = id − 1).
     pub fn write_tick(&mut self, tick: u64, bodies: &[Body]) -> Result<(), ResultsError> {
         for (index, body) in bodies.iter().enumerate() {
             self.write(&TrajectoryRow::of(tick, index, body))?;
         }
         Ok(())
-    }
-
-    /// The output, flushed.
-    pub fn into_inner(self) -> Result<W, ResultsError> {
-        let path = self.path;
-        self.csv
-            .into_inner()
-            .map_err(|e| ResultsError::write(&path, e.into_error()))
     }
 }
 
