@@ -13,11 +13,19 @@ use crate::Body;
 pub fn seen_by(bodies: &[Body], observer: usize) -> impl Iterator<Item = (usize, DVec3)> + '_ {
     let from = bodies.get(observer).filter(|b| b.is_alive());
     bodies.iter().enumerate().filter_map(move |(j, to)| {
-        let from = from?;
-        let relative = to.position - from.position;
-        (j != observer && to.is_alive() && relative.length() <= from.range_km)
-            .then_some((j, relative))
+        (j != observer)
+            .then(|| sees(from?, to))
+            .flatten()
+            .map(|r| (j, r))
     })
+}
+
+/// The rule for one ordered pair of distinct robots: `to`'s true position
+/// relative to `from` if `from` (alive) detects it.
+#[inline]
+pub fn sees(from: &Body, to: &Body) -> Option<DVec3> {
+    let relative = to.position - from.position;
+    (from.is_alive() && to.is_alive() && relative.length() <= from.range_km).then_some(relative)
 }
 
 #[cfg(test)]

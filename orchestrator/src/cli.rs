@@ -77,6 +77,10 @@ pub struct RunArgs {
     /// and root folder), to find them from outside.
     #[arg(long, value_name = "TAG")]
     pub domain_tag: Option<String>,
+    /// Threads for the radar's detections when N >= 128 (default: one per
+    /// core). The results are the same on any number.
+    #[arg(long, value_name = "N", default_value_t = 0, hide_default_value = true)]
+    pub radar_threads: usize,
 }
 
 #[derive(Debug, Clone, Args)]

@@ -77,6 +77,7 @@ fn run_command(args: &RunArgs) -> Result<(), CliError> {
     }
     let mut options = RunOptions::new(executable()?);
     options.domain_tag = args.domain_tag.clone();
+    options.radar_threads = args.radar_threads;
     swarm_protocol::domain::remove_stale(None);
     let interrupted = interrupt_flag();
 

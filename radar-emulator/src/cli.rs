@@ -15,10 +15,19 @@ use crate::server::run;
 pub struct Args {
     #[command(flatten)]
     pub process: ProcessArgs,
+    /// Threads for the detections of a large tick (0: one per core). The
+    /// detections are the same on any number.
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
 }
 
 pub fn main(args: impl IntoIterator<Item = OsString>) -> ExitCode {
     let _ = rustix::thread::set_name(c"radar-emulator");
     let args = Args::parse_from(args);
-    args.process.serve("radar-emulator", run)
+    let threads = match args.threads {
+        0 => std::thread::available_parallelism().map_or(1, usize::from),
+        n => n,
+    };
+    args.process
+        .serve("radar-emulator", |domain, robots| run(domain, robots, threads))
 }

@@ -7,3 +7,4 @@ pub mod cli;
 pub mod gather;
 pub mod model;
 pub mod server;
+pub mod sweep;

@@ -1,5 +1,5 @@
 //! The radar model as pure functions over a tick's true states: who each
-//! robot detects (the model's one rule, [`seen_by`]), with what noise, in
+//! robot detects (the model's one rule, [`sees`](swarm_model::sensing::sees)), with what noise, in
 //! what order.
 //!
 //! Every random number comes from a stream keyed by (observer, target,
@@ -9,7 +9,7 @@
 use glam::DVec3;
 use rand::seq::SliceRandom;
 use swarm_model::Body;
-use swarm_model::sensing::seen_by;
+use swarm_model::sensing::sees;
 use swarm_model::streams::{Purpose, gaussian3, stream};
 
 /// What the radar model needs besides the true states.
@@ -27,11 +27,30 @@ pub struct RadarParams {
 /// ids. `out` is cleared first and reused, so a warm buffer never
 /// allocates. A dead or unknown observer detects nothing.
 pub fn detect(params: &RadarParams, id: u32, tick: u64, bodies: &[Body], out: &mut Vec<[f64; 3]>) {
+    detect_among(params, id, tick, bodies, 0..bodies.len(), out);
+}
+
+/// [`detect`] looking only at `candidates` (indices, ascending), which
+/// must hold every robot in the observer's range — a spatial index's
+/// answer. The result is then [`detect`]'s exactly.
+pub fn detect_among(
+    params: &RadarParams,
+    id: u32,
+    tick: u64,
+    bodies: &[Body],
+    candidates: impl IntoIterator<Item = usize>,
+    out: &mut Vec<[f64; 3]>,
+) {
     out.clear();
-    let Some(observer) = (id as usize).checked_sub(1) else {
+    let Some(from) = (id as usize).checked_sub(1).and_then(|i| bodies.get(i)) else {
         return;
     };
-    for (index, relative) in seen_by(bodies, observer) {
+    let observer = id as usize - 1;
+    let seen = candidates
+        .into_iter()
+        .filter(|&j| j != observer)
+        .filter_map(|j| sees(from, &bodies[j]).map(|r| (j, r)));
+    for (index, relative) in seen {
         let other = index as u32 + 1;
         let mut rng = stream(params.seed, Purpose::RadarNoise, id, other, tick);
         let noise = DVec3::from_array(gaussian3(&mut rng, params.noise_km));

@@ -26,6 +26,7 @@ use swarm_protocol::world_to_all::monotonic_ns;
 
 use crate::gather::{Gathering, Ledger};
 use crate::model::{RadarParams, detect};
+use crate::sweep::{PARALLEL_FROM, Sweep};
 
 /// How long one wait for commands lasts before the radar looks again at
 /// every robot still owed. N robots notify one listener at once, and
@@ -99,12 +100,17 @@ struct Radar {
     gathered: CommandsPublisher,
     gathered_ready: Notifier<Ipc>,
     scratch: Vec<[f64; 3]>,
+    /// A large tick's detections, computed on several threads.
+    sweep: Sweep,
+    /// Which robots are sensed this tick (alive, their process too).
+    observes: Vec<bool>,
     /// The frame's true states, as the model reads them.
     truth: Vec<Body>,
 }
 
-/// Serves runs until the world shuts down; returns the ticks sensed.
-pub fn run(domain: &Domain, robots: u32) -> Result<u64, RadarError> {
+/// Serves runs until the world shuts down, computing large ticks'
+/// detections on `threads` threads; returns the ticks sensed.
+pub fn run(domain: &Domain, robots: u32, threads: usize) -> Result<u64, RadarError> {
     let services = Services::new("radar", &domain.iceoryx_config(), robots)?;
     let links = (1..=robots)
         .map(|id| {
@@ -135,6 +141,8 @@ pub fn run(domain: &Domain, robots: u32) -> Result<u64, RadarError> {
         gathered: services.commands_publisher()?,
         gathered_ready: services.commands_ready_notifier()?,
         scratch: Vec::with_capacity(robots as usize),
+        sweep: Sweep::new(robots as usize, threads),
+        observes: vec![false; robots as usize],
         truth: Vec::with_capacity(robots as usize),
     };
     services
@@ -266,28 +274,40 @@ impl Radar {
         self.truth.clear();
         self.truth.extend(frame.iter().map(BodyState::body));
         let bodies = &self.truth;
+        for (index, observes) in self.observes.iter_mut().enumerate() {
+            *observes = bodies[index].is_alive() && !self.dead[index];
+        }
+        // A small tick is computed robot by robot, each woken as soon as its
+        // list is ready; a large one is swept first, on several threads.
+        let swept = self.observes.iter().filter(|&&o| o).count() >= PARALLEL_FROM;
+        if swept {
+            self.sweep.run(&self.params, tick, bodies, &self.observes);
+        }
         let mut owed = vec![false; self.links.len()];
         for (index, link) in self.links.iter().enumerate() {
-            let body = &bodies[index];
-            if !body.is_alive() || self.dead[index] {
+            if !self.observes[index] {
                 continue;
             }
             let id = index as RobotId + 1;
-            detect(&self.params, id, tick, bodies, &mut self.scratch);
-            let scratch = &self.scratch;
+            let list = if swept {
+                self.sweep.list(index)
+            } else {
+                detect(&self.params, id, tick, bodies, &mut self.scratch);
+                &self.scratch
+            };
             let mut sample = link
                 .detections
-                .loan_slice_uninit(scratch.len())
+                .loan_slice_uninit(list.len())
                 .map_err(|e| failed("loaning a detection sample", e))?;
             *sample.user_header_mut() = DetectionHeader {
                 run: self.run,
                 tick,
-                range_km: body.range_km,
+                range_km: bodies[index].range_km,
                 control: SenseControl::Sense as u32,
                 _reserved: 0,
             };
             let sample = sample.write_from_fn(|i| Detection {
-                relative_km: scratch[i],
+                relative_km: list[i],
             });
             sample.send().map_err(|e| failed("sending detections", e))?;
             self.ledger.sent(index, tick, monotonic_ns());

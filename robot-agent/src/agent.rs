@@ -13,8 +13,40 @@ use swarm_protocol::{Command, Domain, RobotId, RunConfig, SenseControl, ServiceE
 
 use crate::controllers::{ControllerKind, ControllerParams, decide};
 
-/// How long a wait for detections lasts before the robot looks anyway.
+/// The shortest a wait for detections lasts before the robot looks anyway.
 const POLL: Duration = Duration::from_millis(50);
+
+/// How long to wait for detections before looking anyway (a wake-up can
+/// be lost): twice the last tick's interval, within [`POLL`] and a quarter
+/// of the robot's deadline. A fixed 50 ms woke each robot of a 100 ms tick
+/// (N = 1,000) two extra times per tick, a third of the robots' CPU.
+#[derive(Debug, Clone, Copy)]
+struct Patience {
+    last_detections: Option<Instant>,
+    longest: Duration,
+    poll: Duration,
+}
+
+impl Patience {
+    fn new() -> Self {
+        Self {
+            last_detections: None,
+            longest: POLL,
+            poll: POLL,
+        }
+    }
+
+    fn for_run(&mut self, config: &RunConfig) {
+        self.longest = (Duration::from_millis(u64::from(config.robot_timeout_ms)) / 4).max(POLL);
+    }
+
+    fn detections_came(&mut self) {
+        let now = Instant::now();
+        if let Some(last) = self.last_detections.replace(now) {
+            self.poll = (2 * (now - last)).clamp(POLL, self.longest);
+        }
+    }
+}
 
 /// Spends an injected controller delay of `ms`, as the delay says: asleep,
 /// or spinning on the core so that the OS really schedules it.
@@ -134,9 +166,11 @@ pub fn run_with(
     let mut seed = 0;
     let mut controller = controller_of(id, &RunConfig::default());
     let mut delay = Delay::default();
+    let mut patience = Patience::new();
     loop {
         // Not relying on the wake-up: after a quiet while, look anyway.
-        wait(&wake, POLL, |_| {}).map_err(|e| failed(id, "waiting for detections", e))?;
+        wait(&wake, patience.poll, |_| {})
+            .map_err(|e| failed(id, "waiting for detections", e))?;
         // Only the newest detections count: a robot that fell behind
         // answers the tick that is, never a backlog.
         let mut newest = None;
@@ -152,6 +186,7 @@ pub fn run_with(
             }
         }
         let Some(sample) = newest else { continue };
+        patience.detections_came();
         let header = *sample.user_header();
         if header.run != run {
             // A new run: everything this robot knows comes from its config.
@@ -179,6 +214,7 @@ pub fn run_with(
             seed = new.seed;
             controller = controller_of(id, &new);
             delay = setup.delay.delay();
+            patience.for_run(&new);
         }
         relative.clear();
         relative.extend(

@@ -65,7 +65,7 @@ fn threads_over_shared_memory_give_the_frames_of_the_pure_model() {
             }));
             let d = domain.clone();
             threads.push(std::thread::spawn(move || {
-                radar_emulator::server::run(&d, n)
+                radar_emulator::server::run(&d, n, 2)
                     .map(|_| ())
                     .map_err(|e| e.to_string())
             }));

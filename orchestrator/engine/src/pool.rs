@@ -40,6 +40,9 @@ pub struct RunOptions {
     pub startup_timeout: Duration,
     /// Longest time without a new frame before the run is declared stuck.
     pub stall_timeout: Duration,
+    /// Threads for the radar's detections of a large tick (0: one per
+    /// core). Results do not depend on it.
+    pub radar_threads: usize,
 }
 
 impl RunOptions {
@@ -50,6 +53,7 @@ impl RunOptions {
             domain_tag: None,
             startup_timeout: Duration::from_secs(30),
             stall_timeout: Duration::from_secs(10),
+            radar_threads: 0,
         }
     }
 }
@@ -478,8 +482,10 @@ fn spawn_all(
     supervisor
         .spawn(Role::World, exe, &common)
         .map_err(spawn_err(Role::World, exe))?;
+    let mut radar_args = common.clone();
+    radar_args.extend(["--threads".into(), options.radar_threads.to_string()]);
     supervisor
-        .spawn(Role::Radar, exe, &common)
+        .spawn(Role::Radar, exe, &radar_args)
         .map_err(spawn_err(Role::Radar, exe))?;
     for id in 1..=robots {
         let mut args = common.clone();

@@ -201,6 +201,11 @@ impl Supervisor {
     /// What each ended child started (its process group) is killed first.
     pub fn poll(&mut self) -> Vec<Death> {
         let mut deaths = Vec::new();
+        // One look at all children first: asking each of a thousand in
+        // turn, every 2 ms, cost the orchestrator a good share of a core.
+        if !any_child_ended() {
+            return deaths;
+        }
         for c in &mut self.children {
             if c.status.is_some() || !has_ended(&c.child) {
                 continue;
@@ -286,6 +291,14 @@ fn has_ended(child: &Child) -> bool {
         rustix::process::waitid(WaitId::Pid(pid), options),
         Ok(Some(_))
     )
+}
+
+/// Whether any child of this process (of any supervisor in it) has ended
+/// and is not reaped yet; leaves it unreaped. An error (no children left)
+/// answers yes, so that the caller looks at each.
+fn any_child_ended() -> bool {
+    let options = WaitIdOptions::EXITED | WaitIdOptions::NOHANG | WaitIdOptions::NOWAIT;
+    !matches!(rustix::process::waitid(WaitId::All, options), Ok(None))
 }
 
 /// Sends `signal` to the process group `child` leads (every child leads
