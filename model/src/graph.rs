@@ -73,9 +73,35 @@ fn count_components(und: &[Vec<usize>], alive: &[bool]) -> usize {
 }
 
 /// Number of weakly connected components among LIVE robots (0 when none
-/// alive).
+/// alive). Union-find over the directed edges: the orchestrator counts them
+/// every tick, and at N = 1,000 building the undirected graph first cost
+/// more than the count.
 pub fn weak_components(adj: &[Vec<usize>], alive: &[bool]) -> usize {
-    count_components(&undirected(adj, alive), alive)
+    let n = adj.len();
+    let mut parent: Vec<usize> = (0..n).collect();
+    fn root(parent: &mut [usize], mut v: usize) -> usize {
+        while parent[v] != v {
+            parent[v] = parent[parent[v]];
+            v = parent[v];
+        }
+        v
+    }
+    let mut count = (0..n).filter(|&v| live(alive, v)).count();
+    for (i, out) in adj.iter().enumerate() {
+        if !live(alive, i) {
+            continue;
+        }
+        for &j in out {
+            if j < n && live(alive, j) {
+                let (a, b) = (root(&mut parent, i), root(&mut parent, j));
+                if a != b {
+                    parent[a.max(b)] = a.min(b);
+                    count -= 1;
+                }
+            }
+        }
+    }
+    count
 }
 
 /// Number of strongly connected components among live robots: Tarjan's

@@ -13,6 +13,18 @@ use iceoryx2::prelude::{FileName, SemanticString};
 /// Where POSIX shared memory lives on Linux.
 pub const SHM_DIR: &str = "/dev/shm";
 
+/// The folder that holds the domains' root folders, under `base` when
+/// given. By default it is on /dev/shm, a memory file system: a run of N
+/// robots creates and removes thousands of files there, which on a disk
+/// file system (ext4) tripled the start-up of N = 300.
+pub fn roots_dir(base: Option<&Path>) -> PathBuf {
+    match base {
+        Some(base) => base.join("swarm"),
+        None if Path::new(SHM_DIR).is_dir() => Path::new(SHM_DIR).join("swarm"),
+        None => std::env::temp_dir().join("swarm"),
+    }
+}
+
 /// Every run's prefix starts with this, so leftovers are easy to recognise.
 pub const PREFIX_STEM: &str = "iox2_sw_";
 
@@ -106,10 +118,7 @@ impl Domain {
             Some(t) => format!("_{t}"),
             None => String::new(),
         };
-        let base = base
-            .map(Path::to_path_buf)
-            .unwrap_or_else(std::env::temp_dir)
-            .join("swarm");
+        let base = roots_dir(base);
         loop {
             let n = COUNTER.fetch_add(1, Ordering::Relaxed);
             // The id comes first and names the orchestrator's pid, so a
@@ -136,10 +145,20 @@ impl Domain {
     /// Creates the root folder (iceoryx2 would create it too, but an error
     /// here is clearer than one from deep inside a node).
     pub fn create_root(&self) -> Result<(), DomainError> {
-        std::fs::create_dir_all(&self.root).map_err(|source| DomainError::CreateRoot {
-            path: self.root.clone(),
-            source,
-        })
+        // Another run may remove the shared parent, empty, between our
+        // creating it and our folder in it: try again.
+        let mut tries = 0;
+        loop {
+            match std::fs::create_dir_all(&self.root) {
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound && tries < 3 => tries += 1,
+                result => {
+                    return result.map_err(|source| DomainError::CreateRoot {
+                        path: self.root.clone(),
+                        source,
+                    });
+                }
+            }
+        }
     }
 
     /// The iceoryx2 configuration of this domain. Dead-node scans on node
@@ -187,6 +206,11 @@ impl Domain {
                 source,
             });
         }
+        // The folder of roots goes with the last domain in it (this fails,
+        // harmlessly, while another run's root is there).
+        if let Some(parent) = self.root.parent() {
+            let _ = std::fs::remove_dir(parent);
+        }
         match first_error {
             Some(e) => Err(e),
             None => Ok(()),
@@ -212,13 +236,22 @@ pub fn remove_stale(base: Option<&Path>) -> Vec<String> {
             stale.insert(id.to_string());
         }
     }
-    let base = base
-        .map(Path::to_path_buf)
-        .unwrap_or_else(std::env::temp_dir)
-        .join("swarm");
-    let roots: Vec<PathBuf> = std::fs::read_dir(&base)
+    let roots: Vec<PathBuf> = std::fs::read_dir(roots_dir(base))
         .map(|d| d.filter_map(Result::ok).map(|e| e.path()).collect())
         .unwrap_or_default();
+    // A root whose shared memory is gone (removed, or never made) is stale
+    // by the same test.
+    for root in &roots {
+        let name = root
+            .file_name()
+            .map(|n| format!("{PREFIX_STEM}{}", n.to_string_lossy()));
+        if let Some((id, owner)) = name.as_deref().and_then(domain_id)
+            && owner != std::process::id()
+            && !Path::new(&format!("/proc/{owner}")).exists()
+        {
+            stale.insert(id.to_string());
+        }
+    }
     for id in &stale {
         // The id is unique to one domain: every file and folder named by it
         // is that domain's, whatever its tag.

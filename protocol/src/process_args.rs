@@ -14,9 +14,22 @@ pub struct ProcessArgs {
     /// N, the runs' robot count.
     #[arg(long)]
     pub robots: u32,
+    /// Connect only once stdin closes: the orchestrator starts its
+    /// processes before it creates the run's services (a fork of a process
+    /// holding thousands of them is slow) and closes stdin when they exist.
+    #[arg(long, hide = true)]
+    pub gated: bool,
 }
 
 impl ProcessArgs {
+    /// Waits, if `--gated`, until the orchestrator opens the gate (closes
+    /// this process's stdin); an orchestrator that died opens it too.
+    pub fn wait_for_gate(&self) {
+        if self.gated {
+            let _ = std::io::copy(&mut std::io::stdin().lock(), &mut std::io::sink());
+        }
+    }
+
     pub fn domain(&self) -> Result<Domain, DomainError> {
         Domain::new(self.domain.clone(), self.root.clone())
     }
@@ -35,6 +48,7 @@ impl ProcessArgs {
                 return std::process::ExitCode::from(2);
             }
         };
+        self.wait_for_gate();
         match run(&domain, self.robots) {
             Ok(_) => std::process::ExitCode::SUCCESS,
             Err(e) => {

@@ -28,6 +28,7 @@ pub fn main(args: impl IntoIterator<Item = OsString>) -> ExitCode {
         0 => std::thread::available_parallelism().map_or(1, usize::from),
         n => n,
     };
-    args.process
-        .serve("radar-emulator", |domain, robots| run(domain, robots, threads))
+    args.process.serve("radar-emulator", |domain, robots| {
+        run(domain, robots, threads)
+    })
 }

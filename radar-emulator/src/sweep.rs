@@ -222,7 +222,12 @@ mod tests {
             .collect()
     }
 
-    fn swept(threads: usize, params: &RadarParams, tick: u64, bodies: &[Body]) -> Vec<Vec<[f64; 3]>> {
+    fn swept(
+        threads: usize,
+        params: &RadarParams,
+        tick: u64,
+        bodies: &[Body],
+    ) -> Vec<Vec<[f64; 3]>> {
         let mut sweep = Sweep::new(bodies.len(), threads);
         let observes = vec![true; bodies.len()];
         sweep.run(params, tick, bodies, &observes);

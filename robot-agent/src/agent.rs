@@ -169,8 +169,7 @@ pub fn run_with(
     let mut patience = Patience::new();
     loop {
         // Not relying on the wake-up: after a quiet while, look anyway.
-        wait(&wake, patience.poll, |_| {})
-            .map_err(|e| failed(id, "waiting for detections", e))?;
+        wait(&wake, patience.poll, |_| {}).map_err(|e| failed(id, "waiting for detections", e))?;
         // Only the newest detections count: a robot that fell behind
         // answers the tick that is, never a backlog.
         let mut newest = None;

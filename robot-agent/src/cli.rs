@@ -52,6 +52,7 @@ pub fn main(args: impl IntoIterator<Item = OsString>) -> ExitCode {
         id: args.id,
         robots: args.process.robots,
     };
+    args.process.wait_for_gate();
     match run(&domain, &config) {
         Ok(_) => ExitCode::SUCCESS,
         Err(e) => {

@@ -131,6 +131,41 @@ fn a_reused_process_gives_the_same_run_as_a_fresh_one() {
 }
 
 #[test]
+fn a_pool_whose_robots_were_killed_serves_on_with_new_ones_as_fresh_processes_would() {
+    // Every run kills robots; with one job the pool replaces only those.
+    let reused = TempDir::new("respawn");
+    let result = campaign("kills-campaign.toml", reused.path(), &["--jobs", "1"])
+        .output()
+        .unwrap();
+    assert!(result.status.success(), "{}", stderr(&result));
+    let fresh = TempDir::new("respawnf");
+    let result = campaign(
+        "kills-campaign.toml",
+        fresh.path(),
+        &["--jobs", "1", "--fresh-processes"],
+    )
+    .output()
+    .unwrap();
+    assert!(result.status.success(), "{}", stderr(&result));
+    let records = |dir: &Path| -> Vec<serde_json::Value> {
+        lines(&dir.join("runs.jsonl"))
+            .iter()
+            .map(|r| {
+                assert_eq!(r["status"], "completed", "{r}");
+                let deaths = r["deaths"].as_array().map_or(0, Vec::len);
+                assert!(deaths >= 4, "every run loses robots: {r}");
+                deterministic_part(r)
+            })
+            .collect()
+    };
+    assert_eq!(records(reused.path()), records(fresh.path()));
+    assert_eq!(
+        table_without_wall_time(reused.path()),
+        table_without_wall_time(fresh.path())
+    );
+}
+
+#[test]
 fn two_jobs_give_the_same_tables_as_one() {
     let one = TempDir::new("jobs");
     let two = TempDir::new("jobs");

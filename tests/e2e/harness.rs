@@ -159,7 +159,7 @@ pub fn leftovers_of(tag: &str) -> Vec<PathBuf> {
     let mut found = Vec::new();
     for dir in [
         PathBuf::from("/dev/shm"),
-        std::env::temp_dir().join("swarm"),
+        swarm_protocol::domain::roots_dir(None),
     ] {
         if let Ok(entries) = std::fs::read_dir(&dir) {
             for e in entries.filter_map(Result::ok) {

@@ -138,7 +138,7 @@ pub fn clean_up_dead_campaign(tag: &str) {
             let _ = std::fs::remove_file(path);
         }
     }
-    let roots = std::env::temp_dir().join("swarm");
+    let roots = swarm_protocol::domain::roots_dir(None);
     if let Ok(entries) = std::fs::read_dir(&roots) {
         for e in entries.filter_map(Result::ok) {
             if has_tag(&e.file_name().to_string_lossy(), tag) {

@@ -3,7 +3,7 @@
 //! pool serving one run. However a run ends, every process is reaped and
 //! the domain's files removed.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
@@ -13,7 +13,7 @@ use iceoryx2::port::notifier::Notifier;
 use iceoryx2::prelude::EventId;
 use swarm_protocol::services::{
     AllServices, ConfigPublisher, DeathsPublisher, FRAME_BUFFER, FailuresPublisher,
-    FrameSubscriber, Ipc, control, deaths_event_id,
+    FrameSubscriber, Ipc, control, deaths_event_id, radar_ready_id, world_ready_id,
 };
 use swarm_protocol::{DeathNotice, Domain, DomainError, RunTag, ServiceError, Services};
 use swarm_results::{ResultsError, Summary, TickSink};
@@ -191,8 +191,11 @@ pub struct Pool {
     startup_s: f64,
     /// The last run completed: the processes can be shut down in order.
     usable: bool,
-    /// A robot died in the last run: the pool needs new robots.
-    lost_robots: bool,
+    /// Robots whose processes ended in the last run: replaced by new ones
+    /// before the next (the rest of the pool serves on).
+    lost_robots: BTreeSet<u32>,
+    /// The orchestrator's ready listener: replaced robots say so too.
+    ready: Listener<Ipc>,
     /// Robots whose processes died before the first run started, and how.
     died_at_start: BTreeMap<u32, String>,
 }
@@ -218,8 +221,13 @@ impl Pool {
         };
         let domain = resources.domain.clone();
         domain.create_root()?;
-        // The orchestrator's ports exist before any child, so the world's
-        // first frame always has a reader.
+        let started = Instant::now();
+        // Our own processes start first, waiting behind the gate: forking
+        // the orchestrator once it holds the run's services (8 descriptors
+        // and 4 maps a robot) made start-up quadratic in N.
+        spawn_own(&mut resources.supervisor, robots, agents, options, &domain)?;
+        // The orchestrator's ports exist before any child connects, so the
+        // world's first frame always has a reader.
         let services = Services::new("orchestrator", &domain.iceoryx_config(), robots)?;
         let all_services = services.create_all()?;
         let frames_in = services.frame_subscriber(FRAME_BUFFER)?;
@@ -230,12 +238,15 @@ impl Pool {
         let deaths_out = services.deaths_publisher()?;
         let radar_news = services.command_ready_notifier()?;
 
-        let started = Instant::now();
-        spawn_all(&mut resources.supervisor, robots, agents, options, &domain)?;
+        resources.supervisor.open_gate();
+        for agent in agents {
+            let supervisor = &mut resources.supervisor;
+            spawn_robot(supervisor, agent.id, robots, agents, options, &domain)?;
+        }
         let died_at_start = wait_until_ready(
             &mut resources.supervisor,
             &ready,
-            robots,
+            Readiness::new(robots),
             agents,
             options,
             interrupted,
@@ -255,18 +266,16 @@ impl Pool {
             runs: 0,
             startup_s: started.elapsed().as_secs_f64(),
             usable: true,
-            lost_robots: false,
+            lost_robots: BTreeSet::new(),
+            ready,
             died_at_start,
         })
     }
 
-    /// Whether the pool can serve `scenario` next: its last run completed
-    /// with every robot alive, and it has the scenario's N and agents.
+    /// Whether the pool can serve `scenario` next: its last run completed,
+    /// and it has the scenario's N and agents.
     pub fn serves(&self, scenario: &Scenario) -> bool {
-        self.usable
-            && !self.lost_robots
-            && self.robots == scenario.robots
-            && self.agents == scenario.agent
+        self.usable && self.robots == scenario.robots && self.agents == scenario.agent
     }
 
     /// Runs one scenario (of this pool's N) to completion, handing every
@@ -284,6 +293,10 @@ impl Pool {
             "a pool serves only runs it was made for"
         );
         self.usable = false;
+        let replacing = Instant::now();
+        let replaced = !self.lost_robots.is_empty();
+        self.replace_lost_robots(options, interrupted)?;
+        let replace_s = replacing.elapsed().as_secs_f64();
         self.runs += 1;
         let run = self.runs;
         self.publish_run(scenario, run)?;
@@ -376,13 +389,83 @@ impl Pool {
             std::thread::sleep(FRAME_POLL);
         }
         let wall_s = ticking.elapsed().as_secs_f64();
-        // Start-up is this run's only if it started the pool.
-        let startup_s = if run == 1 { self.startup_s } else { 0.0 };
-        // A pool that lost robots needs new ones: it serves no more runs.
-        self.lost_robots = destroyed.iter().any(|d| *d);
+        // Start-up is this run's if it started the pool or replaced robots.
+        let startup_s = match run {
+            1 => self.startup_s,
+            _ if replaced => replace_s,
+            _ => 0.0,
+        };
+        // Dead robots are replaced before the next run.
+        self.lost_robots = (1..=self.robots)
+            .filter(|id| destroyed[*id as usize - 1] || how_died.contains_key(id))
+            .collect();
         self.usable = true;
         let summary = scorer.finish(scenario, &frame, wall_s, startup_s);
         Ok(RunOutcome { summary })
+    }
+
+    /// Starts a new process for every robot whose process ended in the last
+    /// run, once the old one is reaped and its iceoryx2 node cleaned up (its
+    /// ports would otherwise still count against the services' limits), and
+    /// waits until they are ready. Starting N + 2 processes for the few a
+    /// kill took cost kill campaigns most of their time.
+    fn replace_lost_robots(
+        &mut self,
+        options: &RunOptions,
+        interrupted: &AtomicBool,
+    ) -> Result<(), RunError> {
+        let lost = std::mem::take(&mut self.lost_robots);
+        if lost.is_empty() {
+            return Ok(());
+        }
+        let supervisor = &mut self.resources.supervisor;
+        for &id in &lost {
+            supervisor.kill(Role::Robot(id));
+        }
+        let deadline = Instant::now() + Duration::from_secs(5);
+        while lost
+            .iter()
+            .any(|&id| supervisor.is_running(Role::Robot(id)))
+        {
+            for death in supervisor.poll() {
+                if !matches!(death.role, Role::Robot(_)) {
+                    let output = supervisor.output_tail(death.role, OUTPUT_GRACE);
+                    return Err(RunError::ProcessDied {
+                        death,
+                        tick: 0,
+                        output,
+                    });
+                }
+            }
+            if Instant::now() > deadline {
+                return Err(RunError::NotReady {
+                    after: Duration::from_secs(5),
+                    missing: vec![format!("the end of the robots killed in run {}", self.runs)],
+                });
+            }
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        self._services.node().try_cleanup_dead_nodes();
+        let domain = self.resources.domain.clone();
+        for &id in &lost {
+            spawn_robot(supervisor, id, self.robots, &self.agents, options, &domain)?;
+        }
+        let mut readiness = Readiness::new(self.robots);
+        readiness.ready(world_ready_id(self.robots));
+        readiness.ready(radar_ready_id(self.robots));
+        for id in (1..=self.robots).filter(|id| !lost.contains(id)) {
+            readiness.ready(id as usize);
+        }
+        let died = wait_until_ready(
+            supervisor,
+            &self.ready,
+            readiness,
+            &self.agents,
+            options,
+            interrupted,
+        )?;
+        self.died_at_start = died;
+        Ok(())
     }
 
     /// Publishes run `run`'s failure schedule and config, then signals the
@@ -462,7 +545,18 @@ pub fn run(
     outcome
 }
 
-fn spawn_all(
+fn spawn_err(role: Role, program: &std::path::Path) -> impl FnOnce(std::io::Error) -> RunError {
+    let program = program.to_path_buf();
+    move |source| RunError::Spawn {
+        role,
+        program,
+        source,
+    }
+}
+
+/// Starts the world, the radar and every robot that runs `robot-agent`,
+/// all behind the supervisor's gate.
+fn spawn_own(
     supervisor: &mut Supervisor,
     robots: u32,
     agents: &[Agent],
@@ -470,43 +564,57 @@ fn spawn_all(
     domain: &Domain,
 ) -> Result<(), RunError> {
     let exe = &options.executable;
-    fn spawn_err(role: Role, program: &std::path::Path) -> impl FnOnce(std::io::Error) -> RunError {
-        let program = program.to_path_buf();
-        move |source| RunError::Spawn {
-            role,
-            program,
-            source,
-        }
-    }
-    let common = domain_args(domain, robots);
+    let mut common = domain_args(domain, robots);
+    common.push("--gated".into());
     supervisor
-        .spawn(Role::World, exe, &common)
+        .spawn_gated(Role::World, exe, &common)
         .map_err(spawn_err(Role::World, exe))?;
     let mut radar_args = common.clone();
     radar_args.extend(["--threads".into(), options.radar_threads.to_string()]);
     supervisor
-        .spawn(Role::Radar, exe, &radar_args)
+        .spawn_gated(Role::Radar, exe, &radar_args)
         .map_err(spawn_err(Role::Radar, exe))?;
-    for id in 1..=robots {
+    for id in (1..=robots).filter(|id| !agents.iter().any(|a| a.id == *id)) {
         let mut args = common.clone();
         args.extend(["--id".into(), id.to_string()]);
         let role = Role::Robot(id);
-        match agents.iter().find(|a| a.id == id) {
-            None => supervisor
-                .spawn(role, exe, &args)
-                .map_err(spawn_err(role, exe))?,
-            Some(agent) => {
-                args.extend(agent.args.iter().cloned());
-                let arg0 = agent.program.file_name().map_or_else(
-                    || agent.program.display().to_string(),
-                    |n| n.to_string_lossy().into_owned(),
-                );
-                supervisor
-                    .spawn_named(role, &agent.program, &arg0, &args)
-                    .map_err(spawn_err(role, &agent.program))?
-            }
-        };
+        supervisor
+            .spawn_gated(role, exe, &args)
+            .map_err(spawn_err(role, exe))?;
     }
+    Ok(())
+}
+
+/// Starts robot `id` now (its services exist): `robot-agent`, or the
+/// program an `[[agent]]` names, taking the protocol's arguments then its
+/// own.
+fn spawn_robot(
+    supervisor: &mut Supervisor,
+    id: u32,
+    robots: u32,
+    agents: &[Agent],
+    options: &RunOptions,
+    domain: &Domain,
+) -> Result<(), RunError> {
+    let mut args = domain_args(domain, robots);
+    args.extend(["--id".into(), id.to_string()]);
+    let role = Role::Robot(id);
+    let exe = &options.executable;
+    match agents.iter().find(|a| a.id == id) {
+        None => supervisor
+            .spawn(role, exe, &args)
+            .map_err(spawn_err(role, exe))?,
+        Some(agent) => {
+            args.extend(agent.args.iter().cloned());
+            let arg0 = agent.program.file_name().map_or_else(
+                || agent.program.display().to_string(),
+                |n| n.to_string_lossy().into_owned(),
+            );
+            supervisor
+                .spawn_named(role, &agent.program, &arg0, &args)
+                .map_err(spawn_err(role, &agent.program))?
+        }
+    };
     Ok(())
 }
 
@@ -517,12 +625,11 @@ fn spawn_all(
 fn wait_until_ready(
     supervisor: &mut Supervisor,
     ready: &Listener<Ipc>,
-    robots: u32,
+    mut readiness: Readiness,
     agents: &[Agent],
     options: &RunOptions,
     interrupted: &AtomicBool,
 ) -> Result<BTreeMap<u32, String>, RunError> {
-    let mut readiness = Readiness::new(robots);
     let mut died = BTreeMap::new();
     let deadline = Instant::now() + options.startup_timeout;
     while !readiness.complete() {

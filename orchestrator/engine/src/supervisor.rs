@@ -12,6 +12,7 @@
 //! cannot be reused by another process meanwhile.
 
 use std::fmt;
+use std::os::fd::OwnedFd;
 use std::os::unix::process::{CommandExt, ExitStatusExt};
 use std::path::Path;
 use std::process::{Child, Command, ExitStatus, Stdio};
@@ -111,6 +112,9 @@ struct Supervised {
 pub struct Supervisor {
     children: Vec<Supervised>,
     logs: Logs,
+    /// A pipe whose read end is the stdin of the children started behind
+    /// the gate; closing the write end lets them go.
+    gate: Option<(OwnedFd, OwnedFd)>,
 }
 
 impl Supervisor {
@@ -118,6 +122,7 @@ impl Supervisor {
         Ok(Self {
             children: Vec::new(),
             logs: Logs::new()?,
+            gate: None,
         })
     }
 
@@ -132,6 +137,27 @@ impl Supervisor {
         self.spawn_named(role, executable, role.program_name(), args)
     }
 
+    /// [`spawn`](Self::spawn) behind the gate: the child's stdin is a pipe
+    /// that [`open_gate`](Self::open_gate) closes (it must take `--gated`).
+    pub fn spawn_gated(
+        &mut self,
+        role: Role,
+        executable: &Path,
+        args: &[String],
+    ) -> std::io::Result<u32> {
+        if self.gate.is_none() {
+            self.gate = Some(rustix::pipe::pipe_with(rustix::pipe::PipeFlags::CLOEXEC)?);
+        }
+        let (read, _) = self.gate.as_ref().expect("made above");
+        let stdin = Stdio::from(read.try_clone()?);
+        self.start(role, executable, role.program_name(), args, stdin)
+    }
+
+    /// Lets every child started behind the gate go on.
+    pub fn open_gate(&mut self) {
+        self.gate = None;
+    }
+
     /// [`spawn`](Self::spawn) with another argv[0]. The child's stdout and
     /// stderr go to the run's [`Logs`].
     pub fn spawn_named(
@@ -141,13 +167,24 @@ impl Supervisor {
         arg0: &str,
         args: &[String],
     ) -> std::io::Result<u32> {
+        self.start(role, executable, arg0, args, Stdio::null())
+    }
+
+    fn start(
+        &mut self,
+        role: Role,
+        executable: &Path,
+        arg0: &str,
+        args: &[String],
+        stdin: Stdio,
+    ) -> std::io::Result<u32> {
         let output = self.logs.watch(role)?;
         let parent = rustix::process::getpid();
         let mut command = Command::new(executable);
         command
             .arg0(arg0)
             .args(args)
-            .stdin(Stdio::null())
+            .stdin(stdin)
             .stdout(Stdio::from(output.try_clone()?))
             .stderr(Stdio::from(output))
             .process_group(0);
@@ -167,6 +204,9 @@ impl Supervisor {
         }
         let child = command.spawn()?;
         let pid = child.id();
+        // A role started again (a replaced robot) forgets its reaped past.
+        self.children
+            .retain(|c| !(c.role == role && c.status.is_some()));
         self.children.push(Supervised {
             role,
             child,
@@ -221,6 +261,13 @@ impl Supervisor {
             }
         }
         deaths
+    }
+
+    /// Whether a child `role` is running (or ended and not reaped yet).
+    pub fn is_running(&self, role: Role) -> bool {
+        self.children
+            .iter()
+            .any(|c| c.role == role && c.status.is_none())
     }
 
     /// Sends SIGKILL to the child `role` and its group if it is still
