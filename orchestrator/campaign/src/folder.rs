@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-use swarm_results::RunRecord;
+use swarm_results::{ResultsError, RunRecord, write_atomic};
 
 use crate::config::Campaign;
 
@@ -148,20 +148,32 @@ pub fn clean_up_dead_campaign(tag: &str) {
     }
 }
 
-/// Reads runs.jsonl; a torn last line (the campaign died while writing it)
-/// is cut off, any other bad line refuses the resume.
-pub fn read_records(path: &Path, campaign: &Campaign) -> Result<Vec<RunRecord>, String> {
+/// runs.jsonl as it is on disk: its complete records, each with its line
+/// as written (no newline), and whether a torn last line follows them.
+#[derive(Debug, Default)]
+pub struct RecordsFile {
+    pub records: Vec<(RunRecord, String)>,
+    /// Bytes of the complete lines.
+    pub good_len: usize,
+    /// The file ends in a line the campaign died while writing.
+    pub torn: bool,
+}
+
+/// Reads runs.jsonl without changing it (a missing file holds no record).
+/// Every complete line must be a record of a run of `campaign`; only the
+/// last line may be torn.
+pub fn parse_records(path: &Path, campaign: &Campaign) -> Result<RecordsFile, String> {
     let text = match std::fs::read_to_string(path) {
         Ok(t) => t,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(RecordsFile::default()),
         Err(e) => return Err(format!("cannot read {}: {e}", path.display())),
     };
-    let mut records = Vec::new();
-    let mut good_len = 0;
+    let mut file = RecordsFile::default();
     let lines: Vec<&str> = text.split_inclusive('\n').collect();
     for (i, line) in lines.iter().enumerate() {
         let complete = line.ends_with('\n');
-        match RunRecord::from_json_line(line.trim_end()) {
+        let line = line.trim_end_matches('\n');
+        match RunRecord::from_json_line(line) {
             Ok(r) if complete => {
                 if r.cell_index >= campaign.cells.len() || r.run >= campaign.runs {
                     return Err(format!(
@@ -172,23 +184,68 @@ pub fn read_records(path: &Path, campaign: &Campaign) -> Result<Vec<RunRecord>, 
                         r.run
                     ));
                 }
-                records.push(r);
-                good_len += line.len();
+                file.good_len += line.len() + 1;
+                file.records.push((r, line.to_owned()));
             }
-            _ if i + 1 == lines.len() => break,
+            _ if i + 1 == lines.len() => file.torn = true,
             Err(e) => return Err(format!("{} line {}: {e}", path.display(), i + 1)),
             Ok(_) => unreachable!("only the last line can lack its newline"),
         }
     }
-    if good_len < text.len() {
+    Ok(file)
+}
+
+/// Reads runs.jsonl for a resume; a torn last line (the campaign died
+/// while writing it) is cut off, any other bad line refuses the resume.
+pub fn read_records(path: &Path, campaign: &Campaign) -> Result<Vec<RunRecord>, String> {
+    let file = parse_records(path, campaign)?;
+    if file.torn {
         let f = std::fs::OpenOptions::new()
             .write(true)
             .open(path)
             .map_err(|e| format!("cannot repair {}: {e}", path.display()))?;
-        f.set_len(good_len as u64)
+        f.set_len(file.good_len as u64)
             .map_err(|e| format!("cannot repair {}: {e}", path.display()))?;
     }
-    Ok(records)
+    Ok(file.records.into_iter().map(|(r, _)| r).collect())
+}
+
+/// Lines of runs.jsonl in the order a finished campaign keeps them: by
+/// (cell, run), in table order, whatever order the runs finished in (a
+/// stable sort, so that of two records of one run the later stays later).
+/// `lines` are (cell index, run, line without its newline).
+pub fn in_table_order(mut lines: Vec<(usize, u32, &str)>) -> String {
+    lines.sort_by_key(|&(cell, run, _)| (cell, run));
+    lines
+        .into_iter()
+        .flat_map(|(_, _, line)| [line, "\n"])
+        .collect()
+}
+
+/// Rewrites a finished campaign's runs.jsonl in table order, atomically
+/// (the lines as they were written, only their order changes); nothing is
+/// written if it is in that order already.
+pub fn put_in_table_order(path: &Path) -> Result<(), ResultsError> {
+    #[derive(serde::Deserialize)]
+    struct Key {
+        cell_index: usize,
+        run: u32,
+    }
+    let text = std::fs::read_to_string(path).map_err(|e| ResultsError::read(path, e))?;
+    let mut lines = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let key: Key = serde_json::from_str(line).map_err(|e| ResultsError::BadRow {
+            path: path.to_owned(),
+            row: i as u64 + 1,
+            reason: e.to_string(),
+        })?;
+        lines.push((key.cell_index, key.run, line));
+    }
+    let sorted = in_table_order(lines);
+    if sorted != text {
+        write_atomic(path, sorted.as_bytes())?;
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -207,6 +264,76 @@ mod tests {
         }
         drop(held);
         assert!(lock(dir.path()).is_ok());
+    }
+
+    fn campaign() -> Campaign {
+        crate::config::from_toml_str(
+            "runs = 3\n[grid]\nrobots = [3, 4]\n",
+            Path::new("t.toml"),
+            None,
+        )
+        .unwrap()
+    }
+
+    fn line(cell: usize, run: u32) -> String {
+        RunRecord {
+            cell: serde_json::Map::new(),
+            cell_index: cell,
+            run,
+            outcome: swarm_results::RunOutcome::Failed {
+                seed: u64::from(run),
+                reason: format!("run {run} of cell {cell}"),
+            },
+        }
+        .to_json_line()
+    }
+
+    #[test]
+    fn records_are_read_without_change_and_a_torn_line_is_cut_for_a_resume() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("runs.jsonl");
+        let campaign = campaign();
+        assert!(parse_records(&path, &campaign).unwrap().records.is_empty());
+        let whole = format!("{}\n{}\n", line(1, 2), line(0, 0));
+        let text = format!("{whole}{}", &line(0, 1)[..20]);
+        std::fs::write(&path, &text).unwrap();
+        let file = parse_records(&path, &campaign).unwrap();
+        assert!(file.torn);
+        assert_eq!(file.good_len, whole.len());
+        assert_eq!(file.records[0].1, line(1, 2), "the line as written");
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), text, "unchanged");
+        let records = read_records(&path, &campaign).unwrap();
+        assert_eq!(records.len(), 2);
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), whole, "cut");
+        std::fs::write(&path, format!("{whole}{}\n", line(2, 0))).unwrap();
+        let err = parse_records(&path, &campaign).unwrap_err();
+        assert!(
+            err.contains("line 3") && err.contains("cell 2 run 0"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn a_finished_campaigns_records_are_put_in_table_order_as_written() {
+        use std::os::unix::fs::MetadataExt;
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("runs.jsonl");
+        let order = [(1, 0), (0, 2), (0, 0), (1, 2), (0, 1), (1, 1)];
+        let text: String = order.iter().map(|&(c, r)| line(c, r) + "\n").collect();
+        std::fs::write(&path, text).unwrap();
+        put_in_table_order(&path).unwrap();
+        let sorted: String = [(0, 0), (0, 1), (0, 2), (1, 0), (1, 1), (1, 2)]
+            .iter()
+            .map(|&(c, r)| line(c, r) + "\n")
+            .collect();
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), sorted);
+        // In order already: left alone (the same file, not a new one).
+        let inode = std::fs::metadata(&path).unwrap().ino();
+        put_in_table_order(&path).unwrap();
+        assert_eq!(std::fs::metadata(&path).unwrap().ino(), inode);
+        // Two records of one run keep their order.
+        let lines = vec![(0, 1, "b"), (0, 0, "x"), (0, 1, "a")];
+        assert_eq!(in_table_order(lines), "x\nb\na\n");
     }
 
     #[test]

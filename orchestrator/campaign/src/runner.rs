@@ -344,6 +344,11 @@ pub fn run(
             dir,
         });
     }
+    // Every run is recorded: the records go in table order, whatever order
+    // the runs finished in, so that a campaign's runs.jsonl does not depend
+    // on its jobs or its resumes.
+    drop(jsonl);
+    folder::put_in_table_order(&jsonl_path).map_err(CampaignError::Tables)?;
     records.sort_by_key(|r| (r.cell_index, r.run));
     let rows = table::cell_rows(&campaign, &records);
     let table_md = table::table_markdown(&campaign, &rows);
