@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
+use swarm_campaign::Shard;
 
 /// A zero-copy multi-process swarm emulator: every robot its own process,
 /// all traffic through iceoryx2 shared memory.
@@ -103,4 +104,9 @@ pub struct CampaignArgs {
     /// processes across its runs of the same N (slower; for comparison).
     #[arg(long)]
     pub fresh_processes: bool,
+    /// Run only shard I of K (1 <= I <= K): run p of the campaign's run
+    /// list, cell by cell, is shard p mod K + 1's. Join the shards' folders
+    /// with `swarm campaign merge`.
+    #[arg(long, value_name = "I/K")]
+    pub shard: Option<Shard>,
 }

@@ -125,6 +125,7 @@ fn campaign_command(args: &CampaignArgs) -> Result<(), CliError> {
         resume: args.resume,
         record_cells: args.record_cells.clone(),
         fresh_processes: args.fresh_processes,
+        shard: args.shard,
         executable: executable()?,
     };
     let interrupted = interrupt_flag();

@@ -18,6 +18,7 @@ use swarm_results::{
 };
 
 use crate::config::{self, Campaign, run_seed};
+use crate::shard::{SHARD_FILE, Shard};
 use crate::{folder, table};
 
 /// What a campaign is asked to do.
@@ -37,6 +38,8 @@ pub struct CampaignOptions {
     pub record_cells: Vec<usize>,
     /// Start fresh processes for every run instead of reusing a job's.
     pub fresh_processes: bool,
+    /// Run only this shard of the campaign's runs (`--shard I/K`).
+    pub shard: Option<Shard>,
     /// The multi-call binary every process is started from.
     pub executable: PathBuf,
 }
@@ -78,16 +81,12 @@ pub enum CampaignError {
     },
     #[error("{0}")]
     Tables(ResultsError),
-    #[error(
-        "interrupted after {ran} of {total} runs; finish with: swarm campaign {} --out {} --resume",
-        campaign.display(),
-        dir.display()
-    )]
+    #[error("interrupted after {ran} of {total} runs; finish with: {resume}")]
     Interrupted {
         ran: usize,
         total: usize,
-        campaign: PathBuf,
-        dir: PathBuf,
+        /// The command that finishes the campaign.
+        resume: String,
     },
 }
 
@@ -193,11 +192,38 @@ fn prepare(options: &CampaignOptions) -> Result<Prepared, CampaignError> {
                 options.campaign.display()
             )));
         }
-        folder::read_records(&dir.join(RUNS_FILE), &campaign).map_err(resume_err)?
+        let recorded_shard = Shard::read(&dir).map_err(resume_err)?;
+        if recorded_shard != options.shard {
+            return Err(resume_err(shard_mismatch(recorded_shard, options.shard)));
+        }
+        let records = folder::read_records(&dir.join(RUNS_FILE), &campaign).map_err(resume_err)?;
+        if let Some(shard) = options.shard
+            && let Some(r) = records
+                .iter()
+                .find(|r| !shard.holds(&campaign, r.cell_index, r.run))
+        {
+            return Err(resume_err(format!(
+                "its {RUNS_FILE} records cell {} run {}, which is not in shard {shard}",
+                r.cell_index, r.run
+            )));
+        }
+        records
     } else {
         if dir.join(RUNS_FILE).exists() {
             return Err(CampaignError::Exists { dir });
         }
+        // Which shard the folder holds is written before the campaign, so
+        // that a folder with a campaign.toml always says it.
+        match options.shard {
+            Some(shard) => shard.write(&dir),
+            None => match std::fs::remove_file(dir.join(SHARD_FILE)) {
+                Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                    Err(ResultsError::write(dir.join(SHARD_FILE), e))
+                }
+                _ => Ok(()),
+            },
+        }
+        .map_err(CampaignError::Folder)?;
         write_atomic(&dir.join(CAMPAIGN_FILE), resolved.as_bytes())
             .map_err(CampaignError::Folder)?;
         Vec::new()
@@ -221,6 +247,22 @@ fn prepare(options: &CampaignOptions) -> Result<Prepared, CampaignError> {
     })
 }
 
+/// Why a folder's shard refuses a resume with `--shard given`.
+fn shard_mismatch(recorded: Option<Shard>, given: Option<Shard>) -> String {
+    match (recorded, given) {
+        (Some(recorded), Some(given)) => format!(
+            "it holds shard {recorded} of its campaign, not --shard {given}; resume it with --shard {recorded}"
+        ),
+        (Some(recorded), None) => format!(
+            "it holds shard {recorded} of its campaign ({SHARD_FILE}); resume it with --shard {recorded}"
+        ),
+        (None, Some(given)) => {
+            format!("it holds a whole campaign, not --shard {given}; resume it without --shard")
+        }
+        (None, None) => unreachable!("the same shard"),
+    }
+}
+
 /// Runs the campaign `options` names to its end (or its interruption),
 /// recording the runs of its recorded cells with `recorder`.
 pub fn run(
@@ -240,19 +282,38 @@ pub fn run(
     let done: BTreeSet<(usize, u32)> = records.iter().map(|r| (r.cell_index, r.run)).collect();
     // Cell by cell: a job's consecutive runs then mostly share N and reuse
     // the job's processes.
+    let shard = options.shard;
     let tasks: Vec<Task> = (0..campaign.cells.len())
         .flat_map(|cell| (0..campaign.runs).map(move |run| Task { cell, run }))
+        .filter(|t| shard.is_none_or(|s| s.holds(&campaign, t.cell, t.run)))
         .filter(|t| !done.contains(&(t.cell, t.run)))
         .collect();
     let total = tasks.len();
+    let part = match shard {
+        Some(shard) => format!(
+            ", shard {shard}: {} of its {} runs",
+            shard.runs(&campaign).len(),
+            campaign.total_runs()
+        ),
+        None => String::new(),
+    };
     eprintln!(
-        "swarm campaign {}: {} cells × {} runs, {} recorded, {total} to run on {jobs} jobs, into {} (domain tag {tag})",
+        "swarm campaign {}: {} cells × {} runs{part}, {} recorded, {total} to run on {jobs} jobs, into {} (domain tag {tag})",
         campaign.name,
         campaign.cells.len(),
         campaign.runs,
         records.len(),
         dir.display()
     );
+    if let Some(shard) = shard
+        && shard.runs(&campaign).is_empty()
+    {
+        eprintln!(
+            "swarm campaign: warning: shard {shard} holds no run: the campaign has {} runs, fewer than {} shards",
+            campaign.total_runs(),
+            shard.count()
+        );
+    }
     let mut warned = BTreeSet::new();
     for warning in campaign.cells.iter().flat_map(|c| c.scenario.warnings()) {
         if warned.insert(warning.clone()) {
@@ -337,28 +398,23 @@ pub fn run(
     let elapsed = started.elapsed().as_secs_f64();
     let ran = records.len() - done.len();
     if interrupted.load(Ordering::Relaxed) {
-        return Err(CampaignError::Interrupted {
-            ran,
-            total,
-            campaign: campaign.source.clone(),
-            dir,
-        });
+        let mut resume = format!("swarm campaign {}", campaign.source.display());
+        if let Some(runs) = options.runs {
+            resume += &format!(" --runs {runs}");
+        }
+        if let Some(shard) = shard {
+            resume += &format!(" --shard {shard}");
+        }
+        resume += &format!(" --out {} --resume", dir.display());
+        return Err(CampaignError::Interrupted { ran, total, resume });
     }
     // Every run is recorded: the records go in table order, whatever order
     // the runs finished in, so that a campaign's runs.jsonl does not depend
-    // on its jobs or its resumes.
+    // on its jobs, its resumes or its shards.
     drop(jsonl);
     folder::put_in_table_order(&jsonl_path).map_err(CampaignError::Tables)?;
     records.sort_by_key(|r| (r.cell_index, r.run));
-    let rows = table::cell_rows(&campaign, &records);
-    let table_md = table::table_markdown(&campaign, &rows);
-    let axes: Vec<String> = campaign.axes.iter().map(|(key, _)| key.clone()).collect();
-    let mut csv = Vec::new();
-    let csv_path = dir.join(TABLE_CSV_FILE);
-    swarm_results::campaign::write_table(&csv_path, &mut csv, &axes, &rows)
-        .and_then(|()| write_atomic(&dir.join(TABLE_MD_FILE), table_md.as_bytes()))
-        .and_then(|_| write_atomic(&csv_path, &csv))
-        .map_err(CampaignError::Tables)?;
+    let table_md = write_tables(&dir, &campaign, &records, shard).map_err(CampaignError::Tables)?;
     if ran > 0 {
         let outside_s = (running_s - ticking_s).max(0.0);
         eprintln!(
@@ -369,6 +425,38 @@ pub fn run(
         );
     }
     Ok(Finished { dir, table_md })
+}
+
+/// Writes `table.md` and `table.csv` of `records` (sorted by cell and run)
+/// into `dir`; returns `table.md`'s text. A shard's tables count its runs
+/// only, and `table.md` says so under its title.
+pub(crate) fn write_tables(
+    dir: &Path,
+    campaign: &Campaign,
+    records: &[RunRecord],
+    shard: Option<Shard>,
+) -> Result<String, ResultsError> {
+    let rows = table::cell_rows(campaign, records);
+    let mut table_md = table::table_markdown(campaign, &rows);
+    if let Some(shard) = shard {
+        let title_end = table_md.find("\n\n").map_or(0, |i| i + 2);
+        table_md.insert_str(
+            title_end,
+            &format!(
+                "Shard {shard}: this table counts this shard's {} runs only, of the campaign's {}; \
+                 `swarm campaign merge` joins the shards' folders into the campaign's.\n\n",
+                shard.runs(campaign).len(),
+                campaign.total_runs()
+            ),
+        );
+    }
+    let axes: Vec<String> = campaign.axes.iter().map(|(key, _)| key.clone()).collect();
+    let mut csv = Vec::new();
+    let csv_path = dir.join(TABLE_CSV_FILE);
+    swarm_results::campaign::write_table(&csv_path, &mut csv, &axes, &rows)?;
+    write_atomic(&dir.join(TABLE_MD_FILE), table_md.as_bytes())?;
+    write_atomic(&csv_path, &csv)?;
+    Ok(table_md)
 }
 
 /// What a worker needs to know about its campaign.
