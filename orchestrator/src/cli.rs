@@ -81,9 +81,13 @@ pub struct RunArgs {
 }
 
 #[derive(Debug, Clone, Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 pub struct CampaignArgs {
+    #[command(subcommand)]
+    pub command: Option<CampaignCommand>,
     /// The campaign file (TOML).
-    pub campaign: PathBuf,
+    #[arg(required = true)]
+    pub campaign: Option<PathBuf>,
     /// Runs per cell (J), overriding the file's `runs`.
     #[arg(long)]
     pub runs: Option<u32>,
@@ -109,4 +113,24 @@ pub struct CampaignArgs {
     /// with `swarm campaign merge`.
     #[arg(long, value_name = "I/K")]
     pub shard: Option<Shard>,
+}
+
+#[derive(Debug, Clone, Subcommand)]
+pub enum CampaignCommand {
+    /// Join the folders of a campaign's shards (--shard I/K) into one
+    /// campaign folder, with the tables of the whole campaign.
+    Merge(MergeArgs),
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct MergeArgs {
+    /// The campaign folder to create (it must not exist, or be empty).
+    pub out: PathBuf,
+    /// The shards' folders, one per shard.
+    #[arg(required = true, value_name = "DIR")]
+    pub shards: Vec<PathBuf>,
+    /// Merge the shards given even if some are missing; finish the result
+    /// with `swarm campaign OUT/campaign.toml --out OUT --resume`.
+    #[arg(long)]
+    pub partial: bool,
 }

@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-use swarm_campaign::{CampaignOptions, Recorder};
+use swarm_campaign::{CampaignOptions, MergeOptions, Recorder};
 use swarm_engine::scenario::{self, Scenario};
 use swarm_engine::signals::interrupt_flag;
 use swarm_engine::{RunOptions, run};
@@ -13,7 +13,9 @@ use swarm_results::{
     AtomicFile, ResultsError, RunFolder, Summary, TickSink, TrajectoryWriter, prepare_dir,
 };
 
-use crate::cli::{CampaignArgs, Cli, Commands, PlotArgs, ReplayArgs, RunArgs};
+use crate::cli::{
+    CampaignArgs, CampaignCommand, Cli, Commands, MergeArgs, PlotArgs, ReplayArgs, RunArgs,
+};
 use crate::error::CliError;
 use crate::summary_text::readable;
 
@@ -23,6 +25,10 @@ pub fn dispatch(cli: Cli) -> (&'static str, Result<(), CliError>) {
     match cli.command {
         None => ("swarm", run_command(&cli.run)),
         Some(Commands::Run(args)) => ("swarm", run_command(&args)),
+        Some(Commands::Campaign(CampaignArgs {
+            command: Some(CampaignCommand::Merge(args)),
+            ..
+        })) => ("swarm campaign merge", merge_command(&args)),
         Some(Commands::Campaign(args)) => ("swarm campaign", campaign_command(&args)),
         Some(Commands::Replay(args)) => ("swarm replay", replay_command(&args)),
         Some(Commands::Plot(args)) => ("swarm plot", plot_command(&args)),
@@ -118,7 +124,10 @@ impl Recorder for McapRecorder {
 
 fn campaign_command(args: &CampaignArgs) -> Result<(), CliError> {
     let options = CampaignOptions {
-        campaign: args.campaign.clone(),
+        campaign: args
+            .campaign
+            .clone()
+            .expect("clap requires the campaign file"),
         runs: args.runs,
         jobs: args.jobs,
         out: args.out.clone(),
@@ -131,6 +140,34 @@ fn campaign_command(args: &CampaignArgs) -> Result<(), CliError> {
     let interrupted = interrupt_flag();
     let finished = swarm_campaign::run(&options, Some(&McapRecorder), &interrupted)?;
     print!("{}", finished.table_md);
+    Ok(())
+}
+
+fn merge_command(args: &MergeArgs) -> Result<(), CliError> {
+    let merged = swarm_campaign::merge(&MergeOptions {
+        out: args.out.clone(),
+        shards: args.shards.clone(),
+        partial: args.partial,
+    })?;
+    eprintln!(
+        "swarm campaign merge: shards {} of {} ({} runs) into {}",
+        swarm_campaign::shard::list(&merged.shards),
+        merged.name,
+        merged.runs,
+        merged.dir.display()
+    );
+    if !merged.missing.is_empty() {
+        eprintln!(
+            "swarm campaign merge: partial: shard{} {} missing, {} of the campaign's {} runs merged; finish with: swarm campaign {} --out {} --resume",
+            if merged.missing.len() == 1 { "" } else { "s" },
+            swarm_campaign::shard::list(&merged.missing),
+            merged.runs,
+            merged.total,
+            merged.dir.join(swarm_results::CAMPAIGN_FILE).display(),
+            merged.dir.display()
+        );
+    }
+    print!("{}", merged.table_md);
     Ok(())
 }
 

@@ -1,7 +1,7 @@
 //! The one error of `swarm`'s commands, and the exit code of each kind: a
 //! contract, documented in README.md.
 
-use swarm_campaign::CampaignError;
+use swarm_campaign::{CampaignError, MergeError};
 use swarm_engine::{RunError, ScenarioError};
 use swarm_reports::plot::PlotError;
 use swarm_reports::recording::RecordingError;
@@ -43,6 +43,8 @@ pub enum CliError {
     #[error(transparent)]
     Campaign(#[from] CampaignError),
     #[error(transparent)]
+    Merge(#[from] MergeError),
+    #[error(transparent)]
     Plot(#[from] PlotError),
     #[error(transparent)]
     Recording(#[from] RecordingError),
@@ -62,6 +64,9 @@ impl CliError {
             Self::Campaign(CampaignError::Interrupted { .. }) => INTERRUPTED,
             Self::Campaign(e) if e.is_bad_input() => BAD_INPUT,
             Self::Campaign(_) => RUN_FAILED,
+            Self::Merge(e) if e.is_bad_input() => BAD_INPUT,
+            // OUT could not be written.
+            Self::Merge(_) => RUN_FAILED,
             Self::Executable(_) => INTERNAL,
         }
     }

@@ -78,7 +78,7 @@ pub enum LockError {
 /// Locks `dir` (which must exist) for this campaign, or says who holds it.
 pub fn lock(dir: &Path) -> Result<FolderLock, LockError> {
     use rustix::fs::{FlockOperation, flock};
-    use std::io::{Read, Seek, Write};
+    use std::io::{Seek, Write};
     let mut file = std::fs::OpenOptions::new()
         .read(true)
         .write(true)
@@ -87,29 +87,7 @@ pub fn lock(dir: &Path) -> Result<FolderLock, LockError> {
         .open(dir.join(LOCK_FILE))
         .map_err(LockError::Io)?;
     if let Err(e) = flock(&file, FlockOperation::NonBlockingLockExclusive) {
-        if e == rustix::io::Errno::WOULDBLOCK {
-            // The holder writes its pid right after it takes the lock.
-            let mut holder = String::new();
-            for _ in 0..100 {
-                holder.clear();
-                let _ = file
-                    .rewind()
-                    .and_then(|()| file.read_to_string(&mut holder));
-                if !holder.trim().is_empty() {
-                    break;
-                }
-                std::thread::sleep(std::time::Duration::from_millis(10));
-            }
-            let holder = holder.trim().to_owned();
-            return Err(LockError::Held {
-                holder: if holder.is_empty() {
-                    "a process that has not written its pid yet".into()
-                } else {
-                    format!("pid {holder}")
-                },
-            });
-        }
-        return Err(LockError::Io(e.into()));
+        return Err(refused(&mut file, e));
     }
     let pid = std::process::id().to_string();
     file.set_len(0)
@@ -118,6 +96,52 @@ pub fn lock(dir: &Path) -> Result<FolderLock, LockError> {
         .and_then(|()| file.sync_data())
         .map_err(LockError::Io)?;
     Ok(FolderLock { _file: file })
+}
+
+/// Why `flock` refused: the folder's holder, named by the pid it wrote.
+fn refused(file: &mut std::fs::File, e: rustix::io::Errno) -> LockError {
+    use std::io::{Read, Seek};
+    if e != rustix::io::Errno::WOULDBLOCK {
+        return LockError::Io(e.into());
+    }
+    // The holder writes its pid right after it takes the lock.
+    let mut holder = String::new();
+    for _ in 0..100 {
+        holder.clear();
+        let _ = file
+            .rewind()
+            .and_then(|()| file.read_to_string(&mut holder));
+        if !holder.trim().is_empty() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    let holder = holder.trim().to_owned();
+    LockError::Held {
+        holder: if holder.is_empty() {
+            "a process that has not written its pid yet, or a swarm campaign merge reading the folder"
+                .into()
+        } else {
+            format!("pid {holder}")
+        },
+    }
+}
+
+/// Locks a campaign folder to read it, changing nothing in it: no campaign
+/// can run or resume in it while the value lives. A folder without a lock
+/// file has never had a campaign running in it (`None`).
+pub fn lock_to_read(dir: &Path) -> Result<Option<FolderLock>, LockError> {
+    use rustix::fs::{FlockOperation, flock};
+    // flock needs no write access to the file.
+    let mut file = match std::fs::File::open(dir.join(LOCK_FILE)) {
+        Ok(file) => file,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(LockError::Io(e)),
+    };
+    if let Err(e) = flock(&file, FlockOperation::NonBlockingLockExclusive) {
+        return Err(refused(&mut file, e));
+    }
+    Ok(Some(FolderLock { _file: file }))
 }
 
 /// Kills any process of the dead campaign's domains and removes the
@@ -264,6 +288,28 @@ mod tests {
         }
         drop(held);
         assert!(lock(dir.path()).is_ok());
+    }
+
+    #[test]
+    fn a_folder_locked_to_read_changes_nothing_and_keeps_campaigns_out() {
+        let dir = tempfile::tempdir().unwrap();
+        // Never a campaign in it: nothing to lock, nothing created.
+        assert!(lock_to_read(dir.path()).unwrap().is_none());
+        assert!(!dir.path().join(LOCK_FILE).exists());
+        drop(lock(dir.path()).unwrap());
+        let before = std::fs::read(dir.path().join(LOCK_FILE)).unwrap();
+        let reading = lock_to_read(dir.path()).unwrap().expect("a lock file");
+        assert!(matches!(lock(dir.path()), Err(LockError::Held { .. })));
+        drop(reading);
+        assert_eq!(std::fs::read(dir.path().join(LOCK_FILE)).unwrap(), before);
+        let running = lock(dir.path()).unwrap();
+        match lock_to_read(dir.path()) {
+            Err(LockError::Held { holder }) => {
+                assert_eq!(holder, format!("pid {}", std::process::id()))
+            }
+            other => panic!("read while held: {other:?}"),
+        }
+        drop(running);
     }
 
     fn campaign() -> Campaign {

@@ -213,14 +213,14 @@ pub fn table_markdown(campaign: &Campaign, rows: &[CellRow]) -> String {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use std::path::Path;
 
     use super::*;
     use crate::config;
     use swarm_results::{Corrections, RunOutcome, Summary};
 
-    fn summary(success: bool, rendezvous_time_s: Option<f64>, wall_s: f64) -> Summary {
+    pub(crate) fn summary(success: bool, rendezvous_time_s: Option<f64>, wall_s: f64) -> Summary {
         Summary {
             success,
             rendezvous_time_s,
