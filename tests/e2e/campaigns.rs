@@ -400,3 +400,430 @@ fn a_campaign_into_a_folder_in_use_is_refused_naming_the_holder() {
     assert_eq!(lines(&out.path().join("runs.jsonl")).len(), 48);
     assert_clean(&campaign_tag(&stderr(&first)));
 }
+
+/// runs.jsonl's records in file order, each without the fields that
+/// measure the machine rather than the run (`wall_s`, `startup_s`,
+/// `timing`), as one line of JSON with sorted keys.
+fn records_without_wall_time(dir: &Path) -> Vec<String> {
+    lines(&dir.join("runs.jsonl"))
+        .iter()
+        .map(|r| serde_json::to_string(&deterministic_part(r)).unwrap())
+        .collect()
+}
+
+/// table.md without its m(Tc) column, the only one that measures the
+/// machine.
+fn markdown_without_wall_time(dir: &Path) -> String {
+    let md = std::fs::read_to_string(dir.join("table.md")).unwrap();
+    let header = md.lines().find(|l| l.starts_with('|')).unwrap();
+    let cells = |l: &str| -> Vec<String> {
+        let inner = l.strip_prefix("| ").and_then(|l| l.strip_suffix(" |"));
+        inner.unwrap().split(" | ").map(str::to_owned).collect()
+    };
+    let tc = cells(header)
+        .iter()
+        .position(|c| c == "m(Tc) s")
+        .expect("an m(Tc) column");
+    md.lines()
+        .map(|l| {
+            if l.starts_with('|') {
+                let mut cols = cells(l);
+                cols.remove(tc);
+                format!("| {} |", cols.join(" | "))
+            } else {
+                l.to_owned()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// (cell, run) of each record of runs.jsonl, in file order.
+fn run_keys(dir: &Path) -> Vec<(u64, u64)> {
+    lines(&dir.join("runs.jsonl"))
+        .iter()
+        .map(|r| {
+            (
+                r["cell_index"].as_u64().unwrap(),
+                r["run"].as_u64().unwrap(),
+            )
+        })
+        .collect()
+}
+
+fn file_names(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .map(|entries| {
+            entries
+                .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+                .collect()
+        })
+        .unwrap_or_default();
+    names.sort();
+    names
+}
+
+fn merge(out: &Path, dirs: &[&Path], extra: &[&str]) -> std::process::Output {
+    command(SWARM)
+        .args(["campaign", "merge"])
+        .arg(out)
+        .args(dirs)
+        .args(extra)
+        .output()
+        .unwrap()
+}
+
+/// A copy of a campaign folder's files.
+fn copy_folder(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for name in file_names(from) {
+        if from.join(&name).is_file() {
+            std::fs::copy(from.join(&name), to.join(&name)).unwrap();
+        }
+    }
+}
+
+#[test]
+fn a_campaign_run_as_three_shards_and_merged_equals_the_whole_campaign() {
+    let root = TempDir::new("shards");
+    let whole = root.path().join("whole");
+    let r = campaign(
+        "shard-campaign.toml",
+        &whole,
+        &["--jobs", "2", "--record-cells", "0"],
+    )
+    .output()
+    .unwrap();
+    assert!(r.status.success(), "{}", stderr(&r));
+    // In table order once finished, whatever order two jobs finished in.
+    let all: Vec<(u64, u64)> = (0..4).flat_map(|c| (0..4).map(move |j| (c, j))).collect();
+    assert_eq!(run_keys(&whole), all);
+
+    let shards: Vec<_> = (1..=3)
+        .map(|i| root.path().join(format!("shard{i}")))
+        .collect();
+    for (i, dir) in (1..).zip(&shards) {
+        let shard = format!("{i}/3");
+        let jobs = if i == 2 { "2" } else { "1" };
+        let r = campaign(
+            "shard-campaign.toml",
+            dir,
+            &["--shard", &shard, "--jobs", jobs, "--record-cells", "0"],
+        )
+        .output()
+        .unwrap();
+        assert!(r.status.success(), "{shard}: {}", stderr(&r));
+        assert_clean(&campaign_tag(&stderr(&r)));
+        // Run j of cell c is at p = 4c + j of the run list: shard p mod 3 + 1's.
+        let keys = run_keys(dir);
+        let mine: Vec<(u64, u64)> = all
+            .iter()
+            .copied()
+            .filter(|(c, j)| (4 * c + j) % 3 == i - 1)
+            .collect();
+        assert_eq!(keys, mine, "shard {shard}");
+        let md = std::fs::read_to_string(dir.join("table.md")).unwrap();
+        assert!(
+            md.contains(&format!("Shard {shard}: this table counts this shard's")),
+            "{md}"
+        );
+    }
+    assert_eq!(
+        shards.iter().map(|d| run_keys(d).len()).collect::<Vec<_>>(),
+        [6, 5, 5]
+    );
+
+    // Shard 2 killed after two runs (its records as a SIGKILL leaves
+    // them) resumes its own three runs and no other.
+    let jsonl = shards[1].join("runs.jsonl");
+    let text = std::fs::read_to_string(&jsonl).unwrap();
+    let kept: String = text.split_inclusive('\n').take(2).collect();
+    std::fs::write(&jsonl, kept).unwrap();
+    let r = campaign(
+        "shard-campaign.toml",
+        &shards[1],
+        &["--shard", "2/3", "--resume", "--jobs", "2"],
+    )
+    .output()
+    .unwrap();
+    assert!(r.status.success(), "{}", stderr(&r));
+    assert!(
+        stderr(&r).contains("2 recorded, 3 to run"),
+        "{}",
+        stderr(&r)
+    );
+    assert_eq!(
+        run_keys(&shards[1]),
+        [(0, 1), (1, 0), (1, 3), (2, 2), (3, 1)]
+    );
+
+    // Merged, the shards given in any order, they are the whole campaign:
+    // byte for byte but the wall-clock time.
+    let merged = root.path().join("merged");
+    let dirs: Vec<&Path> = shards.iter().rev().map(|d| d.as_path()).collect();
+    let r = merge(&merged, &dirs, &[]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    assert!(
+        stderr(&r).contains("shards 1/3, 2/3, 3/3 of shards (16 runs)"),
+        "{}",
+        stderr(&r)
+    );
+    assert_eq!(
+        String::from_utf8_lossy(&r.stdout),
+        std::fs::read_to_string(merged.join("table.md")).unwrap()
+    );
+    assert_eq!(
+        std::fs::read(merged.join("campaign.toml")).unwrap(),
+        std::fs::read(whole.join("campaign.toml")).unwrap()
+    );
+    assert_eq!(run_keys(&merged), all);
+    assert_eq!(
+        records_without_wall_time(&merged),
+        records_without_wall_time(&whole)
+    );
+    assert_eq!(
+        table_without_wall_time(&merged),
+        table_without_wall_time(&whole)
+    );
+    assert_eq!(
+        markdown_without_wall_time(&merged),
+        markdown_without_wall_time(&whole)
+    );
+    // The wall-clock columns are there, only their values differ.
+    assert!(
+        std::fs::read_to_string(merged.join("table.csv"))
+            .unwrap()
+            .contains(",tc_mean,")
+    );
+    assert_eq!(
+        file_names(&merged.join("recordings")),
+        file_names(&whole.join("recordings"))
+    );
+    assert_eq!(file_names(&merged.join("recordings")).len(), 4);
+    assert_eq!(
+        file_names(&merged),
+        [
+            "campaign.toml",
+            "recordings",
+            "runs.jsonl",
+            "table.csv",
+            "table.md"
+        ]
+    );
+}
+
+#[test]
+fn merges_of_other_campaigns_overlapping_missing_or_unfinished_shards_are_refused() {
+    let root = TempDir::new("merges");
+    let at = |name: &str| root.path().join(name);
+    // Shards 1/2 and 2/2 of a campaign of two runs, and shard 2/2 of the
+    // same file with J = 2, another campaign.
+    for (dir, runs, shard) in [
+        ("a1", "1", "1/2"),
+        ("a2", "1", "2/2"),
+        ("other", "2", "2/2"),
+    ] {
+        let r = campaign(
+            "split-campaign.toml",
+            &at(dir),
+            &["--runs", runs, "--shard", shard, "--jobs", "1"],
+        )
+        .output()
+        .unwrap();
+        assert!(r.status.success(), "{dir}: {}", stderr(&r));
+    }
+    let (a1, a2) = (at("a1"), at("a2"));
+    let a1_records = std::fs::read_to_string(a1.join("runs.jsonl")).unwrap();
+    let refused = |out: &Path, dirs: &[&Path], needles: &[&str]| {
+        let r = merge(out, dirs, &[]);
+        assert_eq!(r.status.code(), Some(2), "{dirs:?}: {}", stderr(&r));
+        for needle in needles {
+            assert!(
+                stderr(&r).contains(needle),
+                "{dirs:?}: lacks {needle:?}: {}",
+                stderr(&r)
+            );
+        }
+        assert!(!out.exists(), "{dirs:?}: {} was written", out.display());
+    };
+    let out = at("out");
+    let show = |p: &Path| p.display().to_string();
+
+    refused(
+        &out,
+        &[&a1, &at("other")],
+        &[&show(&at("other")), "different campaign", "runs"],
+    );
+    // The same shard twice, or a run claimed by two shards.
+    copy_folder(&a1, &at("a1copy"));
+    refused(
+        &out,
+        &[&a1, &at("a1copy"), &a2],
+        &[&show(&at("a1copy")), "shard 1/2, and so is"],
+    );
+    copy_folder(&a2, &at("a2more"));
+    let a2_records = std::fs::read_to_string(a2.join("runs.jsonl")).unwrap();
+    std::fs::write(
+        at("a2more").join("runs.jsonl"),
+        format!("{a2_records}{a1_records}"),
+    )
+    .unwrap();
+    refused(
+        &out,
+        &[&a1, &at("a2more")],
+        &[
+            &show(&at("a2more")),
+            "cell 0 run 0",
+            "shard 1/2's, not shard 2/2's",
+        ],
+    );
+    // Another K.
+    let r = campaign(
+        "split-campaign.toml",
+        &at("k3"),
+        &["--runs", "1", "--shard", "2/3"],
+    )
+    .output()
+    .unwrap();
+    assert!(r.status.success(), "{}", stderr(&r));
+    refused(
+        &out,
+        &[&a1, &at("k3")],
+        &[&show(&at("k3")), "shard 2/3", "one K"],
+    );
+    // Not a campaign's folder, a whole campaign.
+    std::fs::create_dir(at("empty")).unwrap();
+    refused(
+        &out,
+        &[&a1, &at("empty")],
+        &[&show(&at("empty")), "not a campaign folder"],
+    );
+    // An interrupted shard: its run not recorded yet.
+    copy_folder(&a2, &at("a2cut"));
+    std::fs::write(at("a2cut").join("runs.jsonl"), "").unwrap();
+    refused(
+        &out,
+        &[&a1, &at("a2cut")],
+        &[
+            &show(&at("a2cut")),
+            "unfinished",
+            "0 of its 1 runs",
+            "--shard 2/2",
+            "--resume",
+        ],
+    );
+    // A missing shard.
+    refused(
+        &out,
+        &[&a1],
+        &["shard 2/2 of campaign split missing", "--partial"],
+    );
+    // Into a folder that holds a campaign: refused, and it is unchanged.
+    let before: Vec<Vec<u8>> = file_names(&a1)
+        .iter()
+        .map(|n| std::fs::read(a1.join(n)).unwrap())
+        .collect();
+    let r = merge(&a1, &[&a1, &a2], &[]);
+    assert_eq!(r.status.code(), Some(2), "{}", stderr(&r));
+    assert!(
+        stderr(&r).contains("already holds a campaign"),
+        "{}",
+        stderr(&r)
+    );
+    let after: Vec<Vec<u8>> = file_names(&a1)
+        .iter()
+        .map(|n| std::fs::read(a1.join(n)).unwrap())
+        .collect();
+    assert_eq!(before, after);
+
+    // A shard resumes as itself only.
+    for (extra, needle) in [
+        (
+            &["--shard", "2/2"][..],
+            "holds shard 1/2 of its campaign, not --shard 2/2",
+        ),
+        (&[][..], "resume it with --shard 1/2"),
+    ] {
+        let r = campaign(
+            "split-campaign.toml",
+            &a1,
+            &[&["--runs", "1", "--resume"], extra].concat(),
+        )
+        .output()
+        .unwrap();
+        assert_eq!(r.status.code(), Some(2), "{extra:?}: {}", stderr(&r));
+        assert!(stderr(&r).contains(needle), "{extra:?}: {}", stderr(&r));
+    }
+    assert_eq!(
+        std::fs::read_to_string(a1.join("runs.jsonl")).unwrap(),
+        a1_records
+    );
+
+    // Partial on request; the result finishes as a whole campaign.
+    let r = merge(&out, &[&a1], &["--partial"]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    let finish = format!(
+        "swarm campaign {} --out {} --resume",
+        out.join("campaign.toml").display(),
+        out.display()
+    );
+    assert!(
+        stderr(&r).contains("shard 2/2 missing, 1 of the campaign's 2 runs"),
+        "{}",
+        stderr(&r)
+    );
+    assert!(stderr(&r).contains(&finish), "{}", stderr(&r));
+    let r = command(SWARM)
+        .args(["campaign"])
+        .arg(out.join("campaign.toml"))
+        .args(["--out"])
+        .arg(&out)
+        .args(["--resume", "--jobs", "1"])
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", stderr(&r));
+    assert_eq!(run_keys(&out), [(0, 0), (1, 0)]);
+    let whole = at("whole");
+    let r = campaign(
+        "split-campaign.toml",
+        &whole,
+        &["--runs", "1", "--jobs", "1"],
+    )
+    .output()
+    .unwrap();
+    assert!(r.status.success(), "{}", stderr(&r));
+    assert_eq!(
+        records_without_wall_time(&out),
+        records_without_wall_time(&whole)
+    );
+    assert_eq!(
+        table_without_wall_time(&out),
+        table_without_wall_time(&whole)
+    );
+}
+
+#[test]
+fn bad_shards_are_refused_with_exit_2_naming_the_option_and_its_form() {
+    let dir = TempDir::new("badshard");
+    for bad in ["0/3", "4/3", "1/0", "x", "", "1/3/4", "-1/3", "2"] {
+        let out = dir.path().join("out");
+        let r = campaign("split-campaign.toml", &out, &[&format!("--shard={bad}")])
+            .output()
+            .unwrap();
+        assert_eq!(r.status.code(), Some(2), "{bad:?}: {}", stderr(&r));
+        let err = stderr(&r);
+        assert!(
+            err.contains("--shard") && err.contains("I/K") && err.contains("1 ≤ I ≤ K"),
+            "{bad:?}: {err}"
+        );
+        assert!(!out.exists(), "{bad:?}: the campaign started");
+    }
+    // merge needs OUT and at least one folder.
+    let r = command(SWARM)
+        .args(["campaign", "merge"])
+        .arg(dir.path().join("out"))
+        .output()
+        .unwrap();
+    assert_eq!(r.status.code(), Some(2), "{}", stderr(&r));
+    assert!(stderr(&r).contains("<DIR>"), "{}", stderr(&r));
+}
