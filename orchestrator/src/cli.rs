@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
+use swarm_campaign::Shard;
 
 /// A zero-copy multi-process swarm emulator: every robot its own process,
 /// all traffic through iceoryx2 shared memory.
@@ -84,9 +85,13 @@ pub struct RunArgs {
 }
 
 #[derive(Debug, Clone, Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 pub struct CampaignArgs {
+    #[command(subcommand)]
+    pub command: Option<CampaignCommand>,
     /// The campaign file (TOML).
-    pub campaign: PathBuf,
+    #[arg(required = true)]
+    pub campaign: Option<PathBuf>,
     /// Runs per cell (J), overriding the file's `runs`.
     #[arg(long)]
     pub runs: Option<u32>,
@@ -107,4 +112,29 @@ pub struct CampaignArgs {
     /// processes across its runs of the same N (slower; for comparison).
     #[arg(long)]
     pub fresh_processes: bool,
+    /// Run only shard I of K (1 <= I <= K): run p of the campaign's run
+    /// list, cell by cell, is shard p mod K + 1's. Join the shards' folders
+    /// with `swarm campaign merge`.
+    #[arg(long, value_name = "I/K")]
+    pub shard: Option<Shard>,
+}
+
+#[derive(Debug, Clone, Subcommand)]
+pub enum CampaignCommand {
+    /// Join the folders of a campaign's shards (--shard I/K) into one
+    /// campaign folder, with the tables of the whole campaign.
+    Merge(MergeArgs),
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct MergeArgs {
+    /// The campaign folder to create (it must not exist, or be empty).
+    pub out: PathBuf,
+    /// The shards' folders, one per shard.
+    #[arg(required = true, value_name = "DIR")]
+    pub shards: Vec<PathBuf>,
+    /// Merge the shards given even if some are missing; finish the result
+    /// with `swarm campaign OUT/campaign.toml --out OUT --resume`.
+    #[arg(long)]
+    pub partial: bool,
 }
