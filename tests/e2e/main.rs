@@ -11,4 +11,5 @@ mod plots;
 mod realtime;
 mod recordings;
 mod runs;
+mod scale;
 mod scenarios;

@@ -322,6 +322,9 @@ pub fn run(
     }
     let mut run_options = RunOptions::new(options.executable.clone());
     run_options.domain_tag = Some(tag);
+    // The cores go to the jobs first: a radar thread per core left over.
+    let cores = std::thread::available_parallelism().map_or(1, usize::from);
+    run_options.radar_threads = (cores / jobs.max(1)).max(1);
 
     let jsonl_path = dir.join(RUNS_FILE);
     let records_err = |source| CampaignError::Records {
