@@ -138,6 +138,8 @@ fn a_pool_whose_robots_were_killed_serves_on_with_new_ones_as_fresh_processes_wo
         .output()
         .unwrap();
     assert!(result.status.success(), "{}", stderr(&result));
+    // iceoryx2 warns of ports left to dead nodes or outliving the domain.
+    assert!(!stderr(&result).contains("[W]"), "{}", stderr(&result));
     let fresh = TempDir::new("respawnf");
     let result = campaign(
         "kills-campaign.toml",

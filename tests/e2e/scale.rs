@@ -10,6 +10,8 @@ fn three_hundred_robots_meet_under_p_and_leave_nothing_behind() {
     assert_eq!(s["robots"], 300);
     assert_eq!(s["alive"], 300);
     assert_eq!(s["success"], true, "[P] did not meet at N = 300");
+    // iceoryx2 warns when a port outlives its domain's files.
+    assert!(!stderr(&out).contains("[W]"), "{}", stderr(&out));
 }
 
 /// The radar sweeps a tick of 128 robots or more on its threads: the

@@ -65,6 +65,8 @@ pub enum RunError {
     Domain(#[from] DomainError),
     #[error("could not start the run: {0}")]
     Services(#[from] ServiceError),
+    #[error("could not start the run: {0}")]
+    Limit(#[from] crate::limits::LimitError),
     #[error("could not start the run: cannot start {role} from {}: {source}", program.display())]
     Spawn {
         role: Role,
@@ -180,6 +182,8 @@ pub struct Pool {
     failures_out: FailuresPublisher,
     deaths_out: DeathsPublisher,
     radar_news: Notifier<Ipc>,
+    /// The orchestrator's ready listener: replaced robots say so too.
+    ready: Listener<Ipc>,
     /// Every service of the run, created before any child started.
     _all_services: AllServices,
     /// Owns the orchestrator's node: kept for as long as its ports.
@@ -194,8 +198,6 @@ pub struct Pool {
     /// Robots whose processes ended in the last run: replaced by new ones
     /// before the next (the rest of the pool serves on).
     lost_robots: BTreeSet<u32>,
-    /// The orchestrator's ready listener: replaced robots say so too.
-    ready: Listener<Ipc>,
     /// Robots whose processes died before the first run started, and how.
     died_at_start: BTreeMap<u32, String>,
 }
@@ -214,7 +216,7 @@ impl Pool {
             options.domain_base.as_deref(),
             options.domain_tag.as_deref(),
         )?;
-        raise_descriptor_limit();
+        crate::limits::prepare(robots)?;
         let mut resources = Resources {
             supervisor: Supervisor::new().map_err(RunError::Logs)?,
             domain,
@@ -672,16 +674,4 @@ fn wait_until_ready(
         }
     }
     Ok(died)
-}
-
-/// Every child and every pipe to it is a descriptor of the orchestrator
-/// (and iceoryx2 holds several per service): lift the soft limit to the
-/// hard one, which needs no privilege.
-fn raise_descriptor_limit() {
-    use rustix::process::{Resource, getrlimit, setrlimit};
-    let mut limit = getrlimit(Resource::Nofile);
-    if limit.current < limit.maximum {
-        limit.current = limit.maximum;
-        let _ = setrlimit(Resource::Nofile, limit);
-    }
 }

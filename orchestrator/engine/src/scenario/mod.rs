@@ -19,9 +19,10 @@ pub use load::{from_table, from_toml_str, load, read_table, set_key};
 pub use swarm_model::{ClockMode, ControllerKind, LatePolicy};
 use swarm_model::{Delay, RandomDelay, Spend};
 
-/// Most robots in one run: every robot is a process, and one machine's
-/// process and file-descriptor limits bound how many can run side by side.
-pub const MAX_ROBOTS: u32 = 1000;
+/// Most robots in one run: every robot is a process, and the radar's
+/// memory grows with N² (56 GB at this bound). Below it, the machine's own
+/// limits are checked when a run starts ([`crate::limits`]).
+pub const MAX_ROBOTS: u32 = 10_000;
 /// Most line-search candidates per step; more only slows every control step.
 pub const MAX_LAMBDA_STEPS: u32 = 10_000;
 /// Most ticks in one run (`max_time_s / dt_s`), to keep a run and its records bounded.
@@ -409,7 +410,7 @@ mod tests {
             ("[radar]\nrnage_km = 3", &["rnage_km", "unknown field"]),
             ("robots = \"ten\"", &["robots", "ten", "invalid type"]),
             ("robots = 0", &["robots = 0", "at least one"]),
-            ("robots = 1001", &["robots = 1001", "process"]),
+            ("robots = 10001", &["robots = 10001", "at most 10000"]),
             ("dt_s = 0", &["dt_s = 0", "> 0"]),
             ("dt_s = -1", &["dt_s = -1", "> 0"]),
             ("dt_s = nan", &["dt_s = NaN", "finite"]),

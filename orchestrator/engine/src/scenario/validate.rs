@@ -35,7 +35,7 @@ impl Scenario {
             "robots",
             n,
             format!(
-                "at most {MAX_ROBOTS}: every robot is a process, and one machine's process limit bounds them"
+                "at most {MAX_ROBOTS}: every robot is a process, and the radar's memory grows with N²"
             ),
         )?;
         positive("dt_s", self.dt_s)?;

@@ -1,0 +1,175 @@
+//! The machine's limits a run of N robot processes meets, checked before
+//! anything starts: each is raised as far as this process may, and a run
+//! that would still not fit is refused naming the limit and how to lift it
+//! (a radar that runs out of descriptors at robot 1,346 says much less).
+
+use std::path::Path;
+
+use rustix::process::{Resource, Rlimit, getrlimit, setrlimit};
+
+/// Descriptors a process of the run holds per robot at most: the radar,
+/// with a publisher, a subscriber and a notifier per robot (15 measured at
+/// N = 1,000; the orchestrator 8, a robot a constant 32).
+pub const DESCRIPTORS_PER_ROBOT: u64 = 16;
+/// Memory maps of the radar per robot (9 measured at N = 1,000).
+pub const MAPS_PER_ROBOT: u64 = 10;
+/// The radar's memory per ordered pair of robots (its samples for the
+/// worst case of every robot detecting every other).
+const RADAR_BYTES_PER_PAIR: u64 = 600;
+/// What a process needs besides its robots' share.
+const BASE: u64 = 512;
+
+/// A limit a run of `robots` robots would exceed.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{robots} robots need about {need} {what}, more than this machine allows ({have}); {how}")]
+pub struct LimitError {
+    pub robots: u32,
+    pub what: &'static str,
+    pub need: u64,
+    pub have: u64,
+    pub how: String,
+}
+
+/// Checks (and raises where it can) every limit a run of `robots` meets.
+/// Children inherit the raised resource limits.
+pub fn prepare(robots: u32) -> Result<(), LimitError> {
+    let n = u64::from(robots);
+    let fail = |what, need, have, how: String| LimitError {
+        robots,
+        what,
+        need,
+        have,
+        how,
+    };
+    let descriptors = n * DESCRIPTORS_PER_ROBOT + BASE;
+    let have = raise(Resource::Nofile, descriptors);
+    if have < descriptors {
+        return Err(fail(
+            "open file descriptors per process",
+            descriptors,
+            have,
+            format!(
+                "raise the hard limit, e.g. `ulimit -Hn {descriptors}` as root, \
+                 LimitNOFILE={descriptors} for a systemd service, or nofile in /etc/security/limits.conf"
+            ),
+        ));
+    }
+    let processes = n + 2 + running_processes();
+    let have = raise(Resource::Nproc, processes);
+    if have < processes {
+        return Err(fail(
+            "processes for this user (with those already running)",
+            processes,
+            have,
+            format!(
+                "raise it, e.g. `ulimit -u {processes}`, or nproc in /etc/security/limits.conf"
+            ),
+        ));
+    }
+    if let Some(pid_max) = read_number("/proc/sys/kernel/pid_max")
+        && pid_max < processes + 64
+    {
+        return Err(fail(
+            "process ids (with those already in use)",
+            processes + 64,
+            pid_max,
+            format!("raise it: `sysctl -w kernel.pid_max={}`", processes + 64),
+        ));
+    }
+    // The radar's detection samples are sized for N − 1 detections, a few
+    // per robot (560 MB measured at N = 1,000), and a robot holds 2 MiB.
+    let memory_mib = (n * n * RADAR_BYTES_PER_PAIR >> 20) + 2 * n;
+    if let Some(available) = available_memory_mib()
+        && available < memory_mib
+    {
+        return Err(fail(
+            "MiB of memory",
+            memory_mib,
+            available,
+            "run fewer robots, or on a machine with more memory".into(),
+        ));
+    }
+    let maps = n * MAPS_PER_ROBOT + BASE;
+    if let Some(max) = read_number("/proc/sys/vm/max_map_count")
+        && max < maps
+    {
+        return Err(fail(
+            "memory maps in the radar emulator",
+            maps,
+            max,
+            format!("raise it: `sysctl -w vm.max_map_count={maps}`"),
+        ));
+    }
+    Ok(())
+}
+
+/// Lifts `resource`'s soft limit to `need` (and its hard limit too, which
+/// only a privileged process may); returns the soft limit it now has.
+fn raise(resource: Resource, need: u64) -> u64 {
+    let limit = getrlimit(resource);
+    let soft = limit.current.unwrap_or(u64::MAX);
+    if soft >= need {
+        return soft;
+    }
+    let hard = limit.maximum.unwrap_or(u64::MAX);
+    let wanted = Rlimit {
+        current: Some(need),
+        maximum: Some(hard.max(need)),
+    };
+    if setrlimit(resource, wanted).is_err() {
+        // Unprivileged: as far as the hard limit goes.
+        let _ = setrlimit(
+            resource,
+            Rlimit {
+                current: Some(hard.min(need)),
+                maximum: limit.maximum,
+            },
+        );
+    }
+    getrlimit(resource).current.unwrap_or(u64::MAX)
+}
+
+fn running_processes() -> u64 {
+    std::fs::read_dir("/proc").map_or(0, |d| {
+        d.filter_map(Result::ok)
+            .filter(|e| {
+                e.file_name()
+                    .to_string_lossy()
+                    .bytes()
+                    .all(|b| b.is_ascii_digit())
+            })
+            .count() as u64
+    })
+}
+
+fn available_memory_mib() -> Option<u64> {
+    let info = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let kb: u64 = info
+        .lines()
+        .find(|l| l.starts_with("MemAvailable:"))?
+        .split_whitespace()
+        .nth(1)?
+        .parse()
+        .ok()?;
+    Some(kb >> 10)
+}
+
+fn read_number(path: impl AsRef<Path>) -> Option<u64> {
+    std::fs::read_to_string(path).ok()?.trim().parse().ok()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_small_run_fits_and_a_huge_one_is_refused_naming_the_limit() {
+        assert_eq!(prepare(20), Ok(()));
+        // More descriptors than any kernel allows a process (nr_open is
+        // at most 2^30), so no privilege can raise the limit this far.
+        let e = prepare(u32::MAX / 16).unwrap_err();
+        let text = e.to_string();
+        assert!(text.contains("open file descriptors"), "{text}");
+        assert!(text.contains("ulimit -Hn"), "{text}");
+    }
+}
