@@ -78,7 +78,7 @@ pub fn prepare(robots: u32) -> Result<(), LimitError> {
     }
     // The radar's detection samples are sized for N − 1 detections, a few
     // per robot (560 MB measured at N = 1,000), and a robot holds 2 MiB.
-    let memory_mib = (n * n * RADAR_BYTES_PER_PAIR >> 20) + 2 * n;
+    let memory_mib = ((n * n * RADAR_BYTES_PER_PAIR) >> 20) + 2 * n;
     if let Some(available) = available_memory_mib()
         && available < memory_mib
     {
