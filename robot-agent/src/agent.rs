@@ -7,7 +7,7 @@ use std::time::{Duration, Instant};
 
 use glam::DVec3;
 use iceoryx2::prelude::EventId;
-use swarm_model::{Delay, Spend};
+use swarm_model::{ClockMode, Delay, Spend};
 use swarm_protocol::wait::wait;
 use swarm_protocol::{Command, Domain, RobotId, RunConfig, SenseControl, ServiceError, Services};
 
@@ -17,14 +17,18 @@ use crate::controllers::{ControllerKind, ControllerParams, decide};
 const POLL: Duration = Duration::from_millis(50);
 
 /// How long to wait for detections before looking anyway (a wake-up can
-/// be lost): twice the last tick's interval, within [`POLL`] and a quarter
-/// of the robot's deadline. A fixed 50 ms woke each robot of a 100 ms tick
-/// (N = 1,000) two extra times per tick, a third of the robots' CPU.
+/// be lost). In lockstep, twice the last tick's interval, within [`POLL`]
+/// and a quarter of the robot's deadline: a fixed 50 ms woke each robot of
+/// a 100 ms tick (N = 1,000) two extra times per tick, a third of the
+/// robots' CPU. In realtime a quarter of the period (200 µs to 50 ms), so
+/// that a lost wake-up costs no tick it need not.
 #[derive(Debug, Clone, Copy)]
 struct Patience {
     last_detections: Option<Instant>,
     longest: Duration,
     poll: Duration,
+    /// Realtime: the poll is fixed by the period.
+    fixed: bool,
 }
 
 impl Patience {
@@ -33,16 +37,26 @@ impl Patience {
             last_detections: None,
             longest: POLL,
             poll: POLL,
+            fixed: false,
         }
     }
 
     fn for_run(&mut self, config: &RunConfig) {
-        self.longest = (Duration::from_millis(u64::from(config.robot_timeout_ms)) / 4).max(POLL);
+        self.fixed = config.clock_mode() == Some(ClockMode::Realtime);
+        if self.fixed {
+            self.poll = (Duration::from_nanos(config.tick_period_ns()) / 4)
+                .clamp(Duration::from_micros(200), POLL);
+        } else {
+            self.longest =
+                (Duration::from_millis(u64::from(config.robot_timeout_ms)) / 4).max(POLL);
+        }
     }
 
     fn detections_came(&mut self) {
         let now = Instant::now();
-        if let Some(last) = self.last_detections.replace(now) {
+        if let Some(last) = self.last_detections.replace(now)
+            && !self.fixed
+        {
             self.poll = (2 * (now - last)).clamp(POLL, self.longest);
         }
     }
