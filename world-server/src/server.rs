@@ -409,14 +409,23 @@ fn next_control(
     configs: &ConfigSubscriber,
     last_run: u64,
 ) -> Result<Control, WorldError> {
+    // A run starts on the start signal, never on its config alone: the
+    // config sample reaches its N + 2 subscribers one after another, and a
+    // world that started on its own copy had the radar (or a robot) see
+    // frame 0 before its copy at N = 1,000. The start comes after the send.
+    let mut started = false;
     loop {
         let mut shutdown = false;
         wait(control, POLL, |a| {
-            shutdown |= a.id.as_value() == control::SHUTDOWN
+            shutdown |= a.id.as_value() == control::SHUTDOWN;
+            started |= a.id.as_value() == control::START;
         })
         .map_err(|e| failed("waiting for the orchestrator", e))?;
         if shutdown {
             return Ok(Control::Shutdown);
+        }
+        if !started {
+            continue;
         }
         let mut newest = None;
         while let Some(sample) = configs
