@@ -48,6 +48,8 @@ pub enum CliError {
     Recording(#[from] RecordingError),
     #[error("cannot find its own executable: {0}")]
     Executable(std::io::Error),
+    #[error(transparent)]
+    Floor(#[from] crate::bench::floor::FloorError),
 }
 
 impl CliError {
@@ -63,6 +65,8 @@ impl CliError {
             Self::Campaign(e) if e.is_bad_input() => BAD_INPUT,
             Self::Campaign(_) => RUN_FAILED,
             Self::Executable(_) => INTERNAL,
+            Self::Floor(crate::bench::floor::FloorError::Interrupted) => INTERRUPTED,
+            Self::Floor(_) => RUN_FAILED,
         }
     }
 }

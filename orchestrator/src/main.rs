@@ -1,6 +1,7 @@
 //! `swarm`, a multi-call binary: started as `robot-agent`, `world-server` or
 //! `radar-emulator` (argv[0], as the orchestrator spawns them) it is that
-//! process; otherwise it is the orchestrator's CLI. A panic anywhere exits
+//! process (or `swarm-floor-echo`, the far end of `swarm bench --floor`);
+//! otherwise it is the orchestrator's CLI. A panic anywhere exits
 //! 1, the documented code of an internal error, after the usual message.
 
 use std::path::Path;
@@ -17,6 +18,10 @@ fn main() -> ExitCode {
         "robot-agent" => robot_agent::cli::main(std::env::args_os()),
         "world-server" => world_server::cli::main(std::env::args_os()),
         "radar-emulator" => radar_emulator::cli::main(std::env::args_os()),
+        // Started only by `swarm bench --floor`: the other end of its hop.
+        orchestrator::bench::floor::ECHO_PROGRAM => {
+            orchestrator::bench::floor::echo_main(std::env::args_os())
+        }
         _ => orchestrator::main(),
     };
     std::panic::catch_unwind(run)

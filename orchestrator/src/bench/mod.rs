@@ -1,7 +1,10 @@
 //! `swarm bench`: what a lockstep tick costs, how long a run takes to
 //! start, how much memory one robot process holds, and what a recording
-//! costs per tick. Figures, not assertions: BENCHMARKS.md records them with
-//! the machine they came from.
+//! costs per tick, each tick read against its two floors, measured in the
+//! same invocation: the IPC floor (one hop between two processes,
+//! [`floor`]) and the compute floor (the same ticks in one process with no
+//! IPC, [`compute`]). Figures, not assertions: BENCHMARKS.md records them
+//! with the machine they came from.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
@@ -14,8 +17,12 @@ use swarm_engine::{RunOptions, run};
 use swarm_results::{ResultsError, Summary, Tick, TickSink};
 
 use crate::error::CliError;
+use compute::ComputeFloor;
+use floor::{FloorOptions, Hops, Receive};
 use stats::{median, quantile};
 
+pub mod compute;
+pub mod floor;
 mod realtime;
 pub mod stats;
 
@@ -24,7 +31,7 @@ pub struct BenchArgs {
     /// Robot counts to measure, comma-separated.
     #[arg(long, value_delimiter = ',', default_values_t = [5u32, 10, 20, 100])]
     pub robots: Vec<u32>,
-    /// Lockstep ticks per run.
+    /// Ticks per run (lockstep and in-process).
     #[arg(long, default_value_t = 2000)]
     pub ticks: u32,
     /// Runs per robot count (medians are taken over all ticks of all runs,
@@ -39,6 +46,25 @@ pub struct BenchArgs {
     /// With --realtime: wall-clock seconds per run.
     #[arg(long, default_value_t = 10.0)]
     pub seconds: f64,
+    /// Measure only the IPC floor: one hop between two processes (a sample
+    /// published, its reader woken), and the same hop without the wake-up.
+    #[arg(long, conflicts_with = "realtime")]
+    pub floor: bool,
+    /// Measure only the compute floor: the same ticks in this one process
+    /// with no IPC, timed by part.
+    #[arg(long, conflicts_with = "realtime")]
+    pub in_process: bool,
+    /// Detections in each sample of the IPC floor's hop (24 bytes each).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(0..=999))]
+    pub floor_detections: u32,
+    /// The IPC floor's timed round trips (after --warm-up untimed ones).
+    #[arg(long, default_value_t = 20_000, hide = true)]
+    pub round_trips: u32,
+    #[arg(long, default_value_t = 1_000, hide = true)]
+    pub warm_up: u32,
+    /// Tag of the IPC floor's domains, to find their files from outside.
+    #[arg(long, hide = true)]
+    pub domain_tag: Option<String>,
 }
 
 /// Ticks of the run that times a recording (a recording of a dense N = 100
@@ -136,29 +162,138 @@ impl TickSink for Timed {
     }
 }
 
+fn cores() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
 pub fn main(args: &BenchArgs) -> Result<(), CliError> {
     let executable = std::env::current_exe().map_err(CliError::Executable)?;
     let interrupted = interrupt_flag();
+    if let Some(tag) = &args.domain_tag
+        && !swarm_protocol::domain::valid_tag(tag)
+    {
+        return Err(CliError::DomainTag(tag.clone()));
+    }
+    if args.realtime.is_none() && (args.in_process || !args.floor) {
+        // Refused before anything starts: a bad N is bad input.
+        for &robots in &args.robots {
+            bench_scenario(robots, args.ticks, 1).validate()?;
+        }
+    }
     if let Some(rates) = &args.realtime {
         return realtime::realtime(args, rates, &executable, &interrupted);
     }
+    if args.floor || args.in_process {
+        if args.floor {
+            ipc_floor(args, &executable, &interrupted)?;
+        }
+        if args.in_process {
+            compute_floor(args);
+        }
+        return Ok(());
+    }
+    let hop = ipc_floor(args, &executable, &interrupted)?;
+    println!();
+    let compute = compute_floor(args);
+    println!();
+    lockstep(args, &executable, &interrupted, hop.median_us, &compute)
+}
+
+/// Prints the IPC floor's section; returns the hop with its wake-up.
+fn ipc_floor(
+    args: &BenchArgs,
+    executable: &std::path::Path,
+    interrupted: &AtomicBool,
+) -> Result<Hops, CliError> {
+    let options = FloorOptions {
+        round_trips: args.round_trips.max(1),
+        warm_up: args.warm_up,
+        detections: args.floor_detections as usize,
+        domain_tag: args.domain_tag.clone(),
+    };
+    let out_bytes = size_of::<swarm_protocol::DetectionHeader>()
+        + options.detections * size_of::<swarm_protocol::Detection>();
+    println!(
+        "swarm bench --floor: IPC floor, orchestrator <-> a child process over a robot's services: \
+         {} detection(s) out ({out_bytes} B with header), a {} B command back; \
+         a hop is half a round trip; {} round trips after {} warm-up, {} cores",
+        options.detections,
+        size_of::<swarm_protocol::Command>(),
+        options.round_trips,
+        options.warm_up,
+        cores()
+    );
+    let woken = floor::measure(executable, &options, Receive::Wake, interrupted)?;
+    let spun = floor::measure(executable, &options, Receive::Spin, interrupted)?;
+    println!("| receive | median hop µs | p99 hop µs | lost wake-ups |");
+    println!("|---|---:|---:|---:|");
+    println!(
+        "| event wake (poll + drain) | {:.1} | {:.1} | {} |",
+        woken.median_us, woken.p99_us, woken.lost_wakeups
+    );
+    println!(
+        "| busy poll, no event | {:.2} | {:.2} | – |",
+        spun.median_us, spun.p99_us
+    );
+    println!(
+        "The wake-up's own cost: {:.1} µs per hop (medians, event wake − busy poll).",
+        woken.median_us - spun.median_us
+    );
+    Ok(woken)
+}
+
+/// Prints the compute floor's section; returns each N's.
+fn compute_floor(args: &BenchArgs) -> Vec<(u32, ComputeFloor)> {
+    let threads = cores();
+    println!(
+        "swarm bench --in-process: compute floor, [P] in one process with no IPC, \
+         {} ticks per run, {} runs per N; detections as the radar computes them \
+         (a grid swept on {threads} threads from N = {}); parts are medians per tick",
+        args.ticks,
+        args.repeats,
+        radar_emulator::sweep::PARALLEL_FROM
+    );
+    println!(
+        "| N | median tick µs | p99 tick µs | radar µs | controllers µs | world µs | detections per robot |"
+    );
+    println!("|---:|---:|---:|---:|---:|---:|---:|");
+    let mut floors = Vec::new();
+    for &robots in &args.robots {
+        let f = compute::measure(robots, args.ticks, args.repeats, threads);
+        println!(
+            "| {robots} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} |",
+            f.median_us, f.p99_us, f.radar_us, f.controllers_us, f.world_us, f.detections_per_robot
+        );
+        floors.push((robots, f));
+    }
+    floors
+}
+
+/// The lockstep table, each N's median tick also against the floors.
+fn lockstep(
+    args: &BenchArgs,
+    executable: &std::path::Path,
+    interrupted: &AtomicBool,
+    hop_us: f64,
+    compute: &[(u32, ComputeFloor)],
+) -> Result<(), CliError> {
     println!(
         "swarm bench: lockstep, [P], {} ticks per run, {} runs per N, {} cores",
         args.ticks,
         args.repeats,
-        std::thread::available_parallelism().map_or(0, |n| n.get())
+        cores()
     );
     println!(
-        "| N | median tick µs | p90 tick µs | median start-up ms | robot VmRSS MiB | robot PSS MiB | recording µs/tick |"
+        "| N | median tick µs | p90 tick µs | × IPC floor | × compute floor | median start-up ms | robot VmRSS MiB | robot PSS MiB | recording µs/tick |"
     );
-    println!("|---:|---:|---:|---:|---:|---:|---:|");
+    println!("|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     for &robots in &args.robots {
         let ticks_us = Arc::new(Mutex::new(Vec::new()));
         let mut startup_ms = Vec::new();
         let peak = Arc::new(Mutex::new((0, 0)));
         for repeat in 0..args.repeats {
             let tag = format!("b{robots}r{repeat}");
-            let mut options = RunOptions::new(executable.clone());
+            let mut options = RunOptions::new(executable.to_path_buf());
             options.domain_tag = Some(tag.clone());
             let stop = Arc::new(AtomicBool::new(false));
             let watcher = {
@@ -171,18 +306,24 @@ pub fn main(args: &BenchArgs) -> Result<(), CliError> {
                 intervals_us: Arc::clone(&ticks_us),
             };
             let mut sinks: Vec<Box<dyn TickSink>> = vec![Box::new(times)];
-            let result = run(&scenario, &options, &interrupted, &mut sinks);
+            let result = run(&scenario, &options, interrupted, &mut sinks);
             stop.store(true, Ordering::Relaxed);
             let _ = watcher.join();
             startup_ms.push(result?.summary.startup_s * 1e3);
         }
-        let record_us = recording_cost(robots, &executable, &interrupted)?;
+        let record_us = recording_cost(robots, executable, interrupted)?;
         let mut ticks_us = ticks_us.lock().unwrap();
         let p90 = quantile(&mut ticks_us, 0.9);
+        let tick = median(&mut ticks_us);
+        let compute_us = compute
+            .iter()
+            .find(|(n, _)| *n == robots)
+            .map_or(f64::NAN, |(_, f)| f.median_us);
         let (rss, pss) = *peak.lock().unwrap();
         println!(
-            "| {robots} | {:.0} | {p90:.0} | {:.0} | {:.1} | {:.1} | {record_us:.0} |",
-            median(&mut ticks_us),
+            "| {robots} | {tick:.0} | {p90:.0} | {:.1} | {:.1} | {:.0} | {:.1} | {:.1} | {record_us:.0} |",
+            tick / hop_us,
+            tick / compute_us,
             median(&mut startup_ms),
             rss as f64 / 1024.0,
             pss as f64 / 1024.0,
