@@ -46,6 +46,11 @@ pub struct BenchArgs {
     /// With --realtime: wall-clock seconds per run.
     #[arg(long, default_value_t = 10.0)]
     pub seconds: f64,
+    /// Ticks of the run that times a recording, at most --ticks (0: no
+    /// recording column). A recording costs about N² per tick (every
+    /// detection link is drawn): lower it for N in the hundreds.
+    #[arg(long, default_value_t = 200)]
+    pub record_ticks: u32,
     /// Measure only the IPC floor: one hop between two processes (a sample
     /// published, its reader woken), and the same hop without the wake-up.
     #[arg(long, conflicts_with = "realtime")]
@@ -66,10 +71,6 @@ pub struct BenchArgs {
     #[arg(long, hide = true)]
     pub domain_tag: Option<String>,
 }
-
-/// Ticks of the run that times a recording (a recording of a dense N = 100
-/// run is large, and 200 ticks time it well).
-const RECORDED_TICKS: u32 = 200;
 
 /// The paper's scenario, [P], with a rendezvous threshold no run can meet,
 /// so that every run lasts exactly `ticks` ticks.
@@ -311,7 +312,14 @@ fn lockstep(
             let _ = watcher.join();
             startup_ms.push(result?.summary.startup_s * 1e3);
         }
-        let record_us = recording_cost(robots, executable, interrupted)?;
+        let record_ticks = args.record_ticks.min(args.ticks);
+        let record_us = match record_ticks {
+            0 => "–".to_string(),
+            ticks => format!(
+                "{:.0}",
+                recording_cost(robots, ticks, executable, interrupted)?
+            ),
+        };
         let mut ticks_us = ticks_us.lock().unwrap();
         let p90 = quantile(&mut ticks_us, 0.9);
         let tick = median(&mut ticks_us);
@@ -321,7 +329,7 @@ fn lockstep(
             .map_or(f64::NAN, |(_, f)| f.median_us);
         let (rss, pss) = *peak.lock().unwrap();
         println!(
-            "| {robots} | {tick:.0} | {p90:.0} | {:.1} | {:.1} | {:.0} | {:.1} | {:.1} | {record_us:.0} |",
+            "| {robots} | {tick:.0} | {p90:.0} | {:.1} | {:.1} | {:.0} | {:.1} | {:.1} | {record_us} |",
             tick / hop_us,
             tick / compute_us,
             median(&mut startup_ms),
@@ -333,17 +341,17 @@ fn lockstep(
 }
 
 /// A recording's cost per tick: the recorder's own time, in a run of
-/// [`RECORDED_TICKS`] ticks (it works in the orchestrator, beside the
-/// tick's path).
+/// `ticks` ticks (it works in the orchestrator, beside the tick's path).
 fn recording_cost(
     robots: u32,
+    ticks: u32,
     executable: &std::path::Path,
     interrupted: &AtomicBool,
 ) -> Result<f64, CliError> {
     let dir = std::env::temp_dir().join(format!("swarm-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).map_err(|e| CliError::Output(ResultsError::write(&dir, e)))?;
     let file = dir.join(format!("n{robots}.mcap"));
-    let scenario = bench_scenario(robots, RECORDED_TICKS, 1);
+    let scenario = bench_scenario(robots, ticks, 1);
     let spent = Arc::new(Mutex::new((Duration::ZERO, 0)));
     let recorder = crate::commands::recorder_for(&file, &scenario).map_err(CliError::Output)?;
     let mut sinks: Vec<Box<dyn TickSink>> = vec![Box::new(Timed {
