@@ -38,7 +38,11 @@ fn the_ipc_floor_prints_positive_hops_and_leaves_nothing() {
     .expect("swarm starts");
     assert!(out.status.success(), "{}", stderr(&out));
     let stdout = String::from_utf8_lossy(&out.stdout);
-    for label in ["event wake (poll + drain)", "busy poll, no event"] {
+    for label in [
+        "event wake (poll + drain)",
+        "event wake (iceoryx2 timed_wait)",
+        "busy poll, no event",
+    ] {
         for column in [1, 2] {
             let us = figure(&stdout, label, column);
             assert!(us > 0.0 && us.is_finite(), "{label}: {us} in {stdout}");

@@ -3,9 +3,10 @@
 //! same binary (argv[0] [`ECHO_PROGRAM`]) plays robot 1, over the very
 //! services and ports a run uses: detections out and a wake-up, a command
 //! back and a wake-up, each side waiting with the run's [`wait`] (poll,
-//! then drain). Half a round trip is one hop. The same exchange with both
-//! sides spinning on `receive` and no event shows what the wake-up itself
-//! costs.
+//! then drain). Half a round trip is one hop. The same exchange waiting
+//! with iceoryx2's own `timed_wait` instead shows what our poll adds, and
+//! with both sides spinning on `receive` and no event, what the wake-up
+//! itself costs.
 
 use std::ffi::OsString;
 use std::path::Path;
@@ -42,13 +43,33 @@ const LOOK_AFTER: Duration = Duration::from_millis(10);
 const STALL: Duration = Duration::from_secs(10);
 
 /// How the receiving side of a hop learns a sample is in.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Receive {
-    /// Blocked in [`wait`] until the sender's notification wakes it: a
-    /// run's hop.
+    /// Blocked in [`wait`] (poll, then drain) until the sender's
+    /// notification wakes it: a run's hop.
     Wake,
+    /// Blocked in iceoryx2's `Listener::timed_wait` (a blocking receive on
+    /// its socket, no poll).
+    Timed,
     /// Spinning on `receive`, with no event at all.
     Spin,
+}
+
+impl Receive {
+    fn notifies(self) -> bool {
+        self != Receive::Spin
+    }
+
+    /// Waits for a notification on `listener` if this mode does; returns
+    /// whether the wait was a lost wake-up (only [`wait`] can tell).
+    fn wait(self, listener: &Listener<Ipc>) -> Result<bool, FloorError> {
+        let waited = match self {
+            Receive::Wake => wait(listener, LOOK_AFTER, |_| {}).map(|w| w.lost_wakeup()),
+            Receive::Timed => listener.timed_wait(|_| {}, LOOK_AFTER).map(|_| false),
+            Receive::Spin => Ok(false),
+        };
+        waited.map_err(|e| failed("waiting for a notification", e))
+    }
 }
 
 #[derive(Debug, Clone)]
@@ -124,9 +145,7 @@ pub fn measure(
             "--robots".into(),
             robots.to_string(),
         ];
-        if receive == Receive::Spin {
-            args.push("--spin".into());
-        }
+        args.extend(["--receive".into(), format!("{receive:?}").to_lowercase()]);
         resources
             .supervisor
             .spawn_named(Role::Robot(ECHO), executable, ECHO_PROGRAM, &args)
@@ -272,18 +291,14 @@ impl Radar {
     ) -> Result<Duration, FloorError> {
         let began = Instant::now();
         self.send(tick, SenseControl::Sense)?;
-        if receive == Receive::Wake {
+        if receive.notifies() {
             self.wake
                 .notify()
                 .map_err(|e| failed("waking the echo", e))?;
         }
         let mut looks = 0u32;
         loop {
-            if receive == Receive::Wake {
-                let waited = wait(&self.answered, LOOK_AFTER, |_| {})
-                    .map_err(|e| failed("waiting for the answer", e))?;
-                self.lost_wakeups += u64::from(waited.lost_wakeup());
-            }
+            self.lost_wakeups += u64::from(receive.wait(&self.answered)?);
             while let Some(answer) = self
                 .commands
                 .receive()
@@ -295,7 +310,7 @@ impl Radar {
             }
             looks = looks.wrapping_add(1);
             // Spinning, the clock is read only now and then.
-            if receive == Receive::Wake || looks.is_multiple_of(1024) {
+            if receive.notifies() || looks.is_multiple_of(1024) {
                 if began.elapsed() > STALL {
                     check_echo(supervisor)?;
                     return Err(FloorError::Stalled);
@@ -341,20 +356,16 @@ fn check_echo(supervisor: &mut Supervisor) -> Result<(), FloorError> {
 struct EchoArgs {
     #[command(flatten)]
     process: ProcessArgs,
-    /// Spin on `receive` instead of waiting, and notify nothing.
-    #[arg(long)]
-    spin: bool,
+    /// How to learn that a sample is in (spin: notify nothing either).
+    #[arg(long, value_enum)]
+    receive: Receive,
 }
 
 /// `swarm-floor-echo`: answers every sample with a command until told to
 /// stop; started only by `swarm bench --floor`.
 pub fn echo_main(args: impl IntoIterator<Item = OsString>) -> ExitCode {
     let args = EchoArgs::parse_from(args);
-    let receive = if args.spin {
-        Receive::Spin
-    } else {
-        Receive::Wake
-    };
+    let receive = args.receive;
     args.process
         .serve(ECHO_PROGRAM, |domain, robots| echo(domain, robots, receive))
 }
@@ -373,9 +384,7 @@ fn echo(domain: &Domain, robots: u32, receive: Receive) -> Result<u64, FloorErro
         .map_err(|e| failed("saying ready", e))?;
     let mut echoed = 0;
     loop {
-        if receive == Receive::Wake {
-            wait(&wake, LOOK_AFTER, |_| {}).map_err(|e| failed("waiting for a sample", e))?;
-        }
+        receive.wait(&wake)?;
         let mut any = false;
         while let Some(sample) = detections
             .receive()
@@ -404,7 +413,7 @@ fn echo(domain: &Domain, robots: u32, receive: Receive) -> Result<u64, FloorErro
                     next_range_km: header.range_km,
                 })
                 .map_err(|e| failed("sending the answer", e))?;
-            if receive == Receive::Wake {
+            if receive.notifies() {
                 answered
                     .notify_with_custom_event_id(EventId::new(ECHO as usize))
                     .map_err(|e| failed("notifying the answer", e))?;

@@ -225,6 +225,7 @@ fn ipc_floor(
         cores()
     );
     let woken = floor::measure(executable, &options, Receive::Wake, interrupted)?;
+    let timed = floor::measure(executable, &options, Receive::Timed, interrupted)?;
     let spun = floor::measure(executable, &options, Receive::Spin, interrupted)?;
     println!("| receive | median hop µs | p99 hop µs | lost wake-ups |");
     println!("|---|---:|---:|---:|");
@@ -233,13 +234,22 @@ fn ipc_floor(
         woken.median_us, woken.p99_us, woken.lost_wakeups
     );
     println!(
+        "| event wake (iceoryx2 timed_wait) | {:.1} | {:.1} | – |",
+        timed.median_us, timed.p99_us
+    );
+    println!(
         "| busy poll, no event | {:.2} | {:.2} | – |",
         spun.median_us, spun.p99_us
     );
-    println!(
-        "The wake-up's own cost: {:.1} µs per hop (medians, event wake − busy poll).",
-        woken.median_us - spun.median_us
-    );
+    if spun.median_us < woken.median_us {
+        println!(
+            "The wake-up's own cost: {:.1} µs per hop (medians, event wake − busy poll).",
+            woken.median_us - spun.median_us
+        );
+    } else {
+        // One core for two spinners: each waits for the other's time slice.
+        println!("Busy polling is slower than a wake-up here: fewer free cores than spinners.");
+    }
     Ok(woken)
 }
 
