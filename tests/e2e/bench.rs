@@ -5,17 +5,22 @@ use std::time::Duration;
 
 use crate::harness::*;
 
-/// The number in column `column` (from 0, after the leading '|') of the
-/// table row that starts with `label`.
+/// The number in column `column` (from 0) of a table row.
+fn cell(row: &str, column: usize) -> f64 {
+    let cell = row.split('|').nth(column + 1).expect("enough columns");
+    cell.trim()
+        .parse()
+        .unwrap_or_else(|_| panic!("{cell:?} of {row:?} is not a number"))
+}
+
+/// The number in column `column` of the table row that starts with
+/// `label`.
 fn figure(stdout: &str, label: &str, column: usize) -> f64 {
     let row = stdout
         .lines()
         .find(|l| l.starts_with(&format!("| {label} |")))
         .unwrap_or_else(|| panic!("no row {label:?} in {stdout}"));
-    let cell = row.split('|').nth(column + 1).expect("enough columns");
-    cell.trim()
-        .parse()
-        .unwrap_or_else(|_| panic!("{cell:?} of {row:?} is not a number"))
+    cell(row, column)
 }
 
 #[test]
@@ -38,16 +43,27 @@ fn the_ipc_floor_prints_positive_hops_and_leaves_nothing() {
     .expect("swarm starts");
     assert!(out.status.success(), "{}", stderr(&out));
     let stdout = String::from_utf8_lossy(&out.stdout);
-    for label in [
-        "event wake (poll + drain)",
-        "event wake (iceoryx2 timed_wait)",
-        "busy poll, no event",
-    ] {
-        for column in [1, 2] {
-            let us = figure(&stdout, label, column);
-            assert!(us > 0.0 && us.is_finite(), "{label}: {us} in {stdout}");
+    let rows: Vec<&str> = stdout
+        .lines()
+        .filter(|l| l.starts_with("| event wake") || l.starts_with("| busy poll"))
+        .collect();
+    // Each way of receiving at least once (a pinned row needs the cores).
+    for how in ["(poll + drain)", "(iceoryx2 timed_wait)", "busy poll"] {
+        assert!(rows.iter().any(|r| r.contains(how)), "{how}: {stdout}");
+    }
+    for row in rows {
+        for column in [2, 3] {
+            let us = cell(row, column);
+            assert!(us > 0.0 && us.is_finite(), "{row}");
         }
     }
+    let floor = stdout
+        .lines()
+        .find_map(|l| l.strip_prefix("IPC floor: "))
+        .and_then(|rest| rest.split_whitespace().next())
+        .and_then(|us| us.parse::<f64>().ok())
+        .unwrap_or_else(|| panic!("no IPC floor in {stdout}"));
+    assert!(floor > 0.0 && floor.is_finite(), "{stdout}");
     assert!(
         !stdout.contains("lockstep"),
         "--floor alone prints only its own section: {stdout}"

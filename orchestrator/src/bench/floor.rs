@@ -6,7 +6,11 @@
 //! then drain). Half a round trip is one hop. The same exchange waiting
 //! with iceoryx2's own `timed_wait` instead shows what our poll adds, and
 //! with both sides spinning on `receive` and no event, what the wake-up
-//! itself costs.
+//! itself costs. Where the two processes run matters as much as how they
+//! wait: on one core a wake-up is a context switch, across two it is an
+//! interrupt to the other core (in a VM, to a vCPU the host may have put
+//! to sleep), so each is measured pinned as well as where the scheduler
+//! puts them.
 
 use std::ffi::OsString;
 use std::path::Path;
@@ -56,8 +60,16 @@ pub enum Receive {
 }
 
 impl Receive {
-    fn notifies(self) -> bool {
+    pub fn notifies(self) -> bool {
         self != Receive::Spin
+    }
+
+    pub fn label(self) -> &'static str {
+        match self {
+            Receive::Wake => "event wake (poll + drain)",
+            Receive::Timed => "event wake (iceoryx2 timed_wait)",
+            Receive::Spin => "busy poll, no event",
+        }
     }
 
     /// Waits for a notification on `listener` if this mode does; returns
@@ -70,6 +82,83 @@ impl Receive {
         };
         waited.map_err(|e| failed("waiting for a notification", e))
     }
+}
+
+/// Where the two processes of a hop run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Placement {
+    /// Wherever the scheduler puts them, as in a run.
+    Scheduled,
+    /// Both pinned to one core.
+    OneCore,
+    /// Each pinned to a core of its own.
+    TwoCores,
+}
+
+impl Placement {
+    /// The cores (of those this process may use) that the orchestrator's
+    /// thread and the echo are pinned to; `None` when not pinned or when
+    /// there are too few cores.
+    fn cores(self) -> Option<(usize, usize)> {
+        let allowed = rustix::thread::sched_getaffinity(None).ok()?;
+        let mut cores = (0..rustix::thread::CpuSet::MAX_CPU).filter(|&c| allowed.is_set(c));
+        let first = cores.next()?;
+        match self {
+            Placement::Scheduled => None,
+            Placement::OneCore => Some((first, first)),
+            Placement::TwoCores => Some((first, cores.next()?)),
+        }
+    }
+
+    /// Whether this machine can place the processes so.
+    pub fn possible(self) -> bool {
+        self == Placement::Scheduled || self.cores().is_some()
+    }
+
+    pub fn label(self) -> &'static str {
+        match self {
+            Placement::Scheduled => "as scheduled",
+            Placement::OneCore => "one core",
+            Placement::TwoCores => "two cores",
+        }
+    }
+}
+
+/// What `swarm bench --floor` measures, in order: a run's hop where the
+/// scheduler puts it and pinned both ways; iceoryx2's own wait beside
+/// ours on the steadiest placement; and the hop without any event, which
+/// needs a core per spinner.
+pub const CASES: [(Receive, Placement); 5] = [
+    (Receive::Wake, Placement::Scheduled),
+    (Receive::Wake, Placement::OneCore),
+    (Receive::Wake, Placement::TwoCores),
+    (Receive::Timed, Placement::OneCore),
+    (Receive::Spin, Placement::TwoCores),
+];
+
+/// Pins the calling thread to `core` until dropped (the echo, forked from
+/// it, starts there too).
+struct Pinned(rustix::thread::CpuSet);
+
+impl Pinned {
+    fn to(core: usize) -> Result<Self, FloorError> {
+        let before =
+            rustix::thread::sched_getaffinity(None).map_err(|e| failed("reading affinity", e))?;
+        pin(core)?;
+        Ok(Self(before))
+    }
+}
+
+impl Drop for Pinned {
+    fn drop(&mut self) {
+        let _ = rustix::thread::sched_setaffinity(None, &self.0);
+    }
+}
+
+fn pin(core: usize) -> Result<(), FloorError> {
+    let mut set = rustix::thread::CpuSet::new();
+    set.set(core);
+    rustix::thread::sched_setaffinity(None, &set).map_err(|e| failed("pinning to a core", e))
 }
 
 #[derive(Debug, Clone)]
@@ -126,8 +215,10 @@ pub fn measure(
     executable: &Path,
     options: &FloorOptions,
     receive: Receive,
+    placement: Placement,
     interrupted: &AtomicBool,
 ) -> Result<Hops, FloorError> {
+    let cores = placement.cores();
     // N sizes every service: a detection sample holds up to N − 1.
     let robots = options.detections as u32 + 1;
     let mut resources = Resources {
@@ -146,6 +237,12 @@ pub fn measure(
             robots.to_string(),
         ];
         args.extend(["--receive".into(), format!("{receive:?}").to_lowercase()]);
+        if let Some((_, echo)) = cores {
+            args.extend(["--core".into(), echo.to_string()]);
+        }
+        // Pinned only now, so that no helper thread (the log thread) is.
+        let _pinned = cores.map(|(mine, _)| Pinned::to(mine)).transpose()?;
+        // The supervisor's roles are a run's: the echo stands for robot 1.
         resources
             .supervisor
             .spawn_named(Role::Robot(ECHO), executable, ECHO_PROGRAM, &args)
@@ -359,6 +456,9 @@ struct EchoArgs {
     /// How to learn that a sample is in (spin: notify nothing either).
     #[arg(long, value_enum)]
     receive: Receive,
+    /// Pin the echo to this core.
+    #[arg(long)]
+    core: Option<usize>,
 }
 
 /// `swarm-floor-echo`: answers every sample with a command until told to
@@ -366,8 +466,10 @@ struct EchoArgs {
 pub fn echo_main(args: impl IntoIterator<Item = OsString>) -> ExitCode {
     let args = EchoArgs::parse_from(args);
     let receive = args.receive;
-    args.process
-        .serve(ECHO_PROGRAM, |domain, robots| echo(domain, robots, receive))
+    args.process.serve(ECHO_PROGRAM, |domain, robots| {
+        args.core.map(pin).transpose()?;
+        echo(domain, robots, receive)
+    })
 }
 
 /// Answers each sample as a robot would, reading its detections first.

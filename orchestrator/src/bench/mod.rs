@@ -18,7 +18,7 @@ use swarm_results::{ResultsError, Summary, Tick, TickSink};
 
 use crate::error::CliError;
 use compute::ComputeFloor;
-use floor::{FloorOptions, Hops, Receive};
+use floor::{FloorOptions, Placement, Receive};
 use stats::{median, quantile};
 
 pub mod compute;
@@ -193,19 +193,19 @@ pub fn main(args: &BenchArgs) -> Result<(), CliError> {
         }
         return Ok(());
     }
-    let hop = ipc_floor(args, &executable, &interrupted)?;
+    let hop_us = ipc_floor(args, &executable, &interrupted)?;
     println!();
     let compute = compute_floor(args);
     println!();
-    lockstep(args, &executable, &interrupted, hop.median_us, &compute)
+    lockstep(args, &executable, &interrupted, hop_us, &compute)
 }
 
-/// Prints the IPC floor's section; returns the hop with its wake-up.
+/// Prints the IPC floor's section; returns the floor, µs per hop.
 fn ipc_floor(
     args: &BenchArgs,
     executable: &std::path::Path,
     interrupted: &AtomicBool,
-) -> Result<Hops, CliError> {
+) -> Result<f64, CliError> {
     let options = FloorOptions {
         round_trips: args.round_trips.max(1),
         warm_up: args.warm_up,
@@ -224,33 +224,50 @@ fn ipc_floor(
         options.warm_up,
         cores()
     );
-    let woken = floor::measure(executable, &options, Receive::Wake, interrupted)?;
-    let timed = floor::measure(executable, &options, Receive::Timed, interrupted)?;
-    let spun = floor::measure(executable, &options, Receive::Spin, interrupted)?;
-    println!("| receive | median hop µs | p99 hop µs | lost wake-ups |");
-    println!("|---|---:|---:|---:|");
-    println!(
-        "| event wake (poll + drain) | {:.1} | {:.1} | {} |",
-        woken.median_us, woken.p99_us, woken.lost_wakeups
-    );
-    println!(
-        "| event wake (iceoryx2 timed_wait) | {:.1} | {:.1} | – |",
-        timed.median_us, timed.p99_us
-    );
-    println!(
-        "| busy poll, no event | {:.2} | {:.2} | – |",
-        spun.median_us, spun.p99_us
-    );
-    if spun.median_us < woken.median_us {
+    println!("| receive | placement | median hop µs | p99 hop µs | lost wake-ups |");
+    println!("|---|---|---:|---:|---:|");
+    let mut measured = Vec::new();
+    for (receive, placement) in floor::CASES {
+        if !placement.possible() {
+            continue;
+        }
+        let hops = floor::measure(executable, &options, receive, placement, interrupted)?;
+        let lost = match receive {
+            Receive::Wake => hops.lost_wakeups.to_string(),
+            Receive::Timed | Receive::Spin => "–".into(),
+        };
         println!(
-            "The wake-up's own cost: {:.1} µs per hop (medians, event wake − busy poll).",
-            woken.median_us - spun.median_us
+            "| {} | {} | {:.2} | {:.2} | {lost} |",
+            receive.label(),
+            placement.label(),
+            hops.median_us,
+            hops.p99_us
         );
-    } else {
-        // One core for two spinners: each waits for the other's time slice.
-        println!("Busy polling is slower than a wake-up here: fewer free cores than spinners.");
+        measured.push((receive, placement, hops.median_us));
     }
-    Ok(woken)
+    let median_of = |receive, placement| {
+        measured
+            .iter()
+            .find(|&&(r, p, _)| (r, p) == (receive, placement))
+            .map(|&(.., us)| us)
+    };
+    if let (Some(woken), Some(spun)) = (
+        median_of(Receive::Wake, Placement::TwoCores),
+        median_of(Receive::Spin, Placement::TwoCores),
+    ) {
+        println!(
+            "The wake-up's own cost across cores: {:.1} µs per hop (medians, event wake − busy poll).",
+            woken - spun
+        );
+    }
+    // The floor is the cheapest woken hop, wherever the processes ran.
+    let floor_us = measured
+        .iter()
+        .filter(|(receive, ..)| receive.notifies())
+        .map(|&(.., us)| us)
+        .fold(f64::INFINITY, f64::min);
+    println!("IPC floor: {floor_us:.2} µs per hop (the lowest median of a woken hop above).");
+    Ok(floor_us)
 }
 
 /// Prints the compute floor's section; returns each N's.
