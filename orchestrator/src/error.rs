@@ -50,6 +50,8 @@ pub enum CliError {
     Recording(#[from] RecordingError),
     #[error("cannot find its own executable: {0}")]
     Executable(std::io::Error),
+    #[error(transparent)]
+    Floor(#[from] crate::bench::floor::FloorError),
 }
 
 impl CliError {
@@ -68,6 +70,8 @@ impl CliError {
             // OUT could not be written.
             Self::Merge(_) => RUN_FAILED,
             Self::Executable(_) => INTERNAL,
+            Self::Floor(crate::bench::floor::FloorError::Interrupted) => INTERRUPTED,
+            Self::Floor(_) => RUN_FAILED,
         }
     }
 }
