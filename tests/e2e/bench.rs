@@ -130,7 +130,7 @@ fn the_compute_floor_prints_each_n() {
 #[test]
 fn a_bench_beyond_the_robot_limit_is_bad_input() {
     let out = command(SWARM)
-        .args(["bench", "--in-process", "--robots", "5,1001"])
+        .args(["bench", "--in-process", "--robots", "5,10001"])
         .output()
         .expect("swarm starts");
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
