@@ -82,6 +82,20 @@ pub struct RunArgs {
     /// core). The results are the same on any number.
     #[arg(long, value_name = "N", default_value_t = 0, hide_default_value = true)]
     pub radar_threads: usize,
+    /// Pin the run's processes to these CPUs, e.g. `--cpus 0,1`. By
+    /// default a lockstep run of at most 100 robots is pinned to the core
+    /// `swarm` started on: a wake-up across cores costs far more than one
+    /// on a core, and such a tick is mostly wake-ups (BENCHMARKS.md).
+    #[arg(
+        long,
+        value_delimiter = ',',
+        value_name = "CPU,...",
+        conflicts_with = "no_pin"
+    )]
+    pub cpus: Vec<usize>,
+    /// Do not pin the run's processes (see --cpus).
+    #[arg(long)]
+    pub no_pin: bool,
 }
 
 #[derive(Debug, Clone, Args)]
@@ -117,6 +131,10 @@ pub struct CampaignArgs {
     /// with `swarm campaign merge`.
     #[arg(long, value_name = "I/K")]
     pub shard: Option<Shard>,
+    /// Do not pin each job's processes to a core of its own (they are
+    /// pinned when there is a core for every job).
+    #[arg(long)]
+    pub no_pin: bool,
 }
 
 #[derive(Debug, Clone, Subcommand)]

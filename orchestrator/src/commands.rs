@@ -84,6 +84,25 @@ fn run_command(args: &RunArgs) -> Result<(), CliError> {
     let mut options = RunOptions::new(executable()?);
     options.domain_tag = args.domain_tag.clone();
     options.radar_threads = args.radar_threads;
+    let cores = std::thread::available_parallelism().map_or(1, usize::from);
+    if let Some(cpu) = args.cpus.iter().find(|&&c| c >= cores) {
+        return Err(CliError::Cpus {
+            cpu: *cpu,
+            last: cores - 1,
+        });
+    }
+    options.cpus = if !args.cpus.is_empty() {
+        args.cpus.clone()
+    } else if !args.no_pin
+        && scenario.robots <= PIN_UP_TO
+        && scenario.clock.mode == swarm_engine::scenario::ClockMode::Lockstep
+    {
+        // SAFETY: a plain query of the calling thread's CPU.
+        let cpu = unsafe { libc::sched_getcpu() };
+        usize::try_from(cpu).map(|c| vec![c]).unwrap_or_default()
+    } else {
+        Vec::new()
+    };
     swarm_protocol::domain::remove_stale(None);
     let interrupted = interrupt_flag();
 
@@ -101,6 +120,11 @@ fn run_command(args: &RunArgs) -> Result<(), CliError> {
     print_summary(&outcome.summary, args.json);
     Ok(())
 }
+
+/// Lockstep runs of at most this many robots are pinned to one core by
+/// default: at N = 20 a tick took 154–174 µs on one core against 299–345
+/// µs spread over two; from a few hundred robots the compute needs both.
+const PIN_UP_TO: u32 = 100;
 
 fn print_summary(summary: &Summary, json: bool) {
     if json {
@@ -136,6 +160,7 @@ fn campaign_command(args: &CampaignArgs) -> Result<(), CliError> {
         record_cells: args.record_cells.clone(),
         fresh_processes: args.fresh_processes,
         shard: args.shard,
+        pin_jobs: !args.no_pin,
         executable: executable()?,
     };
     let interrupted = interrupt_flag();

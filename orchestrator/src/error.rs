@@ -35,6 +35,8 @@ pub enum CliError {
     },
     #[error("bad --domain-tag {0:?}: use 1 to 10 lowercase letters or digits")]
     DomainTag(String),
+    #[error("bad --cpus: CPU {cpu} does not exist; this machine has CPUs 0 to {last}")]
+    Cpus { cpu: usize, last: usize },
     #[error(transparent)]
     Run(#[from] RunError),
     /// The run completed, but its outputs could not be written.
@@ -58,7 +60,9 @@ impl CliError {
     pub fn exit_code(&self) -> u8 {
         use exit_codes::*;
         match self {
-            Self::Scenario(_) | Self::Option { .. } | Self::DomainTag(_) => BAD_INPUT,
+            Self::Scenario(_) | Self::Option { .. } | Self::DomainTag(_) | Self::Cpus { .. } => {
+                BAD_INPUT
+            }
             // A recording, a figure's folder: a bad input file.
             Self::Plot(_) | Self::Recording(_) => BAD_INPUT,
             Self::Run(RunError::Interrupted { .. }) => INTERRUPTED,

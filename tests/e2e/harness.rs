@@ -278,3 +278,24 @@ pub fn children_of(parent: u32) -> Vec<(u32, String)> {
         .map(|p| (p.pid, p.cmdline))
         .collect()
 }
+
+/// Held by the tests that load the whole machine (hundreds of robot
+/// processes) and by those that measure its timing (realtime runs with a
+/// few milliseconds of slack), so that no two of them share it: a 300-robot
+/// start-up beside a realtime run made all its robots miss a 100 ms tick.
+/// An `flock`, so it holds between test threads and between the processes
+/// nextest runs the tests in; released when dropped.
+pub struct MachineLock(#[allow(dead_code)] std::fs::File);
+
+pub fn machine_lock() -> MachineLock {
+    let path = std::env::temp_dir().join("swarm-e2e-machine.lock");
+    let file = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&path)
+        .expect("the machine lock's file opens");
+    rustix::fs::flock(&file, rustix::fs::FlockOperation::LockExclusive)
+        .expect("the machine lock is taken");
+    MachineLock(file)
+}

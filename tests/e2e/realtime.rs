@@ -40,6 +40,7 @@ fn lateness_report(dir: &Path) -> String {
 
 #[test]
 fn with_ample_slack_a_realtime_run_gives_the_lockstep_trajectory() {
+    let _machine = machine_lock();
     let (lockstep, realtime) = (TempDir::new("rteq"), TempDir::new("rteq"));
     let base = ["run", "--set", "robots=5", "--seed", "4", "--out"];
     let out = run_swarm(
@@ -131,6 +132,7 @@ fn track(dir: &Path, robot: &str) -> Vec<[f64; 3]> {
 
 #[test]
 fn a_robot_slower_than_the_tick_is_late_every_tick_under_either_policy() {
+    let _machine = machine_lock();
     let dir = TempDir::new("rtlate");
     for late in ["zero", "hold"] {
         let out_dir = TempDir::new("rtlate");
@@ -211,6 +213,7 @@ fn bad_clock_and_delay_settings_are_refused_before_anything_starts() {
 
 #[test]
 fn a_tick_shorter_than_the_machine_serves_is_warned_about_once_and_run() {
+    let _machine = machine_lock();
     let out = run_swarm(
         "rtwarn",
         &[
@@ -239,6 +242,7 @@ fn a_tick_shorter_than_the_machine_serves_is_warned_about_once_and_run() {
 
 #[test]
 fn kills_deadlines_and_misbehaving_robots_work_on_the_wall_clock_too() {
+    let _machine = machine_lock();
     // The scheduled kills of kills.toml, at 25 ticks a second.
     let kills = fixture_path("kills.toml");
     let out = run_swarm(

@@ -4,6 +4,7 @@ use crate::harness::*;
 
 #[test]
 fn three_hundred_robots_meet_under_p_and_leave_nothing_behind() {
+    let _machine = machine_lock();
     let out = run_swarm("n300", &["run", "--set", "robots=300", "--json"]);
     assert!(out.status.success(), "{}", stderr(&out));
     let s = json_of(&out);
@@ -18,6 +19,7 @@ fn three_hundred_robots_meet_under_p_and_leave_nothing_behind() {
 /// detections, so the whole run, must not depend on how many.
 #[test]
 fn the_radar_gives_the_same_run_on_one_thread_and_on_two() {
+    let _machine = machine_lock();
     let dirs = [TempDir::new("thr1"), TempDir::new("thr2")];
     for (dir, threads) in dirs.iter().zip(["1", "2"]) {
         let out = run_swarm(

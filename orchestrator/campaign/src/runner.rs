@@ -40,6 +40,9 @@ pub struct CampaignOptions {
     pub fresh_processes: bool,
     /// Run only this shard of the campaign's runs (`--shard I/K`).
     pub shard: Option<Shard>,
+    /// Pin each job's processes to a core of its own when there are cores
+    /// enough.
+    pub pin_jobs: bool,
     /// The multi-call binary every process is started from.
     pub executable: PathBuf,
 }
@@ -348,12 +351,27 @@ pub fn run(
     let mut ticking_s = 0.0;
     let mut running_s = 0.0;
     let mut write_error = None;
+    // With a core for each job, each job's processes stay on its core: a
+    // wake-up across cores costs this VM ~45 µs against ~3 µs on one, and a
+    // small run's tick is mostly wake-ups (BENCHMARKS.md).
+    let jobs_run = jobs.min(total.max(1));
+    let pinned = options.pin_jobs && jobs_run <= cores;
+    let job_options: Vec<RunOptions> = (0..jobs_run)
+        .map(|j| {
+            let mut o = run_options.clone();
+            if pinned {
+                o.cpus = vec![j];
+                o.radar_threads = 1;
+            }
+            o
+        })
+        .collect();
     std::thread::scope(|scope| {
-        for _ in 0..jobs.min(total.max(1)) {
+        for job_options in &job_options {
             let (task_rx, done_tx) = (task_rx.clone(), done_tx.clone());
             let job = Job {
                 campaign: &campaign,
-                options: &run_options,
+                options: job_options,
                 fresh_processes: options.fresh_processes,
                 record: &record,
                 recorder,

@@ -43,6 +43,9 @@ pub struct RunOptions {
     /// Threads for the radar's detections of a large tick (0: one per
     /// core). Results do not depend on it.
     pub radar_threads: usize,
+    /// The CPUs the run's processes are pinned to (empty: not pinned).
+    /// Results do not depend on it.
+    pub cpus: Vec<usize>,
 }
 
 impl RunOptions {
@@ -54,6 +57,7 @@ impl RunOptions {
             startup_timeout: Duration::from_secs(30),
             stall_timeout: Duration::from_secs(10),
             radar_threads: 0,
+            cpus: Vec::new(),
         }
     }
 }
@@ -224,6 +228,7 @@ impl Pool {
         let domain = resources.domain.clone();
         domain.create_root()?;
         let started = Instant::now();
+        resources.supervisor.pin_to(&options.cpus);
         // Our own processes start first, waiting behind the gate: forking
         // the orchestrator once it holds the run's services (8 descriptors
         // and 4 maps a robot) made start-up quadratic in N.

@@ -115,6 +115,8 @@ pub struct Supervisor {
     /// A pipe whose read end is the stdin of the children started behind
     /// the gate; closing the write end lets them go.
     gate: Option<(OwnedFd, OwnedFd)>,
+    /// The CPUs every child started from now on may run on (all if none).
+    cpus: Option<rustix::thread::CpuSet>,
 }
 
 impl Supervisor {
@@ -123,6 +125,7 @@ impl Supervisor {
             children: Vec::new(),
             logs: Logs::new()?,
             gate: None,
+            cpus: None,
         })
     }
 
@@ -153,6 +156,17 @@ impl Supervisor {
         self.start(role, executable, role.program_name(), args, stdin)
     }
 
+    /// Children started from now on run only on these CPUs (none: on any).
+    pub fn pin_to(&mut self, cpus: &[usize]) {
+        self.cpus = (!cpus.is_empty()).then(|| {
+            let mut set = rustix::thread::CpuSet::new();
+            for &cpu in cpus {
+                set.set(cpu);
+            }
+            set
+        });
+    }
+
     /// Lets every child started behind the gate go on.
     pub fn open_gate(&mut self) {
         self.gate = None;
@@ -180,6 +194,7 @@ impl Supervisor {
     ) -> std::io::Result<u32> {
         let output = self.logs.watch(role)?;
         let parent = rustix::process::getpid();
+        let cpus = self.cpus.clone();
         let mut command = Command::new(executable);
         command
             .arg0(arg0)
@@ -199,6 +214,9 @@ impl Supervisor {
                     return Err(std::io::Error::from_raw_os_error(libc::ESRCH));
                 }
                 mark_descriptors_close_on_exec();
+                if let Some(cpus) = &cpus {
+                    rustix::thread::sched_setaffinity(None, cpus)?;
+                }
                 Ok(())
             });
         }

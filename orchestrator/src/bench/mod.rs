@@ -70,6 +70,10 @@ pub struct BenchArgs {
     /// Tag of the IPC floor's domains, to find their files from outside.
     #[arg(long, hide = true)]
     pub domain_tag: Option<String>,
+    /// Pin each lockstep run's processes to these CPUs (e.g. `--cpus 0`, as
+    /// `swarm run` does by default for N <= 100); not pinned by default.
+    #[arg(long, value_delimiter = ',', value_name = "CPU,...")]
+    pub cpus: Vec<usize>,
 }
 
 /// The paper's scenario, [P], with a rendezvous threshold no run can meet,
@@ -323,6 +327,7 @@ fn lockstep(
             let tag = format!("b{robots}r{repeat}");
             let mut options = RunOptions::new(executable.to_path_buf());
             options.domain_tag = Some(tag.clone());
+            options.cpus = args.cpus.clone();
             let stop = Arc::new(AtomicBool::new(false));
             let watcher = {
                 let (tag, stop, peak) = (tag.clone(), Arc::clone(&stop), Arc::clone(&peak));
