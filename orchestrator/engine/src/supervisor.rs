@@ -194,7 +194,7 @@ impl Supervisor {
     ) -> std::io::Result<u32> {
         let output = self.logs.watch(role)?;
         let parent = rustix::process::getpid();
-        let cpus = self.cpus.clone();
+        let cpus = self.cpus;
         let mut command = Command::new(executable);
         command
             .arg0(arg0)
