@@ -504,6 +504,15 @@ fn worker(
         fresh_processes,
         ..
     } = *job;
+    // A pinned job's own thread (it drains and scores the frames) stays on
+    // its core too, out of the other job's way.
+    if !options.cpus.is_empty() {
+        let mut set = rustix::thread::CpuSet::new();
+        for &cpu in &options.cpus {
+            set.set(cpu);
+        }
+        let _ = rustix::thread::sched_setaffinity(None, &set);
+    }
     let mut pool: Option<Pool> = None;
     for task in tasks.iter() {
         if interrupted.load(Ordering::Relaxed) {
