@@ -8,7 +8,7 @@ use std::time::{Duration, Instant};
 
 use glam::DVec3;
 use radar_emulator::model::{RadarParams, detect};
-use radar_emulator::sweep::{PARALLEL_FROM, Sweep};
+use radar_emulator::sweep::{Sweep, worth_sweeping};
 use robot_agent::agent::controller_of;
 use robot_agent::controllers::{ControllerParams, decide};
 use swarm_protocol::{BodyState, FailureSpec, ForwardedCommand, RobotSetup, RunConfig, RunStatus};
@@ -30,7 +30,7 @@ pub enum Detector {
     /// The model's `detect`, observer after observer: the reference.
     Model,
     /// As the radar process does it: `detect` observer after observer
-    /// below [`PARALLEL_FROM`] live observers, the grid sweep on `threads`
+    /// below [`PARALLEL_FROM`](radar_emulator::sweep::PARALLEL_FROM) live observers, the grid sweep on `threads`
     /// threads from there.
     Radar { threads: usize },
 }
@@ -126,7 +126,8 @@ impl Simulation {
         let observers = self.observes.iter().filter(|&&o| o).count();
 
         let began = Instant::now();
-        let swept = matches!(self.detector, Detector::Radar { .. }) && observers >= PARALLEL_FROM;
+        let swept =
+            matches!(self.detector, Detector::Radar { .. }) && worth_sweeping(&self.observes);
         if swept {
             self.sweep.run(&self.radar, tick, bodies, &self.observes);
         } else {
@@ -222,7 +223,7 @@ mod tests {
         // Past PARALLEL_FROM, so the radar's way is the threaded grid.
         let defaults = Scenario::default();
         let scenario = Scenario {
-            robots: PARALLEL_FROM as u32 + 22,
+            robots: radar_emulator::sweep::PARALLEL_FROM as u32 + 22,
             seed: 5,
             max_time_s: 12.0 * defaults.dt_s,
             rendezvous_km: 1e-9,

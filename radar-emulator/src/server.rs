@@ -26,7 +26,7 @@ use swarm_protocol::world_to_all::monotonic_ns;
 
 use crate::gather::{Gathering, Ledger};
 use crate::model::{RadarParams, detect};
-use crate::sweep::{PARALLEL_FROM, Sweep};
+use crate::sweep::{Sweep, worth_sweeping};
 
 /// How long one wait for commands lasts before the radar looks again at
 /// every robot still owed. N robots notify one listener at once, and
@@ -279,7 +279,7 @@ impl Radar {
         }
         // A small tick is computed robot by robot, each woken as soon as its
         // list is ready; a large one is swept first, on several threads.
-        let swept = self.observes.iter().filter(|&&o| o).count() >= PARALLEL_FROM;
+        let swept = worth_sweeping(&self.observes);
         if swept {
             self.sweep.run(&self.params, tick, bodies, &self.observes);
         }

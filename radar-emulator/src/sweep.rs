@@ -16,6 +16,12 @@ use crate::model::{RadarParams, detect_among};
 /// starting a thread costs tens of microseconds, a small tick's whole work.
 pub const PARALLEL_FROM: usize = 128;
 
+/// Whether a tick with these observers is worth sweeping as a whole (on
+/// threads) rather than observer by observer as each is published.
+pub fn worth_sweeping(observes: &[bool]) -> bool {
+    observes.iter().filter(|&&o| o).count() >= PARALLEL_FROM
+}
+
 /// Every observer's detections of one tick.
 #[derive(Debug)]
 pub struct Sweep {
@@ -52,8 +58,7 @@ impl Sweep {
     pub fn run(&mut self, params: &RadarParams, tick: u64, bodies: &[Body], observes: &[bool]) {
         assert_eq!(bodies.len(), self.lists.len(), "a sweep is for one N");
         self.grid.build(bodies);
-        let observers = observes.iter().filter(|&&o| o).count();
-        let threads = if observers >= PARALLEL_FROM {
+        let threads = if worth_sweeping(observes) {
             self.threads
         } else {
             1

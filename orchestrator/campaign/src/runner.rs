@@ -506,11 +506,7 @@ fn worker(
     } = *job;
     // A pinned job's own thread (it drains and scores the frames) stays on
     // its core too, out of the other job's way.
-    if !options.cpus.is_empty() {
-        let mut set = rustix::thread::CpuSet::new();
-        for &cpu in &options.cpus {
-            set.set(cpu);
-        }
+    if let Some(set) = swarm_engine::supervisor::cpu_set(&options.cpus) {
         let _ = rustix::thread::sched_setaffinity(None, &set);
     }
     let mut pool: Option<Pool> = None;

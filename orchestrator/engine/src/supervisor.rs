@@ -158,13 +158,7 @@ impl Supervisor {
 
     /// Children started from now on run only on these CPUs (none: on any).
     pub fn pin_to(&mut self, cpus: &[usize]) {
-        self.cpus = (!cpus.is_empty()).then(|| {
-            let mut set = rustix::thread::CpuSet::new();
-            for &cpu in cpus {
-                set.set(cpu);
-            }
-            set
-        });
+        self.cpus = cpu_set(cpus);
     }
 
     /// Lets every child started behind the gate go on.
@@ -356,6 +350,17 @@ fn has_ended(child: &Child) -> bool {
         rustix::process::waitid(WaitId::Pid(pid), options),
         Ok(Some(_))
     )
+}
+
+/// The set of `cpus`; none when the list is empty (not pinned).
+pub fn cpu_set(cpus: &[usize]) -> Option<rustix::thread::CpuSet> {
+    (!cpus.is_empty()).then(|| {
+        let mut set = rustix::thread::CpuSet::new();
+        for &cpu in cpus {
+            set.set(cpu);
+        }
+        set
+    })
 }
 
 /// Whether any child of this process (of any supervisor in it) has ended

@@ -156,8 +156,7 @@ impl Drop for Pinned {
 }
 
 fn pin(core: usize) -> Result<(), FloorError> {
-    let mut set = rustix::thread::CpuSet::new();
-    set.set(core);
+    let set = swarm_engine::supervisor::cpu_set(&[core]).expect("one CPU");
     rustix::thread::sched_setaffinity(None, &set).map_err(|e| failed("pinning to a core", e))
 }
 
