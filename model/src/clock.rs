@@ -29,6 +29,8 @@ pub enum LatePolicy {
 }
 
 impl ClockMode {
+    pub const ALL: [ClockMode; 2] = [Self::Lockstep, Self::Realtime];
+
     pub fn as_str(self) -> &'static str {
         match self {
             Self::Lockstep => "lockstep",
@@ -42,13 +44,13 @@ impl ClockMode {
     }
 
     pub fn from_code(code: u32) -> Option<Self> {
-        [Self::Lockstep, Self::Realtime]
-            .into_iter()
-            .find(|m| m.code() == code)
+        Self::ALL.into_iter().find(|m| m.code() == code)
     }
 }
 
 impl LatePolicy {
+    pub const ALL: [LatePolicy; 2] = [Self::Zero, Self::Hold];
+
     pub fn as_str(self) -> &'static str {
         match self {
             Self::Zero => "zero",
@@ -61,9 +63,7 @@ impl LatePolicy {
     }
 
     pub fn from_code(code: u32) -> Option<Self> {
-        [Self::Zero, Self::Hold]
-            .into_iter()
-            .find(|p| p.code() == code)
+        Self::ALL.into_iter().find(|p| p.code() == code)
     }
 }
 
@@ -73,10 +73,10 @@ mod tests {
 
     #[test]
     fn codes_round_trip() {
-        for m in [ClockMode::Lockstep, ClockMode::Realtime] {
+        for m in ClockMode::ALL {
             assert_eq!(ClockMode::from_code(m.code()), Some(m));
         }
-        for p in [LatePolicy::Zero, LatePolicy::Hold] {
+        for p in LatePolicy::ALL {
             assert_eq!(LatePolicy::from_code(p.code()), Some(p));
         }
         assert_eq!(ClockMode::from_code(7), None);

@@ -8,6 +8,7 @@
 //! sender → receiver pair, so that a reader sees at a glance who writes what.
 
 pub mod agent_to_radar;
+pub mod describe;
 pub mod domain;
 pub mod orchestrator_to_all;
 pub mod process_args;

@@ -3,6 +3,13 @@
 
 use crate::{Domain, DomainError};
 
+/// What a robot's program is started with, in this order: [`ProcessArgs`]
+/// then the robot's `--id` (`robot-agent`'s arguments; a scenario's
+/// `[[agent]]` program gets the same). The `<...>` are placeholders.
+pub const AGENT_ARGUMENTS: [&str; 8] = [
+    "--domain", "<prefix>", "--root", "<root>", "--robots", "<N>", "--id", "<id>",
+];
+
 #[derive(Debug, Clone, clap::Args)]
 pub struct ProcessArgs {
     /// The run's iceoryx2 domain prefix.

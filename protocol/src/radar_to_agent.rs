@@ -30,13 +30,27 @@ pub struct DetectionHeader {
     pub _reserved: u32,
 }
 
+impl SenseControl {
+    pub const ALL: [SenseControl; 2] = [Self::Sense, Self::Stop];
+
+    /// Its name in `swarm protocol --json`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Sense => "sense",
+            Self::Stop => "stop",
+        }
+    }
+
+    pub fn code(self) -> u32 {
+        self as u32
+    }
+}
+
 impl DetectionHeader {
     pub fn control(&self) -> Option<SenseControl> {
-        match self.control {
-            0 => Some(SenseControl::Sense),
-            1 => Some(SenseControl::Stop),
-            _ => None,
-        }
+        SenseControl::ALL
+            .into_iter()
+            .find(|c| c.code() == self.control)
     }
 }
 

@@ -38,6 +38,31 @@ pub enum CommandStatus {
     Late = 4,
 }
 
+impl CommandStatus {
+    pub const ALL: [CommandStatus; 5] = [
+        Self::Received,
+        Self::Missing,
+        Self::Died,
+        Self::TimedOut,
+        Self::Late,
+    ];
+
+    /// Its name in `swarm protocol --json`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Received => "received",
+            Self::Missing => "missing",
+            Self::Died => "died",
+            Self::TimedOut => "timed_out",
+            Self::Late => "late",
+        }
+    }
+
+    pub fn code(self) -> u32 {
+        self as u32
+    }
+}
+
 /// A robot's command as the radar received it: unvalidated; the world
 /// enforces the speed bound and rejects non-finite values.
 #[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
@@ -91,13 +116,8 @@ impl ForwardedCommand {
     }
 
     pub fn status(&self) -> Option<CommandStatus> {
-        match self.status {
-            0 => Some(CommandStatus::Received),
-            1 => Some(CommandStatus::Missing),
-            2 => Some(CommandStatus::Died),
-            3 => Some(CommandStatus::TimedOut),
-            4 => Some(CommandStatus::Late),
-            _ => None,
-        }
+        CommandStatus::ALL
+            .into_iter()
+            .find(|s| s.code() == self.status)
     }
 }

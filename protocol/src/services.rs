@@ -153,6 +153,45 @@ pub struct EventSpec {
     pub max_event_id: usize,
 }
 
+/// What a publish-subscribe service carries: iceoryx2's type names of its
+/// payload (of one element, for a slice) and of its user header.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Carries {
+    pub payload: &'static str,
+    /// The payload is a slice of `payload`.
+    pub slice: bool,
+    pub user_header: &'static str,
+}
+
+impl Carries {
+    fn slice<T: ZeroCopySend, H: ZeroCopySend>() -> Self {
+        Self {
+            slice: true,
+            ..Self::single::<T, H>()
+        }
+    }
+
+    fn single<T: ZeroCopySend, H: ZeroCopySend>() -> Self {
+        // SAFETY: type_name only returns a static string.
+        unsafe {
+            Self {
+                payload: <T as ZeroCopySend>::type_name(),
+                slice: false,
+                user_header: <H as ZeroCopySend>::type_name(),
+            }
+        }
+    }
+}
+
+/// Samples a new subscriber is given from before it connected: none (a
+/// process that needs a sample opens its subscriber before it says it is
+/// ready).
+pub const HISTORY: usize = 0;
+
+/// iceoryx2's signal handling on every node of a run: off (see
+/// [`Services::new`]).
+pub const SIGNAL_HANDLING: SignalHandlingMode = SignalHandlingMode::Disabled;
+
 /// Event id on `robots/command-ready` with which the orchestrator tells the
 /// radar to look at `run/deaths`.
 pub fn deaths_event_id(robots: u32) -> usize {
@@ -201,21 +240,59 @@ impl Service {
         }))
     }
 
-    pub fn name(self) -> String {
+    /// The service's name; a per-robot service's has `{id}` where the
+    /// robot's id goes.
+    pub fn name_template(self) -> &'static str {
         match self {
-            Self::Frame => "swarm/world/frame".into(),
-            Self::FrameReady => "swarm/world/frame-ready".into(),
-            Self::Commands => "swarm/radar/commands".into(),
-            Self::CommandsReady => "swarm/radar/commands-ready".into(),
-            Self::CommandReady => "swarm/robots/command-ready".into(),
-            Self::Ready => "swarm/run/ready".into(),
-            Self::Control => "swarm/run/control".into(),
-            Self::Config => "swarm/run/config".into(),
-            Self::Failures => "swarm/run/failures".into(),
-            Self::Deaths => "swarm/run/deaths".into(),
-            Self::Command(id) => format!("swarm/robot/{id}/command"),
-            Self::Detections(id) => format!("swarm/robot/{id}/detections"),
-            Self::DetectionsReady(id) => format!("swarm/robot/{id}/detections-ready"),
+            Self::Frame => "swarm/world/frame",
+            Self::FrameReady => "swarm/world/frame-ready",
+            Self::Commands => "swarm/radar/commands",
+            Self::CommandsReady => "swarm/radar/commands-ready",
+            Self::CommandReady => "swarm/robots/command-ready",
+            Self::Ready => "swarm/run/ready",
+            Self::Control => "swarm/run/control",
+            Self::Config => "swarm/run/config",
+            Self::Failures => "swarm/run/failures",
+            Self::Deaths => "swarm/run/deaths",
+            Self::Command(_) => "swarm/robot/{id}/command",
+            Self::Detections(_) => "swarm/robot/{id}/detections",
+            Self::DetectionsReady(_) => "swarm/robot/{id}/detections-ready",
+        }
+    }
+
+    /// The robot a per-robot service is for.
+    pub fn robot(self) -> Option<RobotId> {
+        match self {
+            Self::Command(id) | Self::Detections(id) | Self::DetectionsReady(id) => Some(id),
+            _ => None,
+        }
+    }
+
+    pub fn name(self) -> String {
+        let template = self.name_template();
+        match self.robot() {
+            Some(id) => template.replace("{id}", &id.to_string()),
+            None => template.to_string(),
+        }
+    }
+
+    /// The payload and user header a publish-subscribe service carries, as
+    /// iceoryx2 names them (`None` for an event service).
+    pub fn carries(self) -> Option<Carries> {
+        match self {
+            Self::Frame => Some(Carries::slice::<BodyState, FrameHeader>()),
+            Self::Commands => Some(Carries::slice::<ForwardedCommand, TickHeader>()),
+            Self::Config => Some(Carries::slice::<RobotSetup, RunConfig>()),
+            Self::Failures => Some(Carries::slice::<FailureSpec, RunTag>()),
+            Self::Deaths => Some(Carries::single::<DeathNotice, ()>()),
+            Self::Command(_) => Some(Carries::single::<Command, ()>()),
+            Self::Detections(_) => Some(Carries::slice::<Detection, DetectionHeader>()),
+            Self::FrameReady
+            | Self::CommandsReady
+            | Self::CommandReady
+            | Self::Ready
+            | Self::Control
+            | Self::DetectionsReady(_) => None,
         }
     }
 
@@ -307,7 +384,7 @@ impl Services {
         let node = NodeBuilder::new()
             .name(&name)
             .config(config)
-            .signal_handling_mode(SignalHandlingMode::Disabled)
+            .signal_handling_mode(SIGNAL_HANDLING)
             .create::<Ipc>()
             .map_err(|e| node_err(Box::new(e)))?;
         Ok(Self { node, robots })
@@ -374,7 +451,7 @@ impl Services {
             .max_subscribers(spec.subscribers)
             .max_nodes(spec.nodes)
             .subscriber_max_buffer_size(spec.max_buffer)
-            .history_size(0)
+            .history_size(HISTORY)
             .enable_safe_overflow(spec.safe_overflow))
     }
 

@@ -61,3 +61,33 @@ pub fn main(args: impl IntoIterator<Item = OsString>) -> ExitCode {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use swarm_protocol::process_args::AGENT_ARGUMENTS;
+
+    /// The arguments `swarm protocol` says an agent gets are the ones
+    /// `robot-agent` takes.
+    #[test]
+    fn the_described_agent_arguments_parse() {
+        let given = AGENT_ARGUMENTS.map(|a| match a {
+            "<prefix>" => "iox2_sw_x_",
+            "<root>" => "/tmp/x",
+            "<N>" => "7",
+            "<id>" => "3",
+            flag => flag,
+        });
+        let args = Args::try_parse_from(std::iter::once("robot-agent").chain(given)).unwrap();
+        assert_eq!(
+            (
+                args.process.domain.as_str(),
+                args.process.root.as_str(),
+                args.process.robots,
+                args.id
+            ),
+            ("iox2_sw_x_", "/tmp/x", 7, 3)
+        );
+        assert!(!args.process.gated);
+    }
+}
