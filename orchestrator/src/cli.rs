@@ -29,6 +29,26 @@ pub enum Commands {
     Plot(PlotArgs),
     /// Measure tick latency, start-up time and robot memory (see BENCHMARKS.md).
     Bench(crate::bench::BenchArgs),
+    /// Print the wire protocol of this binary: payload layouts, services,
+    /// event ids, codes (see PROTOCOL.md).
+    Protocol(ProtocolArgs),
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct ProtocolArgs {
+    /// Print every fact as one JSON object, for an agent in another
+    /// language to check itself against.
+    #[arg(long)]
+    pub json: bool,
+    /// N, the robot count the services are sized for.
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = 10,
+        allow_negative_numbers = true,
+        value_parser = clap::value_parser!(u32).range(1..=i64::from(swarm_engine::scenario::MAX_ROBOTS)),
+    )]
+    pub robots: u32,
 }
 
 #[derive(Debug, Clone, Args)]

@@ -14,7 +14,8 @@ use swarm_results::{
 };
 
 use crate::cli::{
-    CampaignArgs, CampaignCommand, Cli, Commands, MergeArgs, PlotArgs, ReplayArgs, RunArgs,
+    CampaignArgs, CampaignCommand, Cli, Commands, MergeArgs, PlotArgs, ProtocolArgs, ReplayArgs,
+    RunArgs,
 };
 use crate::error::CliError;
 use crate::summary_text::readable;
@@ -33,6 +34,7 @@ pub fn dispatch(cli: Cli) -> (&'static str, Result<(), CliError>) {
         Some(Commands::Replay(args)) => ("swarm replay", replay_command(&args)),
         Some(Commands::Plot(args)) => ("swarm plot", plot_command(&args)),
         Some(Commands::Bench(args)) => ("swarm bench", crate::bench::main(&args)),
+        Some(Commands::Protocol(args)) => ("swarm protocol", protocol_command(&args)),
     }
 }
 
@@ -229,5 +231,19 @@ fn replay_command(args: &ReplayArgs) -> Result<(), CliError> {
             .map_err(option)?;
     }
     print_summary(&recording.summary, args.json);
+    Ok(())
+}
+
+/// The wire protocol of this binary, from its own definitions.
+fn protocol_command(args: &ProtocolArgs) -> Result<(), CliError> {
+    let description = swarm_protocol::describe::describe(args.robots);
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&description).expect("a description serialises")
+        );
+    } else {
+        print!("{}", description.text());
+    }
     Ok(())
 }

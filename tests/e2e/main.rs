@@ -9,6 +9,7 @@ mod golden;
 mod harness;
 mod lifecycle;
 mod plots;
+mod protocol;
 mod realtime;
 mod recordings;
 mod runs;
