@@ -97,7 +97,7 @@ pub struct Corrections {
     pub nonfinite: u32,
     /// Faster than Ms, scaled down to Ms.
     pub overspeed: u32,
-    /// Non-finite or out-of-range power setting, clamped.
+    /// Out-of-range power setting, clamped; non-finite, ignored.
     pub invalid_range: u32,
     /// For another tick or run, ignored.
     pub wrong_tick: u32,

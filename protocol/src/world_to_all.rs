@@ -91,7 +91,8 @@ pub struct BodyState {
     pub nonfinite_commands: u32,
     /// Commands faster than Ms, scaled down to Ms.
     pub overspeed_commands: u32,
-    /// Commands with a non-finite or out-of-range power setting, clamped.
+    /// Commands with an out-of-range power setting (clamped to [0, S_u]) or
+    /// a non-finite one (ignored: the range stays).
     pub invalid_range_commands: u32,
     /// Commands for another tick or run, ignored.
     pub wrong_tick_commands: u32,
