@@ -86,6 +86,8 @@ fn run_command(args: &RunArgs) -> Result<(), CliError> {
     let mut options = RunOptions::new(executable()?);
     options.domain_tag = args.domain_tag.clone();
     options.radar_threads = args.radar_threads;
+    // Each `[[agent]]`'s whole output, as it comes (kept if the run fails).
+    options.agent_logs = args.out.as_ref().map(|dir| dir.join("agents"));
     let cores = std::thread::available_parallelism().map_or(1, usize::from);
     if let Some(cpu) = args.cpus.iter().find(|&&c| c >= cores) {
         return Err(CliError::Cpus {

@@ -1,12 +1,16 @@
 //! What a run's processes print: every child's stdout and stderr go into a
 //! pipe of its own, and one thread forwards each line to the orchestrator's
 //! stderr, prefixed with the process it came from, and keeps the last few
-//! kilobytes of each (the tail a start failure shows). The orchestrator's
-//! stdout stays its own (`--json` prints exactly one object there).
+//! kilobytes of each (the tail a start failure shows); a process given a
+//! [`LogFile`] (an `[[agent]]`, in a run with `--out`) has its whole output
+//! appended there too, as it comes. The orchestrator's stdout stays its own
+//! (`--json` prints exactly one object there).
 
 use std::collections::{BTreeMap, VecDeque};
+use std::fs::File;
 use std::io::Write;
 use std::os::fd::{AsFd, OwnedFd};
+use std::path::PathBuf;
 use std::sync::{Arc, Condvar, Mutex};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
@@ -18,6 +22,17 @@ use crate::supervisor::Role;
 
 /// How much of each process's output is kept.
 const TAIL_BYTES: usize = 4096;
+/// At the end, the longest the output still in the pipes is read for.
+const FINAL_DRAIN: Duration = Duration::from_secs(1);
+
+/// A file a process's whole output is appended to, line by line as it
+/// comes.
+#[derive(Debug)]
+pub struct LogFile {
+    /// Named in a warning if writing fails.
+    pub path: PathBuf,
+    pub file: File,
+}
 
 #[derive(Default)]
 struct Tail {
@@ -28,7 +43,7 @@ struct Tail {
 
 #[derive(Default)]
 struct State {
-    added: Vec<(Role, OwnedFd)>,
+    added: Vec<(Role, OwnedFd, Option<LogFile>)>,
     tails: BTreeMap<Role, Tail>,
     stop: bool,
 }
@@ -65,12 +80,13 @@ impl Logs {
         })
     }
 
-    /// A pipe for `role`'s output: returns the end the process writes to.
-    pub fn watch(&self, role: Role) -> std::io::Result<OwnedFd> {
+    /// A pipe for `role`'s output, copied to `log` too if given: returns
+    /// the end the process writes to.
+    pub fn watch(&self, role: Role, log: Option<LogFile>) -> std::io::Result<OwnedFd> {
         let (read, write) = pipe_with(PipeFlags::CLOEXEC)?;
         let mut state = self.shared.state.lock().unwrap();
         state.tails.insert(role, Tail::default());
-        state.added.push((role, read));
+        state.added.push((role, read, log));
         drop(state);
         let _ = rustix::io::write(&self.wake, &[1]);
         Ok(write)
@@ -114,23 +130,27 @@ impl Drop for Logs {
     }
 }
 
-/// One process's pipe, and the part of a line it has sent so far.
+/// One process's pipe, the part of a line it has sent so far, and the
+/// file its output is copied to.
 struct Source {
     role: Role,
     fd: OwnedFd,
     line: Vec<u8>,
+    log: Option<LogFile>,
 }
 
 fn forward(shared: &Shared, wake: &OwnedFd) {
     let mut sources: Vec<Source> = Vec::new();
     let mut buffer = vec![0u8; 64 * 1024];
+    let mut stopping_since: Option<Instant> = None;
     loop {
         let stop = {
             let mut state = shared.state.lock().unwrap();
-            sources.extend(state.added.drain(..).map(|(role, fd)| Source {
+            sources.extend(state.added.drain(..).map(|(role, fd, log)| Source {
                 role,
                 fd,
                 line: Vec::new(),
+                log,
             }));
             state.stop
         };
@@ -151,6 +171,7 @@ fn forward(shared: &Shared, wake: &OwnedFd) {
         if ready[0] {
             while rustix::io::read(wake, &mut buffer[..64]).is_ok_and(|n| n > 0) {}
         }
+        let any_ready = ready[1..].iter().any(|r| *r);
         let mut index = 0;
         let mut ready = ready[1..].iter();
         sources.retain_mut(|source| {
@@ -179,7 +200,18 @@ fn forward(shared: &Shared, wake: &OwnedFd) {
             }
         });
         if stop {
-            return;
+            // The processes have ended: read what their pipes still hold
+            // (more than one read's worth, maybe), then the lines they left
+            // unterminated, and leave.
+            let since = *stopping_since.get_or_insert_with(Instant::now);
+            if !any_ready || sources.is_empty() || since.elapsed() >= FINAL_DRAIN {
+                for source in &mut sources {
+                    if !source.line.is_empty() {
+                        take(shared, source, b"\n");
+                    }
+                }
+                return;
+            }
         }
     }
 }
@@ -196,6 +228,16 @@ fn take(shared: &Shared, source: &mut Source, bytes: &[u8]) {
         let _ = writeln!(err, "[{}] {}", source.role, String::from_utf8_lossy(line));
     }
     drop(err);
+    if let Some(log) = &mut source.log
+        && let Err(e) = log.file.write_all(&lines)
+    {
+        eprintln!(
+            "swarm: warning: cannot write {}'s output to {}: {e}",
+            source.role,
+            log.path.display()
+        );
+        source.log = None;
+    }
     let mut state = shared.state.lock().unwrap();
     if let Some(tail) = state.tails.get_mut(&source.role) {
         tail.bytes.extend(&lines);
@@ -212,7 +254,7 @@ mod tests {
     fn a_processes_lines_are_kept_until_its_end() {
         let logs = Logs::new().unwrap();
         let role = Role::Robot(3);
-        let write = logs.watch(role).unwrap();
+        let write = logs.watch(role, None).unwrap();
         rustix::io::write(&write, b"first line\nsecond ").unwrap();
         rustix::io::write(&write, b"line\nno newline").unwrap();
         drop(write);
@@ -222,9 +264,45 @@ mod tests {
     }
 
     #[test]
+    fn a_copy_gets_the_whole_output_even_what_is_left_at_the_end() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("3.log");
+        let file = std::fs::File::create(&path).unwrap();
+        let logs = Logs::new().unwrap();
+        let role = Role::Robot(3);
+        let write = logs
+            .watch(
+                role,
+                Some(LogFile {
+                    path: path.clone(),
+                    file,
+                }),
+            )
+            .unwrap();
+        let long = "y".repeat(1100);
+        let mut expected = String::from("start\n\n");
+        rustix::io::write(&write, expected.as_bytes()).unwrap();
+        // More than the tail keeps, and more than one read takes at the end.
+        let writer = std::thread::spawn(move || {
+            let mut sent = String::new();
+            for i in 0..70 {
+                let line = format!("{long} {i}\n");
+                rustix::io::write(&write, line.as_bytes()).unwrap();
+                sent.push_str(&line);
+            }
+            rustix::io::write(&write, b"unterminated").unwrap();
+            sent
+        });
+        expected.push_str(&writer.join().unwrap());
+        expected.push_str("unterminated\n");
+        drop(logs);
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), expected);
+    }
+
+    #[test]
     fn only_the_last_kilobytes_are_kept() {
         let logs = Logs::new().unwrap();
-        let write = logs.watch(Role::Radar).unwrap();
+        let write = logs.watch(Role::Radar, None).unwrap();
         let long = "x".repeat(100);
         for i in 0..60 {
             rustix::io::write(&write, format!("{long} {i}\n").as_bytes()).unwrap();

@@ -4,7 +4,7 @@
 //! the domain's files removed.
 
 use std::collections::{BTreeMap, BTreeSet};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
@@ -21,7 +21,7 @@ use swarm_results::{ResultsError, Summary, TickSink};
 use crate::readiness::Readiness;
 use crate::scenario::{Agent, Scenario};
 use crate::score::Scorer;
-use crate::supervisor::{Death, Role, Supervisor, describe};
+use crate::supervisor::{Death, LogFile, Program, Role, Supervisor, describe};
 use crate::{Frame, wire};
 
 /// How often the orchestrator drains frames and checks its children.
@@ -46,6 +46,9 @@ pub struct RunOptions {
     /// The CPUs the run's processes are pinned to (empty: not pinned).
     /// Results do not depend on it.
     pub cpus: Vec<usize>,
+    /// A folder where each `[[agent]]` robot's whole output (stdout and
+    /// stderr) is written, as `ID.log`, as it comes (none: only forwarded).
+    pub agent_logs: Option<PathBuf>,
 }
 
 impl RunOptions {
@@ -58,6 +61,7 @@ impl RunOptions {
             stall_timeout: Duration::from_secs(10),
             radar_threads: 0,
             cpus: Vec::new(),
+            agent_logs: None,
         }
     }
 }
@@ -75,6 +79,27 @@ pub enum RunError {
     Spawn {
         role: Role,
         program: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// An `[[agent]]`'s program could not be started (no such program,
+    /// not executable).
+    #[error(
+        "could not start the run: cannot start robot {id}'s program {program}{looked}: {source}"
+    )]
+    AgentSpawn {
+        id: u32,
+        /// As the scenario names it.
+        program: String,
+        /// Where it was looked for, in words.
+        looked: String,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("could not start the run: cannot write robot {id}'s output to {}: {source}", path.display())]
+    AgentLog {
+        id: u32,
+        path: PathBuf,
         #[source]
         source: std::io::Error,
     },
@@ -105,12 +130,13 @@ pub enum RunError {
     /// not a robot lost in the run.
     #[error(
         "could not start the run: {death} before it was ready{}{}",
-        program.as_ref().map(|p| format!(" (its program: {})", p.display())).unwrap_or_default(),
+        command.as_ref().map(|c| format!(" (its command: {c})")).unwrap_or_default(),
         last_output(.output)
     )]
     FailedAtStart {
         death: Death,
-        program: Option<PathBuf>,
+        /// An `[[agent]]`'s program and arguments, and where it ran.
+        command: Option<String>,
         output: String,
     },
     #[error("no progress for {seconds:.1} s at tick {tick}; the run was stopped")]
@@ -248,7 +274,8 @@ impl Pool {
         resources.supervisor.open_gate();
         for agent in agents {
             let supervisor = &mut resources.supervisor;
-            spawn_robot(supervisor, agent.id, robots, agents, options, &domain)?;
+            let log = agent_log(options, agent.id, true)?;
+            spawn_robot(supervisor, agent.id, robots, agents, options, &domain, log)?;
         }
         let died_at_start = wait_until_ready(
             &mut resources.supervisor,
@@ -455,7 +482,13 @@ impl Pool {
         self._services.node().try_cleanup_dead_nodes();
         let domain = self.resources.domain.clone();
         for &id in &lost {
-            spawn_robot(supervisor, id, self.robots, &self.agents, options, &domain)?;
+            // A replaced agent's output goes on in the same file.
+            let log = match self.agents.iter().any(|a| a.id == id) {
+                true => agent_log(options, id, false)?,
+                false => None,
+            };
+            let agents = &self.agents;
+            spawn_robot(supervisor, id, self.robots, agents, options, &domain, log)?;
         }
         let mut readiness = Readiness::new(self.robots);
         readiness.ready(world_ready_id(self.robots));
@@ -592,9 +625,33 @@ fn spawn_own(
     Ok(())
 }
 
+/// The file robot `id`'s output is written to, if the run keeps agents'
+/// output: created (emptied) when `fresh`, else appended to.
+fn agent_log(options: &RunOptions, id: u32, fresh: bool) -> Result<Option<LogFile>, RunError> {
+    let Some(dir) = &options.agent_logs else {
+        return Ok(None);
+    };
+    let path = dir.join(format!("{id}.log"));
+    let err = |source| RunError::AgentLog {
+        id,
+        path: path.clone(),
+        source,
+    };
+    std::fs::create_dir_all(dir).map_err(err)?;
+    let file = std::fs::OpenOptions::new()
+        .create(true)
+        .append(!fresh)
+        .write(true)
+        .truncate(fresh)
+        .open(&path)
+        .map_err(err)?;
+    Ok(Some(LogFile { path, file }))
+}
+
 /// Starts robot `id` now (its services exist): `robot-agent`, or the
-/// program an `[[agent]]` names, taking the protocol's arguments then its
-/// own.
+/// program an `[[agent]]` names, taking its own arguments then the
+/// protocol's (which its environment holds too), run in the agent's folder,
+/// its output also copied to `log`.
 fn spawn_robot(
     supervisor: &mut Supervisor,
     id: u32,
@@ -602,27 +659,70 @@ fn spawn_robot(
     agents: &[Agent],
     options: &RunOptions,
     domain: &Domain,
+    log: Option<LogFile>,
 ) -> Result<(), RunError> {
     let mut args = domain_args(domain, robots);
     args.extend(["--id".into(), id.to_string()]);
     let role = Role::Robot(id);
     let exe = &options.executable;
-    match agents.iter().find(|a| a.id == id) {
-        None => supervisor
+    let Some(agent) = agents.iter().find(|a| a.id == id) else {
+        supervisor
             .spawn(role, exe, &args)
-            .map_err(spawn_err(role, exe))?,
-        Some(agent) => {
-            args.extend(agent.args.iter().cloned());
-            let arg0 = agent.program.file_name().map_or_else(
-                || agent.program.display().to_string(),
-                |n| n.to_string_lossy().into_owned(),
-            );
-            supervisor
-                .spawn_named(role, &agent.program, &arg0, &args)
-                .map_err(spawn_err(role, &agent.program))?
-        }
+            .map_err(spawn_err(role, exe))?;
+        return Ok(());
     };
+    let dir = agent.working_dir();
+    let executable = agent.resolved_program(&dir);
+    let name = agent.program_name();
+    let arg0 = name.file_name().map_or_else(
+        || name.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    );
+    let env = vec![
+        ("SWARM_DOMAIN".to_owned(), domain.prefix().to_owned()),
+        ("SWARM_ROOT".to_owned(), domain.root().display().to_string()),
+        ("SWARM_ROBOTS".to_owned(), robots.to_string()),
+        ("SWARM_ID".to_owned(), id.to_string()),
+        (
+            "SWARM_PROTOCOL_VERSION".to_owned(),
+            swarm_protocol::PROTOCOL_VERSION.to_string(),
+        ),
+    ];
+    let program = Program {
+        arg0,
+        args: agent.own_args().iter().cloned().chain(args).collect(),
+        env,
+        dir: dir.clone(),
+        log,
+        executable: executable.clone(),
+    };
+    supervisor
+        .spawn_program(role, program)
+        .map_err(|source| RunError::AgentSpawn {
+            id,
+            program: format!("{:?}", name.display().to_string()),
+            looked: looked_for(name, &executable, &dir),
+            source,
+        })?;
     Ok(())
+}
+
+/// Where an `[[agent]]`'s program `name` was looked for, as the clause of a
+/// start failure.
+fn looked_for(name: &Path, executable: &Path, dir: &Path) -> String {
+    if !dir.is_dir() {
+        format!(" (its folder {} cannot be entered)", dir.display())
+    } else if name.is_absolute() {
+        String::new()
+    } else if executable == name {
+        format!(" (looked for in PATH; it runs in {})", dir.display())
+    } else {
+        format!(
+            " (looked for in {}, as {})",
+            dir.display(),
+            executable.display()
+        )
+    }
 }
 
 /// Waits until every process has said it is ready. A robot killed
@@ -651,14 +751,17 @@ fn wait_until_ready(
                     readiness.died(id);
                 }
                 Role::Robot(id) => {
-                    let program = agents
-                        .iter()
-                        .find(|a| a.id == id)
-                        .map(|a| a.program.clone());
+                    let command = agents.iter().find(|a| a.id == id).map(|a| {
+                        format!(
+                            "{}, run in {}",
+                            a.shown_command(),
+                            a.working_dir().display()
+                        )
+                    });
                     let output = output();
                     return Err(RunError::FailedAtStart {
                         death,
-                        program,
+                        command,
                         output,
                     });
                 }

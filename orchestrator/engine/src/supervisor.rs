@@ -14,12 +14,13 @@
 use std::fmt;
 use std::os::fd::OwnedFd;
 use std::os::unix::process::{CommandExt, ExitStatusExt};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
 
 use rustix::process::{Pid, Signal, WaitId, WaitIdOptions};
 
+pub use crate::logs::LogFile;
 use crate::logs::Logs;
 
 /// Which process of the run a child is.
@@ -102,6 +103,22 @@ impl fmt::Display for Death {
     }
 }
 
+/// A program of the user's, as [`Supervisor::spawn_program`] starts it.
+#[derive(Debug)]
+pub struct Program {
+    /// A path (absolute, or relative to the orchestrator's working
+    /// directory: resolve it first), or a bare name looked up in PATH.
+    pub executable: PathBuf,
+    pub arg0: String,
+    pub args: Vec<String>,
+    /// Set in its environment, over the orchestrator's.
+    pub env: Vec<(String, String)>,
+    /// Its working directory.
+    pub dir: PathBuf,
+    /// A file its output is appended to as well.
+    pub log: Option<LogFile>,
+}
+
 struct Supervised {
     role: Role,
     child: Child,
@@ -153,7 +170,9 @@ impl Supervisor {
         }
         let (read, _) = self.gate.as_ref().expect("made above");
         let stdin = Stdio::from(read.try_clone()?);
-        self.start(role, executable, role.program_name(), args, stdin)
+        let mut command = Command::new(executable);
+        command.arg0(role.program_name()).args(args);
+        self.start(role, command, stdin, None)
     }
 
     /// Children started from now on run only on these CPUs (none: on any).
@@ -175,24 +194,35 @@ impl Supervisor {
         arg0: &str,
         args: &[String],
     ) -> std::io::Result<u32> {
-        self.start(role, executable, arg0, args, Stdio::null())
+        let mut command = Command::new(executable);
+        command.arg0(arg0).args(args);
+        self.start(role, command, Stdio::null(), None)
+    }
+
+    /// Starts a program of the user's as `role` (an `[[agent]]`): in its
+    /// own working directory, with environment variables of its own, and
+    /// its output also appended to a file.
+    pub fn spawn_program(&mut self, role: Role, program: Program) -> std::io::Result<u32> {
+        let mut command = Command::new(&program.executable);
+        command
+            .arg0(&program.arg0)
+            .args(&program.args)
+            .envs(program.env)
+            .current_dir(&program.dir);
+        self.start(role, command, Stdio::null(), program.log)
     }
 
     fn start(
         &mut self,
         role: Role,
-        executable: &Path,
-        arg0: &str,
-        args: &[String],
+        mut command: Command,
         stdin: Stdio,
+        log: Option<LogFile>,
     ) -> std::io::Result<u32> {
-        let output = self.logs.watch(role)?;
+        let output = self.logs.watch(role, log)?;
         let parent = rustix::process::getpid();
         let cpus = self.cpus;
-        let mut command = Command::new(executable);
         command
-            .arg0(arg0)
-            .args(args)
             .stdin(stdin)
             .stdout(Stdio::from(output.try_clone()?))
             .stderr(Stdio::from(output))
@@ -522,6 +552,42 @@ mod tests {
             processes_with(&format!("sleep {marker}")).is_empty()
         });
         assert!(gone, "a grandchild survived");
+    }
+
+    #[test]
+    fn a_program_runs_in_its_folder_with_its_environment_and_a_copy_of_its_output() {
+        let dir = tempfile::tempdir().unwrap();
+        let folder = dir.path().canonicalize().unwrap();
+        let path = folder.join("5.log");
+        let file = std::fs::File::create(&path).unwrap();
+        let mut s = Supervisor::new().unwrap();
+        let program = Program {
+            executable: PathBuf::from("sh"),
+            arg0: "my-agent".into(),
+            args: vec![
+                "-c".into(),
+                "echo \"$0 $* in $(pwd) as $SWARM_ID\"; echo oops >&2".into(),
+                "x".into(),
+                "--id".into(),
+                "5".into(),
+            ],
+            env: vec![("SWARM_ID".into(), "5".into())],
+            dir: folder.clone(),
+            log: Some(LogFile {
+                path: path.clone(),
+                file,
+            }),
+        };
+        s.spawn_program(Role::Robot(5), program).unwrap();
+        assert!(s.wait_all(Duration::from_secs(10)));
+        let tail = s.output_tail(Role::Robot(5), Duration::from_secs(10));
+        let said = format!("x --id 5 in {} as 5\n", folder.display());
+        assert_eq!(tail, format!("{said}oops\n"));
+        drop(s);
+        assert_eq!(
+            std::fs::read_to_string(&path).unwrap(),
+            format!("{said}oops\n")
+        );
     }
 
     #[test]

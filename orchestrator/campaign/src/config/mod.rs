@@ -200,7 +200,7 @@ pub fn from_toml_str(
         ));
     }
 
-    let (base, base_origin) = match (file.scenario, file.base) {
+    let (base, base_origin, base_file) = match (file.scenario, file.base) {
         (Some(path), Some(_)) => {
             return Err(invalid(
                 "scenario",
@@ -212,10 +212,14 @@ pub fn from_toml_str(
             let resolved = source.parent().unwrap_or(Path::new("")).join(&path);
             let table = scenario::read_table(&resolved)
                 .map_err(|e| invalid("scenario", &Value::from(path.as_str()), e.to_string()))?;
-            (table, format!("scenario = {}", Value::from(path)))
+            (
+                table,
+                format!("scenario = {}", Value::from(path)),
+                Some(resolved),
+            )
         }
-        (None, Some(table)) => (table, "[base]".to_owned()),
-        (None, None) => (Table::new(), "[base]".to_owned()),
+        (None, Some(table)) => (table, "[base]".to_owned(), None),
+        (None, None) => (Table::new(), "[base]".to_owned(), None),
     };
     // Unknown keys and wrong types of the base itself are its own fault; its
     // ranges are checked in every cell, where grid values may change them.
@@ -223,6 +227,16 @@ pub fn from_toml_str(
 
     let axes = grid::axes(&file.grid, &base, &invalid, &scenario_error)?;
     let mut cells = grid::cells(&axes, &base, &base_origin, &invalid, &scenario_error)?;
+    // `[[agent]]`s run in the folder of the file that names them: the base
+    // scenario file's, unless the grid gives `agent` (or the base is
+    // inline), the campaign file's.
+    let agent_dir = match &base_file {
+        Some(file) if !axes.iter().any(|(key, _)| key == "agent") => scenario::folder_of(file),
+        _ => scenario::folder_of(source),
+    };
+    for cell in &mut cells {
+        cell.scenario.set_agent_dir(&agent_dir);
+    }
     paper::attach(&file.paper, &mut cells, &invalid)?;
     for (key, names) in &file.labels {
         let Some((_, values)) = axes.iter().find(|(k, _)| k == key) else {
@@ -599,5 +613,50 @@ mod tests {
             missing.to_string().contains("/no/such/campaign.toml"),
             "{missing}"
         );
+    }
+
+    #[test]
+    fn agents_run_in_the_folder_of_the_file_that_names_them() {
+        let dir = tempfile::tempdir().unwrap();
+        let root = dir.path().canonicalize().unwrap();
+        std::fs::create_dir(root.join("scenarios")).unwrap();
+        std::fs::write(
+            root.join("scenarios/base.toml"),
+            "robots = 4\n[[agent]]\nid = 2\ncommand = [\"./agent\"]\n",
+        )
+        .unwrap();
+        let campaign_file = root.join("campaigns/c.toml");
+        let agent_dirs = |text: &str| -> Vec<PathBuf> {
+            let campaign =
+                from_toml_str(text, &campaign_file, None).unwrap_or_else(|e| panic!("{e}"));
+            campaign
+                .cells
+                .iter()
+                .flat_map(|c| c.scenario.agent.iter().map(|a| a.dir.clone()))
+                .collect()
+        };
+        std::fs::create_dir(root.join("campaigns")).unwrap();
+        // The base scenario file's agents: its folder.
+        let from_file = agent_dirs(
+            "scenario = \"../scenarios/base.toml\"\n[grid]\ncontroller.kind = [\"P\", \"R\"]\n",
+        );
+        assert_eq!(from_file, vec![root.join("scenarios"); 2]);
+        // An inline base's, or the grid's: the campaign file's folder.
+        let inline =
+            agent_dirs("[base]\nrobots = 4\n[[base.agent]]\nid = 2\ncommand = [\"./agent\"]\n");
+        assert_eq!(inline, vec![root.join("campaigns")]);
+        let grid = agent_dirs(
+            "scenario = \"../scenarios/base.toml\"\n[grid]\nagent = [[], [{ id = 3, command = [\"./other\"] }]]\n",
+        );
+        assert_eq!(grid, vec![root.join("campaigns")]);
+        // The resolved campaign does not name the folder.
+        let campaign = from_toml_str(
+            "scenario = \"../scenarios/base.toml\"",
+            &campaign_file,
+            None,
+        )
+        .unwrap();
+        let resolved = campaign.resolved_toml();
+        assert!(!resolved.contains(&*root.to_string_lossy()), "{resolved}");
     }
 }

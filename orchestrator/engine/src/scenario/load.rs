@@ -2,14 +2,16 @@
 //! validation, so an override is checked by exactly the same code as a
 //! line of the file.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use toml::{Table, Value};
 
 use super::{Scenario, ScenarioError};
 
 /// Reads the file (None = paper defaults), applies `--set` overrides in order,
-/// then `--seed` (overrides `seed`), then validates.
+/// then `--seed` (overrides `seed`), then validates. The `[[agent]]`s run in
+/// the file's folder ([`folder_of`]); in the working directory without a
+/// file, or when a `--set` gives `agent`.
 pub fn load(
     path: Option<&Path>,
     sets: &[String],
@@ -39,6 +41,14 @@ pub fn load(
     if let Some(seed) = seed {
         scenario.seed = seed;
     }
+    // The agents run in the folder of the file that named them; an
+    // override names them from the command line.
+    let agents_set = sets.iter().any(|arg| sets_agents(arg));
+    let agent_dir = match path {
+        Some(path) if !agents_set => folder_of(path),
+        _ => working_dir(),
+    };
+    scenario.set_agent_dir(&agent_dir);
     let origin = if sets.is_empty() {
         file_origin
     } else {
@@ -46,6 +56,32 @@ pub fn load(
     };
     scenario.validate().map_err(|e| e.with_origin(origin))?;
     Ok(scenario)
+}
+
+/// Whether a `--set` argument sets `agent` (the `[[agent]]` list).
+fn sets_agents(arg: &str) -> bool {
+    arg.split_once('=')
+        .is_some_and(|(key, _)| key.split('.').next().is_some_and(|k| k.trim() == "agent"))
+}
+
+/// The folder of `file`, absolute (symbolic links resolved when it
+/// exists): where the `[[agent]]`s a file names run and find their
+/// programs.
+pub fn folder_of(file: &Path) -> PathBuf {
+    let folder = file
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    folder
+        .canonicalize()
+        .or_else(|_| std::path::absolute(folder))
+        .unwrap_or_else(|_| folder.to_path_buf())
+}
+
+/// The orchestrator's working directory (empty if it cannot tell: an
+/// agent's folder then falls back to it when it starts).
+pub fn working_dir() -> PathBuf {
+    std::env::current_dir().unwrap_or_default()
 }
 
 /// Reads and parses a scenario file into a table, unvalidated, so that a
@@ -56,6 +92,8 @@ pub fn read_table(path: &Path) -> Result<Table, ScenarioError> {
 }
 
 /// Deserializes and validates a scenario table; every error says `origin`.
+/// Its agents' folder is left unset (the working directory): the caller
+/// knows which file named them ([`Scenario::set_agent_dir`]).
 pub fn from_table(table: Table, origin: &str) -> Result<Scenario, ScenarioError> {
     let scenario: Scenario = table
         .try_into()
@@ -73,10 +111,12 @@ fn read_text(path: &Path) -> Result<String, ScenarioError> {
     })
 }
 
-/// Parses and validates a scenario text, with no overrides.
+/// Parses and validates a scenario text, with no overrides; its agents run
+/// in the working directory.
 pub fn from_toml_str(text: &str) -> Result<Scenario, ScenarioError> {
-    let scenario: Scenario =
+    let mut scenario: Scenario =
         toml::from_str(text).map_err(|e| ScenarioError::parse("scenario", &e))?;
+    scenario.set_agent_dir(&working_dir());
     scenario.validate()?;
     Ok(scenario)
 }

@@ -15,7 +15,7 @@ mod validate;
 
 pub use error::ScenarioError;
 pub use failures::{Agent, Failure, Kill};
-pub use load::{from_table, from_toml_str, load, read_table, set_key};
+pub use load::{folder_of, from_table, from_toml_str, load, read_table, set_key, working_dir};
 pub use swarm_model::{ClockMode, ControllerKind, LatePolicy};
 use swarm_model::{Delay, RandomDelay, Spend};
 
@@ -243,6 +243,15 @@ pub struct Placement {
 }
 
 impl Scenario {
+    /// Sets the folder every `[[agent]]` runs in and takes a relative
+    /// program path from ([`Agent::dir`]): the folder of the file that
+    /// named the agents.
+    pub fn set_agent_dir(&mut self, dir: &std::path::Path) {
+        for agent in &mut self.agent {
+            agent.dir = dir.to_path_buf();
+        }
+    }
+
     /// Robot `id`'s injected delay: its `[[robot_delay]]`, else `[delay]`.
     pub fn delay_of(&self, id: u32) -> Delay {
         self.robot_delay
