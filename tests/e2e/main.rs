@@ -2,6 +2,7 @@
 //! signals. Each run has its own iceoryx2 domain, and every test checks
 //! that nothing of its runs survives them.
 
+mod agents;
 mod bench;
 mod campaigns;
 mod failures;
