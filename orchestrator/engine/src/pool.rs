@@ -673,11 +673,12 @@ fn spawn_robot(
     };
     let dir = agent.working_dir();
     let executable = agent.resolved_program(&dir);
+    // argv[0] as a shell gives it: the path when the program is a path, the
+    // bare name otherwise. An interpreter finds its installation from it (a
+    // virtual environment's python3 started as plain "python3" would take
+    // the system's packages).
     let name = agent.program_name();
-    let arg0 = name.file_name().map_or_else(
-        || name.display().to_string(),
-        |n| n.to_string_lossy().into_owned(),
-    );
+    let arg0 = executable.display().to_string();
     let env = vec![
         ("SWARM_DOMAIN".to_owned(), domain.prefix().to_owned()),
         ("SWARM_ROOT".to_owned(), domain.root().display().to_string()),
