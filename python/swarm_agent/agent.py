@@ -1,0 +1,337 @@
+"""A robot agent's side of a run: connect to the run's services, then
+serve ticks until the radar says stop. `run_agent(decide)` is all most
+controllers need; `Connection` is the same thing in parts."""
+
+import ctypes
+import re
+import sys
+import time
+from dataclasses import dataclass
+
+import iceoryx2 as iox2
+
+from . import protocol
+from .domain import AgentArgumentError, parse_args
+from .protocol import (
+    Command,
+    Detection,
+    DetectionHeader,
+    RobotSetup,
+    RunConfig,
+)
+
+#: The shortest wait for detections before looking anyway (a wake-up can be
+#: lost when many notifications arrive at once).
+POLL_S = 0.05
+
+
+class ConnectError(Exception):
+    """The run's services refused this agent, or are not there."""
+
+
+@dataclass
+class Context:
+    """What a controller may know besides its detections and its range."""
+
+    id: int
+    tick: int
+    #: The run's settings (a copy of the RunConfig header).
+    config: RunConfig
+    #: This robot's setup (its start, its injected delay).
+    setup: RobotSetup
+
+    @property
+    def is_anchor(self):
+        return self.id == self.config.anchor
+
+
+def _verifier():
+    key = iox2.AttributeKey.new(protocol.VERSION_ATTRIBUTE)
+    value = iox2.AttributeValue.new(str(protocol.PROTOCOL_VERSION))
+    return iox2.AttributeVerifier.new().require(key, value)
+
+
+_DATA = re.compile(r'data: "([^"]*)"')
+
+
+def _service_facts(config, name):
+    """The attributes and payload/user header type details of the existing
+    service `name`, read from its description (the 0.10 bindings expose no
+    accessors for them): (version or None, {"payload": (name, size, align),
+    "user_header": (...)})."""
+    for details in iox2.Service.list(config, iox2.ServiceType.Ipc):
+        text = str(details)
+        names = _DATA.findall(text)
+        if name not in names:
+            continue
+        version = None
+        attribute = re.search(
+            r'data: "' + re.escape(protocol.VERSION_ATTRIBUTE) + r'".*?value: FixedString \{ value: StaticString<\d+> \{ len: \d+, data: "([^"]*)"',
+            text,
+            re.S,
+        )
+        if attribute:
+            version = attribute.group(1)
+        types = {}
+        for part in ("user_header", "payload"):
+            m = re.search(
+                part + r': TypeDetail \{\s*variant: (\w+),\s*type_name: [^"]*"([^"]*)" \},\s*size: (\d+),\s*alignment: (\d+)',
+                text,
+            )
+            if m:
+                types[part] = (m.group(2), int(m.group(3)), int(m.group(4)), m.group(1))
+        return version, types
+    return None, {}
+
+
+def _type_facts(t):
+    if t is None:
+        return ("()", 0, 1)
+    return (t.type_name(), ctypes.sizeof(t), ctypes.alignment(t))
+
+
+class Connection:
+    """One robot's ports in a run's domain, opened in the order the protocol
+    asks (PROTOCOL.md "Start"): detections, their wake-up, the command and
+    its notifier, the run config; `ready()` then tells the orchestrator."""
+
+    def __init__(self, args):
+        self.args = args
+        self.id = args.id
+        self.config = args.iceoryx_config()
+        try:
+            self.node = (
+                iox2.NodeBuilder.new()
+                .name(iox2.NodeName.new(f"robot-{self.id}"))
+                .config(self.config)
+                .signal_handling_mode(iox2.SignalHandlingMode.Disabled)
+                .create(iox2.ServiceType.Ipc)
+            )
+        except Exception as e:  # noqa: BLE001 - named in the message
+            raise ConnectError(f"robot {self.id}: cannot create its iceoryx2 node: {e!r}") from e
+        i = self.id
+        self.detections = self._pubsub(
+            protocol.detections_service(i), iox2.Slice[Detection], DetectionHeader
+        ).subscriber_builder().create()
+        self.wake = self._event(protocol.detections_ready_service(i)).listener_builder().create()
+        self.command = (
+            self._pubsub(protocol.command_service(i), Command, None)
+            .publisher_builder()
+            .max_loaned_samples(1)
+            .create()
+        )
+        self.command_ready = self._event(protocol.COMMAND_READY_SERVICE).notifier_builder().create()
+        # It must exist before this robot says it is ready: the config is
+        # published once, with no history.
+        self.configs = self._pubsub(
+            protocol.CONFIG_SERVICE, iox2.Slice[RobotSetup], RunConfig
+        ).subscriber_builder().create()
+        self._own_event = iox2.EventId.new(i)
+
+    def _refused(self, name, error, payload, header):
+        kind = error.args[0] if getattr(error, "args", None) else repr(error)
+        kind = str(kind)
+        version, types = _service_facts(self.config, name)
+        ours = protocol.PROTOCOL_VERSION
+        if "IncompatibleAttributes" in kind:
+            theirs = f"swarm-protocol = {version}" if version else "another (or no) swarm-protocol attribute"
+            return ConnectError(
+                f"robot {self.id}: the run refused this agent at {name!r}: protocol version mismatch: "
+                f"this agent speaks swarm-protocol = {ours}, the run's services carry {theirs}; "
+                "use the swarm_agent package of the same swarm version"
+            )
+        if "IncompatibleTypes" in kind:
+            mismatches = []
+            for part, t in (("payload", payload), ("user_header", header)):
+                want = _type_facts(t)
+                have = types.get(part)
+                if have is None or have[:3] != want:
+                    have_text = f"{have[0]!r} ({have[1]} bytes, align {have[2]})" if have else "unknown"
+                    mismatches.append(
+                        f"{part} type: this agent has {want[0]!r} ({want[1]} bytes, align {want[2]}), "
+                        f"the run has {have_text}"
+                    )
+            detail = "; ".join(mismatches) or "the payload or user header type differs"
+            return ConnectError(f"robot {self.id}: the run refused this agent at {name!r}: {detail}")
+        if "DoesNotExist" in kind:
+            return ConnectError(
+                f"robot {self.id}: service {name!r} does not exist in domain {self.args.domain!r} "
+                f"(root {self.args.root!r}): start the agent through `swarm run`, which passes the run's domain"
+            )
+        return ConnectError(f"robot {self.id}: cannot open service {name!r}: {kind}")
+
+    def _pubsub(self, name, payload, header):
+        builder = self.node.service_builder(iox2.ServiceName.new(name)).publish_subscribe(payload)
+        if header is not None:
+            builder = builder.user_header(header)
+        try:
+            return builder.open_with_attributes(_verifier())
+        except iox2.PublishSubscribeOpenError as e:
+            element = payload
+            if hasattr(payload, "__args__"):
+                element = payload.__args__[0]
+            raise self._refused(name, e, element, header) from None
+
+    def _event(self, name):
+        try:
+            return self.node.service_builder(iox2.ServiceName.new(name)).event().open_with_attributes(_verifier())
+        except iox2.EventOpenError as e:
+            raise self._refused(name, e, None, None) from None
+
+    def ready(self):
+        """Tells the orchestrator this robot is ready (event id = its id)."""
+        notifier = self._event(protocol.READY_SERVICE).notifier_builder().create()
+        notifier.notify_with_custom_event_id(self._own_event)
+        notifier.delete()
+
+    def wait(self, timeout_s):
+        """Waits for the detections' wake-up, at most `timeout_s`."""
+        self.wake.timed_wait(iox2.Duration.from_secs_f64(timeout_s))
+
+    def newest_detections(self):
+        """Drains this robot's detections: (header, [(x, y, z), ...]) of the
+        newest sense sample, ("stop", None) when told to stop, or None."""
+        newest = None
+        while True:
+            sample = self.detections.receive()
+            if sample is None:
+                return newest
+            header = DetectionHeader.from_buffer_copy(
+                ctypes.string_at(sample.user_header_ptr, ctypes.sizeof(DetectionHeader))
+            )
+            if header.control == protocol.STOP:
+                sample.delete()
+                return ("stop", None)
+            if header.control == protocol.SENSE:
+                # Not `payload().len()`: in the 0.10 bindings it counts bytes
+                # (iceoryx2 issue #1533). The header has the element count.
+                count = sample.header.number_of_elements
+                flat = (ctypes.c_double * (3 * count)).from_address(sample.payload_ptr)
+                values = list(flat)
+                newest = (header, [tuple(values[k : k + 3]) for k in range(0, 3 * count, 3)])
+            sample.delete()
+
+    def run_config(self, run):
+        """The config of run `run` and this robot's setup in it, or None."""
+        found = None
+        while True:
+            sample = self.configs.receive()
+            if sample is None:
+                return found
+            config = RunConfig.from_buffer_copy(
+                ctypes.string_at(sample.user_header_ptr, ctypes.sizeof(RunConfig))
+            )
+            if config.run == run:
+                count = sample.header.number_of_elements
+                setup = RobotSetup()
+                if self.id <= count:
+                    setups = (RobotSetup * count).from_address(sample.payload_ptr)
+                    setup = RobotSetup.from_buffer_copy(setups[self.id - 1])
+                found = (config, setup)
+            sample.delete()
+
+    def send(self, run, tick, velocity_km_s, next_range_km):
+        """Sends the command for (run, tick) and wakes the radar."""
+        command = Command(
+            run=run,
+            tick=tick,
+            velocity_km_s=protocol.Vec3(*velocity_km_s),
+            next_range_km=next_range_km,
+        )
+        self.command.send_copy(command)
+        self.command_ready.notify_with_custom_event_id(self._own_event)
+
+    def close(self):
+        """Releases every port and the node (a process that exits without
+        this leaves its node for the orchestrator to remove)."""
+        for port in ("configs", "command_ready", "command", "wake", "detections", "node"):
+            obj = getattr(self, port, None)
+            if obj is not None:
+                obj.delete()
+                setattr(self, port, None)
+
+
+class _Patience:
+    """How long to wait before looking anyway: in lockstep twice the last
+    interval between detections within [50 ms, a quarter of the robot
+    deadline]; in realtime a quarter of the period within [200 us, 50 ms]
+    (as robot-agent does)."""
+
+    def __init__(self):
+        self.poll = POLL_S
+        self.longest = POLL_S
+        self.fixed = False
+        self.last = None
+
+    def for_run(self, config):
+        self.fixed = config.clock_mode == protocol.REALTIME
+        if self.fixed:
+            period = config.dt_s / config.time_scale
+            self.poll = min(max(period / 4, 200e-6), POLL_S)
+        else:
+            self.longest = max(config.robot_timeout_ms / 4000.0, POLL_S)
+
+    def detections_came(self):
+        now = time.monotonic()
+        if self.last is not None and not self.fixed:
+            self.poll = min(max(2 * (now - self.last), POLL_S), self.longest)
+        self.last = now
+
+
+def serve(connection, decide):
+    """Serves ticks until the radar says stop; returns the ticks answered.
+
+    `decide(detections, range_km, context)` gets this robot's detections
+    (relative positions (x, y, z) in km, self at the origin, no ids) and
+    its current radar range S_i(k), and returns (velocity (vx, vy, vz) in
+    km/s, next range S_i(k+1) in km). The anchor (`context.is_anchor`) runs
+    no controller: it keeps still and keeps its range, as robot-agent's
+    does, without calling `decide`."""
+    answered = 0
+    run = 0
+    config = RunConfig()
+    setup = RobotSetup()
+    patience = _Patience()
+    while True:
+        connection.wait(patience.poll)
+        got = connection.newest_detections()
+        if got is None:
+            continue
+        header, detections = got
+        if header == "stop":
+            return answered
+        patience.detections_came()
+        if header.run != run:
+            found = connection.run_config(header.run)
+            if found is None:
+                raise RuntimeError(
+                    f"robot {connection.id}: detections of run {header.run} came without that run's config"
+                )
+            config, setup = found
+            run = header.run
+            patience.for_run(config)
+        context = Context(id=connection.id, tick=header.tick, config=config, setup=setup)
+        if context.is_anchor:
+            velocity, next_range = (0.0, 0.0, 0.0), header.range_km
+        else:
+            velocity, next_range = decide(detections, header.range_km, context)
+        connection.send(run, header.tick, velocity, next_range)
+        answered += 1
+
+
+def run_agent(decide, argv=None):
+    """The whole agent: reads the protocol's arguments (`sys.argv`, or the
+    SWARM_* environment), connects, says ready, serves every run of the
+    processes' life and leaves cleanly. A connection the run refuses is
+    printed and exits with status 2, as are missing protocol arguments."""
+    try:
+        args, _rest = parse_args(sys.argv[1:] if argv is None else argv)
+        connection = Connection(args)
+        connection.ready()
+    except (AgentArgumentError, ConnectError) as e:
+        print(f"swarm_agent: {e}", file=sys.stderr, flush=True)
+        sys.exit(2)
+    try:
+        return serve(connection, decide)
+    finally:
+        connection.close()

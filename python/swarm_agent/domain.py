@@ -1,0 +1,81 @@
+"""Where a run lives: the arguments an agent is started with, and the
+iceoryx2 configuration of the run's domain built from them."""
+
+import argparse
+import os
+from dataclasses import dataclass
+
+import iceoryx2 as iox2
+
+
+class AgentArgumentError(Exception):
+    """The agent was started without (or with bad) protocol arguments."""
+
+
+@dataclass(frozen=True)
+class AgentArgs:
+    """The run's domain (iceoryx2 prefix and root path), N and this robot's id."""
+
+    domain: str
+    root: str
+    robots: int
+    id: int
+
+    def iceoryx_config(self):
+        """The domain's iceoryx2 configuration, as every process of the run
+        uses it: its own prefix and root path, and no dead-node scans (the
+        orchestrator removes the whole domain when the run ends)."""
+        config = iox2.config.default()
+        config.global_cfg.prefix = iox2.FileName.new(self.domain)
+        root = self.root if self.root.endswith("/") else self.root + "/"
+        config.global_cfg.root_path = iox2.Path.new(root)
+        config.global_cfg.node.cleanup_dead_nodes_on_creation = False
+        config.global_cfg.node.cleanup_dead_nodes_on_destruction = False
+        config.global_cfg.service.cleanup_dead_nodes_on_open = False
+        return config
+
+
+def parse_args(argv=None, environ=None):
+    """The protocol's arguments, from `argv` (the orchestrator appends
+    `--domain D --root R --robots N --id I` to an agent's command) or, for
+    any that are missing, the environment (SWARM_DOMAIN, SWARM_ROOT,
+    SWARM_ROBOTS, SWARM_ID). Other arguments are left to the agent.
+    Returns (AgentArgs, the other arguments)."""
+    environ = os.environ if environ is None else environ
+    parser = argparse.ArgumentParser(add_help=False)
+    parser.add_argument("--domain")
+    parser.add_argument("--root")
+    parser.add_argument("--robots")
+    parser.add_argument("--id")
+    known, rest = parser.parse_known_args(argv)
+
+    def value(name, env):
+        v = getattr(known, name)
+        if v is None:
+            v = environ.get(env)
+        if v is None or v == "":
+            raise AgentArgumentError(
+                f"no --{name} argument nor {env} variable: an agent is started by "
+                "`swarm run` ([[agent]] in a scenario), which passes both"
+            )
+        return v
+
+    def count(name, env):
+        text = value(name, env)
+        try:
+            n = int(text)
+        except ValueError:
+            raise AgentArgumentError(f"--{name} {text!r} is not a whole number") from None
+        if n < 1:
+            raise AgentArgumentError(f"--{name} {n} must be at least 1")
+        return n
+
+    args = AgentArgs(
+        domain=value("domain", "SWARM_DOMAIN"),
+        root=value("root", "SWARM_ROOT"),
+        robots=count("robots", "SWARM_ROBOTS"),
+        id=count("id", "SWARM_ID"),
+    )
+    if args.id > args.robots:
+        raise AgentArgumentError(f"--id {args.id} is outside 1..={args.robots}")
+    return args, rest

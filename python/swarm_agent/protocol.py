@@ -1,0 +1,253 @@
+"""The wire protocol, as ctypes structures: the same layouts, type names and
+services as the Rust definitions in `protocol/src/` (PROTOCOL.md).
+
+Every structure is `#[repr(C)]` on the Rust side: C field order, natural
+alignment, little-endian. `tests/test_layout.py` checks each one against
+`swarm protocol --json`, which prints the facts from the Rust binary itself.
+"""
+
+import ctypes
+
+#: Bumped on the Rust side whenever a payload's layout or meaning changes.
+PROTOCOL_VERSION = 4
+#: Every service carries the version under this attribute; openers require it.
+VERSION_ATTRIBUTE = "swarm-protocol"
+
+u32 = ctypes.c_uint32
+u64 = ctypes.c_uint64
+f64 = ctypes.c_double
+Vec3 = ctypes.c_double * 3
+
+
+class _Payload(ctypes.Structure):
+    """A payload whose iceoryx2 type name is its Rust `#[type_name]`."""
+
+    _type_name = ""
+
+    @classmethod
+    def type_name(cls):
+        # iceoryx2's Python bindings call this to name the type.
+        return cls._type_name
+
+
+class Command(_Payload):
+    """robot -> radar: v_i(k) and S_i(k+1), for the run and tick it answers."""
+
+    _type_name = "swarm::Command"
+    _fields_ = [
+        ("run", u64),
+        ("tick", u64),
+        ("velocity_km_s", Vec3),
+        ("next_range_km", f64),
+    ]
+
+
+class DetectionHeader(_Payload):
+    """Header of a robot's detections: the tick, the range sensed with, and
+    whether to sense (0) or stop (1)."""
+
+    _type_name = "swarm::DetectionHeader"
+    _fields_ = [
+        ("run", u64),
+        ("tick", u64),
+        ("range_km", f64),
+        ("control", u32),
+        ("_reserved", u32),
+    ]
+
+
+class Detection(_Payload):
+    """One detected robot: its noisy position relative to the detector."""
+
+    _type_name = "swarm::Detection"
+    _fields_ = [("relative_km", Vec3)]
+
+
+class DelaySpec(_Payload):
+    _type_name = "swarm::DelaySpec"
+    _fields_ = [
+        ("fixed_ms", f64),
+        ("mean_ms", f64),
+        ("std_ms", f64),
+        ("median_ms", f64),
+        ("sigma", f64),
+        ("spike_probability", f64),
+        ("spike_ms", f64),
+        ("from_tick", u64),
+        ("distribution", u32),
+        ("spend", u32),
+    ]
+
+
+class RunConfig(_Payload):
+    """Header of the run-config sample: the next run's settings."""
+
+    _type_name = "swarm::RunConfig"
+    _fields_ = [
+        ("run", u64),
+        ("seed", u64),
+        ("robots", u32),
+        ("anchor", u32),
+        ("dt_s", f64),
+        ("max_time_s", f64),
+        ("rendezvous_km", f64),
+        ("workspace_km", f64),
+        ("max_speed_km_s", f64),
+        ("process_noise_km", f64),
+        ("initial_range_km", f64),
+        ("max_range_km", f64),
+        ("radar_noise_km", f64),
+        ("range_step_km", f64),
+        ("controller", u32),
+        ("n_min", u32),
+        ("lambda_steps", u32),
+        ("clamp_to_target", u32),
+        ("robot_timeout_ms", u32),
+        ("clock_mode", u32),
+        ("late_policy", u32),
+        ("_reserved", u32),
+        ("time_scale", f64),
+    ]
+
+
+class RobotSetup(_Payload):
+    """One robot's setup; the run-config payload has one per robot (id - 1)."""
+
+    _type_name = "swarm::RobotSetup"
+    _fields_ = [
+        ("position_km", Vec3),
+        ("id", u32),
+        ("placed", u32),
+        ("delay", DelaySpec),
+    ]
+
+
+class FailureSpec(_Payload):
+    _type_name = "swarm::FailureSpec"
+    _fields_ = [
+        ("tick", u64),
+        ("kind", u32),
+        ("target", u32),
+        ("count", u32),
+        ("fallback_random", u32),
+    ]
+
+
+class RunTag(_Payload):
+    _type_name = "swarm::RunTag"
+    _fields_ = [("run", u64)]
+
+
+class DeathNotice(_Payload):
+    _type_name = "swarm::DeathNotice"
+    _fields_ = [("run", u64), ("robot", u32), ("_reserved", u32)]
+
+
+class TickHeader(_Payload):
+    _type_name = "swarm::TickHeader"
+    _fields_ = [("run", u64), ("tick", u64), ("lost_wakeups", u32), ("_reserved", u32)]
+
+
+class ForwardedCommand(_Payload):
+    _type_name = "swarm::ForwardedCommand"
+    _fields_ = [
+        ("velocity_km_s", Vec3),
+        ("next_range_km", f64),
+        ("status", u32),
+        ("wrong_tick", u32),
+        ("extra", u32),
+        ("late", u32),
+        ("latency_us", u32),
+        ("late_latency_us", u32),
+    ]
+
+
+class FrameHeader(_Payload):
+    _type_name = "swarm::FrameHeader"
+    _fields_ = [
+        ("run", u64),
+        ("tick", u64),
+        ("published_ns", u64),
+        ("scheduled_ns", u64),
+        ("commands_due_ns", u64),
+        ("status", u32),
+        ("robots", u32),
+        ("no_cut_vertex", u32),
+        ("overrun", u32),
+        ("lost_wakeups", u32),
+        ("realtime_priority", u32),
+    ]
+
+
+class BodyState(_Payload):
+    _type_name = "swarm::BodyState"
+    _fields_ = [
+        ("position_km", Vec3),
+        ("range_km", f64),
+        ("alive", u32),
+        ("nonfinite_commands", u32),
+        ("overspeed_commands", u32),
+        ("invalid_range_commands", u32),
+        ("wrong_tick_commands", u32),
+        ("flood_commands", u32),
+        ("death_cause", u32),
+        ("missed_ticks", u32),
+        ("late_commands", u32),
+        ("latency_us", u32),
+        ("late_latency_us", u32),
+        ("_reserved", u32),
+    ]
+
+
+#: Every payload and header of the protocol.
+PAYLOADS = [
+    Command,
+    DetectionHeader,
+    Detection,
+    RunConfig,
+    RobotSetup,
+    DelaySpec,
+    FailureSpec,
+    RunTag,
+    DeathNotice,
+    TickHeader,
+    ForwardedCommand,
+    FrameHeader,
+    BodyState,
+]
+
+#: `DetectionHeader.control`.
+SENSE = 0
+STOP = 1
+
+#: `RunConfig.controller`.
+CONTROLLER_P = 0
+CONTROLLER_R = 1
+CONTROLLER_STATIC = 2
+
+#: `RunConfig.clock_mode`.
+LOCKSTEP = 0
+REALTIME = 1
+
+
+def command_service(robot_id):
+    """robot i -> radar: its command (payload Command, user header ())."""
+    return f"swarm/robot/{robot_id}/command"
+
+
+def detections_service(robot_id):
+    """radar -> robot i: its detections (slice of Detection, DetectionHeader)."""
+    return f"swarm/robot/{robot_id}/detections"
+
+
+def detections_ready_service(robot_id):
+    """radar -> robot i: the event that detections are out."""
+    return f"swarm/robot/{robot_id}/detections-ready"
+
+
+#: Every robot -> radar: "my command is in", event id = the robot's id.
+COMMAND_READY_SERVICE = "swarm/robots/command-ready"
+#: Every process -> orchestrator: "I am ready", event id = the robot's id.
+READY_SERVICE = "swarm/run/ready"
+#: Orchestrator -> everyone: the next run's settings (slice of RobotSetup, RunConfig).
+CONFIG_SERVICE = "swarm/run/config"
