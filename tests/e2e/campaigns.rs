@@ -242,7 +242,7 @@ fn a_sigkilled_campaign_resumes_to_the_tables_of_an_uninterrupted_one() {
 }
 
 /// The domain tag a campaign announces on stderr.
-fn campaign_tag(stderr: &str) -> String {
+pub fn campaign_tag(stderr: &str) -> String {
     let at = stderr
         .find("domain tag ")
         .expect("the campaign names its domain tag");

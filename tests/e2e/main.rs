@@ -11,6 +11,7 @@ mod harness;
 mod lifecycle;
 mod plots;
 mod protocol;
+mod python;
 mod realtime;
 mod recordings;
 mod runs;
