@@ -3,6 +3,7 @@ serve ticks until the radar says stop. `run_agent(decide)` is all most
 controllers need; `Connection` is the same thing in parts."""
 
 import ctypes
+import os
 import re
 import sys
 import time
@@ -278,6 +279,26 @@ class _Patience:
         self.last = now
 
 
+class _WakeTimes:
+    """With SWARM_AGENT_TIMES=DIR, each tick's time from the wake-up to the
+    command sent (ns), written to DIR/ID.txt at stop, as robot-agent does
+    (scripts/python_agents_bench.py compares them)."""
+
+    def __init__(self, robot_id):
+        self.id = robot_id
+        self.dir = os.environ.get("SWARM_AGENT_TIMES")
+        self.ns = []
+
+    def record(self, woke):
+        if self.dir:
+            self.ns.append(time.perf_counter_ns() - woke)
+
+    def write(self):
+        if self.dir:
+            with open(os.path.join(self.dir, f"{self.id}.txt"), "w") as f:
+                f.writelines(f"{ns}\n" for ns in self.ns)
+
+
 def serve(connection, decide):
     """Serves ticks until the radar says stop; returns the ticks answered.
 
@@ -288,17 +309,20 @@ def serve(connection, decide):
     no controller: it keeps still and keeps its range, as robot-agent's
     does, without calling `decide`."""
     answered = 0
+    times = _WakeTimes(connection.id)
     run = 0
     config = RunConfig()
     setup = RobotSetup()
     patience = _Patience()
     while True:
         connection.wait(patience.poll)
+        woke = time.perf_counter_ns()
         got = connection.newest_detections()
         if got is None:
             continue
         header, detections = got
         if header == "stop":
+            times.write()
             return answered
         patience.detections_came()
         if header.run != run:
@@ -316,7 +340,19 @@ def serve(connection, decide):
         else:
             velocity, next_range = decide(detections, header.range_km, context)
         connection.send(run, header.tick, velocity, next_range)
+        times.record(woke)
         answered += 1
+
+
+def prefer_batch_scheduling():
+    """Runs this process under SCHED_BATCH, as robot-agent does: a robot
+    woken by its detections then does not preempt the radar in the middle
+    of its fan-out, which made a lockstep tick markedly cheaper on 2 cores
+    (BENCHMARKS.md). Needs no privilege; where it fails, nothing changes."""
+    try:
+        os.sched_setscheduler(0, os.SCHED_BATCH, os.sched_param(0))
+    except (AttributeError, OSError):
+        pass
 
 
 def run_agent(decide, argv=None):
@@ -324,6 +360,7 @@ def run_agent(decide, argv=None):
     SWARM_* environment), connects, says ready, serves every run of the
     processes' life and leaves cleanly. A connection the run refuses is
     printed and exits with status 2, as are missing protocol arguments."""
+    prefer_batch_scheduling()
     try:
         args, _rest = parse_args(sys.argv[1:] if argv is None else argv)
         connection = Connection(args)

@@ -62,6 +62,40 @@ impl Patience {
     }
 }
 
+/// With `SWARM_AGENT_TIMES=DIR` in the environment, each tick's time from
+/// the wake-up that brought its detections to its command sent, in ns, one
+/// line per tick, written to `DIR/ID.txt` when the robot is told to stop
+/// (the Python package does the same): what `scripts/python_agents_bench.py`
+/// compares between agents. Off, and free, otherwise.
+struct WakeTimes {
+    dir: Option<std::path::PathBuf>,
+    ns: Vec<u64>,
+}
+
+impl WakeTimes {
+    fn from_env() -> Self {
+        Self {
+            dir: std::env::var_os("SWARM_AGENT_TIMES").map(Into::into),
+            ns: Vec::new(),
+        }
+    }
+
+    fn record(&mut self, woke: Instant) {
+        if self.dir.is_some() {
+            self.ns.push(woke.elapsed().as_nanos() as u64);
+        }
+    }
+
+    fn write(&self, id: RobotId) {
+        if let Some(dir) = &self.dir {
+            let lines: String = self.ns.iter().map(|ns| format!("{ns}\n")).collect();
+            if let Err(e) = std::fs::write(dir.join(format!("{id}.txt")), lines) {
+                eprintln!("robot {id}: cannot write its wake times into {}: {e}", dir.display());
+            }
+        }
+    }
+}
+
 /// Spends an injected controller delay of `ms`, as the delay says: asleep,
 /// or spinning on the core so that the OS really schedules it.
 fn spend(delay: &Delay, ms: f64) {
@@ -181,9 +215,11 @@ pub fn run_with(
     let mut controller = controller_of(id, &RunConfig::default());
     let mut delay = Delay::default();
     let mut patience = Patience::new();
+    let mut times = WakeTimes::from_env();
     loop {
         // Not relying on the wake-up: after a quiet while, look anyway.
         wait(&wake, patience.poll, |_| {}).map_err(|e| failed(id, "waiting for detections", e))?;
+        let woke = Instant::now();
         // Only the newest detections count: a robot that fell behind
         // answers the tick that is, never a backlog.
         let mut newest = None;
@@ -192,7 +228,10 @@ pub fn run_with(
             .map_err(|e| failed(id, "receiving detections", e))?
         {
             match sample.user_header().control() {
-                Some(SenseControl::Stop) => return Ok(answered),
+                Some(SenseControl::Stop) => {
+                    times.write(id);
+                    return Ok(answered);
+                }
                 Some(SenseControl::Sense) => newest = Some(sample),
                 // A header we do not understand is not ours to act on.
                 None => {}
@@ -260,6 +299,7 @@ pub fn run_with(
         command_ready
             .notify_with_custom_event_id(EventId::new(id as usize))
             .map_err(|e| failed(id, "notifying the radar", e))?;
+        times.record(woke);
         answered += 1;
     }
 }
