@@ -90,7 +90,10 @@ impl WakeTimes {
         if let Some(dir) = &self.dir {
             let lines: String = self.ns.iter().map(|ns| format!("{ns}\n")).collect();
             if let Err(e) = std::fs::write(dir.join(format!("{id}.txt")), lines) {
-                eprintln!("robot {id}: cannot write its wake times into {}: {e}", dir.display());
+                eprintln!(
+                    "robot {id}: cannot write its wake times into {}: {e}",
+                    dir.display()
+                );
             }
         }
     }
