@@ -73,6 +73,16 @@ pub struct ReplayArgs {
     /// Print the summary as one JSON object.
     #[arg(long)]
     pub json: bool,
+    /// Serve the recording to Foxglove live (a Foxglove WebSocket server,
+    /// default 127.0.0.1:8765) at simulated speed, then end.
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = swarm_reports::live::DEFAULT_ADDR)]
+    pub live: Option<String>,
+    /// With --live: times simulated speed (2: twice as fast).
+    #[arg(long, default_value_t = 1.0, requires = "live")]
+    pub speed: f64,
+    /// With --live: hold the start until a viewer connects.
+    #[arg(long, requires = "live")]
+    pub live_wait: bool,
 }
 
 #[derive(Debug, Clone, Args)]
@@ -116,6 +126,23 @@ pub struct RunArgs {
     /// Do not pin the run's processes (see --cpus).
     #[arg(long)]
     pub no_pin: bool,
+    /// Serve the run live to Foxglove (a Foxglove WebSocket server, default
+    /// 127.0.0.1:8765; port 0: any free one) for as long as it lasts.
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = swarm_reports::live::DEFAULT_ADDR)]
+    pub live: Option<String>,
+    /// With --live in lockstep: stream at most this many ticks per second
+    /// (the run waits for the stream; its results do not change); 0: as
+    /// fast as the run. Default 10. A realtime run streams as it goes.
+    #[arg(
+        long,
+        value_name = "TICKS_PER_S",
+        requires = "live",
+        allow_negative_numbers = true
+    )]
+    pub live_rate: Option<f64>,
+    /// With --live: hold the start until a viewer connects.
+    #[arg(long, requires = "live")]
+    pub live_wait: bool,
 }
 
 #[derive(Debug, Clone, Args)]

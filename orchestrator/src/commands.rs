@@ -5,9 +5,11 @@
 use std::path::{Path, PathBuf};
 
 use swarm_campaign::{CampaignOptions, MergeOptions, Recorder};
+use swarm_engine::RunError;
 use swarm_engine::scenario::{self, Scenario};
 use swarm_engine::signals::interrupt_flag;
 use swarm_engine::{RunOptions, run};
+use swarm_reports::live::{self, LiveServer};
 use swarm_reports::recording::{self, RunInfo};
 use swarm_results::{
     AtomicFile, ResultsError, RunFolder, Summary, TickSink, TrajectoryWriter, prepare_dir,
@@ -49,14 +51,21 @@ fn parent_of(file: &Path) -> &Path {
         .unwrap_or(Path::new("."))
 }
 
-/// A run's recording: what it needs of the scenario.
-pub fn recorder_for(path: &Path, scenario: &Scenario) -> Result<Box<dyn TickSink>, ResultsError> {
-    let info = RunInfo {
+/// Ticks per second a lockstep run streams with `--live` by default.
+const DEFAULT_LIVE_RATE: f64 = 10.0;
+
+/// What a recording or a live view needs of the scenario.
+fn run_info(scenario: &Scenario) -> RunInfo {
+    RunInfo {
         scenario_json: serde_json::to_string_pretty(scenario).expect("a scenario serialises"),
         dt_s: scenario.dt_s,
         anchor: scenario.dynamics.anchor,
-    };
-    let recorder = recording::Recorder::create(path, info)
+    }
+}
+
+/// A run's recording.
+pub fn recorder_for(path: &Path, scenario: &Scenario) -> Result<Box<dyn TickSink>, ResultsError> {
+    let recorder = recording::Recorder::create(path, run_info(scenario))
         .map_err(|e| ResultsError::bad_file(path, e.to_string()))?;
     Ok(Box::new(recorder))
 }
@@ -107,6 +116,20 @@ fn run_command(args: &RunArgs) -> Result<(), CliError> {
     } else {
         Vec::new()
     };
+    if let Some(rate) = args.live_rate
+        && !(rate.is_finite() && rate >= 0.0)
+    {
+        return Err(CliError::Rate {
+            option: "--live-rate",
+            value: rate,
+            zero: ", or 0 (as fast as the run)",
+        });
+    }
+    // Bound before anything starts: a port in use is bad input.
+    let live = match &args.live {
+        Some(addr) => Some(LiveServer::start(live::parse_addr(addr)?, "swarm run")?),
+        None => None,
+    };
     swarm_protocol::domain::remove_stale(None);
     let interrupted = interrupt_flag();
 
@@ -116,6 +139,28 @@ fn run_command(args: &RunArgs) -> Result<(), CliError> {
     }
     if let Some(file) = &args.record {
         sinks.push(recorder_for(file, &scenario).map_err(CliError::Output)?);
+    }
+    if let Some(server) = live {
+        eprintln!(
+            "swarm: live on ws://{} (Foxglove: Open connection, Foxglove WebSocket)",
+            server.addr()
+        );
+        if args.live_wait {
+            eprintln!("swarm: waiting for a viewer to connect");
+            if !server.wait_for_viewer(&interrupted) {
+                return Err(RunError::Interrupted { tick: 0 }.into());
+            }
+        }
+        let rate = match scenario.clock.mode {
+            swarm_engine::scenario::ClockMode::Lockstep => {
+                Some(args.live_rate.unwrap_or(DEFAULT_LIVE_RATE))
+            }
+            swarm_engine::scenario::ClockMode::Realtime => None,
+        };
+        let view = server
+            .view(&run_info(&scenario), rate)
+            .map_err(CliError::Live)?;
+        sinks.push(Box::new(view));
     }
     let outcome = run(&scenario, &options, &interrupted, &mut sinks)?;
     for sink in sinks {
@@ -215,6 +260,32 @@ fn plot_command(args: &PlotArgs) -> Result<(), CliError> {
 
 fn replay_command(args: &ReplayArgs) -> Result<(), CliError> {
     let recording = recording::read(&args.recording)?;
+    if let Some(addr) = &args.live {
+        if !(args.speed.is_finite() && args.speed > 0.0) {
+            return Err(CliError::Rate {
+                option: "--speed",
+                value: args.speed,
+                zero: "",
+            });
+        }
+        let server = LiveServer::start(live::parse_addr(addr)?, "swarm replay")?;
+        eprintln!(
+            "swarm: serving {} on ws://{} (Foxglove: Open connection, Foxglove WebSocket)",
+            args.recording.display(),
+            server.addr()
+        );
+        let interrupted = interrupt_flag();
+        if args.live_wait {
+            eprintln!("swarm: waiting for a viewer to connect");
+            if !server.wait_for_viewer(&interrupted) {
+                return Err(RunError::Interrupted { tick: 0 }.into());
+            }
+        }
+        live::serve_recording(&args.recording, &server, args.speed, &interrupted)?;
+        if interrupted.load(std::sync::atomic::Ordering::Relaxed) {
+            return Err(RunError::Interrupted { tick: 0 }.into());
+        }
+    }
     if let Some(path) = &args.trajectory {
         let option = |source| CliError::Option {
             option: "--trajectory",

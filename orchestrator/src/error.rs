@@ -3,6 +3,7 @@
 
 use swarm_campaign::{CampaignError, MergeError};
 use swarm_engine::{RunError, ScenarioError};
+use swarm_reports::live::LiveError;
 use swarm_reports::plot::PlotError;
 use swarm_reports::recording::RecordingError;
 use swarm_results::ResultsError;
@@ -50,6 +51,15 @@ pub enum CliError {
     Plot(#[from] PlotError),
     #[error(transparent)]
     Recording(#[from] RecordingError),
+    #[error(transparent)]
+    Live(#[from] LiveError),
+    #[error("bad {option} {value}: it must be a number above 0{zero}")]
+    Rate {
+        option: &'static str,
+        value: f64,
+        /// ", or 0" where 0 means "unpaced".
+        zero: &'static str,
+    },
     #[error("cannot find its own executable: {0}")]
     Executable(std::io::Error),
     #[error(transparent)]
@@ -60,9 +70,12 @@ impl CliError {
     pub fn exit_code(&self) -> u8 {
         use exit_codes::*;
         match self {
-            Self::Scenario(_) | Self::Option { .. } | Self::DomainTag(_) | Self::Cpus { .. } => {
-                BAD_INPUT
-            }
+            Self::Scenario(_)
+            | Self::Option { .. }
+            | Self::DomainTag(_)
+            | Self::Cpus { .. }
+            | Self::Live(_)
+            | Self::Rate { .. } => BAD_INPUT,
             // A recording, a figure's folder: a bad input file.
             Self::Plot(_) | Self::Recording(_) => BAD_INPUT,
             Self::Run(RunError::Interrupted { .. }) => INTERRUPTED,

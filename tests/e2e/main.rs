@@ -9,6 +9,7 @@ mod failures;
 mod golden;
 mod harness;
 mod lifecycle;
+mod live;
 mod plots;
 mod protocol;
 mod python;

@@ -171,3 +171,58 @@ fn a_campaign_records_the_runs_of_the_chosen_cells() {
         stderr(&bad)
     );
 }
+
+/// A recording read with the mcap crate alone, and one `/robots` message
+/// decoded with nothing but the protobuf schema the file carries (no
+/// Foxglove type of ours): what any MCAP tool or Foxglove itself does.
+#[test]
+fn a_recording_is_decoded_from_its_own_protobuf_schema_by_an_independent_reader() {
+    use prost_reflect::{DescriptorPool, DynamicMessage, ReflectMessage, Value};
+
+    let dir = TempDir::new("recschema");
+    let file = dir.path().join("run.mcap");
+    let out = run_swarm(
+        "recschema",
+        &[
+            "run",
+            "--set",
+            "robots=6",
+            "--record",
+            file.to_str().unwrap(),
+        ],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let bytes = std::fs::read(&file).unwrap();
+    let robots = mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(Result::unwrap)
+        .find(|m| m.channel.topic == "/robots")
+        .expect("a /robots message");
+    let schema = robots.channel.schema.as_ref().expect("a schema");
+    assert_eq!(schema.name, "foxglove.SceneUpdate");
+    assert_eq!(schema.encoding, "protobuf");
+    assert_eq!(robots.channel.message_encoding, "protobuf");
+    let pool = DescriptorPool::decode(&schema.data[..]).expect("a FileDescriptorSet");
+    let descriptor = pool
+        .get_message_by_name("foxglove.SceneUpdate")
+        .expect("the schema defines foxglove.SceneUpdate");
+    let scene = DynamicMessage::decode(descriptor, &robots.data[..]).expect("it decodes");
+    assert_eq!(scene.descriptor().full_name(), "foxglove.SceneUpdate");
+    let entities = scene.get_field_by_name("entities").unwrap();
+    let Value::List(entities) = entities.as_ref() else {
+        panic!("entities is a list")
+    };
+    let first = entities[0].as_message().unwrap();
+    assert_eq!(
+        first.get_field_by_name("id").unwrap().as_str(),
+        Some("robots")
+    );
+    assert_eq!(
+        first.get_field_by_name("frame_id").unwrap().as_str(),
+        Some("world")
+    );
+    let Value::List(spheres) = first.get_field_by_name("spheres").unwrap().into_owned() else {
+        panic!("spheres is a list")
+    };
+    assert_eq!(spheres.len(), 6, "one sphere per live robot at tick 0");
+}

@@ -3,5 +3,6 @@
 //! figures ([`plot`]) and MCAP recordings for Foxglove and replay
 //! ([`recording`]).
 
+pub mod live;
 pub mod plot;
 pub mod recording;

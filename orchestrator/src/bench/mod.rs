@@ -23,6 +23,7 @@ use stats::{median, quantile};
 
 pub mod compute;
 pub mod floor;
+mod live;
 mod realtime;
 pub mod stats;
 
@@ -51,6 +52,10 @@ pub struct BenchArgs {
     /// detection link is drawn): lower it for N in the hundreds.
     #[arg(long, default_value_t = 200)]
     pub record_ticks: u32,
+    /// Measure only what the live view costs (`swarm run --live`): each N
+    /// run without a viewer and with one subscribed to every topic.
+    #[arg(long, conflicts_with_all = ["realtime", "floor", "in_process"])]
+    pub live_view: bool,
     /// Measure only the IPC floor: one hop between two processes (a sample
     /// published, its reader woken), and the same hop without the wake-up.
     #[arg(long, conflicts_with = "realtime")]
@@ -187,6 +192,9 @@ pub fn main(args: &BenchArgs) -> Result<(), CliError> {
     }
     if let Some(rates) = &args.realtime {
         return realtime::realtime(args, rates, &executable, &interrupted);
+    }
+    if args.live_view {
+        return live::live_view(args, &executable, &interrupted);
     }
     if args.floor || args.in_process {
         if args.floor {

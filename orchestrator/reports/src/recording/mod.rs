@@ -1,11 +1,13 @@
 //! MCAP recordings of a finished run, for Foxglove and for replay.
 //!
 //! A recording holds the run's frames twice: as Foxglove scenes (`/robots`,
-//! `/links`), which its 3D panel draws without a plugin, and as the exact
-//! data (`/state`), from which [`read`] rebuilds the trajectory bit for bit.
-//! `/events` logs the deaths and the end. The scenario and the summary ride
-//! along as metadata. Every time in the file is `tick·dt`, never wall time,
-//! so the same run gives the same file.
+//! `/links`, the SDK's protobuf `foxglove.SceneUpdate`), which its 3D panel
+//! draws without a plugin, and as the exact data (`/state`, CDR with its
+//! IDL schema), from which [`read`] rebuilds the trajectory bit for bit.
+//! `/events` (`foxglove.Log`) logs the deaths and the end. The scenario and
+//! the summary ride along as metadata. Every time in the file is `tick·dt`,
+//! never wall time, so the same run gives the same file. Written through
+//! the Foxglove SDK, which also serves the same channels live.
 //!
 //! Written tick by tick as the run goes ([`Recorder`], a `TickSink`), from
 //! the results schema alone: the recorder knows nothing of the processes.
@@ -16,12 +18,13 @@ use mcap::McapError;
 use serde::{Deserialize, Serialize};
 
 mod read;
-mod scene;
+pub mod scene;
 mod schemas;
+pub mod state;
 mod write;
 
 pub use read::read;
-pub use write::{Recorder, RunInfo};
+pub use write::{Recorder, RunInfo, SceneChannels};
 
 pub const ROBOTS_TOPIC: &str = "/robots";
 pub const LINKS_TOPIC: &str = "/links";
@@ -29,9 +32,8 @@ pub const STATE_TOPIC: &str = "/state";
 pub const EVENTS_TOPIC: &str = "/events";
 pub const TIMING_TOPIC: &str = "/timing";
 
-const SCENE_SCHEMA: &str = "foxglove.SceneUpdate";
-const LOG_SCHEMA: &str = "foxglove.Log";
-const STATE_SCHEMA: &str = "swarm.RobotStates";
+pub const SCENE_SCHEMA: &str = "foxglove.SceneUpdate";
+pub const LOG_SCHEMA: &str = "foxglove.Log";
 const TIMING_SCHEMA: &str = "swarm.TickTiming";
 
 #[derive(Debug, thiserror::Error)]

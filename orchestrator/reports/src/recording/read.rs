@@ -1,9 +1,10 @@
-//! Reading a recording back: its metadata and its exact `/state`.
+//! Reading a recording back: its metadata and its exact `/state`, from
+//! the files the Foxglove SDK writes (CDR) and the older JSON ones.
 
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use super::{Recording, RecordingError, STATE_TOPIC};
+use super::{Recording, RecordingError, STATE_TOPIC, state};
 
 /// Reads a recording written by a [`Recorder`](super::Recorder); every error names the file.
 pub fn read(path: &Path) -> Result<Recording, RecordingError> {
@@ -49,10 +50,13 @@ pub fn read(path: &Path) -> Result<Recording, RecordingError> {
         let message = message.map_err(not_mcap)?;
         *counts.entry(message.channel.id).or_default() += 1;
         if message.channel.topic == STATE_TOPIC {
-            let frame = serde_json::from_slice(&message.data).map_err(|e| {
-                let what = format!("{STATE_TOPIC} message {}", message.sequence);
-                invalid(what, e.to_string())
-            })?;
+            // CDR since the Foxglove SDK writes recordings; JSON before.
+            let frame = match message.channel.message_encoding.as_str() {
+                "json" => serde_json::from_slice(&message.data).map_err(|e| e.to_string()),
+                state::ENCODING => state::decode(&message.data),
+                other => Err(format!("unknown message encoding {other:?}")),
+            }
+            .map_err(|e| invalid(format!("{STATE_TOPIC} message {}", message.sequence), e))?;
             frames.push(frame);
         }
     }

@@ -1,49 +1,75 @@
-//! The Foxglove messages of a recording, JSON-encoded: the robots and their
-//! range shells, the detection links, the log entries.
+//! The Foxglove messages of a recording, as the SDK's typed schemas
+//! (protobuf): the robots and their range shells, the detection links, the
+//! log entries. Built from the results schema alone, so a recording and a
+//! live view show the same scene.
 
-use serde_json::{Value, json};
+use foxglove::messages::{
+    Color, Duration, LinePrimitive, Log, Point3, Pose, Quaternion, SceneEntity, SceneUpdate,
+    SpherePrimitive, Timestamp, Vector3, line_primitive, log,
+};
 use swarm_model::Body;
 
 /// The scene's frame of reference; scene units are km.
-const FRAME_ID: &str = "world";
+pub const FRAME_ID: &str = "world";
 /// Large enough to see from across the workspace, small beside δ.
 const ROBOT_DIAMETER_KM: f64 = 0.6;
+/// Most detection links `/links` draws in one tick. Beyond it each robot
+/// draws only its links to the robots it sees nearest (`/state` keeps the
+/// exact positions and ranges, from which the whole graph follows).
+pub const LINK_BUDGET: usize = 4096;
 
-/// A Foxglove `time` (or `duration`) from ns.
-pub(super) fn time(ns: u64) -> Value {
-    json!({ "sec": ns / 1_000_000_000, "nsec": ns % 1_000_000_000 })
+/// A Foxglove timestamp from ns.
+pub fn stamp(ns: u64) -> Timestamp {
+    Timestamp::new((ns / 1_000_000_000) as u32, (ns % 1_000_000_000) as u32)
 }
 
-fn color(r: f64, g: f64, b: f64, a: f64) -> Value {
-    json!({ "r": r, "g": g, "b": b, "a": a })
+fn color(r: f64, g: f64, b: f64, a: f64) -> Color {
+    Color { r, g, b, a }
 }
 
-fn point([x, y, z]: [f64; 3]) -> Value {
-    json!({ "x": x, "y": y, "z": z })
+fn point([x, y, z]: [f64; 3]) -> Point3 {
+    Point3 { x, y, z }
 }
 
-fn pose(position: [f64; 3]) -> Value {
-    json!({ "position": point(position), "orientation": { "x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0 } })
+fn pose([x, y, z]: [f64; 3]) -> Pose {
+    Pose {
+        position: Some(Vector3 { x, y, z }),
+        orientation: Some(Quaternion {
+            x: 0.0,
+            y: 0.0,
+            z: 0.0,
+            w: 1.0,
+        }),
+    }
 }
 
-fn sphere(center: [f64; 3], diameter: f64, color: Value) -> Value {
-    json!({ "pose": pose(center), "size": point([diameter; 3]), "color": color })
+fn sphere(center: [f64; 3], diameter: f64, color: Color) -> SpherePrimitive {
+    SpherePrimitive {
+        pose: Some(pose(center)),
+        size: Some(Vector3 {
+            x: diameter,
+            y: diameter,
+            z: diameter,
+        }),
+        color: Some(color),
+    }
 }
 
 /// A scene entity; a lifetime of zero keeps it until the next tick's entity
 /// of the same id replaces it.
-fn entity(id: &str, stamp: &Value, spheres: Vec<Value>, lines: Vec<Value>) -> Value {
-    json!({
-        "timestamp": stamp, "frame_id": FRAME_ID, "id": id,
-        "lifetime": time(0), "frame_locked": false, "metadata": [],
-        "arrows": [], "cubes": [], "spheres": spheres, "cylinders": [],
-        "lines": lines, "triangles": [], "texts": [], "models": [],
-    })
+fn entity(id: &str, ns: u64) -> SceneEntity {
+    SceneEntity {
+        timestamp: Some(stamp(ns)),
+        frame_id: FRAME_ID.into(),
+        id: id.into(),
+        lifetime: Some(Duration::new(0, 0)),
+        ..Default::default()
+    }
 }
 
 /// The live robots (the anchor in orange, a robot whose command missed
 /// the last tick in red) and their range shells.
-pub(super) fn robots_scene(bodies: &[Body], anchor: u32, missed: &[u32], stamp: &Value) -> Value {
+pub fn robots_scene(bodies: &[Body], anchor: u32, missed: &[u32], ns: u64) -> SceneUpdate {
     let live = || bodies.iter().enumerate().filter(|(_, b)| b.is_alive());
     let robots = live()
         .map(|(index, b)| {
@@ -67,32 +93,92 @@ pub(super) fn robots_scene(bodies: &[Body], anchor: u32, missed: &[u32], stamp: 
             )
         })
         .collect();
-    json!({
-        "deletions": [],
-        "entities": [entity("robots", stamp, robots, vec![]), entity("ranges", stamp, shells, vec![])],
-    })
-}
-
-/// One segment per directed edge i→j of the true graph, bright at the
-/// observer i and faint at the robot it sees, so direction shows.
-pub(super) fn links_scene(bodies: &[Body], adjacency: &[Vec<usize>], stamp: &Value) -> Value {
-    let (mut points, mut colors) = (Vec::new(), Vec::new());
-    for (i, seen) in adjacency.iter().enumerate() {
-        for &j in seen {
-            points.push(point(bodies[i].position.to_array()));
-            points.push(point(bodies[j].position.to_array()));
-            colors.push(color(0.3, 0.9, 0.4, 0.9));
-            colors.push(color(0.3, 0.9, 0.4, 0.15));
-        }
+    SceneUpdate {
+        deletions: vec![],
+        entities: vec![
+            SceneEntity {
+                spheres: robots,
+                ..entity("robots", ns)
+            },
+            SceneEntity {
+                spheres: shells,
+                ..entity("ranges", ns)
+            },
+        ],
     }
-    let line = json!({
-        "type": 2, "pose": pose([0.0; 3]), "thickness": 2.0, "scale_invariant": true,
-        "points": points, "color": color(0.3, 0.9, 0.4, 0.9), "colors": colors, "indices": [],
-    });
-    json!({ "deletions": [], "entities": [entity("links", stamp, vec![], vec![line])] })
 }
 
-/// A `foxglove.Log` entry; level 2 INFO, 3 WARNING.
-pub(super) fn log_entry(stamp: &Value, level: u32, message: &str) -> Value {
-    json!({ "timestamp": stamp, "level": level, "message": message, "name": "swarm", "file": "", "line": 0 })
+/// The links drawn for `adjacency`: every directed edge i→j while they fit
+/// the [`LINK_BUDGET`]; beyond it, each robot's links to the
+/// budget/N (at least 1) robots it sees nearest, ties by id.
+pub fn drawn_links(bodies: &[Body], adjacency: &[Vec<usize>]) -> Vec<(usize, usize)> {
+    let edges: usize = adjacency.iter().map(Vec::len).sum();
+    if edges <= LINK_BUDGET {
+        return adjacency
+            .iter()
+            .enumerate()
+            .flat_map(|(i, seen)| seen.iter().map(move |&j| (i, j)))
+            .collect();
+    }
+    let per_robot = (LINK_BUDGET / adjacency.len().max(1)).max(1);
+    let mut drawn = Vec::with_capacity(per_robot * adjacency.len());
+    let mut nearest: Vec<(f64, usize)> = Vec::new();
+    for (i, seen) in adjacency.iter().enumerate() {
+        nearest.clear();
+        nearest.extend(
+            seen.iter()
+                .map(|&j| (bodies[i].position.distance_squared(bodies[j].position), j)),
+        );
+        let keep = per_robot.min(nearest.len());
+        if keep < nearest.len() {
+            nearest.select_nth_unstable_by(keep, |a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            nearest.truncate(keep);
+        }
+        nearest.sort_by_key(|&(_, j)| j);
+        drawn.extend(nearest.iter().map(|&(_, j)| (i, j)));
+    }
+    drawn
+}
+
+/// One segment per drawn edge i→j of the true graph, bright at the
+/// observer i and faint at the robot it sees, so direction shows.
+pub fn links_scene(bodies: &[Body], adjacency: &[Vec<usize>], ns: u64) -> SceneUpdate {
+    let drawn = drawn_links(bodies, adjacency);
+    let mut points = Vec::with_capacity(2 * drawn.len());
+    let mut colors = Vec::with_capacity(2 * drawn.len());
+    for (i, j) in drawn {
+        points.push(point(bodies[i].position.to_array()));
+        points.push(point(bodies[j].position.to_array()));
+        colors.push(color(0.3, 0.9, 0.4, 0.9));
+        colors.push(color(0.3, 0.9, 0.4, 0.15));
+    }
+    let line = LinePrimitive {
+        r#type: line_primitive::Type::LineList as i32,
+        pose: Some(pose([0.0; 3])),
+        thickness: 2.0,
+        scale_invariant: true,
+        points,
+        color: Some(color(0.3, 0.9, 0.4, 0.9)),
+        colors,
+        indices: vec![],
+    };
+    SceneUpdate {
+        deletions: vec![],
+        entities: vec![SceneEntity {
+            lines: vec![line],
+            ..entity("links", ns)
+        }],
+    }
+}
+
+/// A `foxglove.Log` entry.
+pub fn log_entry(ns: u64, level: log::Level, message: &str) -> Log {
+    Log {
+        timestamp: Some(stamp(ns)),
+        level: level as i32,
+        message: message.into(),
+        name: "swarm".into(),
+        file: String::new(),
+        line: 0,
+    }
 }

@@ -1,11 +1,11 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use serde_json::Value;
+use foxglove::messages::{Log, SceneUpdate};
+use prost::Message as _;
 use swarm_model::{Body, Corrections, DVec3, DeathCause, graph};
 use swarm_results::{ConnectivityRow, DeathEvent, Summary, Tick, TickSink};
 
-use super::schemas::{log_schema, robot_states_schema, scene_update_schema};
 use super::*;
 
 /// 3 robots, ticks 0..=3 at dt = 0.5 s; robot 2 dies at tick 2; the
@@ -128,9 +128,8 @@ fn written(name: &str) -> TempFile {
 }
 
 /// The tick of a scene (its timestamp at dt = 0.5 s).
-fn frame_tick(scene: &Value) -> u64 {
-    let stamp = &scene["entities"][0]["timestamp"];
-    (stamp["sec"].as_u64().unwrap() * 2) + stamp["nsec"].as_u64().unwrap() / 500_000_000
+fn frame_tick(scene: &SceneUpdate) -> u64 {
+    scene.entities[0].timestamp.unwrap().total_nanos() / 500_000_000
 }
 
 /// Every message on `topic`, read with the mcap crate directly.
@@ -152,22 +151,23 @@ fn channels_schemas_and_counts_as_documented() {
         .values()
         .map(|c| {
             let schema = c.schema.as_ref().unwrap();
-            assert_eq!(c.message_encoding, "json");
-            assert_eq!(schema.encoding, "jsonschema");
-            let text: Value = serde_json::from_slice(&schema.data).unwrap();
-            assert_eq!(text["title"], schema.name.as_str());
-            (c.topic.as_str(), schema.name.as_str())
+            (
+                c.topic.as_str(),
+                schema.name.as_str(),
+                c.message_encoding.as_str(),
+                schema.encoding.as_str(),
+            )
         })
         .collect();
     channels.sort();
     assert_eq!(
         channels,
         [
-            ("/events", "foxglove.Log"),
-            ("/links", "foxglove.SceneUpdate"),
-            ("/robots", "foxglove.SceneUpdate"),
-            ("/state", "swarm.RobotStates"),
-            ("/timing", "swarm.TickTiming"),
+            ("/events", "foxglove.Log", "protobuf", "protobuf"),
+            ("/links", "foxglove.SceneUpdate", "protobuf", "protobuf"),
+            ("/robots", "foxglove.SceneUpdate", "protobuf", "protobuf"),
+            ("/state", "swarm::RobotStates", "cdr", "omgidl"),
+            ("/timing", "swarm.TickTiming", "json", "jsonschema"),
         ]
     );
     for topic in [ROBOTS_TOPIC, LINKS_TOPIC, STATE_TOPIC, TIMING_TOPIC] {
@@ -179,21 +179,23 @@ fn channels_schemas_and_counts_as_documented() {
     }
     let events = messages(&bytes, EVENTS_TOPIC);
     assert_eq!(events.len(), 2);
-    let death: Value = serde_json::from_slice(&events[0].data).unwrap();
-    assert_eq!(death["level"], 3);
-    assert_eq!(death["name"], "swarm");
-    let text = death["message"].as_str().unwrap();
+    let death = Log::decode(&events[0].data[..]).unwrap();
+    assert_eq!(death.level, 3, "WARNING");
+    assert_eq!(death.name, "swarm");
     assert!(
-        text.starts_with("robot 2 destroyed at tick 2 (scheduled): killed by"),
-        "{text}"
+        death
+            .message
+            .starts_with("robot 2 destroyed at tick 2 (scheduled): killed by"),
+        "{}",
+        death.message
     );
     assert_eq!(events[0].log_time, 1_000_000_000);
-    let end: Value = serde_json::from_slice(&events[1].data).unwrap();
-    assert_eq!(end["level"], 2);
-    let text = end["message"].as_str().unwrap();
+    let end = Log::decode(&events[1].data[..]).unwrap();
+    assert_eq!(end.level, 2, "INFO");
     assert!(
-        text.contains("success") && text.contains("Tr = 1.5 s"),
-        "{text}"
+        end.message.contains("success") && end.message.contains("Tr = 1.5 s"),
+        "{}",
+        end.message
     );
 }
 
@@ -225,9 +227,9 @@ fn state_and_metadata_round_trip_exactly() {
         [
             ("/robots", "foxglove.SceneUpdate", 4),
             ("/links", "foxglove.SceneUpdate", 4),
-            ("/state", "swarm.RobotStates", 4),
-            ("/events", "foxglove.Log", 2),
+            ("/state", "swarm::RobotStates", 4),
             ("/timing", "swarm.TickTiming", 4),
+            ("/events", "foxglove.Log", 2),
         ]
     );
 }
@@ -240,29 +242,57 @@ fn scenes_draw_the_live_robots_and_the_true_graph() {
     let links = messages(&bytes, LINKS_TOPIC);
     for ((scene, link), bodies) in robots.iter().zip(&links).zip(ticks()) {
         let live = bodies.iter().filter(|b| b.is_alive()).count();
-        let scene: Value = serde_json::from_slice(&scene.data).unwrap();
-        assert_eq!(scene["entities"][0]["id"], "robots");
-        assert_eq!(scene["entities"][0]["frame_id"], "world");
+        let scene = SceneUpdate::decode(&scene.data[..]).unwrap();
+        let (dots, shells) = (&scene.entities[0], &scene.entities[1]);
         assert_eq!(
-            scene["entities"][0]["spheres"].as_array().unwrap().len(),
-            live
+            (dots.id.as_str(), dots.frame_id.as_str()),
+            ("robots", "world")
         );
-        assert_eq!(scene["entities"][1]["id"], "ranges");
-        let shells = scene["entities"][1]["spheres"].as_array().unwrap();
-        assert_eq!(shells.len(), live);
+        assert_eq!(dots.spheres.len(), live);
+        assert_eq!(shells.id, "ranges");
+        assert_eq!(shells.spheres.len(), live);
         // Robot 3 missed tick 0's cutoff: drawn red in frame 1.
-        let red = &scene["entities"][0]["spheres"][live - 1]["color"]["r"];
-        assert_eq!(*red == 0.9, frame_tick(&scene) == 1, "{scene}");
+        let red = dots.spheres[live - 1].color.unwrap().r;
+        assert_eq!(red == 0.9, frame_tick(&scene) == 1, "{scene:?}");
         // Robot 1 is alive throughout: its shell's diameter is 2·S_1.
-        assert_eq!(shells[0]["size"]["x"], 2.0 * bodies[0].range_km);
+        assert_eq!(shells.spheres[0].size.unwrap().x, 2.0 * bodies[0].range_km);
 
         let edges: usize = graph::adjacency(&bodies).iter().map(Vec::len).sum();
-        let link: Value = serde_json::from_slice(&link.data).unwrap();
-        let line = &link["entities"][0]["lines"][0];
-        assert_eq!(line["type"], 2, "LINE_LIST");
-        assert_eq!(line["points"].as_array().unwrap().len(), 2 * edges);
-        assert_eq!(line["colors"].as_array().unwrap().len(), 2 * edges);
+        let link = SceneUpdate::decode(&link.data[..]).unwrap();
+        let line = &link.entities[0].lines[0];
+        assert_eq!(line.r#type, 2, "LINE_LIST");
+        assert_eq!(line.points.len(), 2 * edges);
+        assert_eq!(line.colors.len(), 2 * edges);
     }
+}
+
+#[test]
+fn links_beyond_the_budget_keep_each_robots_nearest() {
+    // 100 robots on a line 1 km apart, each seeing every other: 9,900
+    // edges, more than the budget; each keeps its budget/N nearest.
+    let bodies: Vec<Body> = (0..100)
+        .map(|i| Body::new(DVec3::new(f64::from(i), 0.0, 0.0), 500.0))
+        .collect();
+    let adjacency = graph::adjacency(&bodies);
+    let drawn = scene::drawn_links(&bodies, &adjacency);
+    let per_robot = scene::LINK_BUDGET / 100;
+    assert_eq!(drawn.len(), 100 * per_robot);
+    assert!(drawn.len() <= scene::LINK_BUDGET);
+    // Robot 50 keeps its 40 nearest: 30..=70 without itself.
+    let of_50: Vec<usize> = drawn
+        .iter()
+        .filter(|(i, _)| *i == 50)
+        .map(|&(_, j)| j)
+        .collect();
+    assert_eq!(of_50.len(), per_robot);
+    assert!(
+        of_50.iter().all(|&j| j.abs_diff(50) <= per_robot / 2),
+        "{of_50:?}"
+    );
+    // Within the budget every edge is drawn.
+    let few = &bodies[..10];
+    let edges: usize = graph::adjacency(few).iter().map(Vec::len).sum();
+    assert_eq!(scene::drawn_links(few, &graph::adjacency(few)).len(), edges);
 }
 
 #[test]
@@ -286,37 +316,38 @@ fn a_recording_appears_only_when_its_run_is_finished() {
     assert_eq!(std::fs::read_dir(file.0.path()).unwrap().count(), 0);
 }
 
-/// Foxglove's JSON Schema reader needs a `type` (or a `oneOf` of numeric
-/// constants) on every field, `properties` on every object and `items` on
-/// every array.
-fn check_schema(schema: &Value, at: &str) {
-    if let Some(one_of) = schema.get("oneOf") {
-        let all_numbers = one_of
-            .as_array()
-            .unwrap()
-            .iter()
-            .all(|v| v["const"].is_u64());
-        assert!(all_numbers, "{at}: oneOf of numeric constants");
-        return;
-    }
-    match schema["type"].as_str() {
-        Some("object") => {
-            for (name, field) in schema["properties"].as_object().unwrap() {
-                check_schema(field, &format!("{at}.{name}"));
-            }
-        }
-        Some("array") => check_schema(&schema["items"], &format!("{at}[]")),
-        Some("string" | "number" | "integer" | "boolean") => {}
-        other => panic!("{at}: unsupported type {other:?}"),
-    }
+#[test]
+fn the_state_schema_names_what_the_bytes_hold() {
+    let file = written("idl");
+    let bytes = std::fs::read(&file.1).unwrap();
+    let index = mcap::Summary::read(&bytes).unwrap().unwrap();
+    let state = index
+        .channels
+        .values()
+        .find(|c| c.topic == STATE_TOPIC)
+        .unwrap();
+    let schema = state.schema.as_ref().unwrap();
+    let idl = std::str::from_utf8(&schema.data).unwrap();
+    assert!(idl.contains("struct RobotStates") && idl.contains("sequence<RobotState> robots"));
+    // The first message: tick 0, three robots of 40 bytes after the header.
+    let first = &messages(&bytes, STATE_TOPIC)[0];
+    assert_eq!(first.data.len(), 4 + 8 + 4 + 4 + 3 * 40 - 3);
 }
 
+/// A recording written before the Foxglove SDK (JSON messages and
+/// schemas): replay still reads it.
 #[test]
-fn schemas_are_readable_by_foxglove() {
-    check_schema(&scene_update_schema(), SCENE_SCHEMA);
-    check_schema(&log_schema(), LOG_SCHEMA);
-    check_schema(&robot_states_schema(), STATE_SCHEMA);
-    check_schema(&super::schemas::tick_timing_schema(), TIMING_SCHEMA);
+fn a_recording_of_the_json_era_is_still_read() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/fixtures/json-era.mcap");
+    let recording = read(&path).unwrap();
+    assert_eq!(recording.frames.len() as u64, recording.summary.ticks + 1);
+    assert_eq!(
+        recording.frames[0].robots.len() as u32,
+        recording.summary.robots
+    );
+    let last = recording.frames.last().unwrap();
+    let alive = last.robots.iter().filter(|r| r.alive).count() as u32;
+    assert_eq!(alive, recording.summary.alive);
 }
 
 #[test]

@@ -1,19 +1,24 @@
-//! Writing a recording tick by tick: a [`Recorder`] is one of a run's
-//! outputs, fed each tick as the frame arrives, finished with the summary.
+//! Writing a recording tick by tick through the Foxglove SDK: a
+//! [`Recorder`] is one of a run's outputs, fed each tick as the frame
+//! arrives, finished with the summary. The same channels feed a live view
+//! ([`SceneChannels`] on another sink).
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
-use mcap::McapError;
-use mcap::records::{MessageHeader, Metadata};
-use serde::Serialize;
+use foxglove::messages::{Log, SceneUpdate, log};
+use foxglove::{
+    Channel, Context, McapCompression, McapWriteOptions, McapWriterHandle, PartialMetadata,
+    RawChannel, Schema,
+};
 use swarm_results::{AtomicFile, ResultsError, Summary, Tick, TickSink};
 
-use super::scene::{links_scene, log_entry, robots_scene, time};
-use super::schemas::{log_schema, robot_states_schema, scene_update_schema, tick_timing_schema};
+use super::scene::{links_scene, log_entry, robots_scene};
+use super::schemas::tick_timing_schema;
 use super::{
-    EVENTS_TOPIC, LINKS_TOPIC, LOG_SCHEMA, ROBOTS_TOPIC, RecordedFrame, RecordedRobot,
-    RecordingError, SCENE_SCHEMA, STATE_SCHEMA, STATE_TOPIC, TIMING_SCHEMA, TIMING_TOPIC,
+    EVENTS_TOPIC, LINKS_TOPIC, ROBOTS_TOPIC, RecordedFrame, RecordedRobot, RecordingError,
+    STATE_TOPIC, TIMING_SCHEMA, TIMING_TOPIC, state,
 };
 
 /// What a recording needs to know of its run besides the ticks.
@@ -27,12 +32,108 @@ pub struct RunInfo {
     pub anchor: u32,
 }
 
-struct Channels {
-    robots: u16,
-    links: u16,
-    state: u16,
-    events: u16,
-    timing: u16,
+/// A run's topics on one Foxglove context: what a recording writes and a
+/// live view streams. Every message time is tick·dt, never wall time.
+pub struct SceneChannels {
+    robots: Channel<SceneUpdate>,
+    links: Channel<SceneUpdate>,
+    events: Channel<Log>,
+    state: Arc<RawChannel>,
+    timing: Arc<RawChannel>,
+    dt_s: f64,
+    anchor: u32,
+    last_ns: u64,
+}
+
+fn sdk_err(e: foxglove::FoxgloveError) -> String {
+    e.to_string()
+}
+
+impl SceneChannels {
+    pub fn new(ctx: &Arc<Context>, info: &RunInfo) -> Result<Self, String> {
+        let state = ctx
+            .channel_builder(STATE_TOPIC)
+            .message_encoding(state::ENCODING)
+            .schema(Schema::new(
+                state::SCHEMA_NAME,
+                state::SCHEMA_ENCODING,
+                state::IDL.as_bytes().to_vec(),
+            ))
+            .build_raw()
+            .map_err(sdk_err)?;
+        let timing_schema =
+            serde_json::to_vec_pretty(&tick_timing_schema()).expect("JSON serialises");
+        let timing = ctx
+            .channel_builder(TIMING_TOPIC)
+            .message_encoding("json")
+            .schema(Schema::new(TIMING_SCHEMA, "jsonschema", timing_schema))
+            .build_raw()
+            .map_err(sdk_err)?;
+        Ok(Self {
+            robots: ctx.channel_builder(ROBOTS_TOPIC).build(),
+            links: ctx.channel_builder(LINKS_TOPIC).build(),
+            state,
+            events: ctx.channel_builder(EVENTS_TOPIC).build(),
+            timing,
+            dt_s: info.dt_s,
+            anchor: info.anchor,
+            last_ns: 0,
+        })
+    }
+
+    fn log_time(&self, tick: u64) -> u64 {
+        (tick as f64 * self.dt_s * 1e9).round() as u64
+    }
+
+    /// Logs one tick on every topic.
+    pub fn log_tick(&mut self, tick: &Tick) {
+        let ns = self.log_time(tick.tick);
+        self.last_ns = ns;
+        let robots = robots_scene(tick.bodies, self.anchor, tick.missed, ns);
+        self.robots.log_with_time(&robots, ns);
+        self.links
+            .log_with_time(&links_scene(tick.bodies, tick.adjacency, ns), ns);
+        let frame = RecordedFrame {
+            tick: tick.tick,
+            robots: (1..)
+                .zip(tick.bodies)
+                .map(|(id, b)| RecordedRobot {
+                    id,
+                    position_km: b.position.to_array(),
+                    range_km: b.range_km,
+                    alive: b.is_alive(),
+                })
+                .collect(),
+        };
+        self.state
+            .log_with_meta(&state::encode(&frame), PartialMetadata::with_log_time(ns));
+        let t = tick.timing;
+        let timing = serde_json::json!({
+            "tick": t.tick, "due_ms": t.due_ms, "start_late_us": t.start_late_us,
+            "overrun": t.overrun, "missed": tick.missed, "late": t.late,
+            "latency_mean_us": t.latency_mean_us, "latency_max_us": t.latency_max_us,
+            "lost_wakeups": t.lost_wakeups,
+        });
+        self.timing.log_with_meta(
+            &serde_json::to_vec(&timing).expect("JSON serialises"),
+            PartialMetadata::with_log_time(ns),
+        );
+        for death in tick.deaths {
+            let text = format!(
+                "robot {} destroyed at tick {} ({}): {}",
+                death.robot, death.tick, death.cause, death.how
+            );
+            self.events
+                .log_with_time(&log_entry(ns, log::Level::Warning, &text), ns);
+        }
+    }
+
+    /// Logs the run's end on `/events`.
+    pub fn log_end(&self, summary: &Summary) {
+        let ns = self.last_ns;
+        self.events
+            .log_with_time(&log_entry(ns, log::Level::Info, &end_message(summary)), ns);
+    }
 }
 
 /// An MCAP recording being written (zstd, one compression thread: the same
@@ -40,18 +141,17 @@ struct Channels {
 /// appears under its name only when the run is finished.
 pub struct Recorder {
     path: PathBuf,
-    out: mcap::Writer<AtomicFile>,
-    channels: Channels,
-    info: RunInfo,
-    sequence: u32,
-    events: u32,
-    last_tick: u64,
+    // Dropped last: the channels and the writer are bound to it.
+    channels: SceneChannels,
+    mcap: McapWriterHandle<AtomicFile>,
+    scenario_json: String,
+    _context: Arc<Context>,
 }
 
-fn write_err(path: &Path) -> impl Fn(McapError) -> RecordingError + '_ {
-    move |source| RecordingError::Write {
+fn write_err(path: &Path, detail: impl std::fmt::Display) -> RecordingError {
+    RecordingError::Write {
         path: path.to_path_buf(),
-        source,
+        source: mcap::McapError::Io(std::io::Error::other(detail.to_string())),
     }
 }
 
@@ -68,167 +168,60 @@ fn output_err(e: RecordingError) -> ResultsError {
 impl Recorder {
     /// Starts writing the recording of a run to `path`.
     pub fn create(path: &Path, info: RunInfo) -> Result<Self, RecordingError> {
-        let err = write_err(path);
         let file = AtomicFile::create(path).map_err(|e| match e {
-            ResultsError::Write { source, .. } => err(McapError::Io(source)),
-            other => err(McapError::Io(std::io::Error::other(other.to_string()))),
+            ResultsError::Write { source, .. } => write_err(path, source),
+            other => write_err(path, other),
         })?;
-        let mut out = mcap::WriteOptions::new()
-            .compression_threads(0)
+        // A context of its own: nothing else logged in this process (another
+        // run of a campaign, a live view) reaches this file.
+        let context = Context::new();
+        let options = McapWriteOptions::new()
+            .compression(Some(McapCompression::Zstd))
+            .compression_threads(0);
+        let mcap = context
+            .mcap_writer_with_options(options)
             .create(file)
-            .map_err(&err)?;
-        let schema = |s: serde_json::Value| serde_json::to_vec_pretty(&s).expect("JSON serialises");
-        let scene = out
-            .add_schema(SCENE_SCHEMA, "jsonschema", &schema(scene_update_schema()))
-            .map_err(&err)?;
-        let log = out
-            .add_schema(LOG_SCHEMA, "jsonschema", &schema(log_schema()))
-            .map_err(&err)?;
-        let state = out
-            .add_schema(STATE_SCHEMA, "jsonschema", &schema(robot_states_schema()))
-            .map_err(&err)?;
-        let timing = out
-            .add_schema(TIMING_SCHEMA, "jsonschema", &schema(tick_timing_schema()))
-            .map_err(&err)?;
-        let none = BTreeMap::new();
-        let channels = Channels {
-            robots: out
-                .add_channel(scene, ROBOTS_TOPIC, "json", &none)
-                .map_err(&err)?,
-            links: out
-                .add_channel(scene, LINKS_TOPIC, "json", &none)
-                .map_err(&err)?,
-            state: out
-                .add_channel(state, STATE_TOPIC, "json", &none)
-                .map_err(&err)?,
-            events: out
-                .add_channel(log, EVENTS_TOPIC, "json", &none)
-                .map_err(&err)?,
-            timing: out
-                .add_channel(timing, TIMING_TOPIC, "json", &none)
-                .map_err(&err)?,
-        };
+            .map_err(|e| write_err(path, e))?;
+        let channels = SceneChannels::new(&context, &info).map_err(|e| write_err(path, e))?;
         Ok(Self {
             path: path.to_path_buf(),
-            out,
             channels,
-            info,
-            sequence: 0,
-            events: 0,
-            last_tick: 0,
+            mcap,
+            scenario_json: info.scenario_json,
+            _context: context,
         })
     }
 
-    fn log_time(&self, tick: u64) -> u64 {
-        (tick as f64 * self.info.dt_s * 1e9).round() as u64
-    }
-
-    fn put(
-        &mut self,
-        channel_id: u16,
-        sequence: u32,
-        log_time: u64,
-        message: &impl Serialize,
-    ) -> Result<(), McapError> {
-        let data = serde_json::to_vec(message).expect("a message serialises");
-        let header = MessageHeader {
-            channel_id,
-            sequence,
-            log_time,
-            publish_time: log_time,
-        };
-        self.out.write_to_known_channel(&header, &data)
-    }
-
-    fn write_tick(&mut self, tick: &Tick) -> Result<(), McapError> {
-        let ns = self.log_time(tick.tick);
-        let stamp = time(ns);
-        let sequence = self.sequence;
-        let scene = robots_scene(tick.bodies, self.info.anchor, tick.missed, &stamp);
-        self.put(self.channels.robots, sequence, ns, &scene)?;
-        let links = links_scene(tick.bodies, tick.adjacency, &stamp);
-        self.put(self.channels.links, sequence, ns, &links)?;
-        let state = RecordedFrame {
-            tick: tick.tick,
-            robots: (1..)
-                .zip(tick.bodies)
-                .map(|(id, b)| RecordedRobot {
-                    id,
-                    position_km: b.position.to_array(),
-                    range_km: b.range_km,
-                    alive: b.is_alive(),
-                })
-                .collect(),
-        };
-        self.put(self.channels.state, sequence, ns, &state)?;
-        let t = tick.timing;
-        let timing = serde_json::json!({
-            "tick": t.tick, "due_ms": t.due_ms, "start_late_us": t.start_late_us,
-            "overrun": t.overrun, "missed": tick.missed, "late": t.late,
-            "latency_mean_us": t.latency_mean_us, "latency_max_us": t.latency_max_us,
-            "lost_wakeups": t.lost_wakeups,
-        });
-        self.put(self.channels.timing, sequence, ns, &timing)?;
-        for death in tick.deaths {
-            let text = format!(
-                "robot {} destroyed at tick {} ({}): {}",
-                death.robot, death.tick, death.cause, death.how
-            );
-            let events = self.events;
-            self.put(
-                self.channels.events,
-                events,
-                ns,
-                &log_entry(&stamp, 3, &text),
-            )?;
-            self.events += 1;
-        }
-        self.sequence += 1;
-        self.last_tick = tick.tick;
-        Ok(())
-    }
-
-    fn write_end(mut self, summary: &Summary) -> Result<AtomicFile, McapError> {
-        let ns = self.log_time(self.last_tick);
-        let events = self.events;
-        self.put(
-            self.channels.events,
-            events,
-            ns,
-            &log_entry(&time(ns), 2, &end_message(summary)),
-        )?;
-        let scenario_json = std::mem::take(&mut self.info.scenario_json);
-        self.out
-            .write_metadata(&json_metadata("scenario", scenario_json))?;
+    fn write_end(self, summary: &Summary) -> Result<AtomicFile, RecordingError> {
+        let path = self.path.clone();
+        let err = |e: foxglove::FoxgloveError| write_err(&path, e);
+        self.channels.log_end(summary);
+        self.mcap
+            .write_metadata("scenario", json_metadata(self.scenario_json))
+            .map_err(err)?;
         // The same text as summary.json, so a replay can write that file again.
-        self.out
-            .write_metadata(&json_metadata("summary", summary.to_json_pretty()))?;
-        self.out.finish()?;
-        Ok(self.out.into_inner())
+        self.mcap
+            .write_metadata("summary", json_metadata(summary.to_json_pretty()))
+            .map_err(err)?;
+        self.mcap.close().map_err(err)
     }
 }
 
 impl TickSink for Recorder {
     fn tick(&mut self, tick: &Tick) -> Result<(), ResultsError> {
-        self.write_tick(tick)
-            .map_err(|e| output_err(write_err(&self.path)(e)))
+        self.channels.log_tick(tick);
+        Ok(())
     }
 
     fn finish(self: Box<Self>, summary: &Summary) -> Result<(), ResultsError> {
-        let path = self.path.clone();
-        let file = self
-            .write_end(summary)
-            .map_err(|e| output_err(write_err(&path)(e)))?;
+        let file = self.write_end(summary).map_err(output_err)?;
         file.commit()?;
         Ok(())
     }
 }
 
-fn json_metadata(name: &str, json: String) -> Metadata {
-    Metadata {
-        name: name.into(),
-        metadata: BTreeMap::from([("json".to_string(), json)]),
-    }
+fn json_metadata(json: String) -> BTreeMap<String, String> {
+    BTreeMap::from([("json".to_string(), json)])
 }
 
 fn end_message(summary: &Summary) -> String {

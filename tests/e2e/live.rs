@@ -1,0 +1,303 @@
+//! `swarm run --live` and `swarm replay --live`: a real Foxglove WebSocket
+//! client (tungstenite, subprotocol foxglove.sdk.v1, the SDK 0.30 name of
+//! foxglove.websocket.v1: the same messages, inline schemas) against the
+//! real server, and the runs it watches unchanged.
+
+use std::io::{BufRead, BufReader};
+use std::net::TcpStream;
+use std::process::{Child, Stdio};
+use std::time::{Duration, Instant};
+
+use foxglove::messages::SceneUpdate;
+use prost::Message as _;
+use serde_json::Value;
+use tungstenite::client::IntoClientRequest;
+use tungstenite::stream::MaybeTlsStream;
+use tungstenite::{Message, WebSocket};
+
+use crate::harness::{
+    TempDir, assert_clean, deterministic_part, fresh_tag, json_of, run_swarm, send, stderr, swarm,
+};
+
+type Socket = WebSocket<MaybeTlsStream<TcpStream>>;
+
+/// Reads `child`'s stderr until the line naming its live address; the
+/// rest of its stderr is kept by a thread and returned at the end.
+fn live_addr(child: &mut Child) -> (String, std::thread::JoinHandle<String>) {
+    let mut lines = BufReader::new(child.stderr.take().unwrap()).lines();
+    let mut seen = String::new();
+    for line in lines.by_ref() {
+        let line = line.unwrap();
+        seen += &line;
+        seen.push('\n');
+        if let Some(at) = line.find("ws://") {
+            let addr = line[at + 5..]
+                .split_whitespace()
+                .next()
+                .unwrap()
+                .to_string();
+            let rest =
+                std::thread::spawn(move || lines.map(|l| l.unwrap() + "\n").collect::<String>());
+            return (addr, rest);
+        }
+    }
+    panic!("swarm never said where it serves:\n{seen}");
+}
+
+fn connect(addr: &str) -> Socket {
+    let mut request = format!("ws://{addr}").into_client_request().unwrap();
+    request
+        .headers_mut()
+        .insert("Sec-WebSocket-Protocol", "foxglove.sdk.v1".parse().unwrap());
+    let (mut socket, response) = tungstenite::connect(request).expect("the live server accepts");
+    assert_eq!(
+        response.headers()["sec-websocket-protocol"],
+        "foxglove.sdk.v1"
+    );
+    if let MaybeTlsStream::Plain(s) = socket.get_mut() {
+        s.set_read_timeout(Some(Duration::from_secs(20))).unwrap();
+    }
+    socket
+}
+
+fn next_text(socket: &mut Socket) -> Value {
+    loop {
+        match socket.read().expect("the server sends") {
+            Message::Text(t) => return serde_json::from_str(&t).unwrap(),
+            Message::Ping(_) | Message::Pong(_) => {}
+            other => panic!("expected a JSON message, got {other:?}"),
+        }
+    }
+}
+
+/// The server's info and every channel advertised (the server sends them
+/// in the order it likes).
+fn handshake(socket: &mut Socket, topics: usize) -> (Value, Vec<Value>) {
+    let mut info = None;
+    let mut channels = Vec::new();
+    while info.is_none() || channels.len() < topics {
+        let m = next_text(socket);
+        match m["op"].as_str() {
+            Some("serverInfo") => info = Some(m),
+            Some("advertise") => channels.extend(m["channels"].as_array().unwrap().iter().cloned()),
+            _ => {}
+        }
+    }
+    (info.unwrap(), channels)
+}
+
+fn channel<'a>(channels: &'a [Value], topic: &str) -> &'a Value {
+    channels
+        .iter()
+        .find(|c| c["topic"] == topic)
+        .unwrap_or_else(|| {
+            let topics: Vec<&Value> = channels.iter().map(|c| &c["topic"]).collect();
+            panic!("{topic} not advertised, only {topics:?}")
+        })
+}
+
+fn subscribe(socket: &mut Socket, subscription: u32, channel_id: &Value) {
+    let request = serde_json::json!({
+        "op": "subscribe",
+        "subscriptions": [{ "id": subscription, "channelId": channel_id }],
+    });
+    socket.send(Message::text(request.to_string())).unwrap();
+}
+
+/// The next message data of `subscription`: (log time ns, payload).
+fn next_data(socket: &mut Socket, subscription: u32) -> (u64, Vec<u8>) {
+    loop {
+        if let Message::Binary(b) = socket.read().expect("the server sends") {
+            // opcode 1: message data; subscription id, timestamp, payload.
+            if b[0] == 1 && u32::from_le_bytes(b[1..5].try_into().unwrap()) == subscription {
+                let time = u64::from_le_bytes(b[5..13].try_into().unwrap());
+                return (time, b[13..].to_vec());
+            }
+        }
+    }
+}
+
+#[test]
+fn a_viewer_sees_the_run_live_and_changes_nothing_whether_connected_stalled_or_gone() {
+    let tag = fresh_tag("live");
+    let args = [
+        "run",
+        "--set",
+        "robots=5",
+        "--seed",
+        "4",
+        "--json",
+        "--live",
+        "127.0.0.1:0",
+        "--live-wait",
+        "--live-rate",
+        "40",
+    ];
+    let mut command = swarm(&tag, &args);
+    command.stderr(Stdio::piped());
+    let mut child = command.spawn().unwrap();
+    let (addr, rest) = live_addr(&mut child);
+
+    // A viewer that subscribes to everything and then never reads: stalled.
+    let mut stalled = connect(&addr);
+    let (_, all) = handshake(&mut stalled, 5);
+    for (i, c) in all.iter().enumerate() {
+        subscribe(&mut stalled, 100 + i as u32, &c["id"]);
+    }
+
+    let mut viewer = connect(&addr);
+    let (info, channels) = handshake(&mut viewer, 5);
+    assert_eq!(info["name"], "swarm run");
+    let robots = channel(&channels, "/robots");
+    assert_eq!(robots["schemaName"], "foxglove.SceneUpdate");
+    assert_eq!(robots["encoding"], "protobuf");
+    assert_eq!(robots["schemaEncoding"], "protobuf");
+    let state = channel(&channels, "/state");
+    assert_eq!(
+        (&state["encoding"], &state["schemaEncoding"]),
+        (&"cdr".into(), &"omgidl".into())
+    );
+    assert!(
+        state["schema"]
+            .as_str()
+            .unwrap()
+            .contains("struct RobotStates")
+    );
+    channel(&channels, "/links");
+    channel(&channels, "/events");
+    subscribe(&mut viewer, 1, &robots["id"]);
+    let mut times = Vec::new();
+    for _ in 0..4 {
+        let (time, payload) = next_data(&mut viewer, 1);
+        let scene = SceneUpdate::decode(&payload[..]).expect("a SceneUpdate");
+        assert_eq!(scene.entities[0].id, "robots");
+        assert_eq!(scene.entities[0].spheres.len(), 5, "every robot alive");
+        times.push(time);
+    }
+    // The ticks advance (dt = 1 s of simulated time per message).
+    assert!(times.windows(2).all(|w| w[1] > w[0]), "{times:?}");
+    // Gone mid-run.
+    drop(viewer);
+
+    let deadline = Instant::now() + Duration::from_secs(60);
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        assert!(Instant::now() < deadline, "the live run did not end");
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    let mut stdout = String::new();
+    std::io::Read::read_to_string(child.stdout.as_mut().unwrap(), &mut stdout).unwrap();
+    let err = rest.join().unwrap();
+    assert!(status.success(), "{err}");
+    assert_clean(&tag);
+    drop(stalled);
+
+    let live: Value = serde_json::from_str(stdout.trim()).unwrap();
+    let plain = json_of(&run_swarm(
+        "liveref",
+        &["run", "--set", "robots=5", "--seed", "4", "--json"],
+    ));
+    assert_eq!(deterministic_part(&live), deterministic_part(&plain));
+}
+
+#[test]
+fn ctrl_c_while_waiting_for_a_viewer_ends_cleanly_with_130() {
+    let tag = fresh_tag("livewait");
+    let mut command = swarm(&tag, &["run", "--live", "127.0.0.1:0", "--live-wait"]);
+    command.stderr(Stdio::piped());
+    let mut child = command.spawn().unwrap();
+    let (_addr, rest) = live_addr(&mut child);
+    send("INT", child.id());
+    let status = child.wait().unwrap();
+    let _ = rest.join();
+    assert_eq!(status.code(), Some(130));
+    assert_clean(&tag);
+}
+
+#[test]
+fn a_bad_address_or_a_port_in_use_is_refused_before_anything_starts() {
+    for bad in ["nonsense", "127.0.0.1:99999", "localhost"] {
+        let tag = fresh_tag("livebad");
+        let out = swarm(&tag, &["run", "--live", bad]).output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "{bad}: {}", stderr(&out));
+        assert!(
+            stderr(&out).contains(&format!("{bad:?}")),
+            "{}",
+            stderr(&out)
+        );
+        assert_clean(&tag);
+    }
+    for (args, named) in [
+        (
+            &["run", "--live", "127.0.0.1:0", "--live-rate", "-1"][..],
+            "--live-rate -1",
+        ),
+        (
+            &["run", "--live", "127.0.0.1:0", "--live-rate", "NaN"][..],
+            "--live-rate NaN",
+        ),
+    ] {
+        let tag = fresh_tag("liverate");
+        let out = swarm(&tag, args).output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+        assert!(stderr(&out).contains(named), "{}", stderr(&out));
+        assert_clean(&tag);
+    }
+    let taken = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let addr = taken.local_addr().unwrap().to_string();
+    let tag = fresh_tag("livebusy");
+    let out = swarm(&tag, &["run", "--live", &addr]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains(&addr), "{}", stderr(&out));
+    assert!(
+        !stderr(&out).contains("swarm run: "),
+        "a run started: {}",
+        stderr(&out)
+    );
+    assert_clean(&tag);
+}
+
+#[test]
+fn a_recording_is_served_live_at_simulated_speed() {
+    let dir = TempDir::new("replaylive");
+    let file = dir.path().join("run.mcap");
+    let out = run_swarm(
+        "replaylive",
+        &[
+            "run",
+            "--set",
+            "robots=4",
+            "--set",
+            "max_time_s=20",
+            "--record",
+            file.to_str().unwrap(),
+        ],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let mut command = crate::harness::command(crate::harness::SWARM);
+    command
+        .args([
+            "replay",
+            file.to_str().unwrap(),
+            "--live",
+            "127.0.0.1:0",
+            "--live-wait",
+            "--speed",
+            "20",
+        ])
+        .stderr(Stdio::piped());
+    let mut child = command.spawn().unwrap();
+    let (addr, rest) = live_addr(&mut child);
+    let mut viewer = connect(&addr);
+    let (_, channels) = handshake(&mut viewer, 5);
+    let state = channel(&channels, "/state");
+    subscribe(&mut viewer, 7, &state["id"]);
+    let (first, _) = next_data(&mut viewer, 7);
+    let (second, _) = next_data(&mut viewer, 7);
+    assert_eq!(second - first, 1_000_000_000, "one tick of dt = 1 s apart");
+    let status = child.wait().unwrap();
+    let _ = rest.join();
+    assert!(status.success());
+}
