@@ -140,13 +140,13 @@ fn a_viewer_sees_the_run_live_and_changes_nothing_whether_connected_stalled_or_g
 
     // A viewer that subscribes to everything and then never reads: stalled.
     let mut stalled = connect(&addr);
-    let (_, all) = handshake(&mut stalled, 5);
+    let (_, all) = handshake(&mut stalled, 6);
     for (i, c) in all.iter().enumerate() {
         subscribe(&mut stalled, 100 + i as u32, &c["id"]);
     }
 
     let mut viewer = connect(&addr);
-    let (info, channels) = handshake(&mut viewer, 5);
+    let (info, channels) = handshake(&mut viewer, 6);
     assert_eq!(info["name"], "swarm run");
     let robots = channel(&channels, "/robots");
     assert_eq!(robots["schemaName"], "foxglove.SceneUpdate");
@@ -291,7 +291,7 @@ fn a_recording_is_served_live_at_simulated_speed() {
     let mut child = command.spawn().unwrap();
     let (addr, rest) = live_addr(&mut child);
     let mut viewer = connect(&addr);
-    let (_, channels) = handshake(&mut viewer, 5);
+    let (_, channels) = handshake(&mut viewer, 6);
     let state = channel(&channels, "/state");
     subscribe(&mut viewer, 7, &state["id"]);
     let (first, _) = next_data(&mut viewer, 7);

@@ -226,3 +226,48 @@ fn a_recording_is_decoded_from_its_own_protobuf_schema_by_an_independent_reader(
     };
     assert_eq!(spheres.len(), 6, "one sphere per live robot at tick 0");
 }
+
+/// The Foxglove layout in docs/ (README tells a newcomer to import it)
+/// names only topics and fields a recording has.
+#[test]
+fn the_foxglove_layout_names_what_a_recording_has() {
+    let layout_path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/foxglove/swarm-layout.json");
+    let layout: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&layout_path).unwrap()).unwrap();
+    let dir = TempDir::new("reclayout");
+    let file = dir.path().join("run.mcap");
+    let out = run_swarm("reclayout", &["run", "--record", file.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let bytes = std::fs::read(&file).unwrap();
+    let index = mcap::Summary::read(&bytes).unwrap().unwrap();
+    let topics: Vec<&str> = index.channels.values().map(|c| c.topic.as_str()).collect();
+    let panels = layout["configById"].as_object().unwrap();
+    let three_d = &panels["3D!swarm"];
+    assert_eq!(three_d["followTf"], "world");
+    for topic in three_d["topics"].as_object().unwrap().keys() {
+        assert!(
+            topics.contains(&topic.as_str()),
+            "{topic} not in {topics:?}"
+        );
+    }
+    let log_topic = panels["RosOut!swarm"]["topicToRender"].as_str().unwrap();
+    assert!(topics.contains(&log_topic));
+    // A plotted path's field is in the messages of its topic.
+    let connectivity = mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(Result::unwrap)
+        .find(|m| m.channel.topic == "/connectivity")
+        .unwrap();
+    let message: serde_json::Value = serde_json::from_slice(&connectivity.data).unwrap();
+    for path in panels["Plot!swarm"]["paths"].as_array().unwrap() {
+        let (topic, field) = path["value"].as_str().unwrap().split_once('.').unwrap();
+        assert_eq!(topic, "/connectivity");
+        assert!(message.get(field).is_some(), "{field} not in {message}");
+    }
+    // Every panel in the arrangement is configured.
+    let text = layout["layout"].to_string();
+    for id in panels.keys() {
+        assert!(text.contains(id.as_str()), "{id} not placed");
+    }
+}

@@ -105,7 +105,7 @@ fn one_run(
         let view = server.view(&info, None).map_err(CliError::Live)?;
         let addr = view_addr(&view);
         let (tx, rx) = mpsc::channel();
-        viewer_thread = Some(std::thread::spawn(move || viewer(addr, 5, tx)));
+        viewer_thread = Some(std::thread::spawn(move || viewer(addr, 6, tx)));
         // The run starts once the viewer listens to every topic.
         let _ = rx.recv_timeout(Duration::from_secs(10));
         sinks.push(Box::new(Timed {

@@ -31,10 +31,13 @@ pub const LINKS_TOPIC: &str = "/links";
 pub const STATE_TOPIC: &str = "/state";
 pub const EVENTS_TOPIC: &str = "/events";
 pub const TIMING_TOPIC: &str = "/timing";
+/// The true graph's component counts per tick (as `connectivity.csv`).
+pub const CONNECTIVITY_TOPIC: &str = "/connectivity";
 
 pub const SCENE_SCHEMA: &str = "foxglove.SceneUpdate";
 pub const LOG_SCHEMA: &str = "foxglove.Log";
 const TIMING_SCHEMA: &str = "swarm.TickTiming";
+const CONNECTIVITY_SCHEMA: &str = "swarm.Connectivity";
 
 #[derive(Debug, thiserror::Error)]
 pub enum RecordingError {

@@ -1,11 +1,11 @@
-//! The JSON Schema of `/timing` (the scenes and logs use the Foxglove
+//! The JSON Schemas of `/timing` and `/connectivity` (the scenes and logs use the Foxglove
 //! SDK's protobuf schemas, `/state` its IDL). Foxglove derives its
 //! message-path datatypes from it, so every field has a `type` and every
 //! array its `items`.
 
 use serde_json::{Value, json};
 
-use super::TIMING_SCHEMA;
+use super::{CONNECTIVITY_SCHEMA, TIMING_SCHEMA};
 
 fn typed(name: &str) -> Value {
     json!({ "type": name })
@@ -40,6 +40,19 @@ pub(super) fn tick_timing_schema() -> Value {
             ("latency_mean_us", n()),
             ("latency_max_us", i()),
             ("lost_wakeups", i()),
+        ],
+    )
+}
+
+pub(super) fn connectivity_schema() -> Value {
+    let i = || typed("integer");
+    object(
+        CONNECTIVITY_SCHEMA,
+        vec![
+            ("tick", i()),
+            ("alive", i()),
+            ("weak_components", i()),
+            ("strong_components", i()),
         ],
     )
 }

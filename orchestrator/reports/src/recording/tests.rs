@@ -163,6 +163,7 @@ fn channels_schemas_and_counts_as_documented() {
     assert_eq!(
         channels,
         [
+            ("/connectivity", "swarm.Connectivity", "json", "jsonschema"),
             ("/events", "foxglove.Log", "protobuf", "protobuf"),
             ("/links", "foxglove.SceneUpdate", "protobuf", "protobuf"),
             ("/robots", "foxglove.SceneUpdate", "protobuf", "protobuf"),
@@ -170,7 +171,13 @@ fn channels_schemas_and_counts_as_documented() {
             ("/timing", "swarm.TickTiming", "json", "jsonschema"),
         ]
     );
-    for topic in [ROBOTS_TOPIC, LINKS_TOPIC, STATE_TOPIC, TIMING_TOPIC] {
+    for topic in [
+        ROBOTS_TOPIC,
+        LINKS_TOPIC,
+        STATE_TOPIC,
+        TIMING_TOPIC,
+        CONNECTIVITY_TOPIC,
+    ] {
         let on_topic = messages(&bytes, topic);
         assert_eq!(on_topic.len(), 4, "{topic}");
         // Times are tick·dt, dt = 0.5 s.
@@ -229,6 +236,7 @@ fn state_and_metadata_round_trip_exactly() {
             ("/links", "foxglove.SceneUpdate", 4),
             ("/state", "swarm::RobotStates", 4),
             ("/timing", "swarm.TickTiming", 4),
+            ("/connectivity", "swarm.Connectivity", 4),
             ("/events", "foxglove.Log", 2),
         ]
     );

@@ -15,10 +15,10 @@ use foxglove::{
 use swarm_results::{AtomicFile, ResultsError, Summary, Tick, TickSink};
 
 use super::scene::{links_scene, log_entry, robots_scene};
-use super::schemas::tick_timing_schema;
+use super::schemas::{connectivity_schema, tick_timing_schema};
 use super::{
-    EVENTS_TOPIC, LINKS_TOPIC, ROBOTS_TOPIC, RecordedFrame, RecordedRobot, RecordingError,
-    STATE_TOPIC, TIMING_SCHEMA, TIMING_TOPIC, state,
+    CONNECTIVITY_SCHEMA, CONNECTIVITY_TOPIC, EVENTS_TOPIC, LINKS_TOPIC, ROBOTS_TOPIC,
+    RecordedFrame, RecordedRobot, RecordingError, STATE_TOPIC, TIMING_SCHEMA, TIMING_TOPIC, state,
 };
 
 /// What a recording needs to know of its run besides the ticks.
@@ -40,6 +40,7 @@ pub struct SceneChannels {
     events: Channel<Log>,
     state: Arc<RawChannel>,
     timing: Arc<RawChannel>,
+    connectivity: Arc<RawChannel>,
     dt_s: f64,
     anchor: u32,
     last_ns: u64,
@@ -69,7 +70,20 @@ impl SceneChannels {
             .schema(Schema::new(TIMING_SCHEMA, "jsonschema", timing_schema))
             .build_raw()
             .map_err(sdk_err)?;
+        let connectivity_schema =
+            serde_json::to_vec_pretty(&connectivity_schema()).expect("JSON serialises");
+        let connectivity = ctx
+            .channel_builder(CONNECTIVITY_TOPIC)
+            .message_encoding("json")
+            .schema(Schema::new(
+                CONNECTIVITY_SCHEMA,
+                "jsonschema",
+                connectivity_schema,
+            ))
+            .build_raw()
+            .map_err(sdk_err)?;
         Ok(Self {
+            connectivity,
             robots: ctx.channel_builder(ROBOTS_TOPIC).build(),
             links: ctx.channel_builder(LINKS_TOPIC).build(),
             state,
@@ -116,6 +130,15 @@ impl SceneChannels {
         });
         self.timing.log_with_meta(
             &serde_json::to_vec(&timing).expect("JSON serialises"),
+            PartialMetadata::with_log_time(ns),
+        );
+        let c = tick.connectivity;
+        let connectivity = serde_json::json!({
+            "tick": c.tick, "alive": c.alive,
+            "weak_components": c.weak_components, "strong_components": c.strong_components,
+        });
+        self.connectivity.log_with_meta(
+            &serde_json::to_vec(&connectivity).expect("JSON serialises"),
             PartialMetadata::with_log_time(ns),
         );
         for death in tick.deaths {
