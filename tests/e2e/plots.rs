@@ -47,6 +47,7 @@ fn a_run_and_a_campaign_are_drawn_as_svg_and_png() {
         "figure2-trajectories",
         "figure3-final-positions",
         "figure4-final-ranges",
+        "scene",
         "connectivity",
     ] {
         for ext in ["svg", "png"] {

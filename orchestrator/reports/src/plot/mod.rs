@@ -25,7 +25,9 @@ mod run;
 
 use campaign::{Campaign, Metric, draw_campaign_panel};
 use files::render;
-use run::{Run, draw_connectivity, draw_final_positions, draw_final_ranges, draw_trajectories};
+use run::{
+    Run, draw_connectivity, draw_final_positions, draw_final_ranges, draw_scene, draw_trajectories,
+};
 
 /// Debian's fonts-dejavu-core: the font PNG text is drawn with.
 pub const FONT_PATH: &str = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
@@ -69,6 +71,7 @@ pub fn plot_run(dir: &Path, out: Option<&Path>) -> Result<Vec<PathBuf>, PlotErro
         Figure::Trajectories(&run),
         Figure::FinalPositions(&run),
         Figure::FinalRanges(&run),
+        Figure::Scene(&run),
     ];
     if let Some(timeline) = &run.connectivity {
         figures.push(Figure::Connectivity(&run, timeline));
@@ -100,6 +103,7 @@ enum Figure<'a> {
     FinalPositions(&'a Run),
     FinalRanges(&'a Run),
     Connectivity(&'a Run, &'a [swarm_results::ConnectivityRow]),
+    Scene(&'a Run),
     Campaign(&'a Campaign, Metric),
 }
 
@@ -110,13 +114,14 @@ impl Figure<'_> {
             Figure::FinalPositions(_) => "figure3-final-positions",
             Figure::FinalRanges(_) => "figure4-final-ranges",
             Figure::Connectivity(..) => "connectivity",
+            Figure::Scene(_) => "scene",
             Figure::Campaign(_, metric) => metric.stem(),
         }
     }
 
     fn size(&self) -> (u32, u32) {
         match self {
-            Figure::Trajectories(_) | Figure::FinalPositions(_) => SIZE_3D,
+            Figure::Trajectories(_) | Figure::FinalPositions(_) | Figure::Scene(_) => SIZE_3D,
             Figure::FinalRanges(_) | Figure::Connectivity(..) => SIZE_2D,
             Figure::Campaign(campaign, _) => {
                 let panels = campaign.panels().len() as u32;
@@ -135,6 +140,7 @@ impl Figure<'_> {
             Figure::FinalPositions(run) => draw_final_positions(area, run),
             Figure::FinalRanges(run) => draw_final_ranges(area, run),
             Figure::Connectivity(run, timeline) => draw_connectivity(area, run, timeline),
+            Figure::Scene(run) => draw_scene(area, run),
             Figure::Campaign(campaign, metric) => {
                 let panels = campaign.panels();
                 let areas = area.split_evenly((panels.len(), 1));

@@ -22,11 +22,13 @@ mod connectivity;
 mod figure2;
 mod figure3;
 mod figure4;
+mod scene;
 
 pub(super) use connectivity::draw_connectivity;
 pub(super) use figure2::draw_trajectories;
 pub(super) use figure3::draw_final_positions;
 pub(super) use figure4::draw_final_ranges;
+pub(super) use scene::draw_scene;
 
 pub(super) struct Run {
     summary: Summary,
@@ -332,9 +334,13 @@ mod tests {
                 ("figure2-trajectories", SIZE_3D),
                 ("figure3-final-positions", SIZE_3D),
                 ("figure4-final-ranges", SIZE_2D),
+                ("scene", SIZE_3D),
                 ("connectivity", SIZE_2D),
             ],
         );
+        // The scene counts the links it draws.
+        let scene = std::fs::read_to_string(dir.0.join("scene.svg")).unwrap();
+        assert!(scene.contains("at this tick"), "no link count");
         // The connectivity figure marks the death with the robot's id.
         let svg = std::fs::read_to_string(dir.0.join("connectivity.svg")).unwrap();
         assert!(svg.contains("robot 3"), "no death label");
@@ -354,6 +360,7 @@ mod tests {
                 ("figure2-trajectories", SIZE_3D),
                 ("figure3-final-positions", SIZE_3D),
                 ("figure4-final-ranges", SIZE_2D),
+                ("scene", SIZE_3D),
             ],
         );
         for (x, y) in first.iter().zip(&second) {
