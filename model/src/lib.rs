@@ -17,6 +17,7 @@
 //! written once.
 
 pub mod delay;
+pub mod deployment;
 pub mod graph;
 pub mod sensing;
 pub mod streams;

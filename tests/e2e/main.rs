@@ -5,6 +5,7 @@
 mod agents;
 mod bench;
 mod campaigns;
+mod deployments;
 mod failures;
 mod golden;
 mod harness;

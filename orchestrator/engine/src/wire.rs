@@ -40,11 +40,19 @@ pub fn run_config(s: &Scenario, run: u64) -> RunConfig {
 /// Every robot's setup (its `[[robot]]` placement, its delay), the
 /// payload of the run-config sample.
 pub fn robot_setups(s: &Scenario) -> Vec<RobotSetup> {
+    // Validated with the scenario: a deployment that cannot be built never
+    // gets here.
+    let deployed = s.deployed_positions().unwrap_or_default();
     (1..=s.robots)
         .map(|id| {
-            let placed = s.robot.iter().find(|p| p.id == id);
+            let placed = s
+                .robot
+                .iter()
+                .find(|p| p.id == id)
+                .map(|p| p.position_km)
+                .or_else(|| deployed.as_ref().map(|d| d[id as usize - 1]));
             RobotSetup {
-                position_km: placed.map_or([0.0; 3], |p| p.position_km),
+                position_km: placed.unwrap_or([0.0; 3]),
                 id,
                 placed: u32::from(placed.is_some()),
                 delay: DelaySpec::from_delay(&s.delay_of(id)),

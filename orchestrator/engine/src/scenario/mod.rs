@@ -8,11 +8,13 @@
 
 use serde::{Deserialize, Serialize};
 
+mod deployment;
 mod error;
 mod failures;
 mod load;
 mod validate;
 
+pub use deployment::DeploymentConfig;
 pub use error::ScenarioError;
 pub use failures::{Agent, Failure, Kill};
 pub use load::{folder_of, from_table, from_toml_str, load, read_table, set_key, working_dir};
@@ -50,7 +52,10 @@ pub struct Scenario {
     pub radar: Radar,
     pub controller: Controller,
     pub clock: Clock,
-    /// Robots placed by hand (`[[robot]]`); the others start uniformly at random.
+    /// Where the robots start (`[deployment]`, default the uniform cube).
+    #[serde(skip_serializing_if = "DeploymentConfig::is_uniform")]
+    pub deployment: DeploymentConfig,
+    /// Robots placed by hand (`[[robot]]`), over the deployment's places.
     pub robot: Vec<Placement>,
     /// Scheduled kills (`[[failure]]`).
     pub failure: Vec<Failure>,
@@ -243,6 +248,12 @@ pub struct Placement {
 }
 
 impl Scenario {
+    /// Every robot's start as `[deployment]` puts it (before `[[robot]]`
+    /// placements), or None for the uniform cube the world draws.
+    pub fn deployed_positions(&self) -> Result<Option<Vec<[f64; 3]>>, ScenarioError> {
+        deployment::positions(self)
+    }
+
     /// Sets the folder every `[[agent]]` runs in and takes a relative
     /// program path from ([`Agent::dir`]): the folder of the file that
     /// named the agents.
@@ -276,6 +287,7 @@ impl Default for Scenario {
             max_time_s: 300.0,
             rendezvous_km: 3.0,
             workspace: Workspace::default(),
+            deployment: DeploymentConfig::default(),
             dynamics: Dynamics::default(),
             radar: Radar::default(),
             controller: Controller::default(),

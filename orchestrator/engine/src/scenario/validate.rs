@@ -108,7 +108,8 @@ impl Scenario {
         )?;
         self.validate_delays()?;
         super::failures::validate_failures(&self.failure, self.robots, self.max_time_s)?;
-        super::failures::validate_agents(&self.agent, self.robots)
+        super::failures::validate_agents(&self.agent, self.robots)?;
+        super::deployment::positions(self).map(|_| ())
     }
 
     fn validate_delays(&self) -> Result<(), ScenarioError> {
