@@ -104,6 +104,52 @@ pub fn weak_components(adj: &[Vec<usize>], alive: &[bool]) -> usize {
     count
 }
 
+/// Each live robot's weak component, as the smallest index in it (None
+/// for a dead robot): union-find over the directed edges, as
+/// [`weak_components`].
+pub fn weak_labels(adj: &[Vec<usize>], alive: &[bool]) -> Vec<Option<usize>> {
+    let n = adj.len();
+    let mut parent: Vec<usize> = (0..n).collect();
+    fn root(parent: &mut [usize], mut v: usize) -> usize {
+        while parent[v] != v {
+            parent[v] = parent[parent[v]];
+            v = parent[v];
+        }
+        v
+    }
+    for (i, out) in adj.iter().enumerate() {
+        if !live(alive, i) {
+            continue;
+        }
+        for &j in out {
+            if j < n && live(alive, j) {
+                let (a, b) = (root(&mut parent, i), root(&mut parent, j));
+                if a != b {
+                    parent[a.max(b)] = a.min(b);
+                }
+            }
+        }
+    }
+    (0..n)
+        .map(|v| live(alive, v).then(|| root(&mut parent, v)))
+        .collect()
+}
+
+/// The largest weak component's share of the live robots (0 when none is
+/// alive).
+pub fn largest_component_share(labels: &[Option<usize>]) -> f64 {
+    let mut sizes = vec![0usize; labels.len()];
+    let mut alive = 0;
+    for label in labels.iter().flatten() {
+        sizes[*label] += 1;
+        alive += 1;
+    }
+    match sizes.iter().max() {
+        Some(&largest) if alive > 0 => largest as f64 / alive as f64,
+        _ => 0.0,
+    }
+}
+
 /// Number of strongly connected components among live robots: Tarjan's
 /// algorithm with an explicit call stack.
 pub fn strong_components(adj: &[Vec<usize>], alive: &[bool]) -> usize {
@@ -292,6 +338,20 @@ mod tests {
             adj[b].push(a);
         }
         adj
+    }
+
+    #[test]
+    fn labels_name_each_live_robots_component_and_the_largest_share() {
+        // 0-1-2 and 3-4, robot 5 alone, robot 6 dead.
+        let adj = both_ways(7, &[(0, 1), (1, 2), (3, 4), (5, 6)]);
+        let alive = [true, true, true, true, true, true, false];
+        let labels = weak_labels(&adj, &alive);
+        assert_eq!(
+            labels,
+            [Some(0), Some(0), Some(0), Some(3), Some(3), Some(5), None]
+        );
+        assert_eq!(largest_component_share(&labels), 0.5);
+        assert_eq!(largest_component_share(&[None, None]), 0.0);
     }
 
     fn on_x(xs: &[f64], range_km: f64) -> Vec<Body> {

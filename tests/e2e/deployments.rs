@@ -2,7 +2,7 @@
 
 use crate::harness::*;
 
-fn connectivity(dir: &std::path::Path) -> Vec<Vec<u64>> {
+fn connectivity(dir: &std::path::Path) -> Vec<Vec<f64>> {
     std::fs::read_to_string(dir.join("connectivity.csv"))
         .unwrap()
         .lines()
@@ -39,9 +39,19 @@ fn killing_an_inner_robot_of_a_chain_splits_an_r_swarm_in_two() {
     assert!(r.status.success(), "{}", stderr(&r));
     let rows = connectivity(&out);
     // tick, alive, weak, strong: one path at S(0), two pieces once robot 5 is gone.
-    assert_eq!(rows[0][..3], [0, 10, 1]);
-    assert_eq!(rows[1][..3], [1, 9, 2]);
-    assert!(json_of(&r)["split"].as_bool().unwrap());
+    assert_eq!(rows[0], [0.0, 10.0, 1.0, 1.0, 1.0]);
+    assert_eq!(rows[1][..3], [1.0, 9.0, 2.0]);
+    // The larger piece, robots 6 to 10: 5 of the 9 alive.
+    assert_eq!(rows[1][4], 5.0 / 9.0);
+    let summary = json_of(&r);
+    assert!(summary["split"].as_bool().unwrap());
+    // [R] never joins again: split from tick 1 to the end (tick 5, dt 1 s),
+    // and the five beyond the gap are stranded away from the anchor.
+    let resilience = &summary["resilience"];
+    assert_eq!(resilience["largest_share_min"], 5.0 / 9.0);
+    assert_eq!(resilience["time_split_s"], 5.0);
+    assert_eq!(resilience["stranded"], 5);
+    assert!(resilience["energy_after_failure"].as_f64().unwrap() > 0.0);
     // The anchor starts at the chain's end: its only neighbour is robot 2.
     let trajectory = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
     let at0: Vec<[f64; 3]> = trajectory

@@ -100,6 +100,30 @@ pub fn cell_rows(campaign: &Campaign, records: &[RunRecord]) -> Vec<CellRow> {
                         .map(|t| t.missed as f64)
                         .collect(),
                 ),
+                share_min_mean: mean(
+                    completed
+                        .iter()
+                        .map(|s| s.resilience.largest_share_min)
+                        .collect(),
+                ),
+                time_split_mean: mean(
+                    completed
+                        .iter()
+                        .map(|s| s.resilience.time_split_s)
+                        .collect(),
+                ),
+                stranded_mean: mean(
+                    completed
+                        .iter()
+                        .map(|s| f64::from(s.resilience.stranded))
+                        .collect(),
+                ),
+                energy_after_mean: mean(
+                    completed
+                        .iter()
+                        .filter_map(|s| s.resilience.energy_after_failure)
+                        .collect(),
+                ),
                 paper_success: paper.success,
                 paper_tr: paper.rendezvous_time_s,
                 paper_tc: paper.wall_s,
@@ -144,8 +168,19 @@ pub fn table_markdown(campaign: &Campaign, rows: &[CellRow]) -> String {
         .map(String::from),
     );
     if with_failures {
-        header
-            .extend(["deaths", "m(split)", "m(recovered)", "time to recover s"].map(String::from));
+        header.extend(
+            [
+                "deaths",
+                "m(split)",
+                "m(recovered)",
+                "time to recover s",
+                "min largest share",
+                "time split s",
+                "stranded",
+                "energy after failure",
+            ]
+            .map(String::from),
+        );
     }
     if with_lateness {
         header.extend(["late", "missed"].map(String::from));
@@ -182,6 +217,10 @@ pub fn table_markdown(campaign: &Campaign, rows: &[CellRow]) -> String {
             cells.push(fixed(row.split, 3));
             cells.push(fixed(row.recovered, 3));
             cells.push(fixed(row.ttr_mean, 1));
+            cells.push(fixed(row.share_min_mean, 3));
+            cells.push(fixed(row.time_split_mean, 1));
+            cells.push(fixed(row.stranded_mean, 2));
+            cells.push(fixed(row.energy_after_mean, 2));
         }
         if with_lateness {
             cells.push(fixed(row.late_mean, 1));
@@ -202,7 +241,11 @@ pub fn table_markdown(campaign: &Campaign, rows: &[CellRow]) -> String {
         text += "deaths: mean robots destroyed per run. m(split): share of runs whose true graph's \
                  weak components grew at some tick. m(recovered): share of the runs that split \
                  in which every split was followed by one component again. Time to recover: the \
-                 last split's, mean over the runs that recovered.\n";
+                 last split's, mean over the runs that recovered. Min largest share: the largest \
+                 weak component's smallest share of the live robots over a run, mean over the runs. \
+                 Time split: the ticks with more than one component × dt, mean. Stranded: robots \
+                 alive at the end outside the anchor's component, mean. Energy after failure: the \
+                 radar energy spent from the first death on, mean over the runs that lost a robot.\n";
     }
     if with_lateness {
         text += "late: mean commands per run that arrived after their tick had been applied \
@@ -244,6 +287,7 @@ pub(crate) mod tests {
             recovered: false,
             time_to_recover_s: None,
             splits: Vec::new(),
+            resilience: Default::default(),
             timing: None,
         }
     }
@@ -370,7 +414,7 @@ pub(crate) mod tests {
         assert_eq!(
             lines[1],
             format!(
-                "controller.kind=P robots=5,P,5,4,1,0.75,{},{},135,{},0.25,0,0,,,,,1,70,0.1",
+                "controller.kind=P robots=5,P,5,4,1,0.75,{},{},135,{},0.25,0,0,,,,,1,0,0,,1,70,0.1",
                 p.success_lo.unwrap(),
                 p.success_hi.unwrap(),
                 p.tr_half_width.unwrap()
@@ -378,7 +422,7 @@ pub(crate) mod tests {
         );
         assert_eq!(
             lines[2],
-            "controller.kind=R robots=5,R,5,0,0,,0,1,,,,,,,,,,,,"
+            "controller.kind=R robots=5,R,5,0,0,,0,1,,,,,,,,,,,,,,,,"
         );
     }
 }

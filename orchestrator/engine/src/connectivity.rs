@@ -10,11 +10,13 @@ use swarm_results::{ConnectivityRow, Split};
 pub fn of_tick(tick: u64, bodies: &[Body]) -> (ConnectivityRow, Vec<Vec<usize>>) {
     let alive: Vec<bool> = bodies.iter().map(Body::is_alive).collect();
     let adjacency = graph::adjacency(bodies);
+    let labels = graph::weak_labels(&adjacency, &alive);
     let row = ConnectivityRow {
         tick,
         alive: alive.iter().filter(|&&a| a).count() as u32,
         weak_components: graph::weak_components(&adjacency, &alive) as u32,
         strong_components: graph::strong_components(&adjacency, &alive) as u32,
+        largest_share: graph::largest_component_share(&labels),
     };
     (row, adjacency)
 }
@@ -126,6 +128,7 @@ mod tests {
                 alive: 5,
                 weak_components: weak,
                 strong_components: weak,
+                largest_share: 1.0 / f64::from(weak.max(1)),
             })
             .collect()
     }
@@ -139,13 +142,22 @@ mod tests {
         let mut one_way = cut;
         one_way[0].range_km = 9.0;
         let t = timeline(&[&path, &cut, &one_way]);
-        let row = |tick, alive, weak_components, strong_components| ConnectivityRow {
-            tick,
-            alive,
-            weak_components,
-            strong_components,
-        };
-        assert_eq!(t, vec![row(0, 3, 1, 1), row(1, 2, 2, 2), row(2, 2, 1, 2)]);
+        let row =
+            |tick, alive, weak_components, strong_components, largest_share| ConnectivityRow {
+                tick,
+                alive,
+                weak_components,
+                strong_components,
+                largest_share,
+            };
+        assert_eq!(
+            t,
+            vec![
+                row(0, 3, 1, 1, 1.0),
+                row(1, 2, 2, 2, 0.5),
+                row(2, 2, 1, 2, 1.0)
+            ]
+        );
         let (_, adjacency) = of_tick(2, &one_way);
         assert_eq!(adjacency, vec![vec![2], vec![], vec![]]);
     }

@@ -5,9 +5,9 @@
 
 use std::collections::BTreeMap;
 
-use swarm_model::{Corrections, DeathCause, radar_energy};
+use swarm_model::{Body, Corrections, DeathCause, graph, radar_energy};
 use swarm_protocol::RunStatus;
-use swarm_results::{DeathEvent, Summary, Tick};
+use swarm_results::{DeathEvent, Resilience, Summary, Tick};
 
 use crate::Frame;
 use crate::connectivity::{SplitTracker, of_tick};
@@ -26,6 +26,32 @@ fn how(cause: DeathCause, died: Option<&String>, robot_timeout_ms: u32) -> Strin
     }
 }
 
+/// Robots alive at the end outside the anchor's weak component (the
+/// largest one's, smallest label first, without a live anchor).
+fn stranded(adjacency: &[Vec<usize>], bodies: &[Body], anchor: u32) -> u32 {
+    let alive: Vec<bool> = bodies.iter().map(Body::is_alive).collect();
+    let labels = graph::weak_labels(adjacency, &alive);
+    let anchor_label = (anchor as usize)
+        .checked_sub(1)
+        .and_then(|i| labels.get(i).copied().flatten());
+    let home = anchor_label.or_else(|| {
+        let mut sizes = BTreeMap::new();
+        for label in labels.iter().flatten() {
+            *sizes.entry(*label).or_insert(0usize) += 1;
+        }
+        // The largest; ties to the smallest label.
+        sizes
+            .into_iter()
+            .max_by(|a, b| a.1.cmp(&b.1).then(b.0.cmp(&a.0)))
+            .map(|(label, _)| label)
+    });
+    labels
+        .iter()
+        .flatten()
+        .filter(|&&l| Some(l) != home)
+        .count() as u32
+}
+
 /// Scores a run frame by frame (ticks 0..=final, in order).
 #[derive(Debug, Clone)]
 pub struct Scorer {
@@ -39,6 +65,16 @@ pub struct Scorer {
     /// The last frame's true graph.
     adjacency: Vec<Vec<usize>>,
     timing: TimingScorer,
+    dt_s: f64,
+    anchor: u32,
+    /// Over the ticks: the smallest largest-component share, their sum,
+    /// the ticks observed and those split.
+    share_min: f64,
+    share_sum: f64,
+    observed: u64,
+    split_ticks: u64,
+    /// Radar energy from the first death on, once there is one.
+    energy_after_failure: Option<f64>,
 }
 
 impl Scorer {
@@ -54,6 +90,13 @@ impl Scorer {
             splits: SplitTracker::new(scenario.dt_s),
             adjacency: Vec::new(),
             timing: TimingScorer::new(scenario),
+            dt_s: scenario.dt_s,
+            anchor: scenario.dynamics.anchor,
+            share_min: 1.0,
+            share_sum: 0.0,
+            observed: 0,
+            split_ticks: 0,
+            energy_after_failure: None,
         }
     }
 
@@ -67,13 +110,6 @@ impl Scorer {
     ) -> Tick<'a> {
         // Sensing happens at every tick but the final one (step 0 stops
         // first), and only the final frame is not Running.
-        if frame.status == RunStatus::Running {
-            for (energy, body) in self.energy.iter_mut().zip(&frame.bodies) {
-                if body.is_alive() {
-                    *energy += radar_energy(body.range_km, self.max_range_km);
-                }
-            }
-        }
         let first_new = self.deaths.len();
         for (index, body) in frame.bodies.iter().enumerate() {
             let Some(cause) = body.death else { continue };
@@ -88,11 +124,29 @@ impl Scorer {
                 how: how(cause, how_died.get(&robot), self.robot_timeout_ms),
             });
         }
+        if !self.deaths.is_empty() {
+            self.energy_after_failure.get_or_insert(0.0);
+        }
+        if frame.status == RunStatus::Running {
+            for (energy, body) in self.energy.iter_mut().zip(&frame.bodies) {
+                if body.is_alive() {
+                    let e = radar_energy(body.range_km, self.max_range_km);
+                    *energy += e;
+                    if let Some(after) = &mut self.energy_after_failure {
+                        *after += e;
+                    }
+                }
+            }
+        }
         if frame.no_cut_vertex > 0 {
             self.no_cut_vertex_ticks.push(frame.tick);
         }
         let (connectivity, adjacency) = of_tick(frame.tick, &frame.bodies);
         self.splits.observe(&connectivity);
+        self.share_min = self.share_min.min(connectivity.largest_share);
+        self.share_sum += connectivity.largest_share;
+        self.observed += 1;
+        self.split_ticks += u64::from(connectivity.weak_components > 1);
         self.adjacency = adjacency;
         let (timing, missed) = self.timing.observe(frame);
         Tick {
@@ -148,6 +202,17 @@ impl Scorer {
             recovered: scores.recovered,
             time_to_recover_s: scores.time_to_recover_s,
             splits: scores.splits,
+            resilience: Resilience {
+                largest_share_min: self.share_min,
+                largest_share_mean: if self.observed == 0 {
+                    1.0
+                } else {
+                    self.share_sum / self.observed as f64
+                },
+                time_split_s: self.split_ticks as f64 * self.dt_s,
+                stranded: stranded(&self.adjacency, &last.bodies, self.anchor),
+                energy_after_failure: self.energy_after_failure,
+            },
             timing: Some(timing),
         }
     }
@@ -196,6 +261,70 @@ mod tests {
             robots,
             ..Scenario::default()
         }
+    }
+
+    /// Robots on the x axis at these km, range 5 km, alive or not.
+    fn line(robots: &[(f64, bool)]) -> Vec<Body> {
+        robots
+            .iter()
+            .map(|&(x, alive)| {
+                let mut b = Body::new(DVec3::new(x, 0.0, 0.0), 5.0);
+                if !alive {
+                    b.destroy(DeathCause::Scheduled);
+                }
+                b
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_split_is_scored_by_its_share_its_time_the_stranded_and_the_energy_after() {
+        // A path 0-4-8-12 km (anchor robot 1); robot 2 dies at tick 1:
+        // {1} and {3, 4}, for ticks 1 and 2 of dt = 2 s.
+        let s = Scenario {
+            dt_s: 2.0,
+            ..scenario(4)
+        };
+        let path = [(0.0, true), (4.0, true), (8.0, true), (12.0, true)];
+        let cut = [(0.0, true), (4.0, false), (8.0, true), (12.0, true)];
+        let frames = vec![
+            frame(0, RunStatus::Running, line(&path)),
+            frame(1, RunStatus::Running, line(&cut)),
+            frame(2, RunStatus::Horizon, line(&cut)),
+        ];
+        let sum = score(&s, &frames, &BTreeMap::new());
+        let r = &sum.resilience;
+        assert_eq!(r.largest_share_min, 2.0 / 3.0);
+        assert_eq!(r.largest_share_mean, (1.0 + 2.0 / 3.0 + 2.0 / 3.0) / 3.0);
+        assert_eq!(r.time_split_s, 4.0);
+        // Robots 3 and 4 are alive but not with the anchor.
+        assert_eq!(r.stranded, 2);
+        // Sensing at tick 1 only (tick 2 is final): three live robots at 5 km.
+        let e = radar_energy(5.0, s.radar.max_range_km);
+        assert_eq!(r.energy_after_failure, Some(3.0 * e));
+        // Without the anchor the home is the largest component.
+        let no_anchor = Scenario {
+            dynamics: crate::scenario::Dynamics {
+                anchor: 0,
+                ..Scenario::default().dynamics
+            },
+            ..s.clone()
+        };
+        assert_eq!(
+            score(&no_anchor, &frames, &BTreeMap::new())
+                .resilience
+                .stranded,
+            1
+        );
+        // A run that never lost a robot: whole, never split, no energy after.
+        let whole = score(&s, &frames[..1], &BTreeMap::new()).resilience;
+        assert_eq!(
+            whole,
+            Resilience {
+                energy_after_failure: None,
+                ..Resilience::default()
+            }
+        );
     }
 
     #[test]

@@ -100,6 +100,18 @@ pub struct CellRow {
     /// (realtime).
     pub late_mean: Option<f64>,
     pub missed_mean: Option<f64>,
+    /// Means over the runs of their resilience (the summary's): the
+    /// largest component's smallest share, the time split, the robots
+    /// stranded, and the radar energy after the first failure (over the
+    /// runs that had one).
+    #[serde(default)]
+    pub share_min_mean: Option<f64>,
+    #[serde(default)]
+    pub time_split_mean: Option<f64>,
+    #[serde(default)]
+    pub stranded_mean: Option<f64>,
+    #[serde(default)]
+    pub energy_after_mean: Option<f64>,
     pub paper_success: Option<f64>,
     pub paper_tr: Option<f64>,
     pub paper_tc: Option<f64>,
@@ -107,7 +119,7 @@ pub struct CellRow {
 
 impl CellRow {
     /// The columns after the settings, in file order.
-    pub const SCORES: [&'static str; 17] = [
+    pub const SCORES: [&'static str; 21] = [
         "runs",
         "failed",
         "success",
@@ -122,6 +134,10 @@ impl CellRow {
         "ttr_mean",
         "late_mean",
         "missed_mean",
+        "share_min_mean",
+        "time_split_mean",
+        "stranded_mean",
+        "energy_after_mean",
         "paper_success",
         "paper_tr",
         "paper_tc",
@@ -150,6 +166,10 @@ impl CellRow {
                 self.ttr_mean,
                 self.late_mean,
                 self.missed_mean,
+                self.share_min_mean,
+                self.time_split_mean,
+                self.stranded_mean,
+                self.energy_after_mean,
                 self.paper_success,
                 self.paper_tr,
                 self.paper_tc,
@@ -269,6 +289,10 @@ mod tests {
             ttr_mean: None,
             late_mean: Some(0.5),
             missed_mean: None,
+            share_min_mean: None,
+            time_split_mean: None,
+            stranded_mean: None,
+            energy_after_mean: None,
             paper_success: Some(1.0),
             paper_tr: Some(70.0),
             paper_tc: None,
@@ -289,11 +313,12 @@ mod tests {
         assert_eq!(
             lines[0],
             "cell,controller.kind,grid,runs,failed,success,success_lo,success_hi,tr_mean,\
-             tr_half_width,tc_mean,deaths_mean,split,recovered,ttr_mean,late_mean,missed_mean,paper_success,paper_tr,paper_tc"
+             tr_half_width,tc_mean,deaths_mean,split,recovered,ttr_mean,late_mean,missed_mean,\
+             share_min_mean,time_split_mean,stranded_mean,energy_after_mean,paper_success,paper_tr,paper_tc"
         );
         assert_eq!(
             lines[1],
-            "\"controller.kind=P grid=[1, 2]\",P,\"[1, 2]\",4,1,0.75,0.3006,1,135,108.1,,0,0,,,0.5,,1,70,"
+            "\"controller.kind=P grid=[1, 2]\",P,\"[1, 2]\",4,1,0.75,0.3006,1,135,108.1,,0,0,,,0.5,,,,,,1,70,"
         );
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("table.csv");

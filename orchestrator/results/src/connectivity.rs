@@ -8,17 +8,26 @@ use serde::{Deserialize, Serialize};
 use crate::ResultsError;
 use crate::csv_io::{self, CsvRow, RowWriter};
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ConnectivityRow {
     pub tick: u64,
     pub alive: u32,
     pub weak_components: u32,
     pub strong_components: u32,
+    /// The largest weak component's share of the live robots (absent, 0,
+    /// in files written before it).
+    #[serde(default)]
+    pub largest_share: f64,
 }
 
 impl CsvRow for ConnectivityRow {
-    const HEADER: &'static [&'static str] =
-        &["tick", "alive", "weak_components", "strong_components"];
+    const HEADER: &'static [&'static str] = &[
+        "tick",
+        "alive",
+        "weak_components",
+        "strong_components",
+        "largest_share",
+    ];
 }
 
 /// Writes connectivity rows as ticks arrive.
@@ -49,12 +58,14 @@ mod tests {
                 alive: 9,
                 weak_components: 1,
                 strong_components: 1,
+                largest_share: 1.0,
             },
             ConnectivityRow {
                 tick: 1,
                 alive: 8,
                 weak_components: 2,
                 strong_components: 3,
+                largest_share: 0.625,
             },
         ];
         let mut w = ConnectivityWriter::new(Path::new("c.csv"), Vec::new()).unwrap();
@@ -64,13 +75,21 @@ mod tests {
         let text = String::from_utf8(w.into_inner().unwrap()).unwrap();
         assert_eq!(
             text,
-            "tick,alive,weak_components,strong_components\n0,9,1,1\n1,8,2,3\n"
+            "tick,alive,weak_components,strong_components,largest_share\n0,9,1,1,1.0\n1,8,2,3,0.625\n"
         );
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("connectivity.csv");
         std::fs::write(&path, &text).unwrap();
         assert_eq!(read(&path).unwrap(), rows);
-        std::fs::write(&path, text + "1,8,2,3\n").unwrap();
+        std::fs::write(&path, text + "1,8,2,3,0.625\n").unwrap();
+        // A file written before largest_share reads with it at 0.
+        let old = dir.path().join("old.csv");
+        std::fs::write(
+            &old,
+            "tick,alive,weak_components,strong_components\n0,9,1,1\n",
+        )
+        .unwrap();
+        assert_eq!(read(&old).unwrap()[0].largest_share, 0.0);
         let err = read(&path).unwrap_err().to_string();
         assert!(
             err.contains("bad row 4") && err.contains("increase"),

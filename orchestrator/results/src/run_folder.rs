@@ -74,6 +74,7 @@ mod tests {
                 alive: 1,
                 weak_components: 1,
                 strong_components: 1,
+                largest_share: 1.0,
             },
             deaths: &[],
             timing: crate::TimingRow::default(),

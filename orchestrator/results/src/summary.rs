@@ -88,10 +88,43 @@ pub struct Summary {
     /// The last split's time to recover, null if none or never.
     pub time_to_recover_s: Option<f64>,
     pub splits: Vec<Split>,
+    /// How badly and for how long the swarm was split (absent from
+    /// summaries written before it: read as never split).
+    #[serde(default)]
+    pub resilience: Resilience,
     /// How the run kept time (wall-clock figures; absent from summaries
     /// written before it was measured).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub timing: Option<crate::Timing>,
+}
+
+/// What a run's splits cost it, beside `split` and `recovered`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Resilience {
+    /// The largest weak component's share of the live robots: its
+    /// smallest over the ticks, and its mean (per tick in connectivity.csv).
+    pub largest_share_min: f64,
+    pub largest_share_mean: f64,
+    /// The ticks with more than one weak component, times dt.
+    pub time_split_s: f64,
+    /// Robots alive at the end but not in the anchor's component (without
+    /// a live anchor: not in the largest one).
+    pub stranded: u32,
+    /// Radar energy (as `radar_energy`) spent by all robots from the tick
+    /// of the first death on; null when no robot died.
+    pub energy_after_failure: Option<f64>,
+}
+
+impl Default for Resilience {
+    fn default() -> Self {
+        Self {
+            largest_share_min: 1.0,
+            largest_share_mean: 1.0,
+            time_split_s: 0.0,
+            stranded: 0,
+            energy_after_failure: None,
+        }
+    }
 }
 
 impl Summary {
@@ -193,6 +226,13 @@ pub(crate) mod tests {
                 recovered_tick: None,
                 time_to_recover_s: None,
             }],
+            resilience: Resilience {
+                largest_share_min: 0.5,
+                largest_share_mean: 0.75,
+                time_split_s: 3.0,
+                stranded: 2,
+                energy_after_failure: Some(1.25),
+            },
             timing: None,
         }
     }

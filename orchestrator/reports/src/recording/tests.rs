@@ -66,6 +66,7 @@ fn summary() -> Summary {
         recovered: false,
         time_to_recover_s: None,
         splits: vec![],
+        resilience: Default::default(),
         timing: None,
     }
 }
@@ -89,6 +90,7 @@ fn record(path: &Path) {
             alive: bodies.iter().filter(|b| b.is_alive()).count() as u32,
             weak_components: 1,
             strong_components: 1,
+            largest_share: 1.0,
         };
         recorder
             .tick(&Tick {
