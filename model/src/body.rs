@@ -20,15 +20,18 @@ pub enum DeathCause {
     Died = 4,
     /// It did not answer within the tick's deadline.
     TimedOut = 5,
+    /// A scheduled kill of the live robot with the most links.
+    MaxDegree = 6,
 }
 
 impl DeathCause {
-    pub const ALL: [DeathCause; 5] = [
+    pub const ALL: [DeathCause; 6] = [
         Self::Scheduled,
         Self::CutVertex,
         Self::Random,
         Self::Died,
         Self::TimedOut,
+        Self::MaxDegree,
     ];
 
     /// The cause a wire code names; 0 (alive) and unknown codes name none.
@@ -48,6 +51,7 @@ impl DeathCause {
             Self::Random => "random",
             Self::Died => "died",
             Self::TimedOut => "timeout",
+            Self::MaxDegree => "max-degree",
         }
     }
 
@@ -140,7 +144,7 @@ mod tests {
             assert_eq!(DeathCause::from_code(cause.code()), Some(cause));
         }
         assert_eq!(DeathCause::from_code(0), None);
-        assert_eq!(DeathCause::from_code(6), None);
+        assert_eq!(DeathCause::from_code(7), None);
         assert!(!DeathCause::Died.needs_kill());
         assert!(DeathCause::TimedOut.needs_kill());
     }

@@ -304,6 +304,29 @@ pub fn choose_cut_vertex(bodies: &[Body], seed: u64, tick: u64) -> Option<usize>
     }
 }
 
+/// The max-degree victim at a tick: the live robot with the most in- plus
+/// out-links of the true graph among live robots; ties broken by the seed
+/// with stream(seed, Victim, 2, 0, tick); None when none is alive.
+pub fn choose_max_degree(bodies: &[Body], seed: u64, tick: u64) -> Option<usize> {
+    let adj = adjacency(bodies);
+    let mut degree = vec![0usize; bodies.len()];
+    for (i, out) in adj.iter().enumerate() {
+        for &j in out {
+            degree[i] += 1;
+            degree[j] += 1;
+        }
+    }
+    let live: Vec<usize> = (0..bodies.len())
+        .filter(|&v| bodies[v].is_alive())
+        .collect();
+    let best = live.iter().map(|&v| degree[v]).max()?;
+    let tied: Vec<usize> = live.into_iter().filter(|&v| degree[v] == best).collect();
+    match tied.len() {
+        1 => Some(tied[0]),
+        len => Some(tied[stream(seed, Purpose::Victim, 2, 0, tick).random_range(0..len)]),
+    }
+}
+
 /// `count` distinct random live robots (fewer if fewer are alive), drawn
 /// with stream(seed, Victim, 1, 0, tick); sorted by index. `exclude` lists
 /// indices not to pick (the anchor is NOT excluded by default: the caller
@@ -338,6 +361,23 @@ mod tests {
             adj[b].push(a);
         }
         adj
+    }
+
+    #[test]
+    fn the_max_degree_victim_has_the_most_links_ties_by_the_seed() {
+        // A star around robot 2 (range 5): it sees and is seen by all.
+        let star = on_x(&[0.0, 4.0, 8.0], 5.0);
+        assert_eq!(choose_max_degree(&star, 1, 0), Some(1));
+        // Two robots that see each other: a tie, the same pick for a seed.
+        let pair = on_x(&[0.0, 1.0], 5.0);
+        let pick = choose_max_degree(&pair, 7, 3);
+        assert!(matches!(pick, Some(0 | 1)));
+        assert_eq!(pick, choose_max_degree(&pair, 7, 3));
+        let picks: std::collections::BTreeSet<_> = (0..40)
+            .map(|seed| choose_max_degree(&pair, seed, 3))
+            .collect();
+        assert_eq!(picks.len(), 2, "ties go either way across seeds");
+        assert_eq!(choose_max_degree(&[], 1, 0), None);
     }
 
     #[test]

@@ -179,6 +179,8 @@ pub enum FailureKind {
     CutVertex = 1,
     /// `count` random live robots.
     Random = 2,
+    /// The live robot with the most in- plus out-links of the true graph.
+    MaxDegree = 3,
 }
 
 /// One scheduled failure (the payload of `run/failures`, header
@@ -204,6 +206,7 @@ impl FailureSpec {
             0 => Some(FailureKind::Robot),
             1 => Some(FailureKind::CutVertex),
             2 => Some(FailureKind::Random),
+            3 => Some(FailureKind::MaxDegree),
             _ => None,
         }
     }

@@ -145,3 +145,34 @@ fn a_deployment_that_cannot_be_built_is_refused_before_anything_starts() {
     );
     assert_clean(&tag);
 }
+
+#[test]
+fn a_max_degree_kill_destroys_the_grids_centre() {
+    // A 3 x 3 grid: the centre, robot 5, has the most links (4 each way).
+    let r = run_swarm(
+        "maxdeg",
+        &[
+            "run",
+            "--set",
+            "robots=9",
+            "--set",
+            "workspace.size_km=40",
+            "--set",
+            "deployment.kind=grid",
+            "--set",
+            "controller.kind=R",
+            "--set",
+            "max_time_s=3",
+            "--set",
+            "failure=[{at_s = 1.0, kill = \"max-degree\"}]",
+            "--json",
+        ],
+    );
+    assert!(r.status.success(), "{}", stderr(&r));
+    let summary = json_of(&r);
+    let deaths = summary["deaths"].as_array().unwrap();
+    assert_eq!(deaths.len(), 1, "{summary}");
+    assert_eq!(deaths[0]["robot"], 5);
+    assert_eq!(deaths[0]["cause"], "max-degree");
+    assert_eq!(deaths[0]["tick"], 1);
+}

@@ -279,6 +279,11 @@ impl World {
                     }
                 }
                 Some(FailureKind::Random) => self.kill_random(f.count as usize, DeathCause::Random),
+                Some(FailureKind::MaxDegree) => {
+                    if let Some(index) = graph::choose_max_degree(&self.bodies, seed, tick) {
+                        self.kill(index as u32 + 1, DeathCause::MaxDegree);
+                    }
+                }
                 None => {}
             }
         }

@@ -80,6 +80,7 @@ pub fn failure_specs(s: &Scenario) -> Vec<FailureSpec> {
             let (kind, target) = match &f.kill {
                 Kill::Robot(id) => (FailureKind::Robot, *id),
                 Kill::Named(k) if k == "cut-vertex" => (FailureKind::CutVertex, 0),
+                Kill::Named(k) if k == "max-degree" => (FailureKind::MaxDegree, 0),
                 Kill::Named(_) => (FailureKind::Random, 0),
             };
             FailureSpec {

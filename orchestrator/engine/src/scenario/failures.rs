@@ -10,7 +10,8 @@ use serde::{Deserialize, Serialize};
 use super::ScenarioError;
 use super::error::invalid;
 
-/// `kill = 7`, `kill = "cut-vertex"` or `kill = "random"`.
+/// `kill = 7`, `kill = "cut-vertex"`, `kill = "random"` or
+/// `kill = "max-degree"`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
 pub enum Kill {
@@ -175,11 +176,13 @@ pub(super) fn validate_failures(
                     format!("no such robot: ids are 1..={n}"),
                 ));
             }
-            Kill::Named(name) if name != "cut-vertex" && name != "random" => {
+            Kill::Named(name)
+                if !["cut-vertex", "random", "max-degree"].contains(&name.as_str()) =>
+            {
                 return Err(invalid(
                     &key("kill"),
                     format!("{name:?}"),
-                    "expected a robot id, \"cut-vertex\" or \"random\"",
+                    "expected a robot id, \"cut-vertex\", \"random\" or \"max-degree\"",
                 ));
             }
             _ => {}
