@@ -253,30 +253,37 @@ class Connection:
 
 
 class _Patience:
-    """How long to wait before looking anyway: in lockstep twice the last
-    interval between detections within [50 ms, a quarter of the robot
-    deadline]; in realtime a quarter of the period within [200 us, 50 ms]
-    (as robot-agent does)."""
+    """How long to wait before looking anyway, as robot-agent does: in
+    lockstep twice the last interval between detections within [50 ms, a
+    quarter of the robot deadline]; in realtime until a quarter period past
+    when the next detections are due, then every quarter period (200 us to
+    50 ms), so a lost wake-up costs no tick and the agent wakes once a tick."""
 
     def __init__(self):
         self.poll = POLL_S
         self.longest = POLL_S
-        self.fixed = False
+        self.period = None
         self.last = None
 
     def for_run(self, config):
-        self.fixed = config.clock_mode == protocol.REALTIME
-        if self.fixed:
-            period = config.dt_s / config.time_scale
-            self.poll = min(max(period / 4, 200e-6), POLL_S)
+        if config.clock_mode == protocol.REALTIME:
+            self.period = config.dt_s / config.time_scale
+            self.poll = min(max(self.period / 4, 200e-6), POLL_S)
         else:
+            self.period = None
             self.longest = max(config.robot_timeout_ms / 4000.0, POLL_S)
 
     def detections_came(self):
         now = time.monotonic()
-        if self.last is not None and not self.fixed:
+        if self.last is not None and self.period is None:
             self.poll = min(max(2 * (now - self.last), POLL_S), self.longest)
         self.last = now
+
+    def timeout(self):
+        if self.period is not None and self.last is not None:
+            due = self.last + self.period + self.poll
+            return max(due - time.monotonic(), self.poll)
+        return self.poll
 
 
 class _WakeTimes:
@@ -315,7 +322,7 @@ def serve(connection, decide):
     setup = RobotSetup()
     patience = _Patience()
     while True:
-        connection.wait(patience.poll)
+        connection.wait(patience.timeout())
         woke = time.perf_counter_ns()
         got = connection.newest_detections()
         if got is None:

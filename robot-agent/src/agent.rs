@@ -20,15 +20,19 @@ const POLL: Duration = Duration::from_millis(50);
 /// be lost). In lockstep, twice the last tick's interval, within [`POLL`]
 /// and a quarter of the robot's deadline: a fixed 50 ms woke each robot of
 /// a 100 ms tick (N = 1,000) two extra times per tick, a third of the
-/// robots' CPU. In realtime a quarter of the period (200 µs to 50 ms), so
-/// that a lost wake-up costs no tick it need not.
+/// robots' CPU. In realtime the next detections are due one period after
+/// the last: wait until a quarter period past that, then look every
+/// quarter period (200 µs to 50 ms), so that a lost wake-up costs no tick
+/// and a robot wakes once per tick when none is lost (polling every
+/// quarter period all along made N = 100 at 100 Hz use 1.2 cores against
+/// 0.8 and miss ten times as often).
 #[derive(Debug, Clone, Copy)]
 struct Patience {
     last_detections: Option<Instant>,
     longest: Duration,
     poll: Duration,
-    /// Realtime: the poll is fixed by the period.
-    fixed: bool,
+    /// Realtime: the tick period (the poll is fixed by it).
+    period: Option<Duration>,
 }
 
 impl Patience {
@@ -37,27 +41,39 @@ impl Patience {
             last_detections: None,
             longest: POLL,
             poll: POLL,
-            fixed: false,
+            period: None,
         }
     }
 
     fn for_run(&mut self, config: &RunConfig) {
-        self.fixed = config.clock_mode() == Some(ClockMode::Realtime);
-        if self.fixed {
-            self.poll = (Duration::from_nanos(config.tick_period_ns()) / 4)
-                .clamp(Duration::from_micros(200), POLL);
-        } else {
-            self.longest =
-                (Duration::from_millis(u64::from(config.robot_timeout_ms)) / 4).max(POLL);
+        self.period = (config.clock_mode() == Some(ClockMode::Realtime))
+            .then(|| Duration::from_nanos(config.tick_period_ns()));
+        match self.period {
+            Some(period) => self.poll = (period / 4).clamp(Duration::from_micros(200), POLL),
+            None => {
+                self.longest =
+                    (Duration::from_millis(u64::from(config.robot_timeout_ms)) / 4).max(POLL)
+            }
         }
     }
 
     fn detections_came(&mut self) {
         let now = Instant::now();
         if let Some(last) = self.last_detections.replace(now)
-            && !self.fixed
+            && self.period.is_none()
         {
             self.poll = (2 * (now - last)).clamp(POLL, self.longest);
+        }
+    }
+
+    /// The next wait's timeout.
+    fn timeout(&self) -> Duration {
+        match (self.period, self.last_detections) {
+            (Some(period), Some(last)) => {
+                let due = last + period + self.poll;
+                due.saturating_duration_since(Instant::now()).max(self.poll)
+            }
+            _ => self.poll,
         }
     }
 }
@@ -221,7 +237,8 @@ pub fn run_with(
     let mut times = WakeTimes::from_env();
     loop {
         // Not relying on the wake-up: after a quiet while, look anyway.
-        wait(&wake, patience.poll, |_| {}).map_err(|e| failed(id, "waiting for detections", e))?;
+        wait(&wake, patience.timeout(), |_| {})
+            .map_err(|e| failed(id, "waiting for detections", e))?;
         let woke = Instant::now();
         // Only the newest detections count: a robot that fell behind
         // answers the tick that is, never a backlog.
