@@ -245,11 +245,13 @@ class Connection:
     def close(self):
         """Releases every port and the node (a process that exits without
         this leaves its node for the orchestrator to remove)."""
+        # Ports first, then the node (which the bindings release when the
+        # last reference goes: it has no delete()).
         for port in ("configs", "command_ready", "command", "wake", "detections", "node"):
             obj = getattr(self, port, None)
-            if obj is not None:
+            if obj is not None and hasattr(obj, "delete"):
                 obj.delete()
-                setattr(self, port, None)
+            setattr(self, port, None)
 
 
 class _Patience:

@@ -133,12 +133,11 @@ fn python_p_agents_give_the_same_trajectory_as_robot_agent() {
     let (a, b) = (json_of(&out), json_of(&reference));
     assert_eq!(a["success"], true);
     assert_eq!(a["alive"], 10);
-    // Every agent kept its output (nothing printed is empty, but the file is there).
+    // Every agent kept its output, and left cleanly: nothing went wrong,
+    // even at stop.
     for id in 2..=10 {
-        assert!(
-            py.join(format!("agents/{id}.log")).exists(),
-            "agents/{id}.log"
-        );
+        let log = read(&py.join(format!("agents/{id}.log")));
+        assert!(!log.contains("Traceback"), "agent {id}:\n{log}");
     }
     let mut a = deterministic_part(&a);
     let mut b = deterministic_part(&b);
