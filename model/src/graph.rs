@@ -72,41 +72,10 @@ fn count_components(und: &[Vec<usize>], alive: &[bool]) -> usize {
     count
 }
 
-/// Number of weakly connected components among LIVE robots (0 when none
-/// alive). Union-find over the directed edges: the orchestrator counts them
-/// every tick, and at N = 1,000 building the undirected graph first cost
-/// more than the count.
-pub fn weak_components(adj: &[Vec<usize>], alive: &[bool]) -> usize {
-    let n = adj.len();
-    let mut parent: Vec<usize> = (0..n).collect();
-    fn root(parent: &mut [usize], mut v: usize) -> usize {
-        while parent[v] != v {
-            parent[v] = parent[parent[v]];
-            v = parent[v];
-        }
-        v
-    }
-    let mut count = (0..n).filter(|&v| live(alive, v)).count();
-    for (i, out) in adj.iter().enumerate() {
-        if !live(alive, i) {
-            continue;
-        }
-        for &j in out {
-            if j < n && live(alive, j) {
-                let (a, b) = (root(&mut parent, i), root(&mut parent, j));
-                if a != b {
-                    parent[a.max(b)] = a.min(b);
-                    count -= 1;
-                }
-            }
-        }
-    }
-    count
-}
-
 /// Each live robot's weak component, as the smallest index in it (None
-/// for a dead robot): union-find over the directed edges, as
-/// [`weak_components`].
+/// for a dead robot). Union-find over the directed edges: the
+/// orchestrator labels them every tick, and at N = 1,000 building the
+/// undirected graph first cost more than the labelling.
 pub fn weak_labels(adj: &[Vec<usize>], alive: &[bool]) -> Vec<Option<usize>> {
     let n = adj.len();
     let mut parent: Vec<usize> = (0..n).collect();
@@ -133,6 +102,18 @@ pub fn weak_labels(adj: &[Vec<usize>], alive: &[bool]) -> Vec<Option<usize>> {
     (0..n)
         .map(|v| live(alive, v).then(|| root(&mut parent, v)))
         .collect()
+}
+
+/// How many components `labels` ([`weak_labels`]) name: each is named by
+/// its smallest index, which is its own label.
+pub fn component_count(labels: &[Option<usize>]) -> usize {
+    (0..labels.len()).filter(|&v| labels[v] == Some(v)).count()
+}
+
+/// Number of weakly connected components among LIVE robots (0 when none
+/// alive).
+pub fn weak_components(adj: &[Vec<usize>], alive: &[bool]) -> usize {
+    component_count(&weak_labels(adj, alive))
 }
 
 /// The largest weak component's share of the live robots (0 when none is

@@ -91,6 +91,13 @@ def _type_facts(t):
     return (t.type_name(), ctypes.sizeof(t), ctypes.alignment(t))
 
 
+def _copy_header(sample, header_type):
+    """A copy of `sample`'s user header, which outlives the sample."""
+    return header_type.from_buffer_copy(
+        ctypes.string_at(sample.user_header_ptr, ctypes.sizeof(header_type))
+    )
+
+
 class Connection:
     """One robot's ports in a run's domain, opened in the order the protocol
     asks (PROTOCOL.md "Start"): detections, their wake-up, the command and
@@ -197,9 +204,7 @@ class Connection:
             sample = self.detections.receive()
             if sample is None:
                 return newest
-            header = DetectionHeader.from_buffer_copy(
-                ctypes.string_at(sample.user_header_ptr, ctypes.sizeof(DetectionHeader))
-            )
+            header = _copy_header(sample, DetectionHeader)
             if header.control == protocol.STOP:
                 sample.delete()
                 return ("stop", None)
@@ -219,9 +224,7 @@ class Connection:
             sample = self.configs.receive()
             if sample is None:
                 return found
-            config = RunConfig.from_buffer_copy(
-                ctypes.string_at(sample.user_header_ptr, ctypes.sizeof(RunConfig))
-            )
+            config = _copy_header(sample, RunConfig)
             if config.run == run:
                 count = sample.header.number_of_elements
                 setup = RobotSetup()

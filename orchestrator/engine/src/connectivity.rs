@@ -14,7 +14,7 @@ pub fn of_tick(tick: u64, bodies: &[Body]) -> (ConnectivityRow, Vec<Vec<usize>>)
     let row = ConnectivityRow {
         tick,
         alive: alive.iter().filter(|&&a| a).count() as u32,
-        weak_components: graph::weak_components(&adjacency, &alive) as u32,
+        weak_components: graph::component_count(&labels) as u32,
         strong_components: graph::strong_components(&adjacency, &alive) as u32,
         largest_share: graph::largest_component_share(&labels),
     };

@@ -103,7 +103,7 @@ fn one_run(
             anchor: scenario.dynamics.anchor,
         };
         let view = server.view(&info, None).map_err(CliError::Live)?;
-        let addr = view_addr(&view);
+        let addr = view.addr();
         let (tx, rx) = mpsc::channel();
         viewer_thread = Some(std::thread::spawn(move || viewer(addr, 6, tx)));
         // The run starts once the viewer listens to every topic.
@@ -124,10 +124,6 @@ fn one_run(
     let (time, n) = *spent.lock().unwrap();
     let live_us = time.as_secs_f64() * 1e6 / n.max(1) as f64;
     Ok((tick, live_us, outcome.summary.ticks + 1, received))
-}
-
-fn view_addr(view: &swarm_reports::live::LiveView) -> SocketAddr {
-    view.addr()
 }
 
 pub fn live_view(
