@@ -26,6 +26,8 @@ use crate::{Frame, wire};
 
 /// How often the orchestrator drains frames and checks its children.
 const FRAME_POLL: Duration = Duration::from_millis(2);
+/// The longest a replacement waits for one dead node another cleaner holds.
+const DEAD_NODE_WAIT: Duration = Duration::from_millis(500);
 
 /// How the orchestrator runs processes; not part of the scenario.
 #[derive(Debug, Clone)]
@@ -479,7 +481,20 @@ impl Pool {
             }
             std::thread::sleep(Duration::from_millis(1));
         }
-        self._services.node().try_cleanup_dead_nodes();
+        // Blocking, not try: a try skips a dead node another cleaner holds
+        // at that moment, and then the new robot finds the service's node
+        // limit full (robots killed on consecutive ticks did, one replacement
+        // in ten). The wait is per dead node and bounded.
+        let node = self._services.node();
+        for _ in 0..3 {
+            if node
+                .blocking_cleanup_dead_nodes(DEAD_NODE_WAIT)
+                .failed_cleanups
+                == 0
+            {
+                break;
+            }
+        }
         let domain = self.resources.domain.clone();
         for &id in &lost {
             // A replaced agent's output goes on in the same file.
