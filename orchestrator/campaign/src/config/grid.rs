@@ -54,9 +54,13 @@ pub(super) fn axes(
                 "an empty list gives no cells".into(),
             ));
         }
+        let cases = values.iter().any(Value::is_table);
         for (index, value) in values.iter().enumerate() {
             let refusal = match value {
-                Value::Table(_) => Some("a grid value is not a table: give its keys as grid keys"),
+                _ if cases != value.is_table() => Some(
+                    "an axis of cases gives a table of keys for every value, e.g. [{ \"controller.kind\" = \"P\" }, { \"controller.kind\" = \"R\" }]",
+                ),
+                Value::Table(t) if t.is_empty() => Some("a case sets at least one key"),
                 Value::Datetime(_) => Some("a grid value is a number, string, boolean or list"),
                 _ => None,
             };
@@ -67,7 +71,7 @@ pub(super) fn axes(
                 return Err(invalid(&shown_key, value, "listed twice".into()));
             }
             let mut table = base.clone();
-            scenario::set_key(&mut table, &key, value.clone()).map_err(|e| match e {
+            apply(&mut table, &key, value).map_err(|e| match e {
                 ScenarioError::Set { reason, .. } => invalid(&shown_key, value, reason),
                 other => scenario_error(other),
             })?;
@@ -78,8 +82,26 @@ pub(super) fn axes(
     Ok(axes)
 }
 
+/// Sets one axis's value in a scenario table: the key itself, or, for an
+/// axis of cases (its values tables), every key the case gives, from the
+/// scenario's root; the axis's own name is then only a label.
+pub(super) fn apply(table: &mut Table, key: &str, value: &Value) -> Result<(), ScenarioError> {
+    match value {
+        Value::Table(case) => {
+            let mut pairs = Vec::new();
+            flatten("", case, &mut pairs);
+            for (inner, v) in pairs {
+                scenario::set_key(table, &inner, v)?;
+            }
+            Ok(())
+        }
+        other => scenario::set_key(table, key, other.clone()),
+    }
+}
+
 /// Dotted keys for nested tables, so `[grid] radar.noise_km = [...]` means
-/// the same as `"radar.noise_km" = [...]` (a grid value is never a table).
+/// the same as `"radar.noise_km" = [...]` (a grid value inside the list
+/// may be a table: a case, see [`apply`]).
 pub(super) fn flatten(prefix: &str, table: &Table, out: &mut Vec<(String, Value)>) {
     for (key, value) in table {
         let key = if prefix.is_empty() {
@@ -141,7 +163,7 @@ pub(super) fn cells(
             }
             let mut table = base.clone();
             for (key, value) in &settings {
-                scenario::set_key(&mut table, key, value.clone()).map_err(scenario_error)?;
+                apply(&mut table, key, value).map_err(scenario_error)?;
             }
             let mut cell = Cell {
                 index,

@@ -404,6 +404,53 @@ mod tests {
     }
 
     #[test]
+    fn an_axis_of_cases_sets_several_keys_per_value_and_reloads() {
+        let campaign = parse(
+            "[grid]\nvariant = [{ \"controller.kind\" = \"P\" }, \
+             { controller.kind = \"P\", radar.max_range_km = 10.0 }, { \"controller.kind\" = \"R\" }]\n\
+             failure = [[], [{ at_s = 0.0, kill = 2 }]]\n\
+             [labels]\nvariant = [\"P\", \"P, S_u = 10\", \"R\"]\n",
+        )
+        .expect("valid");
+        assert_eq!(campaign.cells.len(), 6);
+        let s = |i: usize| &campaign.cells[i].scenario;
+        assert_eq!(
+            (s(0).controller.kind, s(0).radar.max_range_km),
+            (scenario::ControllerKind::P, 50.0)
+        );
+        assert_eq!(
+            (s(2).controller.kind, s(2).radar.max_range_km),
+            (scenario::ControllerKind::P, 10.0)
+        );
+        assert_eq!(s(3).failure.len(), 1);
+        assert_eq!(s(4).controller.kind, scenario::ControllerKind::R);
+        assert!(
+            labels(&campaign)[2].starts_with("variant=P, S_u = 10 "),
+            "{:?}",
+            labels(&campaign)
+        );
+        let again =
+            from_toml_str(&campaign.resolved_toml(), Path::new(SOURCE), None).expect("reloads");
+        assert_eq!(again.cells, campaign.cells);
+
+        for (text, needle) in [
+            (
+                "[grid]\nvariant = [{ \"controller.kind\" = \"P\" }, \"R\"]",
+                "an axis of cases",
+            ),
+            ("[grid]\nvariant = [{}]", "at least one key"),
+            (
+                "[grid]\nvariant = [{ \"controller.kidn\" = \"P\" }]",
+                "kidn",
+            ),
+            ("[grid]\nvariant = [{ \"robots\" = 0 }]", "robots"),
+        ] {
+            let err = parse(text).expect_err(text).to_string();
+            assert!(err.contains(needle), "{text}: {err}");
+        }
+    }
+
+    #[test]
     fn clock_and_delay_keys_are_swept_like_any_other() {
         let campaign = parse(
             "[base]\nclock.mode = \"realtime\"\n[grid]\n\"clock.late\" = [\"zero\", \"hold\"]\n\
@@ -544,8 +591,9 @@ mod tests {
                 &["[grid] robots.x = 1", "`robots` is not a table"],
             ),
             (
+                // A case's keys are set from the scenario's root.
                 "[grid]\nradar = [{ noise_km = 1 }]",
-                &["[grid] radar", "noise_km", "not a table"],
+                &["[grid] radar", "unknown field `noise_km`"],
             ),
             (
                 "[grid]\nrobots = [1979-05-27]",

@@ -27,12 +27,7 @@ impl Campaign {
         // Loaded seeds come from TOML, so they fit its signed integers.
         root.insert("seed".into(), Value::Integer(self.seed as i64));
         root.insert("base".into(), sorted(&Value::Table(self.base.clone())));
-        let grid: Table = self
-            .axes
-            .iter()
-            .map(|(key, values)| (key.clone(), Value::Array(values.clone())))
-            .collect();
-        root.insert("grid".into(), Value::Table(grid));
+
         if !self.labels.is_empty() {
             let labels: Table = self
                 .labels
@@ -70,7 +65,16 @@ impl Campaign {
         if !paper.is_empty() {
             root.insert("paper".into(), Value::Array(paper));
         }
-        toml::to_string(&root).expect("a campaign always serialises")
+        let mut text = toml::to_string(&root).expect("a campaign always serialises");
+        // The grid last, each axis one inline line in axis order: TOML
+        // would move an axis of cases (a list of tables) after the others
+        // as [[grid.key]] sections, and the cells' order with it.
+        text.push_str("\n[grid]\n");
+        for (key, values) in &self.axes {
+            let key = Value::from(key.as_str());
+            text.push_str(&format!("{key} = {}\n", Value::Array(values.clone())));
+        }
+        text
     }
 
     /// Cells × runs.
