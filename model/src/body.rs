@@ -22,16 +22,19 @@ pub enum DeathCause {
     TimedOut = 5,
     /// A scheduled kill of the live robot with the most links.
     MaxDegree = 6,
+    /// Inside the sphere of a scheduled area kill.
+    Area = 7,
 }
 
 impl DeathCause {
-    pub const ALL: [DeathCause; 6] = [
+    pub const ALL: [DeathCause; 7] = [
         Self::Scheduled,
         Self::CutVertex,
         Self::Random,
         Self::Died,
         Self::TimedOut,
         Self::MaxDegree,
+        Self::Area,
     ];
 
     /// The cause a wire code names; 0 (alive) and unknown codes name none.
@@ -52,6 +55,7 @@ impl DeathCause {
             Self::Died => "died",
             Self::TimedOut => "timeout",
             Self::MaxDegree => "max-degree",
+            Self::Area => "area",
         }
     }
 
@@ -70,6 +74,9 @@ pub struct Body {
     pub range_km: f64,
     /// `None` while the robot lives.
     pub death: Option<DeathCause>,
+    /// Inside an active jam ([`crate::jam`]): it neither detects nor is
+    /// detected, though its radar still spends energy.
+    pub jammed: bool,
 }
 
 impl Body {
@@ -79,6 +86,7 @@ impl Body {
             position,
             range_km,
             death: None,
+            jammed: false,
         }
     }
 
@@ -144,7 +152,7 @@ mod tests {
             assert_eq!(DeathCause::from_code(cause.code()), Some(cause));
         }
         assert_eq!(DeathCause::from_code(0), None);
-        assert_eq!(DeathCause::from_code(7), None);
+        assert_eq!(DeathCause::from_code(8), None);
         assert!(!DeathCause::Died.needs_kill());
         assert!(DeathCause::TimedOut.needs_kill());
     }

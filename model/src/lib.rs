@@ -5,6 +5,7 @@
 //! - [`sensing`]: the one rule of who sees whom;
 //! - [`graph`]: the true directed graph, its components, its cut vertices,
 //!   and the choice of the robots a scheduled failure destroys;
+//! - [`area`]: the spheres of area kills and jams;
 //! - [`rendezvous_reached`] and [`horizon_ticks`]: when a run ends;
 //! - [`radar_energy`]: what a radar range costs;
 //! - [`ControllerKind`]: which controller a robot runs, and [`delay`]: how
@@ -16,6 +17,7 @@
 //! and reports all take these definitions from here, so each rule is
 //! written once.
 
+pub mod area;
 pub mod delay;
 pub mod deployment;
 pub mod graph;

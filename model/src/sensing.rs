@@ -1,6 +1,6 @@
 //! Who sees whom: the one rule behind the radar's detections and the true
-//! graph. Robot i detects robot j ≠ i iff both are alive and
-//! ‖u_j − u_i‖ ≤ S_i(k). The rule is directed: i may see j while j does not
+//! graph. Robot i detects robot j ≠ i iff both are alive, neither is
+//! jammed, and ‖u_j − u_i‖ ≤ S_i(k). The rule is directed: i may see j while j does not
 //! see i.
 
 use glam::DVec3;
@@ -25,7 +25,8 @@ pub fn seen_by(bodies: &[Body], observer: usize) -> impl Iterator<Item = (usize,
 #[inline]
 pub fn sees(from: &Body, to: &Body) -> Option<DVec3> {
     let relative = to.position - from.position;
-    (from.is_alive() && to.is_alive() && relative.length() <= from.range_km).then_some(relative)
+    let both_radiate = from.is_alive() && to.is_alive() && !from.jammed && !to.jammed;
+    (both_radiate && relative.length() <= from.range_km).then_some(relative)
 }
 
 #[cfg(test)]
@@ -59,5 +60,14 @@ mod tests {
         assert_eq!(seen(&bodies, 0), [2]);
         assert!(seen(&bodies, 1).is_empty(), "the dead see nothing");
         assert!(seen(&bodies, 7).is_empty());
+    }
+
+    #[test]
+    fn a_jammed_robot_neither_sees_nor_is_seen() {
+        let mut bodies = [at(0.0, 50.0), at(1.0, 50.0), at(2.0, 50.0)];
+        bodies[1].jammed = true;
+        assert_eq!(seen(&bodies, 0), [2]);
+        assert_eq!(seen(&bodies, 2), [0]);
+        assert!(seen(&bodies, 1).is_empty());
     }
 }

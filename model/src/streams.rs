@@ -25,7 +25,8 @@ pub enum Purpose {
     /// Order in which observer `a`'s detections are listed at tick `tick`.
     DetectionOrder = 4,
     /// Choice of the robots a failure destroys at tick `tick` (`a` tells
-    /// the kinds of choice apart: 0 a cut-vertex tie, 1 random victims).
+    /// the kinds of choice apart: 0 a cut-vertex tie, 1 random victims,
+    /// 2 a max-degree tie, 3 the robot an area kill is centred on).
     Victim = 5,
     /// When scheduled failure `a` (its index) happens, when given a window.
     FailureTime = 6,

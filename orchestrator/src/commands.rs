@@ -60,6 +60,7 @@ fn run_info(scenario: &Scenario) -> RunInfo {
         scenario_json: serde_json::to_string_pretty(scenario).expect("a scenario serialises"),
         dt_s: scenario.dt_s,
         anchor: scenario.dynamics.anchor,
+        jams: swarm_engine::wire::jams(scenario),
     }
 }
 

@@ -48,6 +48,22 @@ pub fn readable(s: &Summary) -> String {
             d.robot, d.tick, d.cause, d.how
         ));
     }
+    for j in &s.jams {
+        let ids: Vec<String> = j.robots.iter().map(u32::to_string).collect();
+        text.push_str(&format!(
+            "  jammed         ticks {}..{} within {} km of {:?}: robots {} (at most {} at once)\n",
+            j.tick,
+            j.until_tick,
+            j.radius_km,
+            j.center_km,
+            if ids.is_empty() {
+                "none".into()
+            } else {
+                ids.join(", ")
+            },
+            j.most_at_once
+        ));
+    }
     for t in &s.no_cut_vertex_ticks {
         text.push_str(&format!("  no cut vertex  at tick {t}: nobody killed\n"));
     }
@@ -59,6 +75,14 @@ pub fn readable(s: &Summary) -> String {
         text.push_str(&format!(
             "  network        split {} time(s), {recovery}\n",
             s.splits.len()
+        ));
+        let r = &s.resilience;
+        text.push_str(&format!(
+            "  resilience     largest component ≥ {:.0} % of the live robots (mean {:.0} %), split {:.1} s, {} stranded\n",
+            100.0 * r.largest_share_min,
+            100.0 * r.largest_share_mean,
+            r.time_split_s,
+            r.stranded
         ));
     }
     text

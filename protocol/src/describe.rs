@@ -190,7 +190,12 @@ pub fn types() -> Vec<TypeLayout> {
             kind,
             target,
             count,
-            fallback_random
+            fallback_random,
+            repeat,
+            center,
+            until_tick,
+            center_km,
+            radius_km
         }),
         layout!(RunTag { run }),
         layout!(DeathNotice {
@@ -241,7 +246,7 @@ pub fn types() -> Vec<TypeLayout> {
             late_commands,
             latency_us,
             late_latency_us,
-            _reserved,
+            jammed,
         }),
         TypeLayout::of::<()>(Vec::new()),
     ]

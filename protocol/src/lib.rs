@@ -21,7 +21,7 @@ pub mod world_to_all;
 pub use agent_to_radar::Command;
 pub use domain::{Domain, DomainError};
 pub use orchestrator_to_all::{
-    DeathNotice, DelaySpec, FailureKind, FailureSpec, RobotSetup, RunConfig, RunTag,
+    AreaCenter, DeathNotice, DelaySpec, FailureKind, FailureSpec, RobotSetup, RunConfig, RunTag,
 };
 pub use process_args::ProcessArgs;
 pub use radar_to_agent::{Detection, DetectionHeader, SenseControl};
@@ -33,7 +33,7 @@ pub use world_to_all::{BodyState, FrameHeader, Latency, RunStatus};
 /// created with this version as an attribute and opened only by processes
 /// that require the same one, so mismatched binaries fail at connect time
 /// instead of misreading shared memory.
-pub const PROTOCOL_VERSION: u32 = 4;
+pub const PROTOCOL_VERSION: u32 = 5;
 
 /// A 3D vector as it travels in shared memory (km or km/s).
 pub type Vec3 = [f64; 3];

@@ -168,22 +168,39 @@ impl DelaySpec {
     }
 }
 
-/// What a scheduled failure kills.
+/// What a scheduled failure does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[repr(u32)]
 pub enum FailureKind {
-    /// The robot `target`.
+    /// Kills the robot `target`.
     Robot = 0,
-    /// The live robot whose removal most increases the number of weak
-    /// components of the true graph.
+    /// Kills the live robot whose removal most increases the number of
+    /// weak components of the true graph; with `repeat`, one at every tick
+    /// from `tick` on where one exists, up to `count` robots.
     CutVertex = 1,
-    /// `count` random live robots.
+    /// Kills `count` random live robots.
     Random = 2,
-    /// The live robot with the most in- plus out-links of the true graph.
+    /// Kills the live robot with the most in- plus out-links of the true
+    /// graph.
     MaxDegree = 3,
+    /// Kills every live robot within `radius_km` of the centre.
+    Area = 4,
+    /// Jams the sphere of `radius_km` around `center_km` from `tick` up to
+    /// `until_tick`: a live robot inside neither detects nor is detected.
+    Jam = 5,
 }
 
-/// One scheduled failure (the payload of `run/failures`, header
+/// Where an area kill is centred.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u32)]
+pub enum AreaCenter {
+    /// At `center_km`.
+    Fixed = 0,
+    /// On a live robot drawn from the seed at that tick.
+    RandomRobot = 1,
+}
+
+/// One scheduled failure or jam (the payload of `run/failures`, header
 /// [`RunTag`]). The world applies it at the start of `tick`.
 #[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
 #[repr(C)]
@@ -194,21 +211,69 @@ pub struct FailureSpec {
     pub kind: u32,
     /// The robot id, for [`FailureKind::Robot`].
     pub target: u32,
-    /// How many, for [`FailureKind::Random`].
+    /// How many, for [`FailureKind::Random`] and a repeated
+    /// [`FailureKind::CutVertex`].
     pub count: u32,
     /// 1: a cut-vertex kill that finds none kills a random robot instead.
     pub fallback_random: u32,
+    /// 1: a cut-vertex adversary, acting at every tick from `tick` on.
+    pub repeat: u32,
+    /// An [`AreaCenter`] as u32, for [`FailureKind::Area`].
+    pub center: u32,
+    /// The first tick a [`FailureKind::Jam`] no longer covers.
+    pub until_tick: u64,
+    /// The sphere's centre (km), for [`FailureKind::Area`] at
+    /// [`AreaCenter::Fixed`] and for [`FailureKind::Jam`].
+    pub center_km: Vec3,
+    /// The sphere's radius (km), for [`FailureKind::Area`] and
+    /// [`FailureKind::Jam`].
+    pub radius_km: f64,
 }
 
 impl FailureSpec {
+    /// A spec of `kind` at `tick` with every other field zero.
+    pub fn new(tick: u64, kind: FailureKind) -> Self {
+        Self {
+            tick,
+            kind: kind as u32,
+            target: 0,
+            count: 0,
+            fallback_random: 0,
+            repeat: 0,
+            center: AreaCenter::Fixed as u32,
+            until_tick: 0,
+            center_km: [0.0; 3],
+            radius_km: 0.0,
+        }
+    }
+
     pub fn kind(&self) -> Option<FailureKind> {
         match self.kind {
             0 => Some(FailureKind::Robot),
             1 => Some(FailureKind::CutVertex),
             2 => Some(FailureKind::Random),
             3 => Some(FailureKind::MaxDegree),
+            4 => Some(FailureKind::Area),
+            5 => Some(FailureKind::Jam),
             _ => None,
         }
+    }
+
+    /// The sphere of an area kill or a jam.
+    pub fn sphere(&self, center: swarm_model::DVec3) -> swarm_model::area::Sphere {
+        swarm_model::area::Sphere {
+            center,
+            radius_km: self.radius_km,
+        }
+    }
+
+    /// The jam this spec describes, if it is one.
+    pub fn jam(&self) -> Option<swarm_model::area::Jam> {
+        (self.kind() == Some(FailureKind::Jam)).then(|| swarm_model::area::Jam {
+            from_tick: self.tick,
+            until_tick: self.until_tick,
+            sphere: self.sphere(swarm_model::DVec3::from_array(self.center_km)),
+        })
     }
 }
 

@@ -745,7 +745,7 @@ mod tests {
         assert_eq!((size_of::<RunConfig>(), align_of::<RunConfig>()), (144, 8));
         assert_eq!(
             (size_of::<FailureSpec>(), align_of::<FailureSpec>()),
-            (24, 8)
+            (72, 8)
         );
         assert_eq!(
             (size_of::<DeathNotice>(), align_of::<DeathNotice>()),

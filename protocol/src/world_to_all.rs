@@ -111,7 +111,9 @@ pub struct BodyState {
     /// The same for the late commands the radar received during the last
     /// tick, the largest (µs; 0: none).
     pub late_latency_us: u32,
-    pub _reserved: u32,
+    /// 1: inside an active jam this tick (it neither detects nor is
+    /// detected), 0 otherwise.
+    pub jammed: u32,
 }
 
 impl BodyState {
@@ -137,7 +139,7 @@ impl BodyState {
             late_commands: lateness.late,
             latency_us: latency.applied_us,
             late_latency_us: latency.late_us,
-            _reserved: 0,
+            jammed: u32::from(body.jammed),
         }
     }
 
@@ -153,6 +155,7 @@ impl BodyState {
             range_km: self.range_km,
             death: (!self.is_alive())
                 .then(|| DeathCause::from_code(self.death_cause).unwrap_or(DeathCause::Died)),
+            jammed: self.jammed != 0,
         }
     }
 

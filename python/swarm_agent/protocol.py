@@ -9,7 +9,7 @@ alignment, little-endian. `tests/test_layout.py` checks each one against
 import ctypes
 
 #: Bumped on the Rust side whenever a payload's layout or meaning changes.
-PROTOCOL_VERSION = 4
+PROTOCOL_VERSION = 5
 #: Every service carries the version under this attribute; openers require it.
 VERSION_ATTRIBUTE = "swarm-protocol"
 
@@ -130,6 +130,11 @@ class FailureSpec(_Payload):
         ("target", u32),
         ("count", u32),
         ("fallback_random", u32),
+        ("repeat", u32),
+        ("center", u32),
+        ("until_tick", u64),
+        ("center_km", Vec3),
+        ("radius_km", f64),
     ]
 
 
@@ -195,7 +200,7 @@ class BodyState(_Payload):
         ("late_commands", u32),
         ("latency_us", u32),
         ("late_latency_us", u32),
-        ("_reserved", u32),
+        ("jammed", u32),
     ]
 
 

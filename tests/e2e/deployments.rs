@@ -39,7 +39,7 @@ fn killing_an_inner_robot_of_a_chain_splits_an_r_swarm_in_two() {
     assert!(r.status.success(), "{}", stderr(&r));
     let rows = connectivity(&out);
     // tick, alive, weak, strong: one path at S(0), two pieces once robot 5 is gone.
-    assert_eq!(rows[0], [0.0, 10.0, 1.0, 1.0, 1.0]);
+    assert_eq!(rows[0], [0.0, 10.0, 1.0, 1.0, 1.0, 0.0]);
     assert_eq!(rows[1][..3], [1.0, 9.0, 2.0]);
     // The larger piece, robots 6 to 10: 5 of the 9 alive.
     assert_eq!(rows[1][4], 5.0 / 9.0);

@@ -93,7 +93,7 @@ fn scheduled_kills_choose_the_same_victims_and_give_the_same_bytes() {
     let connectivity = std::fs::read_to_string(a.path().join("connectivity.csv")).unwrap();
     assert_eq!(
         connectivity.lines().next(),
-        Some("tick,alive,weak_components,strong_components,largest_share")
+        Some("tick,alive,weak_components,strong_components,largest_share,jammed")
     );
     assert!(
         connectivity.lines().any(|l| l.starts_with("6,9,")),

@@ -19,3 +19,4 @@ mod recordings;
 mod runs;
 mod scale;
 mod scenarios;
+mod splits;

@@ -283,26 +283,28 @@ fn a_python_agent_killed_by_a_scheduled_failure_is_recorded_and_nothing_is_left(
 #[test]
 fn a_python_agent_of_another_protocol_is_refused_at_connect_naming_the_mismatch() {
     let dir = TempDir::new("pyrefuse");
-    let cases: [(&[&str], &[&str]); 2] = [
+    let version = swarm_protocol::PROTOCOL_VERSION;
+    let (older, theirs, ours) = (
+        (version - 1).to_string(),
+        format!("swarm-protocol = {}", version - 1),
+        format!("swarm-protocol = {version}"),
+    );
+    let cases: [(Vec<&str>, Vec<&str>); 2] = [
         (
-            &["--type-name", "swarm::Cmd"],
-            &[
+            vec!["--type-name", "swarm::Cmd"],
+            vec![
                 "swarm/robot/3/command",
                 "'swarm::Cmd'",
                 "'swarm::Command' (48 bytes, align 8)",
             ],
         ),
         (
-            &["--version", "3"],
-            &[
-                "protocol version mismatch",
-                "swarm-protocol = 3",
-                "swarm-protocol = 4",
-            ],
+            vec!["--version", &older],
+            vec!["protocol version mismatch", &theirs, &ours],
         ),
     ];
     for (args, expected) in cases {
-        let file = one_python_agent(dir.path(), "mismatched.py", args, "");
+        let file = one_python_agent(dir.path(), "mismatched.py", &args, "");
         let tag = fresh_tag("pyrefuse");
         let out = swarm(&tag, &["run", file.to_str().unwrap()])
             .output()

@@ -10,12 +10,14 @@
 
 use glam::DVec3;
 use rand::RngExt;
+use swarm_model::area::{self, Jam};
 use swarm_model::streams::{Purpose, gaussian3, stream};
 use swarm_model::{
     Body, Corrections, DeathCause, LatePolicy, Lateness, graph, horizon_ticks, rendezvous_reached,
 };
 use swarm_protocol::{
-    BodyState, CommandStatus, FailureKind, FailureSpec, ForwardedCommand, Latency, RunStatus,
+    AreaCenter, BodyState, CommandStatus, FailureKind, FailureSpec, ForwardedCommand, Latency,
+    RunStatus,
 };
 
 /// Relative slack on the speed bound, so that a command of exactly Ms that
@@ -130,6 +132,9 @@ pub struct World {
     /// The velocity each robot was last moved with (what `hold` applies
     /// again; its range stays as it was set).
     last_velocity: Vec<DVec3>,
+    /// Robots each repeated cut-vertex adversary has destroyed so far, by
+    /// the index of its failure in the schedule.
+    adversary_kills: Vec<u32>,
 }
 
 impl World {
@@ -146,6 +151,7 @@ impl World {
             lateness: vec![Lateness::default(); n],
             latency: vec![Latency::default(); n],
             last_velocity: vec![DVec3::ZERO; n],
+            adversary_kills: Vec::new(),
             params,
             tick: 0,
             bodies,
@@ -260,11 +266,27 @@ impl World {
     /// Applies the failures scheduled for the current tick, at its start
     /// (before the rendezvous test): victims are chosen from the true graph
     /// and the seed alone, so a lockstep run kills the same robots every
-    /// time. Returns how many cut-vertex kills found no cut vertex.
+    /// time. Then marks who is jammed at this tick (after the kills, from
+    /// the tick's positions). Returns how many one-off cut-vertex kills
+    /// found no cut vertex (an adversary waiting for one is not counted).
     pub fn apply_failures(&mut self, failures: &[FailureSpec]) -> u32 {
         let (seed, tick) = (self.params.seed, self.tick);
+        self.adversary_kills.resize(failures.len(), 0);
         let mut no_cut_vertex = 0;
-        for f in failures.iter().filter(|f| f.tick == tick) {
+        for (index, f) in failures.iter().enumerate() {
+            if f.kind() == Some(FailureKind::CutVertex) && f.repeat != 0 {
+                if tick >= f.tick
+                    && self.adversary_kills[index] < f.count
+                    && let Some(v) = graph::choose_cut_vertex(&self.bodies, seed, tick)
+                {
+                    self.kill(v as u32 + 1, DeathCause::CutVertex);
+                    self.adversary_kills[index] += 1;
+                }
+                continue;
+            }
+            if f.tick != tick {
+                continue;
+            }
             match f.kind() {
                 Some(FailureKind::Robot) => self.kill(f.target, DeathCause::Scheduled),
                 Some(FailureKind::CutVertex) => {
@@ -284,10 +306,28 @@ impl World {
                         self.kill(index as u32 + 1, DeathCause::MaxDegree);
                     }
                 }
-                None => {}
+                Some(FailureKind::Area) => self.kill_area(f),
+                Some(FailureKind::Jam) | None => {}
             }
         }
+        let jams: Vec<Jam> = failures.iter().filter_map(FailureSpec::jam).collect();
+        area::mark_jammed(&mut self.bodies, &jams, tick);
         no_cut_vertex
+    }
+
+    /// Every live robot in an area kill's sphere, at once.
+    fn kill_area(&mut self, f: &FailureSpec) {
+        let center = if f.center == AreaCenter::RandomRobot as u32 {
+            match area::choose_center_robot(&self.bodies, self.params.seed, self.tick) {
+                Some(index) => self.bodies[index].position,
+                None => return,
+            }
+        } else {
+            DVec3::from_array(f.center_km)
+        };
+        for index in f.sphere(center).live_inside(&self.bodies) {
+            self.kill(index as u32 + 1, DeathCause::Area);
+        }
     }
 
     fn kill_random(&mut self, count: usize, cause: DeathCause) {
@@ -567,6 +607,153 @@ mod tests {
         ]);
         assert_eq!(w.bodies()[2], frozen);
         assert_eq!(frozen.death, Some(DeathCause::Scheduled));
+    }
+
+    /// Robots 1..=n on the x axis, `gap` km apart, range 5 km, still.
+    fn line(n: u32, gap: f64) -> World {
+        World::new(WorldParams {
+            placements: (1..=n)
+                .map(|id| (id, [gap * f64::from(id), 0.0, 0.0]))
+                .collect(),
+            ..params(n)
+        })
+    }
+
+    fn hold_still(w: &mut World) {
+        let n = w.bodies().len();
+        w.step(&vec![go([0.0; 3], 5.0); n]);
+    }
+
+    fn dead_by(w: &World) -> Vec<(u32, Option<DeathCause>)> {
+        (1..)
+            .zip(w.bodies().iter().map(|b| b.death))
+            .filter(|(_, d)| d.is_some())
+            .collect()
+    }
+
+    fn area_at(tick: u64, center_km: [f64; 3], radius_km: f64) -> FailureSpec {
+        FailureSpec {
+            center_km,
+            radius_km,
+            ..FailureSpec::new(tick, FailureKind::Area)
+        }
+    }
+
+    #[test]
+    fn an_area_kill_destroys_every_live_robot_in_its_sphere_at_its_tick() {
+        let mut w = line(6, 2.0);
+        let failures = [area_at(1, [6.0, 0.0, 0.0], 2.0)];
+        w.apply_failures(&failures);
+        assert!(dead_by(&w).is_empty(), "not before its tick");
+        hold_still(&mut w);
+        w.apply_failures(&failures);
+        let area = Some(DeathCause::Area);
+        assert_eq!(dead_by(&w), [(2, area), (3, area), (4, area)]);
+    }
+
+    #[test]
+    fn an_area_kill_on_a_random_robot_is_centred_on_a_live_one_by_the_seed() {
+        let run = |seed| {
+            let mut w = World::new(WorldParams {
+                seed,
+                ..line(8, 3.0).params().clone()
+            });
+            w.kill(4, DeathCause::Scheduled);
+            let failures = [FailureSpec {
+                center: AreaCenter::RandomRobot as u32,
+                ..area_at(0, [0.0; 3], 3.0)
+            }];
+            w.apply_failures(&failures);
+            dead_by(&w)
+        };
+        let mut centres = std::collections::BTreeSet::new();
+        for seed in 0..40 {
+            let dead = run(seed);
+            assert_eq!(dead, run(seed));
+            let area: Vec<u32> = dead
+                .iter()
+                .filter(|(_, d)| *d == Some(DeathCause::Area))
+                .map(|&(id, _)| id)
+                .collect();
+            // The centre robot and its live neighbours 3 km away, no more.
+            assert!((1..=3).contains(&area.len()), "{area:?}");
+            assert!(
+                area.windows(2)
+                    .all(|w| w[1] == w[0] + 1 || w[1] == w[0] + 2)
+            );
+            centres.insert(area.clone());
+        }
+        assert!(centres.len() > 3, "the centre varies with the seed");
+    }
+
+    #[test]
+    fn the_repeated_adversary_kills_one_cut_vertex_a_tick_up_to_its_count() {
+        // A path 1-2-...-7: every inner robot is a cut vertex.
+        let mut w = line(7, 4.0);
+        let failures = [FailureSpec {
+            repeat: 1,
+            count: 3,
+            ..FailureSpec::new(2, FailureKind::CutVertex)
+        }];
+        let mut deaths_by_tick = Vec::new();
+        for _ in 0..8 {
+            assert_eq!(w.apply_failures(&failures), 0);
+            deaths_by_tick.push(dead_by(&w).len());
+            hold_still(&mut w);
+        }
+        assert_eq!(deaths_by_tick, [0, 0, 1, 2, 3, 3, 3, 3]);
+        for (id, cause) in dead_by(&w) {
+            assert!((2..=6).contains(&id));
+            assert_eq!(cause, Some(DeathCause::CutVertex));
+        }
+    }
+
+    #[test]
+    fn the_adversary_waits_for_a_cut_vertex() {
+        // Three robots all within range of each other: no cut vertex until
+        // the third is killed by id.
+        let mut w = line(3, 2.0);
+        let failures = [
+            FailureSpec {
+                repeat: 1,
+                count: 5,
+                ..FailureSpec::new(0, FailureKind::CutVertex)
+            },
+            FailureSpec {
+                target: 3,
+                ..FailureSpec::new(0, FailureKind::Robot)
+            },
+        ];
+        w.apply_failures(&failures);
+        assert_eq!(dead_by(&w), [(3, Some(DeathCause::Scheduled))]);
+        hold_still(&mut w);
+        w.apply_failures(&failures);
+        assert_eq!(
+            dead_by(&w).len(),
+            1,
+            "two robots left: none is a cut vertex"
+        );
+    }
+
+    #[test]
+    fn a_jam_silences_the_robots_inside_while_it_lasts_and_kills_nobody() {
+        let mut w = line(4, 2.0);
+        let failures = [FailureSpec {
+            until_tick: 3,
+            center_km: [2.0, 0.0, 0.0],
+            radius_km: 2.5,
+            ..FailureSpec::new(1, FailureKind::Jam)
+        }];
+        let mut jammed = Vec::new();
+        for _ in 0..5 {
+            w.apply_failures(&failures);
+            jammed.push((0..4).map(|i| w.state(i).jammed).collect::<Vec<_>>());
+            hold_still(&mut w);
+        }
+        let on = vec![1, 1, 0, 0];
+        let off = vec![0; 4];
+        assert_eq!(jammed, [off.clone(), on.clone(), on, off.clone(), off]);
+        assert!(dead_by(&w).is_empty());
     }
 
     fn late() -> ForwardedCommand {

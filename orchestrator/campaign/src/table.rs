@@ -245,7 +245,7 @@ pub fn table_markdown(campaign: &Campaign, rows: &[CellRow]) -> String {
                  weak component's smallest share of the live robots over a run, mean over the runs. \
                  Time split: the ticks with more than one component × dt, mean. Stranded: robots \
                  alive at the end outside the anchor's component, mean. Energy after failure: the \
-                 radar energy spent from the first death on, mean over the runs that lost a robot.\n";
+                 radar energy spent from the first death or jam on, mean over the runs that had one.\n";
     }
     if with_lateness {
         text += "late: mean commands per run that arrived after their tick had been applied \
@@ -288,6 +288,7 @@ pub(crate) mod tests {
             time_to_recover_s: None,
             splits: Vec::new(),
             resilience: Default::default(),
+            jams: Vec::new(),
             timing: None,
         }
     }

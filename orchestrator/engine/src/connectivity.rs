@@ -17,6 +17,7 @@ pub fn of_tick(tick: u64, bodies: &[Body]) -> (ConnectivityRow, Vec<Vec<usize>>)
         weak_components: graph::component_count(&labels) as u32,
         strong_components: graph::strong_components(&adjacency, &alive) as u32,
         largest_share: graph::largest_component_share(&labels),
+        jammed: bodies.iter().filter(|b| b.jammed).count() as u32,
     };
     (row, adjacency)
 }
@@ -35,9 +36,11 @@ pub struct SplitScores {
 
 /// Follows the splits of a run: a split is a tick at which the number of
 /// weak components of the live robots GROWS compared with the previous
-/// tick (so the first tick, with nothing before it, is never one: a
-/// deployment that starts split has no split); recovery is the first later
-/// tick with ONE component. It keeps only the splits, not the timeline.
+/// tick; recovery is the first later tick with ONE component. The first
+/// tick has nothing before it but the deployment: a deployment that starts
+/// split has no split, while failures or jams at tick 0 that split it are
+/// one (see [`SplitTracker::before_first_tick`]). It keeps only the
+/// splits, not the timeline.
 #[derive(Debug, Clone)]
 pub struct SplitTracker {
     dt_s: f64,
@@ -53,6 +56,12 @@ impl SplitTracker {
             previous_weak: None,
             splits: Vec::new(),
         }
+    }
+
+    /// The weak components of the deployment before tick 0's failures and
+    /// jams, which the first row is compared with.
+    pub fn before_first_tick(&mut self, weak: u32) {
+        self.previous_weak = Some(weak);
     }
 
     /// The next tick's row.
@@ -129,6 +138,7 @@ mod tests {
                 weak_components: weak,
                 strong_components: weak,
                 largest_share: 1.0 / f64::from(weak.max(1)),
+                jammed: 0,
             })
             .collect()
     }
@@ -149,6 +159,7 @@ mod tests {
                 weak_components,
                 strong_components,
                 largest_share,
+                jammed: 0,
             };
         assert_eq!(
             t,

@@ -5,9 +5,10 @@
 
 use std::collections::BTreeMap;
 
+use swarm_model::area::Jam;
 use swarm_model::{Body, Corrections, DeathCause, graph, radar_energy};
 use swarm_protocol::RunStatus;
-use swarm_results::{DeathEvent, Resilience, Summary, Tick};
+use swarm_results::{DeathEvent, JamEvent, Resilience, Summary, Tick};
 
 use crate::Frame;
 use crate::connectivity::{SplitTracker, of_tick};
@@ -73,8 +74,10 @@ pub struct Scorer {
     share_sum: f64,
     observed: u64,
     split_ticks: u64,
-    /// Radar energy from the first death on, once there is one.
+    /// Radar energy from the first death or jam on, once there is one.
     energy_after_failure: Option<f64>,
+    /// Each jam, and whom it has silenced so far.
+    jams: Vec<(Jam, JamEvent)>,
 }
 
 impl Scorer {
@@ -97,6 +100,20 @@ impl Scorer {
             observed: 0,
             split_ticks: 0,
             energy_after_failure: None,
+            jams: crate::wire::jams(scenario)
+                .into_iter()
+                .map(|jam| {
+                    let record = JamEvent {
+                        tick: jam.from_tick,
+                        until_tick: jam.until_tick,
+                        center_km: jam.sphere.center.to_array(),
+                        radius_km: jam.sphere.radius_km,
+                        robots: Vec::new(),
+                        most_at_once: 0,
+                    };
+                    (jam, record)
+                })
+                .collect(),
         }
     }
 
@@ -124,7 +141,8 @@ impl Scorer {
                 how: how(cause, how_died.get(&robot), self.robot_timeout_ms),
             });
         }
-        if !self.deaths.is_empty() {
+        // A jam is a failure too: its links fail, and the robots pay for it.
+        if !self.deaths.is_empty() || frame.bodies.iter().any(|b| b.jammed) {
             self.energy_after_failure.get_or_insert(0.0);
         }
         if frame.status == RunStatus::Running {
@@ -138,10 +156,38 @@ impl Scorer {
                 }
             }
         }
+        for (jam, record) in self
+            .jams
+            .iter_mut()
+            .filter(|(j, _)| j.is_active(frame.tick))
+        {
+            let inside = (1..)
+                .zip(&frame.bodies)
+                .filter(|(_, b)| b.jammed && jam.sphere.holds(b.position));
+            let mut at_once = 0;
+            for (id, _) in inside {
+                at_once += 1;
+                if let Err(at) = record.robots.binary_search(&id) {
+                    record.robots.insert(at, id);
+                }
+            }
+            record.most_at_once = record.most_at_once.max(at_once);
+        }
         if frame.no_cut_vertex > 0 {
             self.no_cut_vertex_ticks.push(frame.tick);
         }
         let (connectivity, adjacency) = of_tick(frame.tick, &frame.bodies);
+        if frame.tick == 0 && frame.bodies.iter().any(|b| !b.is_alive() || b.jammed) {
+            // Tick 0's failures struck the deployment itself: compare with
+            // it, every robot alive and heard, at the same positions.
+            let deployed: Vec<Body> = frame
+                .bodies
+                .iter()
+                .map(|b| Body::new(b.position, b.range_km))
+                .collect();
+            self.splits
+                .before_first_tick(of_tick(0, &deployed).0.weak_components);
+        }
         self.splits.observe(&connectivity);
         self.share_min = self.share_min.min(connectivity.largest_share);
         self.share_sum += connectivity.largest_share;
@@ -213,6 +259,7 @@ impl Scorer {
                 stranded: stranded(&self.adjacency, &last.bodies, self.anchor),
                 energy_after_failure: self.energy_after_failure,
             },
+            jams: self.jams.into_iter().map(|(_, record)| record).collect(),
             timing: Some(timing),
         }
     }
@@ -275,6 +322,30 @@ mod tests {
                 b
             })
             .collect()
+    }
+
+    #[test]
+    fn a_failure_or_jam_at_tick_0_that_splits_the_deployment_is_a_split() {
+        let s = scenario(3);
+        let path = [(0.0, true), (4.0, true), (8.0, true)];
+        let cut = [(0.0, true), (4.0, false), (8.0, true)];
+        let split_at_0 = |first: Vec<Body>| {
+            let frames = vec![
+                frame(0, RunStatus::Running, first),
+                frame(1, RunStatus::Horizon, line(&path)),
+            ];
+            score(&s, &frames, &BTreeMap::new())
+        };
+        let killed = split_at_0(line(&cut));
+        assert!(killed.split && killed.recovered, "{killed:?}");
+        assert_eq!(killed.splits[0].tick, 0);
+        let mut jammed = line(&path);
+        jammed[1].jammed = true;
+        let jam = split_at_0(jammed);
+        assert_eq!((jam.split, jam.splits.len()), (true, 1));
+        // A deployment that starts split, nobody dead or jammed: no split.
+        let apart = split_at_0(line(&[(0.0, true), (9.0, true), (18.0, true)]));
+        assert!(!apart.split);
     }
 
     #[test]

@@ -3,8 +3,9 @@
 //! schedule with its ticks.
 
 use rand::RngExt;
+use swarm_model::area::Jam;
 use swarm_model::streams::{Purpose, stream};
-use swarm_protocol::{DelaySpec, FailureKind, FailureSpec, RobotSetup, RunConfig};
+use swarm_protocol::{AreaCenter, DelaySpec, FailureKind, FailureSpec, RobotSetup, RunConfig};
 
 use crate::scenario::{Kill, Scenario};
 
@@ -63,34 +64,54 @@ pub fn robot_setups(s: &Scenario) -> Vec<RobotSetup> {
 
 /// What the world is sent: each failure with its tick, round(at_s / dt),
 /// the moment drawn from the seed (stream keyed by the failure's index)
-/// when the failure gives a window.
+/// when the failure gives a window; then each jam, from round(at_s / dt)
+/// up to round(until_s / dt).
 pub fn failure_specs(s: &Scenario) -> Vec<FailureSpec> {
-    s.failure
-        .iter()
-        .enumerate()
-        .map(|(index, f)| {
-            let at_s = match f.until_s {
-                Some(until) => {
-                    let mut rng = stream(s.seed, Purpose::FailureTime, index as u32, 0, 0);
-                    f.at_s + (until - f.at_s) * rng.random::<f64>()
-                }
-                None => f.at_s,
-            };
-            let tick = (at_s / s.dt_s).round() as u64;
-            let (kind, target) = match &f.kill {
-                Kill::Robot(id) => (FailureKind::Robot, *id),
-                Kill::Named(k) if k == "cut-vertex" => (FailureKind::CutVertex, 0),
-                Kill::Named(k) if k == "max-degree" => (FailureKind::MaxDegree, 0),
-                Kill::Named(_) => (FailureKind::Random, 0),
-            };
-            FailureSpec {
-                tick,
-                kind: kind as u32,
-                target,
-                count: f.count.unwrap_or(1),
-                fallback_random: u32::from(f.fallback.as_deref() == Some("random")),
+    let tick_of = |t: f64| (t / s.dt_s).round() as u64;
+    let failures = s.failure.iter().enumerate().map(|(index, f)| {
+        let at_s = match f.until_s {
+            Some(until) => {
+                let mut rng = stream(s.seed, Purpose::FailureTime, index as u32, 0, 0);
+                f.at_s + (until - f.at_s) * rng.random::<f64>()
             }
-        })
+            None => f.at_s,
+        };
+        let (kind, target) = match &f.kill {
+            Kill::Robot(id) => (FailureKind::Robot, *id),
+            Kill::Named(k) if k == "cut-vertex" => (FailureKind::CutVertex, 0),
+            Kill::Named(k) if k == "max-degree" => (FailureKind::MaxDegree, 0),
+            Kill::Named(k) if k == "area" => (FailureKind::Area, 0),
+            Kill::Named(_) => (FailureKind::Random, 0),
+        };
+        FailureSpec {
+            target,
+            count: f.count.unwrap_or(1),
+            fallback_random: u32::from(f.fallback.as_deref() == Some("random")),
+            repeat: u32::from(f.is_adversary()),
+            center: if f.center.is_some() {
+                AreaCenter::RandomRobot
+            } else {
+                AreaCenter::Fixed
+            } as u32,
+            center_km: f.center_km.unwrap_or_default(),
+            radius_km: f.radius_km.unwrap_or_default(),
+            ..FailureSpec::new(tick_of(at_s), kind)
+        }
+    });
+    let jams = s.jam.iter().map(|jam| FailureSpec {
+        until_tick: tick_of(jam.until_s),
+        center_km: jam.center_km,
+        radius_km: jam.radius_km,
+        ..FailureSpec::new(tick_of(jam.at_s), FailureKind::Jam)
+    });
+    failures.chain(jams).collect()
+}
+
+/// The run's jams, as the world applies them.
+pub fn jams(s: &Scenario) -> Vec<Jam> {
+    failure_specs(s)
+        .iter()
+        .filter_map(FailureSpec::jam)
         .collect()
 }
 
@@ -113,6 +134,37 @@ mod tests {
         assert_eq!(specs[1].kind(), Some(FailureKind::CutVertex));
         assert_eq!((specs[2].tick, specs[2].count), (60, 3));
         assert_eq!(specs[2].kind(), Some(FailureKind::Random));
+    }
+
+    #[test]
+    fn area_kills_adversaries_and_jams_carry_their_spheres_and_ticks() {
+        let s = from_toml_str(concat!(
+            "dt_s = 0.5\n",
+            "[[failure]]\nat_s = 5.0\nkill = \"area\"\nradius_km = 3.0\ncenter_km = [1.0, 2.0, 3.0]\n",
+            "[[failure]]\nat_s = 6.0\nkill = \"area\"\nradius_km = 2.0\ncenter = \"random-robot\"\n",
+            "[[failure]]\nat_s = 7.0\nkill = \"cut-vertex\"\nrepeat = true\ncount = 4\n",
+            "[[jam]]\nat_s = 10.0\nuntil_s = 40.0\ncenter_km = [5.0, 5.0, 5.0]\nradius_km = 4.0\n",
+        ))
+        .unwrap();
+        let specs = failure_specs(&s);
+        assert_eq!(specs.len(), 4);
+        let area = specs[0];
+        assert_eq!(area.kind(), Some(FailureKind::Area));
+        assert_eq!(
+            (area.tick, area.center, area.center_km, area.radius_km),
+            (10, 0, [1.0, 2.0, 3.0], 3.0)
+        );
+        assert_eq!(
+            (specs[1].center, specs[1].radius_km),
+            (AreaCenter::RandomRobot as u32, 2.0)
+        );
+        assert_eq!((specs[2].tick, specs[2].repeat, specs[2].count), (14, 1, 4));
+        let jam = specs[3].jam().expect("a jam");
+        assert_eq!(
+            (jam.from_tick, jam.until_tick, jam.sphere.radius_km),
+            (20, 80, 4.0)
+        );
+        assert!(specs[..3].iter().all(|f| f.jam().is_none()));
     }
 
     #[test]

@@ -18,6 +18,10 @@ pub struct ConnectivityRow {
     /// in files written before it).
     #[serde(default)]
     pub largest_share: f64,
+    /// Live robots inside an active jam (absent, 0, in files written
+    /// before jams).
+    #[serde(default)]
+    pub jammed: u32,
 }
 
 impl CsvRow for ConnectivityRow {
@@ -27,6 +31,7 @@ impl CsvRow for ConnectivityRow {
         "weak_components",
         "strong_components",
         "largest_share",
+        "jammed",
     ];
 }
 
@@ -59,6 +64,7 @@ mod tests {
                 weak_components: 1,
                 strong_components: 1,
                 largest_share: 1.0,
+                jammed: 0,
             },
             ConnectivityRow {
                 tick: 1,
@@ -66,6 +72,7 @@ mod tests {
                 weak_components: 2,
                 strong_components: 3,
                 largest_share: 0.625,
+                jammed: 0,
             },
         ];
         let mut w = ConnectivityWriter::new(Path::new("c.csv"), Vec::new()).unwrap();
@@ -75,13 +82,13 @@ mod tests {
         let text = String::from_utf8(w.into_inner().unwrap()).unwrap();
         assert_eq!(
             text,
-            "tick,alive,weak_components,strong_components,largest_share\n0,9,1,1,1.0\n1,8,2,3,0.625\n"
+            "tick,alive,weak_components,strong_components,largest_share,jammed\n0,9,1,1,1.0,0\n1,8,2,3,0.625,0\n"
         );
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("connectivity.csv");
         std::fs::write(&path, &text).unwrap();
         assert_eq!(read(&path).unwrap(), rows);
-        std::fs::write(&path, text + "1,8,2,3,0.625\n").unwrap();
+        std::fs::write(&path, text + "1,8,2,3,0.625,0\n").unwrap();
         // A file written before largest_share reads with it at 0.
         let old = dir.path().join("old.csv");
         std::fs::write(
@@ -90,6 +97,7 @@ mod tests {
         )
         .unwrap();
         assert_eq!(read(&old).unwrap()[0].largest_share, 0.0);
+        assert_eq!(read(&old).unwrap()[0].jammed, 0);
         let err = read(&path).unwrap_err().to_string();
         assert!(
             err.contains("bad row 4") && err.contains("increase"),

@@ -75,6 +75,7 @@ mod tests {
                 weak_components: 1,
                 strong_components: 1,
                 largest_share: 1.0,
+                jammed: 0,
             },
             deaths: &[],
             timing: crate::TimingRow::default(),

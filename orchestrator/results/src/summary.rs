@@ -16,11 +16,26 @@ pub struct DeathEvent {
     /// The first tick at which it was dead.
     pub tick: u64,
     pub robot: u32,
-    /// "scheduled", "cut-vertex", "random" (the schedule), "died" (its
-    /// process ended on its own or was killed from outside), "timeout".
+    /// "scheduled", "cut-vertex", "random", "max-degree", "area" (the
+    /// schedule), "died" (its process ended on its own or was killed from
+    /// outside), "timeout".
     pub cause: String,
     /// How the process ended, as far as the orchestrator knows.
     pub how: String,
+}
+
+/// One jam of the run (`[[jam]]`) and the robots it silenced.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct JamEvent {
+    /// Active from this tick up to (not including) `until_tick`.
+    pub tick: u64,
+    pub until_tick: u64,
+    pub center_km: [f64; 3],
+    pub radius_km: f64,
+    /// Every robot it jammed at some tick, by id.
+    pub robots: Vec<u32>,
+    /// The most robots it jammed at one tick.
+    pub most_at_once: u32,
 }
 
 /// One split: the tick at which the weak components grew, how many there
@@ -92,6 +107,9 @@ pub struct Summary {
     /// summaries written before it: read as never split).
     #[serde(default)]
     pub resilience: Resilience,
+    /// The jams and whom they silenced (absent without jams).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub jams: Vec<JamEvent>,
     /// How the run kept time (wall-clock figures; absent from summaries
     /// written before it was measured).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -111,7 +129,8 @@ pub struct Resilience {
     /// a live anchor: not in the largest one).
     pub stranded: u32,
     /// Radar energy (as `radar_energy`) spent by all robots from the tick
-    /// of the first death on; null when no robot died.
+    /// of the first death or jam on; null when no robot died and none was
+    /// jammed.
     pub energy_after_failure: Option<f64>,
 }
 
@@ -233,6 +252,14 @@ pub(crate) mod tests {
                 stranded: 2,
                 energy_after_failure: Some(1.25),
             },
+            jams: vec![JamEvent {
+                tick: 30,
+                until_tick: 60,
+                center_km: [10.0, 10.0, 10.0],
+                radius_km: 4.0,
+                robots: vec![3, 7],
+                most_at_once: 2,
+            }],
             timing: None,
         }
     }

@@ -101,6 +101,7 @@ fn one_run(
             scenario_json: String::new(),
             dt_s: scenario.dt_s,
             anchor: scenario.dynamics.anchor,
+            jams: Vec::new(),
         };
         let view = server.view(&info, None).map_err(CliError::Live)?;
         let addr = view.addr();

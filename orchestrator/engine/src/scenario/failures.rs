@@ -1,4 +1,4 @@
-//! The scenario's failure schedule (`[[failure]]`), its robots' deadline,
+//! The scenario's failure schedule (`[[failure]]`), its jams (`[[jam]]`)
 //! and hand-picked robot programs (`[[agent]]`): their typed form and
 //! validation.
 
@@ -10,8 +10,8 @@ use serde::{Deserialize, Serialize};
 use super::ScenarioError;
 use super::error::invalid;
 
-/// `kill = 7`, `kill = "cut-vertex"`, `kill = "random"` or
-/// `kill = "max-degree"`.
+/// `kill = 7`, `kill = "cut-vertex"`, `kill = "random"`,
+/// `kill = "max-degree"` or `kill = "area"`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
 pub enum Kill {
@@ -19,7 +19,10 @@ pub enum Kill {
     Named(String),
 }
 
-/// One scheduled failure: at `at_s`, kill a robot.
+/// The words `kill` takes besides a robot id.
+pub const KILL_WORDS: [&str; 4] = ["cut-vertex", "random", "max-degree", "area"];
+
+/// One scheduled failure: at `at_s`, kill a robot (or several).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Failure {
@@ -31,13 +34,52 @@ pub struct Failure {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub until_s: Option<f64>,
     pub kill: Kill,
-    /// How many robots, for `kill = "random"` (default 1).
+    /// How many robots, for `kill = "random"` (default 1) and for a
+    /// repeated cut-vertex adversary (required).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub count: Option<u32>,
     /// For `kill = "cut-vertex"`: `"random"` kills a random robot when no
     /// robot splits the graph; `"none"` (the default) kills nobody.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fallback: Option<String>,
+    /// For `kill = "cut-vertex"`: true makes it an adversary that, from
+    /// `at_s` on, destroys a cut vertex at every tick where one exists,
+    /// until it has destroyed `count` robots.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub repeat: Option<bool>,
+    /// For `kill = "area"`: the sphere's radius (km).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radius_km: Option<f64>,
+    /// For `kill = "area"`: the sphere's centre (km), inside the workspace.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub center_km: Option<[f64; 3]>,
+    /// For `kill = "area"`, instead of `center_km`: `"random-robot"`
+    /// centres it on a live robot drawn from the seed at that tick.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub center: Option<String>,
+}
+
+impl Failure {
+    pub fn is(&self, word: &str) -> bool {
+        matches!(&self.kill, Kill::Named(k) if k == word)
+    }
+
+    /// A cut-vertex kill with `repeat = true`.
+    pub fn is_adversary(&self) -> bool {
+        self.is("cut-vertex") && self.repeat == Some(true)
+    }
+}
+
+/// A jam (`[[jam]]`): from `at_s` up to `until_s`, a live robot inside the
+/// sphere neither detects nor is detected; its radar still spends energy
+/// and nobody dies.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Jam {
+    pub at_s: f64,
+    pub until_s: f64,
+    pub center_km: [f64; 3],
+    pub radius_km: f64,
 }
 
 /// A robot run by another program than `robot-agent` (`[[agent]]`):
@@ -138,12 +180,49 @@ fn has_slash(program: &Path) -> bool {
     program.as_os_str().as_bytes().contains(&b'/')
 }
 
-/// Checks `[[failure]]` in a run of `n` robots lasting `max_time_s`.
-pub(super) fn validate_failures(
-    failures: &[Failure],
-    n: u32,
-    max_time_s: f64,
-) -> Result<(), ScenarioError> {
+/// What failures and jams are checked against.
+pub(super) struct Bounds {
+    pub robots: u32,
+    pub max_time_s: f64,
+    pub dt_s: f64,
+    pub workspace_km: f64,
+}
+
+impl Bounds {
+    /// A sphere's centre must be in the workspace cube [0, size]^3, and
+    /// its radius a positive distance.
+    fn check_sphere(
+        &self,
+        key: &dyn Fn(&str) -> String,
+        center_km: Option<[f64; 3]>,
+        radius_km: f64,
+    ) -> Result<(), ScenarioError> {
+        if let Some(c) = center_km
+            && !c.iter().all(|x| (0.0..=self.workspace_km).contains(x))
+        {
+            return Err(invalid(
+                &key("center_km"),
+                format!("{c:?}"),
+                format!(
+                    "must be inside the workspace, [0, {0}] km on each axis (workspace.size_km = {0})",
+                    self.workspace_km
+                ),
+            ));
+        }
+        if !(radius_km.is_finite() && radius_km > 0.0) {
+            return Err(invalid(
+                &key("radius_km"),
+                radius_km,
+                "must be a finite distance > 0 (km)",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Checks `[[failure]]`.
+pub(super) fn validate_failures(failures: &[Failure], b: &Bounds) -> Result<(), ScenarioError> {
+    let (n, max_time_s) = (b.robots, b.max_time_s);
     for (i, f) in failures.iter().enumerate() {
         let key = |field: &str| format!("failure[{i}].{field}");
         if !f.at_s.is_finite() || f.at_s < 0.0 || f.at_s > max_time_s {
@@ -176,36 +255,29 @@ pub(super) fn validate_failures(
                     format!("no such robot: ids are 1..={n}"),
                 ));
             }
-            Kill::Named(name)
-                if !["cut-vertex", "random", "max-degree"].contains(&name.as_str()) =>
-            {
+            Kill::Named(name) if !KILL_WORDS.contains(&name.as_str()) => {
                 return Err(invalid(
                     &key("kill"),
                     format!("{name:?}"),
-                    "expected a robot id, \"cut-vertex\", \"random\" or \"max-degree\"",
+                    "expected a robot id, \"cut-vertex\", \"random\", \"max-degree\" or \"area\"",
                 ));
             }
             _ => {}
         }
-        let is = |name: &str| matches!(&f.kill, Kill::Named(k) if k == name);
-        if let Some(count) = f.count {
-            if !is("random") {
-                return Err(invalid(
-                    &key("count"),
-                    count,
-                    "only a `kill = \"random\"` takes a count",
-                ));
-            }
-            if !(1..=n).contains(&count) {
-                return Err(invalid(&key("count"), count, format!("must be 1..={n}")));
-            }
-        }
+        validate_count_and_repeat(f, n, &key)?;
         if let Some(fallback) = &f.fallback {
-            if !is("cut-vertex") {
+            if !f.is("cut-vertex") {
                 return Err(invalid(
                     &key("fallback"),
                     format!("{fallback:?}"),
                     "only a `kill = \"cut-vertex\"` takes a fallback",
+                ));
+            }
+            if f.is_adversary() {
+                return Err(invalid(
+                    &key("fallback"),
+                    format!("{fallback:?}"),
+                    "a repeated adversary (repeat = true) waits for a cut vertex: it takes no fallback",
                 ));
             }
             if fallback != "random" && fallback != "none" {
@@ -216,15 +288,145 @@ pub(super) fn validate_failures(
                 ));
             }
         }
+        validate_area(f, b, &key)?;
     }
-    if failures.len() > swarm_protocol::services::MAX_FAILURES {
+    Ok(())
+}
+
+/// `count` belongs to random kills and to the repeated adversary, which
+/// needs it; `repeat` only to cut-vertex kills.
+fn validate_count_and_repeat(
+    f: &Failure,
+    n: u32,
+    key: &dyn Fn(&str) -> String,
+) -> Result<(), ScenarioError> {
+    if let Some(repeat) = f.repeat {
+        if !f.is("cut-vertex") {
+            return Err(invalid(
+                &key("repeat"),
+                repeat,
+                "only a `kill = \"cut-vertex\"` can repeat",
+            ));
+        }
+        if repeat && f.count.is_none() {
+            return Err(invalid(
+                &key("repeat"),
+                repeat,
+                "a repeated adversary needs `count`: how many robots it may destroy",
+            ));
+        }
+    }
+    if let Some(count) = f.count {
+        if !(f.is("random") || f.is_adversary()) {
+            return Err(invalid(
+                &key("count"),
+                count,
+                "only a `kill = \"random\"` or a `kill = \"cut-vertex\"` with `repeat = true` takes a count",
+            ));
+        }
+        if !(1..=n).contains(&count) {
+            return Err(invalid(&key("count"), count, format!("must be 1..={n}")));
+        }
+    }
+    Ok(())
+}
+
+/// An area kill needs a radius and exactly one centre; the other kills
+/// take neither.
+fn validate_area(
+    f: &Failure,
+    b: &Bounds,
+    key: &dyn Fn(&str) -> String,
+) -> Result<(), ScenarioError> {
+    if !f.is("area") {
+        let given = [
+            ("radius_km", f.radius_km.is_some()),
+            ("center_km", f.center_km.is_some()),
+            ("center", f.center.is_some()),
+        ];
+        if let Some((field, _)) = given.iter().find(|(_, given)| *given) {
+            return Err(invalid(
+                &key(field),
+                "(given)",
+                "only a `kill = \"area\"` takes a sphere (radius_km, center_km or center)",
+            ));
+        }
+        return Ok(());
+    }
+    match (&f.center_km, &f.center) {
+        (Some(_), Some(center)) => {
+            return Err(invalid(
+                &key("center"),
+                format!("{center:?}"),
+                "give center_km or center, not both",
+            ));
+        }
+        (None, None) => {
+            return Err(invalid(
+                &key("center_km"),
+                "(missing)",
+                "a `kill = \"area\"` needs center_km = [x, y, z] or center = \"random-robot\"",
+            ));
+        }
+        (None, Some(center)) if center != "random-robot" => {
+            return Err(invalid(
+                &key("center"),
+                format!("{center:?}"),
+                "expected \"random-robot\" (or give center_km = [x, y, z])",
+            ));
+        }
+        _ => {}
+    }
+    let Some(radius_km) = f.radius_km else {
         return Err(invalid(
-            "failure",
-            failures.len(),
-            format!(
-                "at most {} scheduled failures",
-                swarm_protocol::services::MAX_FAILURES
-            ),
+            &key("radius_km"),
+            "(missing)",
+            "a `kill = \"area\"` needs radius_km, the sphere's radius (km)",
+        ));
+    };
+    b.check_sphere(key, f.center_km, radius_km)
+}
+
+/// Checks `[[jam]]`, and that failures and jams together fit the schedule.
+pub(super) fn validate_jams(
+    jams: &[Jam],
+    failures: usize,
+    b: &Bounds,
+) -> Result<(), ScenarioError> {
+    for (i, jam) in jams.iter().enumerate() {
+        let key = |field: &str| format!("jam[{i}].{field}");
+        if !jam.at_s.is_finite() || jam.at_s < 0.0 || jam.at_s > b.max_time_s {
+            return Err(invalid(
+                &key("at_s"),
+                jam.at_s,
+                format!(
+                    "must be a time within the run, 0 to max_time_s = {}",
+                    b.max_time_s
+                ),
+            ));
+        }
+        let ticks = |t: f64| (t / b.dt_s).round();
+        if !jam.until_s.is_finite()
+            || jam.until_s > b.max_time_s
+            || ticks(jam.until_s) <= ticks(jam.at_s)
+        {
+            return Err(invalid(
+                &key("until_s"),
+                jam.until_s,
+                format!(
+                    "must be at least one step (dt_s = {}) after at_s = {} and at most max_time_s = {}",
+                    b.dt_s, jam.at_s, b.max_time_s
+                ),
+            ));
+        }
+        b.check_sphere(&key, Some(jam.center_km), jam.radius_km)?;
+    }
+    let max = swarm_protocol::services::MAX_FAILURES;
+    if failures + jams.len() > max {
+        return Err(invalid(
+            if jams.is_empty() { "failure" } else { "jam" },
+            failures + jams.len(),
+            format!("at most {max} scheduled failures and jams together"),
         ));
     }
     Ok(())
@@ -466,6 +668,49 @@ mod tests {
                 "failure[0].until_s",
             ),
         ];
+        let area = "[[failure]]\nat_s = 5.0\nkill = \"area\"\n";
+        let adversary = "[[failure]]\nat_s = 5.0\nkill = \"cut-vertex\"\n";
+        let jam = "[[jam]]\nat_s = 5.0\n";
+        let more = [
+            (format!("{area}radius_km = 2.0\n"), "failure[0].center_km = (missing)"),
+            (format!("{area}center_km = [1.0, 1.0, 1.0]\n"), "failure[0].radius_km = (missing)"),
+            (format!("{area}radius_km = 0.0\ncenter_km = [1.0, 1.0, 1.0]\n"), "failure[0].radius_km = 0"),
+            (format!("{area}radius_km = -1.0\ncenter = \"random-robot\"\n"), "failure[0].radius_km = -1"),
+            (format!("{area}radius_km = 2.0\ncenter_km = [1.0, 21.0, 1.0]\n"), "failure[0].center_km = [1.0, 21.0, 1.0]: must be inside the workspace"),
+            (format!("{area}radius_km = 2.0\ncenter_km = [-0.5, 1.0, 1.0]\n"), "failure[0].center_km"),
+            (format!("{area}radius_km = 2.0\ncenter = \"anchor\"\n"), "failure[0].center = \"anchor\""),
+            (format!("{area}radius_km = 2.0\ncenter = \"random-robot\"\ncenter_km = [1.0, 1.0, 1.0]\n"), "failure[0].center"),
+            ("[[failure]]\nat_s = 5.0\nkill = 3\nradius_km = 2.0\n".into(), "failure[0].radius_km"),
+            ("[[failure]]\nat_s = 5.0\nkill = \"random\"\ncenter = \"random-robot\"\n".into(), "failure[0].center"),
+            (format!("{adversary}repeat = true\n"), "failure[0].repeat = true: a repeated adversary needs `count`"),
+            (format!("{adversary}count = 3\n"), "failure[0].count"),
+            (format!("{adversary}repeat = false\ncount = 3\n"), "failure[0].count"),
+            (format!("{adversary}repeat = true\ncount = 11\n"), "failure[0].count = 11"),
+            (format!("{adversary}repeat = true\ncount = 2\nfallback = \"random\"\n"), "failure[0].fallback"),
+            ("[[failure]]\nat_s = 5.0\nkill = \"random\"\nrepeat = true\ncount = 2\n".into(), "failure[0].repeat"),
+            ("[[failure]]\nat_s = 5.0\nkill = \"explosion\"\n".into(), "failure[0].kill = \"explosion\""),
+            (format!("{jam}until_s = 35.0\ncenter_km = [10.0, 10.0, 30.0]\nradius_km = 5.0\n"), "jam[0].center_km = [10.0, 10.0, 30.0]"),
+            (format!("{jam}until_s = 35.0\ncenter_km = [10.0, 10.0, 10.0]\nradius_km = 0.0\n"), "jam[0].radius_km = 0"),
+            (format!("{jam}until_s = 5.0\ncenter_km = [10.0, 10.0, 10.0]\nradius_km = 5.0\n"), "jam[0].until_s = 5"),
+            (format!("{jam}until_s = 500.0\ncenter_km = [10.0, 10.0, 10.0]\nradius_km = 5.0\n"), "jam[0].until_s = 500"),
+            ("[[jam]]\nat_s = -1.0\nuntil_s = 5.0\ncenter_km = [1.0, 1.0, 1.0]\nradius_km = 5.0\n".into(), "jam[0].at_s"),
+            (format!("{jam}center_km = [10.0, 10.0, 10.0]\nradius_km = 5.0\n"), "until_s"),
+            (format!("{jam}until_s = 9.0\ncenter_km = [1.0, 1.0, 1.0]\nradius_km = 5.0\npower = 3\n"), "power"),
+        ];
+        for (text, needle) in more {
+            let err = from_toml_str(&text).expect_err(&text).to_string();
+            assert!(err.contains(needle), "{text:?}: {err}");
+        }
+        let fine = [
+            format!("{area}radius_km = 2.0\ncenter_km = [0.0, 20.0, 10.0]\n"),
+            format!("{area}radius_km = 30.0\ncenter = \"random-robot\"\nuntil_s = 9.0\n"),
+            format!("{adversary}repeat = true\ncount = 10\n"),
+            format!("{adversary}repeat = false\n"),
+            format!("{jam}until_s = 5.5\ncenter_km = [10.0, 10.0, 10.0]\nradius_km = 5.0\n"),
+        ];
+        for text in fine {
+            from_toml_str(&text).expect(&text);
+        }
         for (text, needle) in cases {
             let err = from_toml_str(text).expect_err(text).to_string();
             assert!(err.contains(needle), "{text:?}: {err}");

@@ -16,7 +16,7 @@ mod validate;
 
 pub use deployment::DeploymentConfig;
 pub use error::ScenarioError;
-pub use failures::{Agent, Failure, Kill};
+pub use failures::{Agent, Failure, Jam, KILL_WORDS, Kill};
 pub use load::{folder_of, from_table, from_toml_str, load, read_table, set_key, working_dir};
 pub use swarm_model::{ClockMode, ControllerKind, LatePolicy};
 use swarm_model::{Delay, RandomDelay, Spend};
@@ -59,6 +59,9 @@ pub struct Scenario {
     pub robot: Vec<Placement>,
     /// Scheduled kills (`[[failure]]`).
     pub failure: Vec<Failure>,
+    /// Jammed spheres (`[[jam]]`).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub jam: Vec<Jam>,
     /// Robots run by another program (`[[agent]]`).
     pub agent: Vec<Agent>,
     /// Every robot's injected controller delay (`[delay]`).
@@ -294,6 +297,7 @@ impl Default for Scenario {
             clock: Clock::default(),
             robot: Vec::new(),
             failure: Vec::new(),
+            jam: Vec::new(),
             agent: Vec::new(),
             delay: DelayConfig::default(),
             robot_delay: Vec::new(),

@@ -107,7 +107,14 @@ impl Scenario {
             "simulated seconds per wall-clock second must be a finite number > 0",
         )?;
         self.validate_delays()?;
-        super::failures::validate_failures(&self.failure, self.robots, self.max_time_s)?;
+        let bounds = super::failures::Bounds {
+            robots: self.robots,
+            max_time_s: self.max_time_s,
+            dt_s: self.dt_s,
+            workspace_km: self.workspace.size_km,
+        };
+        super::failures::validate_failures(&self.failure, &bounds)?;
+        super::failures::validate_jams(&self.jam, self.failure.len(), &bounds)?;
         super::failures::validate_agents(&self.agent, self.robots)?;
         super::deployment::positions(self).map(|_| ())
     }

@@ -88,13 +88,24 @@ impl Campaign {
                     .all(|c| parse_finite(setting(c, a)).is_some())
             })
             .collect();
-        if numeric.is_empty() {
-            return vec![self.panel_against_cells(&varying)];
+        match (numeric.is_empty(), varying.last()) {
+            // Several axes, none numeric: against the last one, its values
+            // side by side, a line per combination of the others.
+            (true, Some(&last)) if varying.len() >= 2 => {
+                vec![self.panel_against_axis(last, &varying)]
+            }
+            (true, _) => vec![self.panel_against_cells(&varying)],
+            (false, _) => numeric
+                .iter()
+                .map(|&axis| self.panel_against_axis(axis, &varying))
+                .collect(),
         }
-        numeric
-            .iter()
-            .map(|&axis| self.panel_against_axis(axis, &varying))
-            .collect()
+    }
+
+    /// Whether the campaign has scores of failures (its table has their
+    /// columns): then it has a resilience figure.
+    pub(super) fn has_failures(&self) -> bool {
+        self.cells.iter().any(|c| c.split.is_some())
     }
 
     fn panel_against_axis(&self, axis: usize, varying: &[usize]) -> Panel {
@@ -103,18 +114,35 @@ impl Campaign {
             .iter()
             .filter_map(|c| parse_finite(setting(c, axis)))
             .collect();
-        // A grid like 0.01, 0.1, 1 reads best on a log scale.
+        // A grid like 0.01, 0.1, 1 reads best on a log scale; words stand
+        // at 0, 1, 2, ... in the grid's order.
+        let categorical = values.len() < self.cells.len();
+        let mut words: Vec<&str> = Vec::new();
+        if categorical {
+            for cell in &self.cells {
+                if !words.contains(&setting(cell, axis)) {
+                    words.push(setting(cell, axis));
+                }
+            }
+        }
         let min = values.iter().copied().fold(f64::INFINITY, f64::min);
         let max = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        let log = min > 0.0 && max / min >= 10.0;
-        let to_x = |v: f64| if log { v.log10() } else { v };
+        let log = !categorical && min > 0.0 && max / min >= 10.0;
+        let x_of = |shown: &str| -> f64 {
+            if categorical {
+                words.iter().position(|w| *w == shown).unwrap_or(0) as f64
+            } else {
+                let v = parse_finite(shown).unwrap_or(f64::NAN);
+                if log { v.log10() } else { v }
+            }
+        };
 
         let others: Vec<usize> = varying.iter().copied().filter(|&a| a != axis).collect();
         let mut series: Vec<Series> = Vec::new();
         let mut ticks: Vec<(f64, String)> = Vec::new();
         for (index, cell) in self.cells.iter().enumerate() {
             let shown = setting(cell, axis);
-            let x = to_x(parse_finite(shown).unwrap_or(f64::NAN));
+            let x = x_of(shown);
             if !ticks.iter().any(|(t, _)| *t == x) {
                 ticks.push((x, shown.to_owned()));
             }
@@ -141,7 +169,7 @@ impl Campaign {
         Panel {
             x_desc: format!("{key}{}{}", unit(key), if log { ", log scale" } else { "" }),
             against: key.clone(),
-            joined: true,
+            joined: !categorical,
             ticks,
             series,
         }
@@ -217,11 +245,26 @@ struct Series {
 pub(super) enum Metric {
     Tr,
     Success,
+    Split,
+    Recovered,
+    Stranded,
+    /// Drawn on a log scale: its values span decades across caps.
+    EnergyAfter,
 }
 
 impl Metric {
-    /// (low, mean, high), when the cell has a mean.
+    /// The panels of the resilience figure, top to bottom.
+    pub(super) const RESILIENCE: [Metric; 4] = [
+        Metric::Split,
+        Metric::Recovered,
+        Metric::Stranded,
+        Metric::EnergyAfter,
+    ];
+
+    /// (low, mean, high), when the cell has a mean; the resilience means
+    /// have no interval.
     fn interval(self, cell: &CellRow) -> Option<(f64, f64, f64)> {
+        let point = |v: Option<f64>| v.map(|v| (v, v, v));
         match self {
             Metric::Tr => {
                 let mean = cell.tr_mean?;
@@ -236,6 +279,12 @@ impl Metric {
                     cell.success_hi.unwrap_or(mean),
                 ))
             }
+            Metric::Split => point(cell.split),
+            Metric::Recovered => point(cell.recovered),
+            Metric::Stranded => point(cell.stranded_mean),
+            Metric::EnergyAfter => {
+                point(cell.energy_after_mean.filter(|e| *e > 0.0).map(f64::log10))
+            }
         }
     }
 
@@ -243,6 +292,7 @@ impl Metric {
         match self {
             Metric::Tr => cell.paper_tr,
             Metric::Success => cell.paper_success,
+            _ => None,
         }
     }
 
@@ -250,6 +300,7 @@ impl Metric {
         match self {
             Metric::Tr => "campaign-tr",
             Metric::Success => "campaign-success",
+            _ => "campaign-resilience",
         }
     }
 
@@ -257,6 +308,10 @@ impl Metric {
         match self {
             Metric::Tr => "m(Tr) (s)",
             Metric::Success => "m(S)",
+            Metric::Split => "m(split)",
+            Metric::Recovered => "m(recovered)",
+            Metric::Stranded => "robots stranded",
+            Metric::EnergyAfter => "energy after failure",
         }
     }
 
@@ -264,7 +319,15 @@ impl Metric {
         match self {
             Metric::Tr => "m(Tr) ± 95 %",
             Metric::Success => "m(S), 95 % Wilson interval",
+            Metric::Split => "m(split), the runs that split",
+            Metric::Recovered => "m(recovered), of the runs that split",
+            Metric::Stranded => "robots stranded at the end, mean",
+            Metric::EnergyAfter => "radar energy after the first failure, mean (log scale)",
         }
+    }
+
+    fn is_share(self) -> bool {
+        matches!(self, Metric::Success | Metric::Split | Metric::Recovered)
     }
 }
 
@@ -311,17 +374,32 @@ where
     let hi = xs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let span = if hi > lo { hi - lo } else { 1.0 };
     let x_range = lo - 0.1 * span..hi + 0.1 * span;
+    let values = || {
+        campaign
+            .cells
+            .iter()
+            .flat_map(|c| [metric.interval(c).map(|i| i.2), metric.paper(c)])
+            .flatten()
+    };
     let y_range = match metric {
-        Metric::Success => -0.03..1.08,
-        Metric::Tr => {
-            let top = campaign
-                .cells
-                .iter()
-                .flat_map(|c| [metric.interval(c).map(|i| i.2), metric.paper(c)])
-                .flatten()
-                .fold(1.0, f64::max);
-            0.0..top * 1.12
+        _ if metric.is_share() => -0.03..1.08,
+        Metric::EnergyAfter => {
+            let (lo, hi) = values().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                (lo.min(v), hi.max(v))
+            });
+            if lo.is_finite() {
+                lo.floor() - 0.1..hi.ceil() + 0.1
+            } else {
+                0.0..1.0
+            }
         }
+        _ => 0.0..values().fold(1.0, f64::max) * 1.12,
+    };
+    // On the log scale only the powers of ten are labelled.
+    let y_label = |v: &f64| match metric {
+        Metric::EnergyAfter if (v - v.round()).abs() < 1e-6 => number(&10f64.powf(v.round())),
+        Metric::EnergyAfter => String::new(),
+        _ => number(v),
     };
     let runs = campaign
         .runs
@@ -346,7 +424,7 @@ where
         .x_labels(0)
         .x_desc(panel.x_desc.clone())
         .y_desc(metric.y_desc())
-        .y_label_formatter(&number)
+        .y_label_formatter(&y_label)
         .label_style(font(12))
         .axis_desc_style(font(14))
         .light_line_style(BLACK.mix(0.04))
@@ -365,7 +443,8 @@ where
     let mut any_paper = false;
     for (i, series) in panel.series.iter().enumerate() {
         let colour = series_colour(i);
-        let dodge = (i as f64 - (n as f64 - 1.0) / 2.0) * 0.012 * span;
+        let spread = if panel.joined { 0.012 } else { 0.025 };
+        let dodge = (i as f64 - (n as f64 - 1.0) / 2.0) * spread * span;
         let points: Vec<(f64, (f64, f64, f64))> = series
             .points
             .iter()
@@ -404,6 +483,7 @@ where
     let interval = match metric {
         Metric::Tr => "ours: mean and\n95 % interval",
         Metric::Success => "ours: mean and\nWilson 95 % interval",
+        _ => "ours: mean",
     };
     let mark = match (single, panel.joined) {
         (true, true) => Mark::Line(series_colour(0)),
@@ -446,9 +526,14 @@ mod tests {
     fn a_campaign_gives_tr_and_success_against_its_numeric_axis() {
         let dir = campaign_dir("campaign");
         let files = plot_campaign(&dir.0, None).expect("plots");
+        // Its table has the failure columns: a resilience figure too.
         check_files(
             &files,
-            &[("campaign-tr", SIZE_2D), ("campaign-success", SIZE_2D)],
+            &[
+                ("campaign-tr", SIZE_2D),
+                ("campaign-success", SIZE_2D),
+                ("campaign-resilience", (SIZE_2D.0, 4 * SIZE_2D.1)),
+            ],
         );
         let svg = std::fs::read_to_string(dir.0.join("campaign-tr.svg")).unwrap();
         for expected in [
@@ -477,6 +562,42 @@ mod tests {
         );
         let svg = std::fs::read_to_string(dir.0.join("campaign-success.svg")).unwrap();
         assert!(svg.contains("1 random, then 2"), "no cell label");
+    }
+
+    #[test]
+    fn words_on_two_axes_are_plotted_against_the_last_with_a_resilience_figure() {
+        let dir = TempDir::new("campaign-words");
+        dir.write(
+            "table.csv",
+            "cell,controller,disruption,runs,failed,success,success_lo,success_hi,tr_mean,\
+             tr_half_width,deaths_mean,split,recovered,stranded_mean,energy_after_mean\n\
+             a,P,none,10,0,1,0.7,1,90,3,0,0,,0,\n\
+             b,P,area 5 km,10,0,1,0.7,1,99,3,3,1,1,0,150.5\n\
+             c,\"P, S_u 10\",none,10,0,1,0.7,1,91,3,0,0,,0,\n\
+             d,\"P, S_u 10\",area 5 km,10,0,0.2,0.05,0.5,400,30,3,1,0.2,6.5,9000\n",
+        );
+        let files = plot_campaign(&dir.0, None).expect("plots");
+        check_files(
+            &files,
+            &[
+                ("campaign-tr", SIZE_2D),
+                ("campaign-success", SIZE_2D),
+                ("campaign-resilience", (SIZE_2D.0, 4 * SIZE_2D.1)),
+            ],
+        );
+        let svg = std::fs::read_to_string(dir.0.join("campaign-resilience.svg")).unwrap();
+        for expected in [
+            "against disruption",
+            "area 5 km",
+            "S_u 10",
+            "m(recovered)",
+            "robots stranded",
+            "log scale",
+            // The energy axis is labelled in powers of ten.
+            "\n1000\n",
+        ] {
+            assert!(svg.contains(expected), "lacks {expected}");
+        }
     }
 
     #[test]

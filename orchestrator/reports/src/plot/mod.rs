@@ -83,13 +83,21 @@ pub fn plot_run(dir: &Path, out: Option<&Path>) -> Result<Vec<PathBuf>, PlotErro
 /// m(S) with its Wilson interval (`campaign-success`), each `.svg` and
 /// `.png`, one panel per numeric grid axis (stacked, 500 px each), one line
 /// per combination of the other axes' values, the paper's values as hollow
-/// markers. Without a numeric axis, one panel against the cells.
+/// markers. Without a numeric axis, one panel against the last axis (its
+/// values side by side) when there are several, else against the cells.
+/// A campaign whose runs lose robots or split also gets
+/// `campaign-resilience`: m(split), m(recovered), the robots stranded and
+/// the radar energy after the first failure (log scale), stacked, against
+/// the first panel's axis.
 pub fn plot_campaign(dir: &Path, out: Option<&Path>) -> Result<Vec<PathBuf>, PlotError> {
     let campaign = Campaign::read(dir)?;
-    let figures = [
+    let mut figures = vec![
         Figure::Campaign(&campaign, Metric::Tr),
         Figure::Campaign(&campaign, Metric::Success),
     ];
+    if campaign.has_failures() {
+        figures.push(Figure::Resilience(&campaign));
+    }
     render(&figures, out.unwrap_or(dir))
 }
 
@@ -105,6 +113,7 @@ enum Figure<'a> {
     Connectivity(&'a Run, &'a [swarm_results::ConnectivityRow]),
     Scene(&'a Run),
     Campaign(&'a Campaign, Metric),
+    Resilience(&'a Campaign),
 }
 
 impl Figure<'_> {
@@ -116,6 +125,7 @@ impl Figure<'_> {
             Figure::Connectivity(..) => "connectivity",
             Figure::Scene(_) => "scene",
             Figure::Campaign(_, metric) => metric.stem(),
+            Figure::Resilience(_) => Metric::Split.stem(),
         }
     }
 
@@ -127,6 +137,7 @@ impl Figure<'_> {
                 let panels = campaign.panels().len() as u32;
                 (SIZE_2D.0, SIZE_2D.1 * panels.max(1))
             }
+            Figure::Resilience(_) => (SIZE_2D.0, SIZE_2D.1 * Metric::RESILIENCE.len() as u32),
         }
     }
 
@@ -145,6 +156,14 @@ impl Figure<'_> {
                 let panels = campaign.panels();
                 let areas = area.split_evenly((panels.len(), 1));
                 for (panel, area) in panels.iter().zip(&areas) {
+                    draw_campaign_panel(area, campaign, panel, *metric)?;
+                }
+                Ok(())
+            }
+            Figure::Resilience(campaign) => {
+                let panel = &campaign.panels()[0];
+                let areas = area.split_evenly((Metric::RESILIENCE.len(), 1));
+                for (metric, area) in Metric::RESILIENCE.iter().zip(&areas) {
                     draw_campaign_panel(area, campaign, panel, *metric)?;
                 }
                 Ok(())

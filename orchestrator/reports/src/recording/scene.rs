@@ -8,6 +8,7 @@ use foxglove::messages::{
     SpherePrimitive, Timestamp, Vector3, line_primitive, log,
 };
 use swarm_model::Body;
+use swarm_model::area::Jam;
 
 /// The scene's frame of reference; scene units are km.
 pub const FRAME_ID: &str = "world";
@@ -68,14 +69,24 @@ fn entity(id: &str, ns: u64) -> SceneEntity {
 }
 
 /// The live robots (the anchor in orange, a robot whose command missed
-/// the last tick in red) and their range shells.
-pub fn robots_scene(bodies: &[Body], anchor: u32, missed: &[u32], ns: u64) -> SceneUpdate {
+/// the last tick in red, a jammed one in grey), their range shells, and
+/// the spheres of the jams active at `tick`.
+pub fn robots_scene(
+    bodies: &[Body],
+    anchor: u32,
+    missed: &[u32],
+    jams: &[Jam],
+    tick: u64,
+    ns: u64,
+) -> SceneUpdate {
     let live = || bodies.iter().enumerate().filter(|(_, b)| b.is_alive());
     let robots = live()
         .map(|(index, b)| {
             let id = index as u32 + 1;
             let c = if missed.contains(&id) {
                 color(0.9, 0.1, 0.1, 1.0)
+            } else if b.jammed {
+                color(0.45, 0.45, 0.45, 1.0)
             } else if id == anchor {
                 color(1.0, 0.55, 0.1, 1.0)
             } else {
@@ -93,6 +104,17 @@ pub fn robots_scene(bodies: &[Body], anchor: u32, missed: &[u32], ns: u64) -> Sc
             )
         })
         .collect();
+    let jammed = jams
+        .iter()
+        .filter(|jam| jam.is_active(tick))
+        .map(|jam| {
+            sphere(
+                jam.sphere.center.to_array(),
+                2.0 * jam.sphere.radius_km,
+                color(0.5, 0.1, 0.6, 0.18),
+            )
+        })
+        .collect();
     SceneUpdate {
         deletions: vec![],
         entities: vec![
@@ -103,6 +125,10 @@ pub fn robots_scene(bodies: &[Body], anchor: u32, missed: &[u32], ns: u64) -> Sc
             SceneEntity {
                 spheres: shells,
                 ..entity("ranges", ns)
+            },
+            SceneEntity {
+                spheres: jammed,
+                ..entity("jams", ns)
             },
         ],
     }

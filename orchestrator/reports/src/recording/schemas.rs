@@ -53,6 +53,8 @@ pub(super) fn connectivity_schema() -> Value {
             ("alive", i()),
             ("weak_components", i()),
             ("strong_components", i()),
+            ("largest_share", typed("number")),
+            ("jammed", i()),
         ],
     )
 }

@@ -67,6 +67,7 @@ fn summary() -> Summary {
         time_to_recover_s: None,
         splits: vec![],
         resilience: Default::default(),
+        jams: Vec::new(),
         timing: None,
     }
 }
@@ -76,6 +77,7 @@ fn info() -> RunInfo {
         scenario_json: "{\"robots\": 3}".into(),
         dt_s: 0.5,
         anchor: 1,
+        jams: Vec::new(),
     }
 }
 
@@ -91,6 +93,7 @@ fn record(path: &Path) {
             weak_components: 1,
             strong_components: 1,
             largest_share: 1.0,
+            jammed: 0,
         };
         recorder
             .tick(&Tick {

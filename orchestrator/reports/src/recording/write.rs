@@ -12,6 +12,7 @@ use foxglove::{
     Channel, Context, McapCompression, McapWriteOptions, McapWriterHandle, PartialMetadata,
     RawChannel, Schema,
 };
+use swarm_model::area::Jam;
 use swarm_results::{AtomicFile, ResultsError, Summary, Tick, TickSink};
 
 use super::scene::{links_scene, log_entry, robots_scene};
@@ -30,6 +31,9 @@ pub struct RunInfo {
     pub dt_s: f64,
     /// The static robot's id (drawn apart), 0 for none.
     pub anchor: u32,
+    /// The run's jams, drawn on `/robots` while active and logged on
+    /// `/events` when they start and end.
+    pub jams: Vec<Jam>,
 }
 
 /// A run's topics on one Foxglove context: what a recording writes and a
@@ -43,6 +47,7 @@ pub struct SceneChannels {
     connectivity: Arc<RawChannel>,
     dt_s: f64,
     anchor: u32,
+    jams: Vec<Jam>,
     last_ns: u64,
 }
 
@@ -91,6 +96,7 @@ impl SceneChannels {
             timing,
             dt_s: info.dt_s,
             anchor: info.anchor,
+            jams: info.jams.clone(),
             last_ns: 0,
         })
     }
@@ -103,7 +109,14 @@ impl SceneChannels {
     pub fn log_tick(&mut self, tick: &Tick) {
         let ns = self.log_time(tick.tick);
         self.last_ns = ns;
-        let robots = robots_scene(tick.bodies, self.anchor, tick.missed, ns);
+        let robots = robots_scene(
+            tick.bodies,
+            self.anchor,
+            tick.missed,
+            &self.jams,
+            tick.tick,
+            ns,
+        );
         self.robots.log_with_time(&robots, ns);
         self.links
             .log_with_time(&links_scene(tick.bodies, tick.adjacency, ns), ns);
@@ -136,6 +149,7 @@ impl SceneChannels {
         let connectivity = serde_json::json!({
             "tick": c.tick, "alive": c.alive,
             "weak_components": c.weak_components, "strong_components": c.strong_components,
+            "largest_share": c.largest_share, "jammed": c.jammed,
         });
         self.connectivity.log_with_meta(
             &serde_json::to_vec(&connectivity).expect("JSON serialises"),
@@ -146,6 +160,26 @@ impl SceneChannels {
                 "robot {} destroyed at tick {} ({}): {}",
                 death.robot, death.tick, death.cause, death.how
             );
+            self.events
+                .log_with_time(&log_entry(ns, log::Level::Warning, &text), ns);
+        }
+        for (index, jam) in self.jams.iter().enumerate() {
+            let [x, y, z] = jam.sphere.center.to_array();
+            let text = if tick.tick == jam.from_tick {
+                let silenced = tick
+                    .bodies
+                    .iter()
+                    .filter(|b| b.jammed && jam.sphere.holds(b.position))
+                    .count();
+                format!(
+                    "jam {index} starts at tick {}: {} robots silenced within {} km of ({x}, {y}, {z}) until tick {}",
+                    tick.tick, silenced, jam.sphere.radius_km, jam.until_tick
+                )
+            } else if tick.tick == jam.until_tick {
+                format!("jam {index} ends at tick {}", tick.tick)
+            } else {
+                continue;
+            };
             self.events
                 .log_with_time(&log_entry(ns, log::Level::Warning, &text), ns);
         }

@@ -1,5 +1,5 @@
 //! The connectivity timeline: weak and strong components of the true graph
-//! over the ticks, deaths marked.
+//! over the ticks, deaths marked, jammed ticks shaded.
 
 use std::collections::BTreeMap;
 
@@ -58,6 +58,22 @@ where
         }
         points
     };
+    // Jammed ticks shaded behind the lines, one band per run of them.
+    let purple = RGBColor(130, 30, 160);
+    let mut bands: Vec<(f64, f64)> = Vec::new();
+    for c in timeline.iter().filter(|c| c.jammed > 0) {
+        let x = c.tick as f64;
+        match bands.last_mut() {
+            Some((_, end)) if *end + 1.0 >= x => *end = x + 1.0,
+            _ => bands.push((x, x + 1.0)),
+        }
+    }
+    chart.draw_series(bands.iter().map(|&(from, to)| {
+        Rectangle::new(
+            [(from, 0.0), (to.min(last), top)],
+            purple.mix(0.12).filled(),
+        )
+    }))?;
     // Strong dashed over weak, so that both show where they are equal.
     let strong = RGBColor(230, 90, 20);
     chart.draw_series(LineSeries::new(
@@ -105,6 +121,9 @@ where
     ];
     if !deaths.is_empty() {
         legend.push((Mark::Dashed(grey), "a robot destroyed".to_owned()));
+    }
+    if !bands.is_empty() {
+        legend.push((Mark::Bar(purple), "robots jammed".to_owned()));
     }
     draw_legend(&side, 60, &legend)
 }

@@ -4,14 +4,51 @@
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use swarm_model::area::{Jam, Sphere, mark_jammed};
 use swarm_model::{Body, DVec3, sensing};
 
 use super::{Cube, Run, chart_3d, to_chart};
 use crate::plot::{DrawResult, LEGEND_WIDTH, Mark, draw_legend};
 
-/// The tick drawn: the middle of the run.
+/// The tick drawn: the middle of the run's first jam if it has one,
+/// else the middle of the run.
 pub(crate) fn scene_tick(run: &Run) -> u64 {
-    run.last_tick / 2
+    match run.summary.jams.first() {
+        Some(jam) => ((jam.tick + jam.until_tick) / 2).min(run.last_tick),
+        None => run.last_tick / 2,
+    }
+}
+
+/// The jams of the run, as the model applies them.
+fn jams(run: &Run) -> Vec<Jam> {
+    run.summary
+        .jams
+        .iter()
+        .map(|j| Jam {
+            from_tick: j.tick,
+            until_tick: j.until_tick,
+            sphere: Sphere {
+                center: DVec3::from_array(j.center_km),
+                radius_km: j.radius_km,
+            },
+        })
+        .collect()
+}
+
+/// Three great circles of a sphere, to draw its outline in 3D.
+fn outline(sphere: &Sphere) -> [Vec<[f64; 3]>; 3] {
+    let circle = |axes: (usize, usize)| {
+        (0..=48)
+            .map(|k| {
+                let a = std::f64::consts::TAU * f64::from(k) / 48.0;
+                let mut p = sphere.center.to_array();
+                p[axes.0] += sphere.radius_km * a.cos();
+                p[axes.1] += sphere.radius_km * a.sin();
+                p
+            })
+            .collect()
+    };
+    [circle((0, 1)), circle((0, 2)), circle((1, 2))]
 }
 
 pub(crate) fn draw_scene<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, run: &Run) -> DrawResult
@@ -33,7 +70,10 @@ where
             Some((id, body))
         })
         .collect();
-    let bodies: Vec<Body> = robots.iter().map(|(_, b)| *b).collect();
+    let jams = jams(run);
+    let mut bodies: Vec<Body> = robots.iter().map(|(_, b)| *b).collect();
+    mark_jammed(&mut bodies, &jams, tick);
+    let active: Vec<&Jam> = jams.iter().filter(|j| j.is_active(tick)).collect();
     let cube = Cube::around(
         bodies
             .iter()
@@ -62,11 +102,23 @@ where
             }
         }
     }
-    for (id, body) in robots.iter().filter(|(_, b)| b.is_alive()) {
+    let purple = RGBColor(130, 30, 160);
+    for jam in &active {
+        for circle in outline(&jam.sphere) {
+            chart.draw_series(LineSeries::new(
+                circle.into_iter().map(to_chart),
+                purple.mix(0.5).stroke_width(1),
+            ))?;
+        }
+    }
+    let grey = RGBColor(120, 120, 120);
+    for ((id, _), body) in robots.iter().zip(&bodies).filter(|(_, b)| b.is_alive()) {
         let p = to_chart(body.position.to_array());
         if run.is_anchor(*id) {
             chart.draw_series([EmptyElement::at(p)
                 + Rectangle::new([(-6, -6), (6, 6)], RGBColor(255, 140, 25).filled())])?;
+        } else if body.jammed {
+            chart.draw_series([Circle::new(p, 6, grey.filled())])?;
         } else {
             chart.draw_series([Circle::new(p, 6, RGBColor(50, 150, 255).filled())])?;
         }
@@ -86,6 +138,11 @@ where
             Mark::Square(RGBColor(255, 140, 25)),
             format!("anchor (robot {})", s.anchor),
         ));
+    }
+    if !active.is_empty() {
+        let jammed = bodies.iter().filter(|b| b.jammed).count();
+        legend.push((Mark::Dot(grey, 6), format!("jammed ({jammed})")));
+        legend.push((Mark::Line(purple), "a jam's sphere".to_owned()));
     }
     draw_legend(&side, 60, &legend)
 }
