@@ -81,7 +81,12 @@ fn a_run_and_a_campaign_are_drawn_as_svg_and_png() {
     // Its random deployments split now and then: a resilience figure too,
     // exactly when the table has the failure columns.
     let table = std::fs::read_to_string(campaign.path().join("table.csv")).unwrap();
-    let resilience = table.lines().next().unwrap().split(',').any(|c| c == "split");
+    let resilience = table
+        .lines()
+        .next()
+        .unwrap()
+        .split(',')
+        .any(|c| c == "split");
     assert_eq!(files.len(), if resilience { 6 } else { 4 }, "{files:?}");
     assert_eq!(
         files.iter().any(|f| f.ends_with("campaign-resilience.svg")),

@@ -383,3 +383,124 @@ fn a_recording_shows_the_jam_on_robots_and_its_start_and_end_on_events() {
         "{events:?}"
     );
 }
+
+/// A chain of 10 under [R] hit by all three: an area kill, the adversary
+/// and a jam.
+const ALL_THREE: &str = "\
+robots = 10
+max_time_s = 12.0
+workspace.size_km = 60.0
+[deployment]
+kind = \"chain\"
+[controller]
+kind = \"R\"
+[[failure]]
+at_s = 2.0
+kill = \"area\"
+center = \"random-robot\"
+radius_km = 3.0
+[[failure]]
+at_s = 4.0
+kill = \"cut-vertex\"
+repeat = true
+count = 2
+[[jam]]
+at_s = 1.0
+until_s = 6.0
+center_km = [30.0, 30.0, 30.0]
+radius_km = 5.0
+";
+
+#[test]
+fn area_kills_adversaries_and_jams_give_the_same_bytes_every_time() {
+    let dir = TempDir::new("splitsame");
+    let file = dir.path().join("all.toml");
+    std::fs::write(&file, ALL_THREE).unwrap();
+    let outputs: Vec<(String, String, serde_json::Value)> = (0..2)
+        .map(|i| {
+            let out = dir.path().join(format!("out{i}"));
+            let r = run_swarm(
+                "splitsame",
+                &[
+                    "run",
+                    file.to_str().unwrap(),
+                    "--out",
+                    out.to_str().unwrap(),
+                    "--json",
+                ],
+            );
+            assert!(r.status.success(), "{}", stderr(&r));
+            let read = |f: &str| std::fs::read_to_string(out.join(f)).unwrap();
+            (
+                read("trajectory.csv"),
+                read("connectivity.csv"),
+                deterministic_part(&json_of(&r)),
+            )
+        })
+        .collect();
+    assert_eq!(outputs[0], outputs[1]);
+    let summary = &outputs[0].2;
+    let causes: Vec<&str> = summary["deaths"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|d| d["cause"].as_str().unwrap())
+        .collect();
+    assert!(
+        causes.contains(&"area") && causes.contains(&"cut-vertex"),
+        "{causes:?}"
+    );
+    assert!(!summary["jams"][0]["robots"].as_array().unwrap().is_empty());
+}
+
+#[test]
+fn the_same_failures_and_jam_strike_a_realtime_run() {
+    let _machine = machine_lock();
+    let dir = TempDir::new("splitrt");
+    let file = dir.path().join("all.toml");
+    std::fs::write(&file, ALL_THREE).unwrap();
+    let lockstep = run_swarm("splitrt", &["run", file.to_str().unwrap(), "--json"]);
+    let realtime = run_swarm(
+        "splitrt",
+        &[
+            "run",
+            file.to_str().unwrap(),
+            "--set",
+            "clock.mode=realtime",
+            "--set",
+            "clock.time_scale=20",
+            "--json",
+        ],
+    );
+    for r in [&lockstep, &realtime] {
+        assert!(r.status.success(), "{}", stderr(r));
+    }
+    // The world decides at the tick, from the true state, in both modes:
+    // the same victims at the same ticks, and the jam over the same ticks
+    // (positions may differ by a late command, so only who and when).
+    let who = |r: &std::process::Output| {
+        let s = json_of(r);
+        let deaths: Vec<(u64, String)> = s["deaths"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|d| {
+                (
+                    d["tick"].as_u64().unwrap(),
+                    d["cause"].as_str().unwrap().to_owned(),
+                )
+            })
+            .collect();
+        (
+            deaths,
+            s["jams"][0]["tick"].clone(),
+            s["jams"][0]["until_tick"].clone(),
+        )
+    };
+    let (dl, jl_from, jl_until) = who(&lockstep);
+    let (dr, jr_from, jr_until) = who(&realtime);
+    assert_eq!((jl_from, jl_until), (jr_from, jr_until));
+    assert_eq!(dl.len(), dr.len(), "{dl:?} / {dr:?}");
+    let ticks = |d: &[(u64, String)]| d.iter().map(|(t, c)| (*t, c.clone())).collect::<Vec<_>>();
+    assert_eq!(ticks(&dl), ticks(&dr));
+}
