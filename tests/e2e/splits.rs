@@ -43,6 +43,22 @@ fn line_scenario(xs: &[f64], extra: &str) -> String {
     text
 }
 
+/// `swarm run FILE --out OUT --json`, which must succeed: its summary.
+fn run_into(test: &str, file: &Path, out: &Path) -> serde_json::Value {
+    let r = run_swarm(
+        test,
+        &[
+            "run",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--json",
+        ],
+    );
+    assert!(r.status.success(), "{}", stderr(&r));
+    json_of(&r)
+}
+
 fn deaths(summary: &serde_json::Value) -> Vec<(u64, u64, String)> {
     summary["deaths"]
         .as_array()
@@ -72,18 +88,7 @@ fn an_area_kill_destroys_every_robot_in_its_sphere_at_once() {
     )
     .unwrap();
     let out = dir.path().join("out");
-    let r = run_swarm(
-        "area",
-        &[
-            "run",
-            file.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--json",
-        ],
-    );
-    assert!(r.status.success(), "{}", stderr(&r));
-    let summary = json_of(&r);
+    let summary = run_into("area", &file, &out);
     let area = |robot| (2, robot, "area".to_owned());
     assert_eq!(deaths(&summary), [area(3), area(4), area(5)]);
     for d in summary["deaths"].as_array().unwrap() {
@@ -175,18 +180,8 @@ fn a_jam_silences_the_robots_inside_and_kills_nobody() {
         let file = dir.path().join(format!("{name}.toml"));
         std::fs::write(&file, line_scenario(&xs, &format!("{base}{extra}"))).unwrap();
         let out = dir.path().join(name);
-        let r = run_swarm(
-            "jam",
-            &[
-                "run",
-                file.to_str().unwrap(),
-                "--out",
-                out.to_str().unwrap(),
-                "--json",
-            ],
-        );
-        assert!(r.status.success(), "{}", stderr(&r));
-        (out, json_of(&r))
+        let summary = run_into("jam", &file, &out);
+        (out, summary)
     };
     let (jammed, summary) = run("jammed", jam);
     let (free, free_summary) = run("free", "");
@@ -419,22 +414,12 @@ fn area_kills_adversaries_and_jams_give_the_same_bytes_every_time() {
     let outputs: Vec<(String, String, serde_json::Value)> = (0..2)
         .map(|i| {
             let out = dir.path().join(format!("out{i}"));
-            let r = run_swarm(
-                "splitsame",
-                &[
-                    "run",
-                    file.to_str().unwrap(),
-                    "--out",
-                    out.to_str().unwrap(),
-                    "--json",
-                ],
-            );
-            assert!(r.status.success(), "{}", stderr(&r));
+            let summary = run_into("splitsame", &file, &out);
             let read = |f: &str| std::fs::read_to_string(out.join(f)).unwrap();
             (
                 read("trajectory.csv"),
                 read("connectivity.csv"),
-                deterministic_part(&json_of(&r)),
+                deterministic_part(&summary),
             )
         })
         .collect();

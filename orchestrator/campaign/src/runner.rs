@@ -189,7 +189,7 @@ fn prepare(options: &CampaignOptions) -> Result<Prepared, CampaignError> {
         };
         let recorded = std::fs::read_to_string(dir.join(CAMPAIGN_FILE))
             .map_err(|e| resume_err(format!("cannot read its {CAMPAIGN_FILE}: {e}")))?;
-        if recorded != resolved {
+        if !same_campaign(&recorded, &resolved, &dir) {
             return Err(resume_err(format!(
                 "it holds a different campaign than {} (its {CAMPAIGN_FILE} differs: name, runs, seed, base, grid or paper values)",
                 options.campaign.display()
@@ -620,5 +620,38 @@ impl Progress {
         if let Some(bar) = &self.bar {
             bar.finish_and_clear();
         }
+    }
+}
+
+/// Whether a folder's recorded `campaign.toml` is the campaign resolved
+/// now: the same text, or text an older binary wrote that resolves to the
+/// same (the grid's place in the file changed when case axes came).
+fn same_campaign(recorded: &str, resolved: &str, dir: &Path) -> bool {
+    recorded == resolved
+        || config::from_toml_str(recorded, &dir.join(CAMPAIGN_FILE), None)
+            .is_ok_and(|c| c.resolved_toml() == resolved)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_campaign_toml_of_an_older_layout_is_the_same_campaign() {
+        let dir = Path::new("/nonexistent/campaign-folder");
+        let text = "name = \"t\"\nruns = 3\nseed = 9\n[base]\nrobots = 4\n[grid]\n\
+                    \"controller.kind\" = [\"P\", \"R\"]\n[labels]\n\"controller.kind\" = [\"p\", \"r\"]\n";
+        let campaign = config::from_toml_str(text, &dir.join(CAMPAIGN_FILE), None).unwrap();
+        let resolved = campaign.resolved_toml();
+        assert!(same_campaign(&resolved, &resolved, dir));
+        // Before case axes the grid came before [labels] (and [[paper]]):
+        // the same campaign, another text.
+        let older = "name = \"t\"\nruns = 3\nseed = 9\n\n[base]\nrobots = 4\n\n[grid]\n\
+                     \"controller.kind\" = [\"P\", \"R\"]\n\n[labels]\n\"controller.kind\" = [\"p\", \"r\"]\n";
+        assert_ne!(older, resolved);
+        assert!(same_campaign(older, &resolved, dir));
+        let other = older.replace("runs = 3", "runs = 4");
+        assert!(!same_campaign(&other, &resolved, dir));
+        assert!(!same_campaign("not toml [", &resolved, dir));
     }
 }
