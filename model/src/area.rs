@@ -47,12 +47,16 @@ impl Jam {
 /// Sets every body's `jammed` flag for `tick`: alive and inside an active
 /// jam. Positions are the tick's, so a robot that drives out of the sphere
 /// is heard again at the next tick.
-pub fn mark_jammed(bodies: &mut [Body], jams: &[Jam], tick: u64) {
+/// `jams` is any cloneable iterator, so that the world can pass its
+/// schedule's jams at every tick without collecting them.
+pub fn mark_jammed<I>(bodies: &mut [Body], jams: I, tick: u64)
+where
+    I: IntoIterator<Item = Jam>,
+    I::IntoIter: Clone,
+{
+    let active = jams.into_iter().filter(|jam| jam.is_active(tick));
     for body in bodies.iter_mut() {
-        body.jammed = body.is_alive()
-            && jams
-                .iter()
-                .any(|jam| jam.is_active(tick) && jam.sphere.holds(body.position));
+        body.jammed = body.is_alive() && active.clone().any(|jam| jam.sphere.holds(body.position));
     }
 }
 
@@ -105,13 +109,13 @@ mod tests {
             sphere: ball(0.0, 1.0),
         };
         let jammed = |bodies: &[Body]| bodies.iter().map(|b| b.jammed).collect::<Vec<_>>();
-        mark_jammed(&mut bodies, &[jam], 4);
+        mark_jammed(&mut bodies, [jam], 4);
         assert_eq!(jammed(&bodies), [false; 4]);
-        mark_jammed(&mut bodies, &[jam], 5);
+        mark_jammed(&mut bodies, [jam], 5);
         assert_eq!(jammed(&bodies), [true, true, false, false]);
-        mark_jammed(&mut bodies, &[jam], 7);
+        mark_jammed(&mut bodies, [jam], 7);
         assert_eq!(jammed(&bodies), [true, true, false, false]);
-        mark_jammed(&mut bodies, &[jam], 8);
+        mark_jammed(&mut bodies, [jam], 8);
         assert_eq!(
             jammed(&bodies),
             [false; 4],

@@ -2,15 +2,6 @@
 
 use crate::harness::*;
 
-fn connectivity(dir: &std::path::Path) -> Vec<Vec<f64>> {
-    std::fs::read_to_string(dir.join("connectivity.csv"))
-        .unwrap()
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
-        .collect()
-}
-
 #[test]
 fn killing_an_inner_robot_of_a_chain_splits_an_r_swarm_in_two() {
     let dir = TempDir::new("chain");
@@ -37,7 +28,7 @@ fn killing_an_inner_robot_of_a_chain_splits_an_r_swarm_in_two() {
         ],
     );
     assert!(r.status.success(), "{}", stderr(&r));
-    let rows = connectivity(&out);
+    let rows = connectivity_rows(&out);
     // tick, alive, weak, strong: one path at S(0), two pieces once robot 5 is gone.
     assert_eq!(rows[0], [0.0, 10.0, 1.0, 1.0, 1.0, 0.0]);
     assert_eq!(rows[1][..3], [1.0, 9.0, 2.0]);

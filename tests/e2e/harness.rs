@@ -131,6 +131,17 @@ pub fn run_swarm(test: &str, args: &[&str]) -> Output {
     out
 }
 
+/// A run folder's `connectivity.csv` as numbers, a row per tick: tick,
+/// alive, weak, strong, largest share, jammed.
+pub fn connectivity_rows(dir: &Path) -> Vec<Vec<f64>> {
+    std::fs::read_to_string(dir.join("connectivity.csv"))
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect()
+}
+
 pub fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }

@@ -5,17 +5,6 @@ use std::path::Path;
 
 use crate::harness::*;
 
-/// `connectivity.csv` as numbers: tick, alive, weak, strong, largest
-/// share, jammed.
-fn connectivity(dir: &Path) -> Vec<Vec<f64>> {
-    std::fs::read_to_string(dir.join("connectivity.csv"))
-        .unwrap()
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
-        .collect()
-}
-
 /// Robot `id`'s radar range at `tick`, from `trajectory.csv`.
 fn range_of(dir: &Path, id: u32, tick: u64) -> f64 {
     let text = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
@@ -94,7 +83,7 @@ fn an_area_kill_destroys_every_robot_in_its_sphere_at_once() {
     for d in summary["deaths"].as_array().unwrap() {
         assert!(d["how"].as_str().unwrap().contains("SIGKILL"), "{d}");
     }
-    let rows = connectivity(&out);
+    let rows = connectivity_rows(&out);
     // One line of 7 until tick 1; at tick 2 the middle is gone: {1, 2} and
     // {6, 7} are left apart.
     assert_eq!(rows[1][..3], [1.0, 7.0, 1.0]);
@@ -187,7 +176,7 @@ fn a_jam_silences_the_robots_inside_and_kills_nobody() {
     let (free, free_summary) = run("free", "");
 
     assert!(deaths(&summary).is_empty());
-    let rows = connectivity(&jammed);
+    let rows = connectivity_rows(&jammed);
     let jammed_by_tick: Vec<f64> = rows.iter().map(|r| r[5]).collect();
     assert_eq!(
         jammed_by_tick[..8],
@@ -199,7 +188,7 @@ fn a_jam_silences_the_robots_inside_and_kills_nobody() {
     }
     assert_eq!(rows[1][2], 1.0);
     assert!(
-        connectivity(&free)
+        connectivity_rows(&free)
             .iter()
             .all(|r| r[2] == 1.0 && r[5] == 0.0)
     );

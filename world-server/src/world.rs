@@ -10,7 +10,7 @@
 
 use glam::DVec3;
 use rand::RngExt;
-use swarm_model::area::{self, Jam};
+use swarm_model::area;
 use swarm_model::streams::{Purpose, gaussian3, stream};
 use swarm_model::{
     Body, Corrections, DeathCause, LatePolicy, Lateness, graph, horizon_ticks, rendezvous_reached,
@@ -310,8 +310,8 @@ impl World {
                 Some(FailureKind::Jam) | None => {}
             }
         }
-        let jams: Vec<Jam> = failures.iter().filter_map(FailureSpec::jam).collect();
-        area::mark_jammed(&mut self.bodies, &jams, tick);
+        let jams = failures.iter().filter_map(FailureSpec::jam);
+        area::mark_jammed(&mut self.bodies, jams, tick);
         no_cut_vertex
     }
 

@@ -5,7 +5,6 @@
 
 use std::collections::BTreeMap;
 
-use swarm_model::area::Jam;
 use swarm_model::{Body, Corrections, DeathCause, graph, radar_energy};
 use swarm_protocol::RunStatus;
 use swarm_results::{DeathEvent, JamEvent, Resilience, Summary, Tick};
@@ -77,7 +76,7 @@ pub struct Scorer {
     /// Radar energy from the first death or jam on, once there is one.
     energy_after_failure: Option<f64>,
     /// Each jam, and whom it has silenced so far.
-    jams: Vec<(Jam, JamEvent)>,
+    jams: Vec<JamEvent>,
 }
 
 impl Scorer {
@@ -101,18 +100,8 @@ impl Scorer {
             split_ticks: 0,
             energy_after_failure: None,
             jams: crate::wire::jams(scenario)
-                .into_iter()
-                .map(|jam| {
-                    let record = JamEvent {
-                        tick: jam.from_tick,
-                        until_tick: jam.until_tick,
-                        center_km: jam.sphere.center.to_array(),
-                        radius_km: jam.sphere.radius_km,
-                        robots: Vec::new(),
-                        most_at_once: 0,
-                    };
-                    (jam, record)
-                })
+                .iter()
+                .map(JamEvent::new)
                 .collect(),
         }
     }
@@ -156,11 +145,11 @@ impl Scorer {
                 }
             }
         }
-        for (jam, record) in self
-            .jams
-            .iter_mut()
-            .filter(|(j, _)| j.is_active(frame.tick))
-        {
+        for record in self.jams.iter_mut() {
+            let jam = record.jam();
+            if !jam.is_active(frame.tick) {
+                continue;
+            }
             let inside = (1..)
                 .zip(&frame.bodies)
                 .filter(|(_, b)| b.jammed && jam.sphere.holds(b.position));
@@ -259,7 +248,7 @@ impl Scorer {
                 stranded: stranded(&self.adjacency, &last.bodies, self.anchor),
                 energy_after_failure: self.energy_after_failure,
             },
-            jams: self.jams.into_iter().map(|(_, record)| record).collect(),
+            jams: self.jams,
             timing: Some(timing),
         }
     }

@@ -7,6 +7,8 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 use swarm_model::Corrections;
+use swarm_model::DVec3;
+use swarm_model::area::{Jam, Sphere};
 
 use crate::ResultsError;
 
@@ -36,6 +38,32 @@ pub struct JamEvent {
     pub robots: Vec<u32>,
     /// The most robots it jammed at one tick.
     pub most_at_once: u32,
+}
+
+impl JamEvent {
+    /// The record of `jam` before it has silenced anyone.
+    pub fn new(jam: &Jam) -> Self {
+        Self {
+            tick: jam.from_tick,
+            until_tick: jam.until_tick,
+            center_km: jam.sphere.center.to_array(),
+            radius_km: jam.sphere.radius_km,
+            robots: Vec::new(),
+            most_at_once: 0,
+        }
+    }
+
+    /// The jam as the model applies it.
+    pub fn jam(&self) -> Jam {
+        Jam {
+            from_tick: self.tick,
+            until_tick: self.until_tick,
+            sphere: Sphere {
+                center: DVec3::from_array(self.center_km),
+                radius_km: self.radius_km,
+            },
+        }
+    }
 }
 
 /// One split: the tick at which the weak components grew, how many there

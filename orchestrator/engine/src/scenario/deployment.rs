@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use swarm_model::deployment::Deployment;
 
 use super::ScenarioError;
-use super::error::invalid;
+use super::error::{ensure, invalid};
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -78,22 +78,12 @@ impl DeploymentConfig {
             self.spacing_km.is_some(),
             &["chain", "ring", "grid"],
         )?;
+        let above_0 =
+            |key: &str, v: f64| ensure(v.is_finite() && v > 0.0, key, v, "must be above 0");
         let spacing_km = self.spacing_km.unwrap_or(SPACING_KM);
-        if !(spacing_km.is_finite() && spacing_km > 0.0) {
-            return Err(invalid(
-                "deployment.spacing_km",
-                spacing_km,
-                "must be above 0",
-            ));
-        }
+        above_0("deployment.spacing_km", spacing_km)?;
         let radius_km = self.cluster_radius_km.unwrap_or(CLUSTER_RADIUS_KM);
-        if !(radius_km.is_finite() && radius_km > 0.0) {
-            return Err(invalid(
-                "deployment.cluster_radius_km",
-                radius_km,
-                "must be above 0",
-            ));
-        }
+        above_0("deployment.cluster_radius_km", radius_km)?;
         Ok(match kind {
             "uniform" => Deployment::Uniform,
             "clusters" => Deployment::Clusters {

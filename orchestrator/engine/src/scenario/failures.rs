@@ -8,7 +8,7 @@ use std::path::{Component, Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::ScenarioError;
-use super::error::invalid;
+use super::error::{ensure, invalid};
 
 /// `kill = 7`, `kill = "cut-vertex"`, `kill = "random"`,
 /// `kill = "max-degree"` or `kill = "area"`.
@@ -189,6 +189,19 @@ pub(super) struct Bounds {
 }
 
 impl Bounds {
+    /// When a failure or jam starts: a time within the run.
+    fn check_start(&self, key: &str, at_s: f64) -> Result<(), ScenarioError> {
+        ensure(
+            at_s.is_finite() && (0.0..=self.max_time_s).contains(&at_s),
+            key,
+            at_s,
+            format!(
+                "must be a time within the run, 0 to max_time_s = {}",
+                self.max_time_s
+            ),
+        )
+    }
+
     /// A sphere's centre must be in the workspace cube [0, size]^3, and
     /// its radius a positive distance.
     fn check_sphere(
@@ -209,14 +222,12 @@ impl Bounds {
                 ),
             ));
         }
-        if !(radius_km.is_finite() && radius_km > 0.0) {
-            return Err(invalid(
-                &key("radius_km"),
-                radius_km,
-                "must be a finite distance > 0 (km)",
-            ));
-        }
-        Ok(())
+        ensure(
+            radius_km.is_finite() && radius_km > 0.0,
+            &key("radius_km"),
+            radius_km,
+            "must be a finite distance > 0 (km)",
+        )
     }
 }
 
@@ -225,16 +236,7 @@ pub(super) fn validate_failures(failures: &[Failure], b: &Bounds) -> Result<(), 
     let (n, max_time_s) = (b.robots, b.max_time_s);
     for (i, f) in failures.iter().enumerate() {
         let key = |field: &str| format!("failure[{i}].{field}");
-        if !f.at_s.is_finite() || f.at_s < 0.0 || f.at_s > max_time_s {
-            return Err(invalid(
-                &key("at_s"),
-                f.at_s,
-                format!(
-                    "must be a time within the run, 0 to max_time_s = {}",
-                    max_time_s
-                ),
-            ));
-        }
+        b.check_start(&key("at_s"), f.at_s)?;
         if let Some(until) = f.until_s
             && (!until.is_finite() || until < f.at_s || until > max_time_s)
         {
@@ -395,16 +397,7 @@ pub(super) fn validate_jams(
 ) -> Result<(), ScenarioError> {
     for (i, jam) in jams.iter().enumerate() {
         let key = |field: &str| format!("jam[{i}].{field}");
-        if !jam.at_s.is_finite() || jam.at_s < 0.0 || jam.at_s > b.max_time_s {
-            return Err(invalid(
-                &key("at_s"),
-                jam.at_s,
-                format!(
-                    "must be a time within the run, 0 to max_time_s = {}",
-                    b.max_time_s
-                ),
-            ));
-        }
+        b.check_start(&key("at_s"), jam.at_s)?;
         let ticks = |t: f64| (t / b.dt_s).round();
         if !jam.until_s.is_finite()
             || jam.until_s > b.max_time_s

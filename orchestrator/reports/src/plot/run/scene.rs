@@ -6,6 +6,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use swarm_model::area::{Jam, Sphere, mark_jammed};
 use swarm_model::{Body, DVec3, sensing};
+use swarm_results::JamEvent;
 
 use super::{Cube, Run, chart_3d, to_chart};
 use crate::plot::{DrawResult, LEGEND_WIDTH, Mark, draw_legend};
@@ -17,22 +18,6 @@ pub(crate) fn scene_tick(run: &Run) -> u64 {
         Some(jam) => ((jam.tick + jam.until_tick) / 2).min(run.last_tick),
         None => run.last_tick / 2,
     }
-}
-
-/// The jams of the run, as the model applies them.
-fn jams(run: &Run) -> Vec<Jam> {
-    run.summary
-        .jams
-        .iter()
-        .map(|j| Jam {
-            from_tick: j.tick,
-            until_tick: j.until_tick,
-            sphere: Sphere {
-                center: DVec3::from_array(j.center_km),
-                radius_km: j.radius_km,
-            },
-        })
-        .collect()
 }
 
 /// Three great circles of a sphere, to draw its outline in 3D.
@@ -70,9 +55,9 @@ where
             Some((id, body))
         })
         .collect();
-    let jams = jams(run);
+    let jams: Vec<Jam> = run.summary.jams.iter().map(JamEvent::jam).collect();
     let mut bodies: Vec<Body> = robots.iter().map(|(_, b)| *b).collect();
-    mark_jammed(&mut bodies, &jams, tick);
+    mark_jammed(&mut bodies, jams.iter().copied(), tick);
     let active: Vec<&Jam> = jams.iter().filter(|j| j.is_active(tick)).collect();
     let cube = Cube::around(
         bodies
