@@ -122,7 +122,7 @@ fn a_robot_killed_from_outside_is_an_unscheduled_death_and_the_run_goes_on() {
     );
     assert!(deaths[0]["tick"].as_u64().unwrap() > 0);
     assert_eq!(s["alive"], 4);
-    assert_eq!(s["ticks"], 15000, "the run went on to its horizon");
+    assert_eq!(s["ticks"], 100000, "the run went on to its horizon");
     assert_clean(&tag);
 }
 
