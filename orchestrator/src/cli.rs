@@ -34,6 +34,20 @@ pub enum Commands {
     Protocol(ProtocolArgs),
 }
 
+impl Cli {
+    /// Whether the command was asked for JSON on stdout (then even its
+    /// failure is one JSON object there).
+    pub fn wants_json(&self) -> bool {
+        match &self.command {
+            None => self.run.json,
+            Some(Commands::Run(args)) => args.json,
+            Some(Commands::Replay(args)) => args.json,
+            Some(Commands::Protocol(args)) => args.json,
+            _ => false,
+        }
+    }
+}
+
 #[derive(Debug, Clone, Args)]
 pub struct ProtocolArgs {
     /// Print every fact as one JSON object, for an agent in another

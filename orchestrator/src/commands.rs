@@ -11,8 +11,10 @@ use swarm_engine::signals::interrupt_flag;
 use swarm_engine::{RunOptions, run};
 use swarm_reports::live::{self, LiveServer};
 use swarm_reports::recording::{self, RunInfo};
+use swarm_results::run_folder::RUN_FILES;
 use swarm_results::{
-    AtomicFile, ResultsError, RunFolder, Summary, TickSink, TrajectoryWriter, prepare_dir,
+    AtomicFile, CAMPAIGN_FILE, RUNS_FILE, ResultsError, RunFolder, Summary, TABLE_CSV_FILE,
+    TABLE_MD_FILE, TickSink, TrajectoryWriter, check_outputs, output_target, prepare_dir,
 };
 
 use crate::cli::{
@@ -51,6 +53,16 @@ fn parent_of(file: &Path) -> &Path {
         .unwrap_or(Path::new("."))
 }
 
+/// Refuses, before anything starts, an output file `option` names whose
+/// folder cannot be written or whose path holds anything but a regular
+/// file (a device, a fifo, a folder...).
+fn check_output_file(option: &'static str, file: &Path) -> Result<(), CliError> {
+    let bad = |source| CliError::Option { option, source };
+    prepare_dir(parent_of(file)).map_err(bad)?;
+    output_target(file).map_err(bad)?;
+    Ok(())
+}
+
 /// Ticks per second a lockstep run streams with `--live` by default.
 const DEFAULT_LIVE_RATE: f64 = 10.0;
 
@@ -77,16 +89,26 @@ fn run_command(args: &RunArgs) -> Result<(), CliError> {
         eprintln!("swarm: warning: {warning}");
     }
     if let Some(dir) = &args.out {
-        prepare_dir(dir).map_err(|source| CliError::Option {
+        let option = |source| CliError::Option {
             option: "--out",
             source,
-        })?;
+        };
+        prepare_dir(dir).map_err(option)?;
+        check_outputs(dir, &RUN_FILES).map_err(option)?;
+        if !scenario.agent.is_empty() {
+            let logs = dir.join("agents");
+            prepare_dir(&logs).map_err(option)?;
+            let names: Vec<String> = scenario
+                .agent
+                .iter()
+                .map(|a| format!("{}.log", a.id))
+                .collect();
+            check_outputs(&logs, &names.iter().map(String::as_str).collect::<Vec<_>>())
+                .map_err(option)?;
+        }
     }
     if let Some(file) = &args.record {
-        prepare_dir(parent_of(file)).map_err(|source| CliError::Option {
-            option: "--record",
-            source,
-        })?;
+        check_output_file("--record", file)?;
     }
     if let Some(tag) = &args.domain_tag
         && !swarm_protocol::domain::valid_tag(tag)
@@ -198,6 +220,13 @@ impl Recorder for McapRecorder {
 }
 
 fn campaign_command(args: &CampaignArgs) -> Result<(), CliError> {
+    if let Some(dir) = args.out.as_deref().filter(|d| d.exists()) {
+        let files = [CAMPAIGN_FILE, RUNS_FILE, TABLE_CSV_FILE, TABLE_MD_FILE];
+        check_outputs(dir, &files).map_err(|source| CliError::Option {
+            option: "--out",
+            source,
+        })?;
+    }
     let options = CampaignOptions {
         campaign: args
             .campaign
@@ -260,6 +289,9 @@ fn plot_command(args: &PlotArgs) -> Result<(), CliError> {
 }
 
 fn replay_command(args: &ReplayArgs) -> Result<(), CliError> {
+    if let Some(path) = &args.trajectory {
+        check_output_file("--trajectory", path)?;
+    }
     let recording = recording::read(&args.recording)?;
     if let Some(addr) = &args.live {
         if !(args.speed.is_finite() && args.speed > 0.0) {

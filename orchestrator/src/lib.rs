@@ -17,12 +17,56 @@ pub use error::{CliError, exit_codes};
 pub fn main() -> std::process::ExitCode {
     use clap::Parser;
     let cli = cli::Cli::parse();
+    let json = cli.wants_json();
     let (command, result) = commands::dispatch(cli);
     match result {
         Ok(()) => std::process::ExitCode::from(exit_codes::OK),
         Err(error) => {
             eprintln!("{command}: {error}");
+            if json {
+                // A script that parses stdout gets an answer either way.
+                let answer = serde_json::json!({
+                    "error": format!("{command}: {error}"),
+                    "exit_code": error.exit_code(),
+                });
+                use std::io::Write;
+                let _ = writeln!(std::io::stdout(), "{answer}");
+            }
             std::process::ExitCode::from(error.exit_code())
         }
+    }
+}
+
+/// Whether stdout failed (full, closed): a panic of `println!` says so, and
+/// the binary exits with [`exit_codes::RUN_FAILED`] instead of 1.
+static STDOUT_FAILED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Turns a failed write to stdout (`swarm run --json > /dev/full`, a
+/// closed pipe) into one line on stderr instead of a panic's message; every
+/// other panic is reported as usual.
+pub fn install_stdout_hook() {
+    let default = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let message = info
+            .payload()
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| info.payload().downcast_ref::<&str>().copied())
+            .unwrap_or_default();
+        if let Some(why) = message.strip_prefix("failed printing to stdout: ") {
+            STDOUT_FAILED.store(true, std::sync::atomic::Ordering::Relaxed);
+            eprintln!("swarm: cannot write to stdout: {why}");
+        } else {
+            default(info);
+        }
+    }));
+}
+
+/// The exit code of a panic: the stdout's failure, or an internal error.
+pub fn panic_exit_code() -> u8 {
+    if STDOUT_FAILED.load(std::sync::atomic::Ordering::Relaxed) {
+        exit_codes::RUN_FAILED
+    } else {
+        exit_codes::INTERNAL
     }
 }

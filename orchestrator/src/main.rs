@@ -2,7 +2,8 @@
 //! `radar-emulator` (argv[0], as the orchestrator spawns them) it is that
 //! process (or `swarm-floor-echo`, the far end of `swarm bench --floor`);
 //! otherwise it is the orchestrator's CLI. A panic anywhere exits
-//! 1, the documented code of an internal error, after the usual message.
+//! 1, the documented code of an internal error, after the usual message
+//! (but a stdout that cannot be written exits 3, with one line).
 
 use std::path::Path;
 use std::process::ExitCode;
@@ -22,8 +23,11 @@ fn main() -> ExitCode {
         orchestrator::bench::floor::ECHO_PROGRAM => {
             orchestrator::bench::floor::echo_main(std::env::args_os())
         }
-        _ => orchestrator::main(),
+        _ => {
+            orchestrator::install_stdout_hook();
+            orchestrator::main()
+        }
     };
     std::panic::catch_unwind(run)
-        .unwrap_or_else(|_| ExitCode::from(orchestrator::exit_codes::INTERNAL))
+        .unwrap_or_else(|_| ExitCode::from(orchestrator::panic_exit_code()))
 }

@@ -807,7 +807,7 @@ mod tests {
         let robots = 3;
         let d = describe(robots);
         let domain = Domain::unique(None, Some("pdescribe")).unwrap();
-        domain.create_root().unwrap();
+        let _lock = domain.create_root().unwrap();
         {
             let config = domain.iceoryx_config();
             let creator = Services::new("describer", &config, robots).unwrap();

@@ -3,7 +3,15 @@
 //! one machine never see each other, and removing a run's resources is
 //! removing exactly the files of its domain, whatever state its processes
 //! died in.
+//!
+//! Every root lives in a folder of its user's own (`swarm-UID`, mode 0700,
+//! owner checked), so no other local user can see, rename or replace a
+//! run's files; a root holds a lock its orchestrator keeps for the run's
+//! life, and a domain is stale exactly when nobody holds that lock (the
+//! kernel drops it with its holder, in any PID namespace).
 
+use std::fs::File;
+use std::os::unix::fs::{DirBuilderExt, MetadataExt, PermissionsExt};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU32, Ordering};
 
@@ -13,16 +21,28 @@ use iceoryx2::prelude::{FileName, SemanticString};
 /// Where POSIX shared memory lives on Linux.
 pub const SHM_DIR: &str = "/dev/shm";
 
-/// The folder that holds the domains' root folders, under `base` when
-/// given. By default it is on /dev/shm, a memory file system: a run of N
-/// robots creates and removes thousands of files there, which on a disk
-/// file system (ext4) tripled the start-up of N = 300.
+/// The folder of this user's domains' root folders (`swarm-UID`), under
+/// `base` when given. By default it is on /dev/shm, a memory file system: a
+/// run of N robots creates and removes thousands of files there, which on a
+/// disk file system (ext4) tripled the start-up of N = 300.
 pub fn roots_dir(base: Option<&Path>) -> PathBuf {
+    let name = format!("swarm-{}", rustix::process::geteuid().as_raw());
     match base {
-        Some(base) => base.join("swarm"),
-        None if Path::new(SHM_DIR).is_dir() => Path::new(SHM_DIR).join("swarm"),
-        None => std::env::temp_dir().join("swarm"),
+        Some(base) => base.join(name),
+        None if Path::new(SHM_DIR).is_dir() => Path::new(SHM_DIR).join(name),
+        None => std::env::temp_dir().join(name),
     }
+}
+
+/// The file in a domain's root that its orchestrator holds locked.
+pub const LOCK_FILE: &str = ".owner.lock";
+
+/// A domain's lock, held for as long as this value lives: while it is
+/// held, no other `swarm` removes the domain as stale.
+#[derive(Debug)]
+#[must_use = "the domain is stale as soon as its lock is dropped"]
+pub struct DomainLock {
+    _file: File,
 }
 
 /// Every run's prefix starts with this, so leftovers are easy to recognise.
@@ -59,6 +79,12 @@ pub enum DomainError {
     InvalidPrefix(String),
     #[error("invalid domain root {0:?}: it must be an absolute path of at most 200 bytes")]
     InvalidRoot(PathBuf),
+    #[error(
+        "{} is not this user's own private folder: {why}; swarm keeps every run's files there, so \
+         it refuses to use it (remove it, or ask whoever made it to)",
+        path.display()
+    )]
+    NotPrivate { path: PathBuf, why: String },
     #[error("cannot create the domain root {path}: {source}")]
     CreateRoot {
         path: PathBuf,
@@ -106,13 +132,13 @@ impl Domain {
         Ok(Self { prefix, root })
     }
 
-    /// A fresh domain, unique on this machine. Its id is this process's pid
-    /// and a counter, skipping any id whose files still exist (a dead run of
-    /// a recycled pid). `tag`, when given, goes into both names so that a
-    /// test or a user can find the run's resources. The root lives under
-    /// `base` (the system temp dir when `None`). Nothing is created yet.
+    /// A fresh domain, unique on this machine. Its id is random (pids
+    /// repeat across PID namespaces that share /dev/shm), skipping any id
+    /// whose files exist; [`create_root`](Self::create_root) claims it.
+    /// `tag`, when given, goes into both names so that a test or a user can
+    /// find the run's resources. The root lives under `base` (/dev/shm when
+    /// `None`). Nothing is created yet.
     pub fn unique(base: Option<&Path>, tag: Option<&str>) -> Result<Self, DomainError> {
-        static COUNTER: AtomicU32 = AtomicU32::new(0);
         let tag = match tag {
             Some(t) if !valid_tag(t) => return Err(DomainError::InvalidTag(t.to_string())),
             Some(t) => format!("_{t}"),
@@ -120,10 +146,7 @@ impl Domain {
         };
         let base = roots_dir(base);
         loop {
-            let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-            // The id comes first and names the orchestrator's pid, so a
-            // later run can tell whether its owner is still alive.
-            let id = format!("{:x}p{n:x}", std::process::id());
+            let id = random_id();
             let domain = Self::new(
                 format!("{PREFIX_STEM}{id}{tag}_"),
                 base.join(format!("{id}{tag}")),
@@ -142,23 +165,54 @@ impl Domain {
         &self.root
     }
 
-    /// Creates the root folder (iceoryx2 would create it too, but an error
-    /// here is clearer than one from deep inside a node).
-    pub fn create_root(&self) -> Result<(), DomainError> {
-        // Another run may remove the shared parent, empty, between our
-        // creating it and our folder in it: try again.
+    /// Claims the domain: creates its root folder (which must not exist)
+    /// inside this user's private folder, and locks it for as long as the
+    /// returned lock lives.
+    pub fn create_root(&self) -> Result<DomainLock, DomainError> {
+        let err = |source| DomainError::CreateRoot {
+            path: self.root.clone(),
+            source,
+        };
+        let parent = self
+            .root
+            .parent()
+            .ok_or_else(|| err(std::io::ErrorKind::InvalidInput.into()))?;
+        // Another run may remove the user's folder, empty, between our
+        // making sure of it and our folder in it: try again.
         let mut tries = 0;
         loop {
-            match std::fs::create_dir_all(&self.root) {
+            ensure_private_dir(parent)?;
+            match std::fs::DirBuilder::new().mode(0o700).create(&self.root) {
                 Err(e) if e.kind() == std::io::ErrorKind::NotFound && tries < 3 => tries += 1,
-                result => {
-                    return result.map_err(|source| DomainError::CreateRoot {
-                        path: self.root.clone(),
-                        source,
-                    });
-                }
+                Err(e) => return Err(err(e)),
+                Ok(()) => break,
             }
         }
+        let file = std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(self.root.join(LOCK_FILE))
+            .map_err(err)?;
+        rustix::fs::flock(&file, rustix::fs::FlockOperation::NonBlockingLockExclusive)
+            .map_err(|e| err(e.into()))?;
+        Ok(DomainLock { _file: file })
+    }
+
+    /// Makes every shared-memory file of the domain its user's alone
+    /// (iceoryx2 leaves its management segment open to all, 0666): call it
+    /// once the first node exists, before any other process of the run can
+    /// open the domain.
+    pub fn restrict_shm(&self) -> Result<(), DomainError> {
+        for path in self.shm_entries() {
+            let private = std::fs::Permissions::from_mode(0o600);
+            match std::fs::symlink_metadata(&path) {
+                Ok(meta) if meta.mode() & 0o077 == 0 => {}
+                Ok(_) => std::fs::set_permissions(&path, private)
+                    .map_err(|source| DomainError::CreateRoot { path, source })?,
+                Err(_) => {}
+            }
+        }
+        Ok(())
     }
 
     /// The iceoryx2 configuration of this domain. Dead-node scans on node
@@ -218,65 +272,146 @@ impl Domain {
     }
 }
 
-/// Removes the domains that orchestrators which no longer exist left
-/// behind (one SIGKILLed leaves its domain's files: its children die with
-/// it, but nobody removes them). A domain is stale when the pid in its name
-/// is not a live process. Returns the prefixes removed.
+/// Removes the domains of this user that orchestrators which no longer
+/// exist left behind (one SIGKILLed leaves its domain's files: its
+/// children die with it, but nobody removes them). A domain is stale when
+/// nobody holds its root's lock: never decided by a pid, which means
+/// nothing across PID namespaces. Returns the names of the roots removed.
 pub fn remove_stale(base: Option<&Path>) -> Vec<String> {
-    let Ok(dir) = std::fs::read_dir(SHM_DIR) else {
+    let dir = roots_dir(base);
+    // Only a folder of our own is ours to clean.
+    if check_private_dir(&dir).is_err() {
+        return Vec::new();
+    }
+    let Ok(entries) = std::fs::read_dir(&dir) else {
         return Vec::new();
     };
-    let mut stale = std::collections::BTreeSet::new();
-    for entry in dir.filter_map(Result::ok) {
-        let name = entry.file_name().to_string_lossy().into_owned();
-        if let Some((id, owner)) = domain_id(&name)
-            && owner != std::process::id()
-            && !Path::new(&format!("/proc/{owner}")).exists()
-        {
-            stale.insert(id.to_string());
-        }
-    }
-    let roots: Vec<PathBuf> = std::fs::read_dir(roots_dir(base))
-        .map(|d| d.filter_map(Result::ok).map(|e| e.path()).collect())
-        .unwrap_or_default();
-    // A root whose shared memory is gone (removed, or never made) is stale
-    // by the same test.
-    for root in &roots {
-        let name = root
-            .file_name()
-            .map(|n| format!("{PREFIX_STEM}{}", n.to_string_lossy()));
-        if let Some((id, owner)) = name.as_deref().and_then(domain_id)
-            && owner != std::process::id()
-            && !Path::new(&format!("/proc/{owner}")).exists()
-        {
-            stale.insert(id.to_string());
-        }
-    }
-    for id in &stale {
-        // The id is unique to one domain: every file and folder named by it
-        // is that domain's, whatever its tag.
-        for path in shm_entries_with_prefix(&format!("{PREFIX_STEM}{id}_")) {
+    let mut removed = Vec::new();
+    for entry in entries.filter_map(Result::ok) {
+        let root = entry.path();
+        let Some(name) = entry.file_name().to_str().map(str::to_owned) else {
+            continue;
+        };
+        let Some(_lock) = lock_if_stale(&root) else {
+            continue;
+        };
+        for path in shm_entries_with_prefix(&format!("{PREFIX_STEM}{name}_")) {
             let _ = std::fs::remove_file(path);
         }
-        for root in &roots {
-            let name = root.file_name().map(|n| n.to_string_lossy().into_owned());
-            if name.is_some_and(|n| n == *id || n.starts_with(&format!("{id}_"))) {
-                let _ = std::fs::remove_dir_all(root);
-            }
-        }
+        let _ = std::fs::remove_dir_all(&root);
+        removed.push(name);
     }
-    stale.into_iter().collect()
+    removed
 }
 
-/// The id of a domain file's name (`iox2_sw_<pid>p<n>_...`) and the pid in it.
-fn domain_id(name: &str) -> Option<(&str, u32)> {
-    let id = name.strip_prefix(PREFIX_STEM)?.split('_').next()?;
-    let (pid, n) = id.split_once('p')?;
-    let hex = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_hexdigit());
-    if !hex(pid) || !hex(n) {
+/// How long a root may be without its lock file before it is taken for
+/// the leftover of an orchestrator that died between creating the two.
+const UNLOCKED_ROOT_GRACE: std::time::Duration = std::time::Duration::from_secs(60);
+
+/// The lock of a root nobody holds (taken, so that no other sweeper
+/// removes it at the same time), or `None` while its owner lives.
+fn lock_if_stale(root: &Path) -> Option<Option<File>> {
+    use std::os::unix::fs::OpenOptionsExt;
+    let meta = std::fs::symlink_metadata(root).ok()?;
+    if !meta.is_dir() {
         return None;
     }
-    Some((id, u32::from_str_radix(pid, 16).ok()?))
+    match std::fs::OpenOptions::new()
+        .read(true)
+        .custom_flags(rustix::fs::OFlags::NOFOLLOW.bits() as i32)
+        .open(root.join(LOCK_FILE))
+    {
+        Ok(file) => rustix::fs::flock(&file, rustix::fs::FlockOperation::NonBlockingLockExclusive)
+            .ok()
+            .map(|()| Some(file)),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            let age = meta.modified().ok()?.elapsed().ok()?;
+            (age > UNLOCKED_ROOT_GRACE).then_some(None)
+        }
+        Err(_) => None,
+    }
+}
+
+/// Makes sure `dir` is a private folder of this user's: creates it (0700)
+/// if it does not exist; an existing one must be a real folder (not a
+/// symlink) owned by this user, and is made 0700 if it was not.
+fn ensure_private_dir(dir: &Path) -> Result<(), DomainError> {
+    match std::fs::DirBuilder::new().mode(0o700).create(dir) {
+        Ok(()) => return check_private_dir(dir),
+        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
+        Err(source) => {
+            return Err(DomainError::CreateRoot {
+                path: dir.to_path_buf(),
+                source,
+            });
+        }
+    }
+    check_private_dir(dir)?;
+    let meta = std::fs::symlink_metadata(dir).map_err(|source| DomainError::CreateRoot {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    if meta.mode() & 0o077 != 0 {
+        std::fs::set_permissions(dir, std::fs::Permissions::from_mode(0o700)).map_err(
+            |source| DomainError::CreateRoot {
+                path: dir.to_path_buf(),
+                source,
+            },
+        )?;
+    }
+    Ok(())
+}
+
+/// Refuses `dir` unless it is a real folder owned by this user.
+fn check_private_dir(dir: &Path) -> Result<(), DomainError> {
+    let not_private = |why: String| DomainError::NotPrivate {
+        path: dir.to_path_buf(),
+        why,
+    };
+    let meta = std::fs::symlink_metadata(dir).map_err(|source| DomainError::CreateRoot {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    let uid = rustix::process::geteuid().as_raw();
+    if meta.file_type().is_symlink() {
+        let target = std::fs::read_link(dir).unwrap_or_default();
+        return Err(not_private(format!(
+            "it is a symlink (to {})",
+            target.display()
+        )));
+    }
+    if !meta.is_dir() {
+        return Err(not_private("it is not a folder".into()));
+    }
+    if meta.uid() != uid {
+        return Err(not_private(format!(
+            "it belongs to uid {}, and this is uid {uid}",
+            meta.uid()
+        )));
+    }
+    Ok(())
+}
+
+/// A short random id: 5 base-36 digits (60 million), drawn from the
+/// process's randomly keyed hasher, a clock and a counter.
+fn random_id() -> String {
+    use std::hash::{BuildHasher, Hasher};
+    static COUNTER: AtomicU32 = AtomicU32::new(0);
+    let mut h = std::collections::hash_map::RandomState::new().build_hasher();
+    h.write_u32(std::process::id());
+    h.write_u32(COUNTER.fetch_add(1, Ordering::Relaxed));
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_nanos());
+    h.write_u128(nanos);
+    let mut n = h.finish() % 36u64.pow(5);
+    let digits = b"0123456789abcdefghijklmnopqrstuvwxyz";
+    let mut id = [b'0'; 5];
+    for d in id.iter_mut().rev() {
+        *d = digits[(n % 36) as usize];
+        n /= 36;
+    }
+    String::from_utf8(id.to_vec()).expect("ASCII digits")
 }
 
 /// Whether a domain prefix, a /dev/shm name or a root folder's name
@@ -326,23 +461,51 @@ mod tests {
     }
 
     #[test]
-    fn stale_domains_of_dead_orchestrators_are_removed_and_live_ones_kept() {
-        // A pid that cannot be alive (above the kernel's maximum).
-        let dead = format!("{PREFIX_STEM}7ffffffep1_stale_");
-        let live = format!("{PREFIX_STEM}{:x}p1_stale_", std::process::id());
-        for prefix in [&dead, &live] {
-            std::fs::write(format!("{SHM_DIR}/{prefix}x.data"), b"").unwrap();
+    fn a_domain_is_stale_exactly_when_nobody_holds_its_lock() {
+        let base = tempfile::tempdir().unwrap();
+        let live = Domain::unique(Some(base.path()), Some("live")).unwrap();
+        let dead = Domain::unique(Some(base.path()), Some("dead")).unwrap();
+        let _held = live.create_root().unwrap();
+        drop(dead.create_root().unwrap());
+        for domain in [&live, &dead] {
+            std::fs::write(format!("{SHM_DIR}/{}x.data", domain.prefix()), b"").unwrap();
         }
-        let removed = remove_stale(None);
-        assert!(removed.contains(&"7ffffffep1".to_string()), "{removed:?}");
-        assert_eq!(
-            removed.iter().filter(|id| id.ends_with("p1")).count(),
-            1,
-            "{removed:?}"
+        let removed = remove_stale(Some(base.path()));
+        let name = |d: &Domain| d.root().file_name().unwrap().to_string_lossy().into_owned();
+        assert_eq!(removed, [name(&dead)]);
+        assert!(dead.shm_entries().is_empty() && !dead.root().exists());
+        assert_eq!(live.shm_entries().len(), 1);
+        assert!(live.root().join(LOCK_FILE).exists());
+        live.remove().unwrap();
+    }
+
+    #[test]
+    fn a_users_folder_of_roots_is_private_and_refused_when_it_is_not_its_own() {
+        use std::os::unix::fs::{MetadataExt, PermissionsExt};
+        let base = tempfile::tempdir().unwrap();
+        let domain = Domain::unique(Some(base.path()), None).unwrap();
+        let _lock = domain.create_root().unwrap();
+        let users = domain.root().parent().unwrap();
+        assert_eq!(std::fs::metadata(users).unwrap().mode() & 0o777, 0o700);
+        // A folder of ours left open to others is closed again.
+        std::fs::set_permissions(users, std::fs::Permissions::from_mode(0o777)).unwrap();
+        let second = Domain::unique(Some(base.path()), None).unwrap();
+        let _second = second.create_root().unwrap();
+        assert_eq!(std::fs::metadata(users).unwrap().mode() & 0o777, 0o700);
+        domain.remove().unwrap();
+        second.remove().unwrap();
+        // A symlink where the folder should be is refused, naming it.
+        let elsewhere = tempfile::tempdir().unwrap();
+        std::fs::remove_dir_all(users).ok();
+        std::os::unix::fs::symlink(elsewhere.path(), users).unwrap();
+        let third = Domain::unique(Some(base.path()), None).unwrap();
+        let err = third.create_root().unwrap_err();
+        assert!(
+            matches!(err, DomainError::NotPrivate { .. }) && err.to_string().contains("symlink"),
+            "{err}"
         );
-        assert!(shm_entries_with_prefix(&dead).is_empty());
-        assert_eq!(shm_entries_with_prefix(&live).len(), 1);
-        std::fs::remove_file(format!("{SHM_DIR}/{live}x.data")).unwrap();
+        assert_eq!(std::fs::read_dir(elsewhere.path()).unwrap().count(), 0);
+        assert!(remove_stale(Some(base.path())).is_empty());
     }
 
     #[test]

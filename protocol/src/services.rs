@@ -789,7 +789,7 @@ mod tests {
     #[test]
     fn a_different_protocol_version_is_refused_at_connect() {
         let domain = crate::Domain::unique(None, Some("ptest")).unwrap();
-        domain.create_root().unwrap();
+        let _lock = domain.create_root().unwrap();
         {
             let services = Services::new("versions", &domain.iceoryx_config(), 3).unwrap();
             let _publisher = services.command_publisher(1).unwrap();
@@ -832,7 +832,7 @@ mod tests {
     #[test]
     fn every_service_is_created_and_opened_from_its_spec() {
         let domain = crate::Domain::unique(None, Some("pspec")).unwrap();
-        domain.create_root().unwrap();
+        let _lock = domain.create_root().unwrap();
         {
             let creator = Services::new("creator", &domain.iceoryx_config(), 3).unwrap();
             let _all = creator.create_all().unwrap();

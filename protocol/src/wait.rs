@@ -72,7 +72,7 @@ mod tests {
     #[test]
     fn a_wait_ends_on_time_or_on_a_notification() {
         let domain = Domain::unique(None, Some("pwait")).unwrap();
-        domain.create_root().unwrap();
+        let _lock = domain.create_root().unwrap();
         {
             let services = Services::new("waits", &domain.iceoryx_config(), 2).unwrap();
             let listener = services.ready_listener().unwrap();
@@ -98,7 +98,7 @@ mod tests {
     #[test]
     fn a_notification_left_without_its_datagram_is_a_lost_wake_up() {
         let domain = Domain::unique(None, Some("plost")).unwrap();
-        domain.create_root().unwrap();
+        let _lock = domain.create_root().unwrap();
         {
             let services = Services::new("lost", &domain.iceoryx_config(), 2).unwrap();
             let listener = services.ready_listener().unwrap();

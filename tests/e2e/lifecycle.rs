@@ -78,17 +78,25 @@ fn the_world_dying_ends_the_run_naming_it() {
 }
 
 #[test]
-fn sigterm_to_the_orchestrator_stops_the_run_cleanly() {
-    let tag = fresh_tag("term");
-    let long = fixture_path("long.toml");
-    let child = spawn(swarm(&tag, &["run", long.to_str().unwrap()]));
-    robot_pid(&tag, 3);
-    std::thread::sleep(Duration::from_millis(200));
-    send("TERM", child.id());
-    let out = wait_with_deadline(child, Duration::from_secs(30));
-    assert_eq!(out.status.code(), Some(130), "{}", stderr(&out));
-    assert!(stderr(&out).contains("interrupted"), "{}", stderr(&out));
-    assert_clean(&tag);
+fn sigterm_sighup_and_sigquit_to_the_orchestrator_stop_the_run_cleanly() {
+    // SIGHUP is a closed terminal, SIGQUIT Ctrl-\: neither may leave debris.
+    for signal in ["TERM", "HUP", "QUIT"] {
+        let tag = fresh_tag("term");
+        let long = fixture_path("long.toml");
+        let child = spawn(swarm(&tag, &["run", long.to_str().unwrap()]));
+        robot_pid(&tag, 3);
+        std::thread::sleep(Duration::from_millis(200));
+        send(signal, child.id());
+        let out = wait_with_deadline(child, Duration::from_secs(30));
+        assert_eq!(
+            out.status.code(),
+            Some(130),
+            "SIG{signal}: {}",
+            stderr(&out)
+        );
+        assert!(stderr(&out).contains("interrupted"), "{}", stderr(&out));
+        assert_clean(&tag);
+    }
 }
 
 #[test]
@@ -106,11 +114,49 @@ fn a_sigkilled_orchestrator_takes_its_children_with_it() {
         p.is_empty().then_some(()).ok_or(p)
     });
     assert!(gone.is_ok(), "orphans: {:?}", gone.err());
-    for path in leftovers_of(&tag) {
-        if path.is_dir() {
-            let _ = std::fs::remove_dir_all(&path);
-        } else {
-            let _ = std::fs::remove_file(&path);
+    // The domain's files stay until the next run finds nobody holds their
+    // lock and removes them.
+    assert!(!leftovers_of(&tag).is_empty());
+    let next = run_swarm("orphannext", &["run", "--set", "robots=2"]);
+    assert_eq!(next.status.code(), Some(0), "{}", stderr(&next));
+    assert_eq!(leftovers_of(&tag), Vec::<std::path::PathBuf>::new());
+}
+
+#[test]
+fn a_run_in_another_pid_namespace_leaves_a_live_runs_domain_alone() {
+    // Liveness was once read from /proc/<pid>: in another PID namespace the
+    // owner's pid is not there, and a run there removed live domains.
+    let probe = std::process::Command::new("unshare")
+        .args(["-p", "-f", "--mount-proc", "true"])
+        .output();
+    match probe {
+        Ok(o) if o.status.success() => {}
+        other => {
+            eprintln!("skipped: this kernel refuses `unshare -p -f --mount-proc` ({other:?})");
+            return;
         }
     }
+    let tag = fresh_tag("pidns");
+    let medium = fixture_path("medium.toml");
+    let child = spawn(swarm(&tag, &["run", medium.to_str().unwrap(), "--json"]));
+    robot_pid(&tag, 3);
+    let inner_tag = fresh_tag("pidnsin");
+    let inner = command("unshare")
+        .args([
+            "-p",
+            "-f",
+            "--mount-proc",
+            SWARM,
+            "run",
+            "--set",
+            "robots=2",
+        ])
+        .args(["--domain-tag", &inner_tag])
+        .output()
+        .unwrap();
+    assert_eq!(inner.status.code(), Some(0), "{}", stderr(&inner));
+    let out = wait_with_deadline(child, Duration::from_secs(60));
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert_clean(&tag);
+    assert_clean(&inner_tag);
 }

@@ -8,6 +8,7 @@ mod campaigns;
 mod deployments;
 mod failures;
 mod golden;
+mod hardening;
 mod harness;
 mod lifecycle;
 mod live;

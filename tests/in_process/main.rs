@@ -45,7 +45,7 @@ fn threads_over_shared_memory_give_the_frames_of_the_pure_model() {
 
     let tag = format!("inp{:x}", std::process::id());
     let domain = Domain::unique(None, Some(&tag)).unwrap();
-    domain.create_root().unwrap();
+    let _lock = domain.create_root().unwrap();
     let frames = {
         let services = Services::new("test", &domain.iceoryx_config(), n).unwrap();
         let _all = services.create_all().unwrap();

@@ -13,6 +13,7 @@ pub mod pool;
 pub mod procs;
 pub mod scenario;
 pub mod score;
+pub mod shm_fault;
 pub mod signals;
 pub mod supervisor;
 pub mod timing;

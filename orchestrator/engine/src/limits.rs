@@ -103,6 +103,117 @@ pub fn prepare(robots: u32) -> Result<(), LimitError> {
     Ok(())
 }
 
+/// The shared memory of a run of `robots`, in bytes, as the sizes of its
+/// files: every segment can be touched in full (a converged swarm of N
+/// fills every detection sample with N − 1 detections), and tmpfs gives a
+/// page only when it is touched, so a file system too small for this
+/// kills a process with SIGBUS mid-run. Measured as the files' sizes of
+/// real runs (iceoryx2 0.10): 4.68 MB at N = 20, 23.7 MB at 100, 39.1 MB
+/// at 150, 101.5 MB at 300, within 0.1 % of 1.0 MB + 173 kB·N + 540 B·N²;
+/// the root folder adds 4.5 kB a robot. A tenth more for safety.
+pub fn shared_memory_bytes(robots: u32) -> u64 {
+    let n = u64::from(robots);
+    let files = 1_000_000 + 173_000 * n + 540 * n * n;
+    let root = 100_000 + 4_500 * n;
+    (files + root) * 11 / 10
+}
+
+/// Set to `0` to skip the shared-memory check (a run that will not touch
+/// all of its segments, on a file system too small for the worst case).
+pub const SHM_CHECK_ENV: &str = "SWARM_SHM_CHECK";
+
+/// The shared-memory file system cannot hold the run.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub struct SharedMemoryError {
+    pub robots: u32,
+    pub dir: std::path::PathBuf,
+    pub size: u64,
+    pub free: u64,
+    pub need: u64,
+}
+
+impl std::fmt::Display for SharedMemoryError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let mib = |bytes: u64| format!("{:.1} MiB", bytes as f64 / f64::from(1 << 20));
+        // What the file system's size should be: this run on top of what
+        // is used now, and a quarter to spare.
+        let enough = (self.size - self.free + self.need).div_ceil(1 << 20) * 5 / 4;
+        write!(
+            f,
+            "{} robots need about {} of shared memory, and {} (a file system of {}) has {} free; \
+             give it more, e.g. `docker run --shm-size={enough}m` for a container, or \
+             `mount -o remount,size={enough}m {}` as root (or set {SHM_CHECK_ENV}=0 to try anyway)",
+            self.robots,
+            mib(self.need),
+            self.dir.display(),
+            mib(self.size),
+            mib(self.free),
+            self.dir.display(),
+        )
+    }
+}
+
+/// A shared-memory file system that is full: what a run that failed
+/// there is told.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error(
+    "{} is full ({} of its {} free{}): a process of the run could not get a page of shared memory. \
+     Give it more, e.g. `docker run --shm-size=...` for a container, or `mount -o remount,size=... {}` as root",
+    dir.display(), kib(*free), kib(*size), if *sigbus { ", and a process died of SIGBUS" } else { "" }, dir.display()
+)]
+pub struct SharedMemoryFull {
+    pub dir: std::path::PathBuf,
+    pub size: u64,
+    pub free: u64,
+    pub sigbus: bool,
+}
+
+fn kib(bytes: u64) -> String {
+    format!("{} KiB", bytes / 1024)
+}
+
+/// Below this much free space a shared-memory file system is full: a
+/// node alone takes a few pages, a service many more.
+const FULL_BELOW: u64 = 256 * 1024;
+
+/// `dir`'s file system as full, if it is (or a process died of SIGBUS,
+/// which means it was while the run needed it).
+pub fn shared_memory_full(dir: &Path, sigbus: bool) -> Option<SharedMemoryFull> {
+    let stat = rustix::fs::statvfs(dir).ok()?;
+    let size = stat.f_blocks * stat.f_frsize;
+    let free = stat.f_bavail * stat.f_frsize;
+    (sigbus || free < FULL_BELOW).then(|| SharedMemoryFull {
+        dir: dir.to_path_buf(),
+        size,
+        free,
+        sigbus,
+    })
+}
+
+/// Refuses a run of `robots` whose shared memory would not fit in `dir`'s
+/// file system (/dev/shm), unless [`SHM_CHECK_ENV`] is `0`.
+pub fn check_shared_memory(robots: u32, dir: &Path) -> Result<(), SharedMemoryError> {
+    if std::env::var(SHM_CHECK_ENV).is_ok_and(|v| v == "0") {
+        return Ok(());
+    }
+    let Ok(stat) = rustix::fs::statvfs(dir) else {
+        return Ok(());
+    };
+    let size = stat.f_blocks * stat.f_frsize;
+    let free = stat.f_bavail * stat.f_frsize;
+    let need = shared_memory_bytes(robots);
+    if free < need {
+        return Err(SharedMemoryError {
+            robots,
+            dir: dir.to_path_buf(),
+            size,
+            free,
+            need,
+        });
+    }
+    Ok(())
+}
+
 /// Lifts `resource`'s soft limit to `need` (and its hard limit too, which
 /// only a privileged process may); returns the soft limit it now has.
 fn raise(resource: Resource, need: u64) -> u64 {

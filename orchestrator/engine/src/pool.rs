@@ -4,6 +4,7 @@
 //! the domain's files removed.
 
 use std::collections::{BTreeMap, BTreeSet};
+use std::os::unix::process::ExitStatusExt;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
@@ -11,6 +12,7 @@ use std::time::{Duration, Instant};
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::prelude::EventId;
+use swarm_protocol::domain::DomainLock;
 use swarm_protocol::services::{
     AllServices, ConfigPublisher, DeathsPublisher, FRAME_BUFFER, FailuresPublisher,
     FrameSubscriber, Ipc, control, deaths_event_id, radar_ready_id, world_ready_id,
@@ -77,6 +79,25 @@ pub enum RunError {
     Services(#[from] ServiceError),
     #[error("could not start the run: {0}")]
     Limit(#[from] crate::limits::LimitError),
+    #[error("could not start the run: {0}")]
+    SharedMemory(#[from] crate::limits::SharedMemoryError),
+    /// A write to shared memory found no page (the file system is full):
+    /// the orchestrator's own SIGBUS, caught.
+    #[error(
+        "the shared-memory file system {} ran out of space at tick {tick} (SIGBUS in the orchestrator); \
+         the run was stopped. Give it more, e.g. `docker run --shm-size=...` or `mount -o remount,size=... {}` as root",
+        swarm_protocol::domain::SHM_DIR,
+        swarm_protocol::domain::SHM_DIR
+    )]
+    SharedMemoryFull { tick: u64 },
+    /// A run that failed while its shared-memory file system was full (a
+    /// process killed by SIGBUS, a node that could not be made): what
+    /// happened, and why.
+    #[error("{cause}\n  {full}")]
+    OutOfSharedMemory {
+        cause: Box<RunError>,
+        full: crate::limits::SharedMemoryFull,
+    },
     #[error("could not start the run: cannot start {role} from {}: {source}", program.display())]
     Spawn {
         role: Role,
@@ -141,12 +162,48 @@ pub enum RunError {
         command: Option<String>,
         output: String,
     },
-    #[error("no progress for {seconds:.1} s at tick {tick}; the run was stopped")]
-    Stalled { tick: u64, seconds: f64 },
+    #[error("no progress for {seconds:.1} s at tick {tick}: {who}; the run was stopped")]
+    Stalled {
+        tick: u64,
+        seconds: f64,
+        /// Who did not answer, in words.
+        who: String,
+    },
     #[error("interrupted at tick {tick}; the run was stopped and cleaned up")]
     Interrupted { tick: u64 },
     #[error(transparent)]
     Output(#[from] ResultsError),
+}
+
+/// A run's failure, said to be the shared-memory file system's fault when
+/// that is full or a process died of SIGBUS (whatever else the processes
+/// reported on the way down).
+fn name_a_full_shm(error: RunError) -> RunError {
+    let sigbus = match &error {
+        RunError::ProcessDied { death, .. }
+        | RunError::DiedAtStart { death, .. }
+        | RunError::FailedAtStart { death, .. } => death.status.signal() == Some(libc::SIGBUS),
+        _ => false,
+    };
+    let dies_of_it = matches!(
+        error,
+        RunError::ProcessDied { .. }
+            | RunError::DiedAtStart { .. }
+            | RunError::FailedAtStart { .. }
+            | RunError::Services(_)
+            | RunError::NotReady { .. }
+            | RunError::Stalled { .. }
+    );
+    if !dies_of_it {
+        return error;
+    }
+    match crate::limits::shared_memory_full(Path::new(swarm_protocol::domain::SHM_DIR), sigbus) {
+        Some(full) => RunError::OutOfSharedMemory {
+            cause: Box::new(error),
+            full,
+        },
+        None => error,
+    }
 }
 
 /// A process's last output, for an error message; nothing if it said
@@ -191,6 +248,8 @@ fn domain_args(domain: &Domain, robots: u32) -> Vec<String> {
 struct Resources {
     supervisor: Supervisor,
     domain: Domain,
+    /// Held while the domain's files exist: no other run sweeps them.
+    _lock: Option<DomainLock>,
 }
 
 impl Drop for Resources {
@@ -244,17 +303,29 @@ impl Pool {
         options: &RunOptions,
         interrupted: &AtomicBool,
     ) -> Result<Self, RunError> {
+        Self::start_processes(robots, agents, options, interrupted)
+    }
+
+    fn start_processes(
+        robots: u32,
+        agents: &[Agent],
+        options: &RunOptions,
+        interrupted: &AtomicBool,
+    ) -> Result<Self, RunError> {
         let domain = Domain::unique(
             options.domain_base.as_deref(),
             options.domain_tag.as_deref(),
         )?;
         crate::limits::prepare(robots)?;
+        crate::limits::check_shared_memory(robots, Path::new(swarm_protocol::domain::SHM_DIR))?;
+        crate::shm_fault::install();
         let mut resources = Resources {
             supervisor: Supervisor::new().map_err(RunError::Logs)?,
             domain,
+            _lock: None,
         };
         let domain = resources.domain.clone();
-        domain.create_root()?;
+        resources._lock = Some(domain.create_root()?);
         let started = Instant::now();
         resources.supervisor.pin_to(&options.cpus);
         // Our own processes start first, waiting behind the gate: forking
@@ -263,8 +334,17 @@ impl Pool {
         spawn_own(&mut resources.supervisor, robots, agents, options, &domain)?;
         // The orchestrator's ports exist before any child connects, so the
         // world's first frame always has a reader.
-        let services = Services::new("orchestrator", &domain.iceoryx_config(), robots)?;
-        let all_services = services.create_all()?;
+        // A full /dev/shm is named while the run's files still fill it.
+        let full = |e: RunError| name_a_full_shm(e);
+        let services = Services::new("orchestrator", &domain.iceoryx_config(), robots)
+            .map_err(|e| full(e.into()))?;
+        // The first node made the domain's management segment, open to all:
+        // close it before any other process can open the domain.
+        domain.restrict_shm()?;
+        let all_services = services.create_all().map_err(|e| full(e.into()))?;
+        if crate::shm_fault::faulted() {
+            return Err(RunError::SharedMemoryFull { tick: 0 });
+        }
         let frames_in = services.frame_subscriber(FRAME_BUFFER)?;
         let ready = services.ready_listener()?;
         let control = services.control_notifier()?;
@@ -286,7 +366,8 @@ impl Pool {
             agents,
             options,
             interrupted,
-        )?;
+        )
+        .map_err(full)?;
         Ok(Self {
             frames_in,
             control,
@@ -318,6 +399,17 @@ impl Pool {
     /// tick to `sinks` as it arrives. The sinks are the caller's to finish
     /// with the summary.
     pub fn run(
+        &mut self,
+        scenario: &Scenario,
+        options: &RunOptions,
+        interrupted: &AtomicBool,
+        sinks: &mut [Box<dyn TickSink>],
+    ) -> Result<RunOutcome, RunError> {
+        self.run_to_end(scenario, options, interrupted, sinks)
+            .map_err(name_a_full_shm)
+    }
+
+    fn run_to_end(
         &mut self,
         scenario: &Scenario,
         options: &RunOptions,
@@ -412,12 +504,16 @@ impl Pool {
             if interrupted.load(Ordering::Relaxed) {
                 return Err(RunError::Interrupted { tick });
             }
+            if crate::shm_fault::faulted() {
+                return Err(RunError::SharedMemoryFull { tick });
+            }
             if progressed {
                 last_progress = Instant::now();
             } else if last_progress.elapsed() > stall_timeout {
                 return Err(RunError::Stalled {
                     tick,
                     seconds: last_progress.elapsed().as_secs_f64(),
+                    who: self.who_is_silent(last_tick),
                 });
             }
             // Frames wait in the subscriber's buffer: draining them in batches
@@ -552,6 +648,33 @@ impl Pool {
         Ok(())
     }
 
+    /// Who a stalled run waits for, in words: the processes that are
+    /// stopped (SIGSTOP), else the world (which publishes every tick) and
+    /// the radar (which it waits for), since a silent robot is destroyed at
+    /// its deadline and cannot stall a run.
+    fn who_is_silent(&self, last_tick: Option<u64>) -> String {
+        let stopped: Vec<String> = self
+            .resources
+            .supervisor
+            .running()
+            .into_iter()
+            .filter(|&(_, pid)| crate::procs::is_stopped(pid))
+            .map(|(role, pid)| format!("{role} (pid {pid})"))
+            .collect();
+        let next = last_tick.map_or(0, |t| t + 1);
+        match stopped.len() {
+            0 => format!(
+                "the world server has not published tick {next}, and neither it nor the radar \
+                 emulator is stopped (the world waits for the radar's commands)"
+            ),
+            1 => format!("{} is stopped (SIGSTOP?) and has not answered", stopped[0]),
+            _ => format!(
+                "these are stopped (SIGSTOP?) and have not answered: {}",
+                stopped.join(", ")
+            ),
+        }
+    }
+
     /// Tells the radar that robot `id`'s process died.
     fn report_death(&self, run: u64, id: u32) -> Result<(), RunError> {
         let notice = DeathNotice {
@@ -653,6 +776,9 @@ fn agent_log(options: &RunOptions, id: u32, fresh: bool) -> Result<Option<LogFil
         source,
     };
     std::fs::create_dir_all(dir).map_err(err)?;
+    // Never a device or a fifo under the log's name.
+    let path = swarm_results::output_target(&path)
+        .map_err(|e| err(std::io::Error::other(e.to_string())))?;
     let file = std::fs::OpenOptions::new()
         .create(true)
         .append(!fresh)
@@ -789,6 +915,9 @@ fn wait_until_ready(
         }
         if interrupted.load(Ordering::Relaxed) {
             return Err(RunError::Interrupted { tick: 0 });
+        }
+        if crate::shm_fault::faulted() {
+            return Err(RunError::SharedMemoryFull { tick: 0 });
         }
         if Instant::now() > deadline {
             return Err(RunError::NotReady {

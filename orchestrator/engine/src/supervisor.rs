@@ -59,6 +59,7 @@ pub fn describe(status: ExitStatus) -> String {
     } else if let Some(signal) = status.signal() {
         let name = match signal {
             6 => "SIGABRT",
+            7 => "SIGBUS: a write to shared memory found no space; is /dev/shm full?",
             9 => "SIGKILL",
             11 => "SIGSEGV",
             15 => "SIGTERM",

@@ -24,7 +24,7 @@ pub mod trajectory;
 mod csv_io;
 mod error;
 
-pub use atomic::{AtomicFile, prepare_dir, write_atomic};
+pub use atomic::{AtomicFile, check_outputs, commit_all, output_target, prepare_dir, write_atomic};
 pub use campaign::{CellRow, RunOutcome, RunRecord};
 pub use connectivity::{ConnectivityRow, ConnectivityWriter};
 pub use csv_io::{CsvRow, RowWriter};

@@ -4,10 +4,20 @@
 
 use std::path::{Path, PathBuf};
 
+use std::io::Write;
+
 use crate::{
     AtomicFile, CONNECTIVITY_FILE, ConnectivityWriter, ResultsError, SUMMARY_FILE, Summary,
-    TIMING_FILE, TRAJECTORY_FILE, Tick, TickSink, TimingWriter, TrajectoryWriter, write_atomic,
+    TIMING_FILE, TRAJECTORY_FILE, Tick, TickSink, TimingWriter, TrajectoryWriter, commit_all,
 };
+
+/// The files a run folder holds when its run completed.
+pub const RUN_FILES: [&str; 4] = [
+    TRAJECTORY_FILE,
+    CONNECTIVITY_FILE,
+    TIMING_FILE,
+    SUMMARY_FILE,
+];
 
 pub struct RunFolder {
     dir: PathBuf,
@@ -41,14 +51,20 @@ impl TickSink for RunFolder {
         self.timing.write(&tick.timing)
     }
 
+    /// Puts all four files in place, or none (a full disk fails before any
+    /// is renamed).
     fn finish(self: Box<Self>, summary: &Summary) -> Result<(), ResultsError> {
-        self.trajectory.into_inner()?.commit()?;
-        self.connectivity.into_inner()?.commit()?;
-        self.timing.into_inner()?.commit()?;
-        write_atomic(
-            &self.dir.join(SUMMARY_FILE),
-            summary.to_json_pretty().as_bytes(),
-        )?;
+        let path = self.dir.join(SUMMARY_FILE);
+        let mut summary_file = AtomicFile::create(&path)?;
+        summary_file
+            .write_all(summary.to_json_pretty().as_bytes())
+            .map_err(|e| ResultsError::write(&path, e))?;
+        commit_all(vec![
+            self.trajectory.into_inner()?,
+            self.connectivity.into_inner()?,
+            self.timing.into_inner()?,
+            summary_file,
+        ])?;
         Ok(())
     }
 }

@@ -224,7 +224,7 @@ pub fn measure(
         supervisor: Supervisor::new().map_err(|e| failed("starting the log thread", e))?,
         domain: Domain::unique(None, options.domain_tag.as_deref())?,
     };
-    resources.domain.create_root()?;
+    let _lock = resources.domain.create_root()?;
     let measured = (|| {
         let mut radar = Radar::open(&resources.domain, robots, options.detections)?;
         let mut args = vec![

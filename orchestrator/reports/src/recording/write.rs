@@ -205,11 +205,26 @@ pub struct Recorder {
     _context: Arc<Context>,
 }
 
-fn write_err(path: &Path, detail: impl std::fmt::Display) -> RecordingError {
+fn write_err(path: &Path, error: impl std::error::Error) -> RecordingError {
     RecordingError::Write {
         path: path.to_path_buf(),
-        source: mcap::McapError::Io(std::io::Error::other(detail.to_string())),
+        source: mcap::McapError::Io(std::io::Error::other(causes(&error))),
     }
+}
+
+/// An error with every cause under it, down to the system's word ("No
+/// space left on device") that the writers' own messages wrap.
+fn causes(error: &dyn std::error::Error) -> String {
+    let mut text = error.to_string();
+    let mut source = error.source();
+    while let Some(cause) = source {
+        let more = cause.to_string();
+        if !text.contains(&more) {
+            text = format!("{text}: {more}");
+        }
+        source = cause.source();
+    }
+    text
 }
 
 /// A recorder's error as one of the run's output errors.
@@ -239,7 +254,8 @@ impl Recorder {
             .mcap_writer_with_options(options)
             .create(file)
             .map_err(|e| write_err(path, e))?;
-        let channels = SceneChannels::new(&context, &info).map_err(|e| write_err(path, e))?;
+        let channels = SceneChannels::new(&context, &info)
+            .map_err(|e| write_err(path, std::io::Error::other(e)))?;
         Ok(Self {
             path: path.to_path_buf(),
             channels,
