@@ -39,6 +39,8 @@ pub type CommandsPublisher = Publisher<Ipc, [ForwardedCommand], TickHeader>;
 pub type CommandsSubscriber = Subscriber<Ipc, [ForwardedCommand], TickHeader>;
 pub type DetectionPublisher = Publisher<Ipc, [Detection], DetectionHeader>;
 pub type DetectionSubscriber = Subscriber<Ipc, [Detection], DetectionHeader>;
+/// A robot's detections service itself: who is still subscribed to it.
+pub type DetectionService = publish_subscribe::PortFactory<Ipc, [Detection], DetectionHeader>;
 pub type CommandPublisher = Publisher<Ipc, Command, ()>;
 pub type CommandSubscriber = Subscriber<Ipc, Command, ()>;
 pub type ConfigPublisher = Publisher<Ipc, [RobotSetup], RunConfig>;
@@ -655,6 +657,12 @@ impl Services {
 
     pub fn detections_subscriber(&self, id: RobotId) -> Result<DetectionSubscriber, ServiceError> {
         self.slice_subscriber(Service::Detections(id), None)
+    }
+
+    /// Robot `id`'s detections service, to count its subscribers: the
+    /// radar waits at shutdown until its robots have left.
+    pub fn detections_service(&self, id: RobotId) -> Result<DetectionService, ServiceError> {
+        self.pubsub_slice(Service::Detections(id))
     }
 
     pub fn detections_ready_notifier(&self, id: RobotId) -> Result<Notifier<Ipc>, ServiceError> {

@@ -9,9 +9,10 @@ use std::time::{Duration, Instant};
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::prelude::EventId;
+use iceoryx2::service::port_factory::PortFactory as _;
 use swarm_protocol::services::{
     CommandSubscriber, CommandsPublisher, ConfigSubscriber, DeathsSubscriber, DetectionPublisher,
-    FrameSubscriber, Ipc, deaths_event_id,
+    DetectionService, FrameSubscriber, Ipc, deaths_event_id,
 };
 use swarm_protocol::{
     BodyState, Command, Detection, DetectionHeader, Domain, ForwardedCommand, RobotId, RunStatus,
@@ -43,6 +44,10 @@ const FRAME_POLL: Duration = Duration::from_millis(50);
 /// How long the radar polls for the next frame before it blocks.
 const FRAME_SPIN: Duration = Duration::from_micros(40);
 
+/// How long the radar waits at shutdown for its robots to take their stop
+/// and leave (well within the orchestrator's 2 s grace).
+const LEAVE_WAIT: Duration = Duration::from_secs(1);
+
 #[derive(Debug, thiserror::Error)]
 pub enum RadarError {
     #[error(transparent)]
@@ -71,6 +76,8 @@ fn failed(what: &'static str, e: impl std::error::Error + Send + Sync + 'static)
 }
 
 struct RobotLink {
+    /// The service, to see at shutdown whether the robot has left.
+    service: DetectionService,
     detections: DetectionPublisher,
     wake: Notifier<Ipc>,
     commands: CommandSubscriber,
@@ -91,6 +98,8 @@ struct Radar {
     lost_wakeups: u64,
     /// Robots whose processes died in this run (the orchestrator said so).
     dead: Vec<bool>,
+    /// Robots alive in the newest frame, final ones included.
+    alive: Vec<bool>,
     configs: ConfigSubscriber,
     deaths: DeathsSubscriber,
     links: Vec<RobotLink>,
@@ -115,6 +124,7 @@ pub fn run(domain: &Domain, robots: u32, threads: usize) -> Result<u64, RadarErr
     let links = (1..=robots)
         .map(|id| {
             Ok(RobotLink {
+                service: services.detections_service(id)?,
                 detections: services.detections_publisher(id)?,
                 wake: services.detections_ready_notifier(id)?,
                 commands: services.command_subscriber(id)?,
@@ -132,6 +142,7 @@ pub fn run(domain: &Domain, robots: u32, threads: usize) -> Result<u64, RadarErr
         ledger: Ledger::new(robots as usize),
         lost_wakeups: 0,
         dead: vec![false; robots as usize],
+        alive: vec![true; robots as usize],
         configs: services.config_subscriber()?,
         deaths: services.deaths_subscriber()?,
         links,
@@ -162,10 +173,17 @@ impl Radar {
                 continue;
             };
             let header = *frame.user_header();
+            if frame.payload().len() == self.alive.len() {
+                for (alive, body) in self.alive.iter_mut().zip(frame.payload()) {
+                    *alive = body.alive != 0;
+                }
+            }
             match header.status() {
                 Some(RunStatus::Running) => {}
                 Some(RunStatus::Shutdown) | None => {
+                    drop(frame);
                     self.stop_robots()?;
+                    self.await_robots_leaving();
                     return Ok(sensed);
                 }
                 // The run is over; the robots wait for the next one.
@@ -416,6 +434,34 @@ impl Radar {
             .notify()
             .map_err(|e| failed("waking the world", e))?;
         Ok(())
+    }
+
+    /// Waits until every robot that may still run has left (its detections
+    /// service has no subscriber), for [`LEAVE_WAIT`] at most. A robot's
+    /// subscriber connects to this publisher only when it next looks, and
+    /// a stop whose publisher is gone by then is lost: a run that ended at
+    /// tick 0, before any detections, had the robot poll on until the
+    /// orchestrator's grace ran out.
+    fn await_robots_leaving(&mut self) {
+        // A death the orchestrator reported since the last gathering.
+        if read_deaths(&self.deaths, self.run, &mut self.dead).is_err() {
+            return;
+        }
+        let end = Instant::now() + LEAVE_WAIT;
+        let staying = |index: usize| {
+            self.alive[index]
+                && !self.dead[index]
+                && self.links[index]
+                    .service
+                    .dynamic_config()
+                    .number_of_subscribers()
+                    > 0
+        };
+        let mut waiting: Vec<usize> = (0..self.links.len()).collect();
+        while !waiting.is_empty() && Instant::now() < end {
+            waiting.retain(|&index| staying(index));
+            std::thread::sleep(Duration::from_millis(1));
+        }
     }
 
     /// Tells every robot to leave cleanly: the processes are shutting down.

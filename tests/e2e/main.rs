@@ -4,6 +4,7 @@
 
 mod agents;
 mod bench;
+mod bounds;
 mod campaigns;
 mod deployments;
 mod failures;
@@ -20,3 +21,4 @@ mod runs;
 mod scale;
 mod scenarios;
 mod splits;
+mod tick_zero;
