@@ -10,6 +10,11 @@ use rand_distr::{Distribution, Exp1, StandardNormal};
 
 use crate::streams::{Purpose, stream};
 
+/// The longest delay a tick (ms): an hour. Validation refuses delays that
+/// could reach it; a draw beyond it (a lognormal's tail) is cut to it, so
+/// that no wait overflows.
+pub const MAX_DELAY_MS: f64 = 3_600_000.0;
+
 /// The random part of a delay (ms).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum RandomDelay {
@@ -84,13 +89,29 @@ impl Delay {
         } else {
             0.0
         };
-        (self.fixed_ms + random.max(0.0) + spike).max(0.0)
+        // `random.max(0.0)` turns a NaN (0 × ∞ of a lognormal) into 0.
+        (self.fixed_ms + random.max(0.0) + spike).clamp(0.0, MAX_DELAY_MS)
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_draw_beyond_an_hour_is_cut_to_an_hour() {
+        let delay = Delay {
+            random: RandomDelay::LogNormal {
+                median_ms: 1e300,
+                sigma: 1e300,
+            },
+            ..Delay::default()
+        };
+        for tick in 0..20 {
+            let ms = delay.at(1, 1, tick);
+            assert!((0.0..=MAX_DELAY_MS).contains(&ms), "tick {tick}: {ms}");
+        }
+    }
 
     fn mean(delay: &Delay, ticks: u64) -> f64 {
         (0..ticks).map(|t| delay.at(7, 3, t)).sum::<f64>() / ticks as f64

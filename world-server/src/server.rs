@@ -55,6 +55,9 @@ pub enum WorldError {
     },
     #[error("world: run config is for {got} robots, this world serves {expected}")]
     WrongSize { got: u32, expected: u32 },
+    /// Refused rather than published: no output may carry NaN.
+    #[error("world: {0}")]
+    NonFinite(crate::world::NonFinite),
 }
 
 fn failed(what: &'static str, e: impl std::error::Error + Send + Sync + 'static) -> WorldError {
@@ -368,6 +371,9 @@ fn run_one(
         let no_cut_vertex = world.apply_failures(failures);
         let status = world.status();
         let tick = world.tick();
+        if let Some(bad) = world.nonfinite() {
+            return Err(WorldError::NonFinite(bad));
+        }
         let due = driver.due(tick);
         let header = FrameHeader {
             run,

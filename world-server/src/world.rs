@@ -118,6 +118,27 @@ fn accept_range(
     body.range_km = clamped;
 }
 
+/// A true state the world refuses to publish: a quantity of a robot that
+/// is no longer a finite number (the arithmetic of the run overflowed).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NonFinite {
+    pub robot: u32,
+    pub tick: u64,
+    /// "position x", "position y", "position z" or "range".
+    pub quantity: &'static str,
+    pub value: f64,
+}
+
+impl std::fmt::Display for NonFinite {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "robot {}'s {} is {} at tick {}: the run's arithmetic overflowed (scenario values too large?)",
+            self.robot, self.quantity, self.value, self.tick
+        )
+    }
+}
+
 /// The world of one run at tick k.
 #[derive(Debug, Clone)]
 pub struct World {
@@ -335,6 +356,28 @@ impl World {
         for index in graph::choose_random(&alive, count, self.params.seed, self.tick, &[]) {
             self.kill(index as u32 + 1, cause);
         }
+    }
+
+    /// The first quantity of a robot's true state that is not finite, if
+    /// any: a frame must never carry NaN or infinity.
+    pub fn nonfinite(&self) -> Option<NonFinite> {
+        self.bodies.iter().enumerate().find_map(|(index, body)| {
+            let p = body.position;
+            [
+                ("position x", p.x),
+                ("position y", p.y),
+                ("position z", p.z),
+                ("range", body.range_km),
+            ]
+            .into_iter()
+            .find(|(_, value)| !value.is_finite())
+            .map(|(quantity, value)| NonFinite {
+                robot: index as u32 + 1,
+                tick: self.tick,
+                quantity,
+                value,
+            })
+        })
     }
 
     /// The frame entry of robot `index` (id − 1).
@@ -802,6 +845,35 @@ mod tests {
             (s.late_commands, s.latency_us, s.late_latency_us),
             (2, 150, 1_200_000)
         );
+    }
+
+    #[test]
+    fn an_overflowing_state_is_found_naming_robot_tick_and_quantity() {
+        let mut p = params(3);
+        p.noise_km = 1e308;
+        let mut w = World::new(p);
+        assert_eq!(w.nonfinite(), None, "tick 0 is finite");
+        let mut found = None;
+        for _ in 0..10 {
+            hold_still(&mut w);
+            found = w.nonfinite();
+            if found.is_some() {
+                break;
+            }
+        }
+        let bad = found.expect("noise of 1e308 km overflows within 10 ticks");
+        assert!(!bad.value.is_finite());
+        assert!((1..=3).contains(&bad.robot));
+        assert_eq!(bad.tick, w.tick());
+        assert!(bad.quantity.starts_with("position "), "{bad:?}");
+        let shown = bad.to_string();
+        for needle in [
+            format!("robot {}", bad.robot),
+            bad.quantity.to_owned(),
+            format!("tick {}", bad.tick),
+        ] {
+            assert!(shown.contains(&needle), "{shown}");
+        }
     }
 
     #[test]

@@ -78,8 +78,10 @@ impl DeploymentConfig {
             self.spacing_km.is_some(),
             &["chain", "ring", "grid"],
         )?;
-        let above_0 =
-            |key: &str, v: f64| ensure(v.is_finite() && v > 0.0, key, v, "must be above 0");
+        let above_0 = |key: &str, v: f64| {
+            ensure(v.is_finite() && v > 0.0, key, v, "must be above 0")?;
+            super::validate::at_most(key, v, super::MAX_DISTANCE_KM, "km")
+        };
         let spacing_km = self.spacing_km.unwrap_or(SPACING_KM);
         above_0("deployment.spacing_km", spacing_km)?;
         let radius_km = self.cluster_radius_km.unwrap_or(CLUSTER_RADIUS_KM);

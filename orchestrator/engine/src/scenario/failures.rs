@@ -227,7 +227,8 @@ impl Bounds {
             &key("radius_km"),
             radius_km,
             "must be a finite distance > 0 (km)",
-        )
+        )?;
+        super::validate::at_most(&key("radius_km"), radius_km, super::MAX_DISTANCE_KM, "km")
     }
 }
 

@@ -30,6 +30,26 @@ pub const MAX_LAMBDA_STEPS: u32 = 10_000;
 /// Most ticks in one run (`max_time_s / dt_s`), to keep a run and its records bounded.
 pub const MAX_HORIZON_TICKS: u64 = 1_000_000;
 
+/// The bounds of every physical quantity of a scenario (README, "Scenario
+/// files"). Far beyond any swarm, and far inside what the model's f64
+/// arithmetic carries over a whole run: with every distance at most
+/// 1e6 km, every speed 1e6 km/s, every time 1e9 s and at most
+/// [`MAX_HORIZON_TICKS`] ticks, a position stays below about 1e15 km
+/// (Ms·T plus the noise's walk) and its squares below 1e31, against f64's
+/// 1.8e308. `dynamics.noise_km = 1e308` once ran to the end with NaN in
+/// the trajectory.
+pub const MAX_DISTANCE_KM: f64 = 1e6;
+/// See [`MAX_DISTANCE_KM`].
+pub const MAX_SPEED_KM_S: f64 = 1e6;
+/// See [`MAX_DISTANCE_KM`]: dt_s and max_time_s, and so every time within a run.
+pub const MAX_TIME_S: f64 = 1e9;
+/// The longest realtime tick, dt_s / clock.time_scale (s): a day. Past it
+/// the wall-clock schedule in ns would overflow.
+pub const MAX_TICK_PERIOD_S: f64 = 86_400.0;
+/// The largest lognormal delay shape (`sigma`): e^(10·z) already spans the
+/// hour every delay is capped at.
+pub const MAX_DELAY_SIGMA: f64 = 10.0;
+
 // Float fields need no helper to accept TOML integers (`noise_km = 1`):
 // serde's own `f64` visitor takes integers too (tested below).
 
@@ -554,6 +574,58 @@ mod tests {
                 &["robot_delay[0].std_ms = -3", ">= 0"],
             ),
             ("[delay]\nfixed_ms = 4e6", &["delay.fixed_ms", "an hour"]),
+            ("[delay]\nmedian_ms = 4e6", &["delay.median_ms", "an hour"]),
+            ("[delay]\nsigma = 11", &["delay.sigma = 11", "at most 10"]),
+            // Bounded so that the model's arithmetic stays finite.
+            (
+                "[dynamics]\nnoise_km = 1e308",
+                &["dynamics.noise_km = 1e308", "at most 1000000 km"],
+            ),
+            (
+                "[workspace]\nsize_km = 1e308",
+                &["workspace.size_km = 1e308", "at most 1000000 km"],
+            ),
+            ("rendezvous_km = 2e6", &["rendezvous_km = 2e6", "at most"]),
+            (
+                "[dynamics]\nmax_speed_km_s = 1e7",
+                &["dynamics.max_speed_km_s = 1e7", "at most 1000000 km/s"],
+            ),
+            (
+                "[radar]\nmax_range_km = 1e300\ninitial_range_km = 5",
+                &["radar.max_range_km = 1e300", "at most"],
+            ),
+            (
+                "[radar]\nnoise_km = 1e7",
+                &["radar.noise_km = 1e7", "at most"],
+            ),
+            (
+                "[controller]\nrange_step_km = 1e9",
+                &["controller.range_step_km = 1e9", "at most"],
+            ),
+            (
+                "dt_s = 1e10\nmax_time_s = 1e10",
+                &["dt_s = 1e10", "at most 1000000000 s"],
+            ),
+            (
+                "max_time_s = 2e9\ndt_s = 10000",
+                &["max_time_s = 2e9", "at most 1000000000 s"],
+            ),
+            (
+                "[clock]\ntime_scale = 1e-9",
+                &["clock.time_scale", "86400 s"],
+            ),
+            (
+                "[[failure]]\nat_s = 1\nkill = \"area\"\ncenter_km = [1, 1, 1]\nradius_km = 1e300",
+                &["failure[0].radius_km = 1e300", "at most"],
+            ),
+            (
+                "[[jam]]\nat_s = 1\nuntil_s = 5\ncenter_km = [1, 1, 1]\nradius_km = 1e7",
+                &["jam[0].radius_km = 1e7", "at most"],
+            ),
+            (
+                "[deployment]\nkind = \"clusters\"\ncluster_radius_km = 1e200",
+                &["deployment.cluster_radius_km = 1e200", "at most"],
+            ),
         ];
         for (text, needles) in cases {
             assert_refused(text, from_toml_str(text), needles);

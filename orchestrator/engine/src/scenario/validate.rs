@@ -1,7 +1,33 @@
 //! The ranges every scenario value must lie in.
 
 use super::error::{ensure, non_negative, positive};
-use super::{MAX_HORIZON_TICKS, MAX_LAMBDA_STEPS, MAX_ROBOTS, Scenario, ScenarioError};
+use super::{
+    MAX_DELAY_SIGMA, MAX_DISTANCE_KM, MAX_HORIZON_TICKS, MAX_LAMBDA_STEPS, MAX_ROBOTS,
+    MAX_SPEED_KM_S, MAX_TICK_PERIOD_S, MAX_TIME_S, Scenario, ScenarioError,
+};
+
+/// A refusal of `value` at `key` above `max` (in `unit`), the bound of its
+/// family of quantities.
+pub(super) fn at_most(key: &str, value: f64, max: f64, unit: &str) -> Result<(), ScenarioError> {
+    ensure(
+        value <= max,
+        key,
+        shown(value),
+        format!(
+            "must be at most {max} {unit}, the bound of every such quantity \
+             (beyond it the run's arithmetic is no longer sure to stay finite)"
+        ),
+    )
+}
+
+/// A number as a user would write it: 1e308, not its 309 digits.
+pub(super) fn shown(value: f64) -> String {
+    if value != 0.0 && !(1e-6..1e6).contains(&value.abs()) {
+        format!("{value:e}")
+    } else {
+        value.to_string()
+    }
+}
 
 impl Scenario {
     /// Number of steps in the horizon, T / dt rounded (meaningful once validated).
@@ -27,6 +53,28 @@ impl Scenario {
         for (key, value) in floats {
             ensure(value.is_finite(), key, value, "must be a finite number")?;
         }
+        let (dynamics, radar) = (&self.dynamics, &self.radar);
+        for (key, value) in [("dt_s", self.dt_s), ("max_time_s", self.max_time_s)] {
+            at_most(key, value, MAX_TIME_S, "s")?;
+        }
+        let distances = [
+            ("rendezvous_km", self.rendezvous_km),
+            ("workspace.size_km", self.workspace.size_km),
+            ("dynamics.noise_km", dynamics.noise_km),
+            ("radar.initial_range_km", radar.initial_range_km),
+            ("radar.max_range_km", radar.max_range_km),
+            ("radar.noise_km", radar.noise_km),
+            ("controller.range_step_km", self.controller.range_step_km),
+        ];
+        for (key, value) in distances {
+            at_most(key, value, MAX_DISTANCE_KM, "km")?;
+        }
+        at_most(
+            "dynamics.max_speed_km_s",
+            dynamics.max_speed_km_s,
+            MAX_SPEED_KM_S,
+            "km/s",
+        )?;
 
         let n = self.robots;
         ensure(n >= 1, "robots", n, "at least one robot is needed")?;
@@ -59,7 +107,6 @@ impl Scenario {
         positive("rendezvous_km", self.rendezvous_km)?;
         positive("workspace.size_km", self.workspace.size_km)?;
 
-        let dynamics = &self.dynamics;
         positive("dynamics.max_speed_km_s", dynamics.max_speed_km_s)?;
         non_negative("dynamics.noise_km", dynamics.noise_km)?;
         ensure(
@@ -69,7 +116,6 @@ impl Scenario {
             format!("names no robot: ids are 1..={n} (0 = no anchor)"),
         )?;
 
-        let radar = &self.radar;
         non_negative("radar.initial_range_km", radar.initial_range_km)?;
         positive("radar.max_range_km", radar.max_range_km)?;
         ensure(
@@ -105,6 +151,15 @@ impl Scenario {
             "clock.time_scale",
             time_scale,
             "simulated seconds per wall-clock second must be a finite number > 0",
+        )?;
+        ensure(
+            self.tick_period_s() <= MAX_TICK_PERIOD_S,
+            "clock.time_scale",
+            shown(time_scale),
+            format!(
+                "a realtime tick (dt_s / clock.time_scale = {} s) must last at most {MAX_TICK_PERIOD_S} s",
+                shown(self.tick_period_s())
+            ),
         )?;
         self.validate_delays()?;
         let bounds = super::failures::Bounds {
@@ -242,12 +297,30 @@ fn validate_delay(key: &str, d: &super::DelayConfig, max_time_s: f64) -> Result<
         d.from_s,
         format!("must be a time within the run, 0 to max_time_s = {max_time_s}"),
     )?;
-    // An hour a tick is no controller's delay, and the wait would overflow.
-    let largest = d.fixed_ms + d.mean_ms + 10.0 * d.std_ms + d.spike_ms;
     ensure(
-        largest <= 3_600_000.0,
-        &format!("{key}.fixed_ms"),
-        d.fixed_ms,
+        d.sigma <= MAX_DELAY_SIGMA,
+        &format!("{key}.sigma"),
+        d.sigma,
+        format!("a lognormal's shape must be at most {MAX_DELAY_SIGMA}"),
+    )?;
+    // An hour a tick is no controller's delay, and the wait would overflow.
+    // Named by the part that weighs most (the std counts ten times).
+    let parts = [
+        ("fixed_ms", d.fixed_ms, d.fixed_ms),
+        ("mean_ms", d.mean_ms, d.mean_ms),
+        ("median_ms", d.median_ms, d.median_ms),
+        ("std_ms", d.std_ms, 10.0 * d.std_ms),
+        ("spike_ms", d.spike_ms, d.spike_ms),
+    ];
+    let largest: f64 = parts.iter().map(|p| p.2).sum();
+    let (name, value, _) = parts
+        .into_iter()
+        .max_by(|a, b| a.2.total_cmp(&b.2))
+        .expect("five parts");
+    ensure(
+        largest <= swarm_model::delay::MAX_DELAY_MS,
+        &format!("{key}.{name}"),
+        shown(value),
         "a controller delay of more than an hour a tick is not one",
     )
 }
