@@ -35,6 +35,13 @@ pub fn readable(s: &Summary) -> String {
         s.robots,
         ranges.join(" "),
     );
+    if let Some(t) = s.timing.as_ref().filter(|t| t.stalled_ticks > 0) {
+        text.push_str(&format!(
+            "  stalls         {} ticks the emulator itself published after their cutoff: \
+             {} missed and {} late commands, not charged to the robots (who missed {} and were late {} on their own)\n",
+            t.stalled_ticks, t.missed_during_stalls, t.late_during_stalls, t.missed, t.late
+        ));
+    }
     let c = s.corrected_commands;
     if !c.is_zero() {
         text.push_str(&format!(

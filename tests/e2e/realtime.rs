@@ -304,3 +304,83 @@ fn kills_deadlines_and_misbehaving_robots_work_on_the_wall_clock_too() {
         }
     }
 }
+
+#[test]
+fn a_stopped_orchestrator_stall_is_reported_as_the_emulators_not_the_robots() {
+    let _machine = machine_lock();
+    let dir = TempDir::new("rtstall");
+    let tag = fresh_tag("rtstall");
+    // 4 ms ticks, 10 s of them; robots that stay put and answer at once.
+    let child = spawn(swarm(
+        &tag,
+        &[
+            "run",
+            "--json",
+            "--out",
+            dir.path().to_str().unwrap(),
+            "--set",
+            "robots=3",
+            "--set",
+            "controller.kind=static",
+            "--set",
+            "clock.mode=realtime",
+            "--set",
+            "clock.time_scale=250",
+            "--set",
+            "max_time_s=2500",
+        ],
+    ));
+    robot_pid(&tag, 1);
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    // Stopped, the orchestrator drains no frames: after 512 of them (about
+    // 2 s) the world blocks on its full buffer, and owes ~500 ticks more
+    // when it may go on.
+    send("STOP", child.id());
+    std::thread::sleep(std::time::Duration::from_secs(4));
+    send("CONT", child.id());
+    let out = wait_with_deadline(child, std::time::Duration::from_secs(60));
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert_clean(&tag);
+    let timing = &json_of(&out)["timing"];
+    let count = |v: &serde_json::Value| v.as_u64().unwrap_or_else(|| panic!("{timing}"));
+    let stalled = count(&timing["stalled_ticks"]);
+    assert!(stalled >= 100, "the stall is the emulator's: {timing}");
+    let stalled_rows = read(dir.path(), "timing.csv")
+        .lines()
+        .skip(1)
+        .filter(|l| l.rsplit(',').next() == Some("1"))
+        .count() as u64;
+    assert_eq!(stalled_rows, stalled, "timing.csv marks the same ticks");
+    // The anchor (robot 1) runs no controller and misses nothing; the two
+    // others missed the stalled ticks, which are not charged to them: what
+    // they missed on their own (a loaded machine makes a 4 ms tick miss
+    // now and then) is far less.
+    let all_missed: u64 = read(dir.path(), "timing.csv")
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(4).unwrap().parse::<u64>().unwrap())
+        .sum();
+    let mut charged = 0;
+    for robot in &timing["robots"].as_array().unwrap()[1..] {
+        let in_stalls = count(&robot["missed_during_stalls"]);
+        assert!(in_stalls >= stalled, "{robot}");
+        assert!(
+            count(&robot["missed"]) < in_stalls,
+            "the robot's own misses are not the stall's: {robot}"
+        );
+        charged += count(&robot["missed"]) + in_stalls;
+    }
+    assert_eq!(
+        charged, all_missed,
+        "every miss is the robot's or the stall's"
+    );
+    assert_eq!(
+        count(&timing["missed_during_stalls"]),
+        timing["robots"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| count(&r["missed_during_stalls"]))
+            .sum::<u64>()
+    );
+}

@@ -10,6 +10,8 @@ pub struct Frame {
     pub published_ns: u64,
     /// When it was due (realtime: start + tick·dt/time_scale).
     pub scheduled_ns: u64,
+    /// Realtime: when the radar had to hand over the tick's commands (0: no cutoff).
+    pub commands_due_ns: u64,
     /// The world was not ready when the tick was due.
     pub overrun: bool,
     /// Commands and frames of the run so far that reached the radar without
@@ -37,6 +39,7 @@ impl Frame {
             published_ns: 0,
             scheduled_ns: 0,
             overrun: false,
+            commands_due_ns: 0,
             lost_wakeups: 0,
             realtime_priority: false,
             status: RunStatus::Running,
@@ -53,6 +56,7 @@ impl Frame {
         self.tick = header.tick;
         self.published_ns = header.published_ns;
         self.scheduled_ns = header.scheduled_ns;
+        self.commands_due_ns = header.commands_due_ns;
         self.overrun = header.overrun != 0;
         self.lost_wakeups = header.lost_wakeups;
         self.realtime_priority = header.realtime_priority != 0;

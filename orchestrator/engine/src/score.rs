@@ -274,6 +274,7 @@ mod tests {
             status,
             no_cut_vertex: 0,
             scheduled_ns: 0,
+            commands_due_ns: 0,
             overrun: false,
             lost_wakeups: 0,
             realtime_priority: false,

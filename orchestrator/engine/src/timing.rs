@@ -1,6 +1,15 @@
 //! How a run kept time, followed frame by frame: the world's lateness
 //! against its schedule, each robot's command latencies (HDR histograms,
 //! not sorted vectors), late commands and missed ticks.
+//!
+//! Realtime ticks the emulator itself published after their commands'
+//! cutoff are **stalled**: the robots' time for them was over before their
+//! detections could exist (the orchestrator stopped draining frames, so
+//! the world blocked on its full frame buffer, or the world was not
+//! scheduled). A stalled tick's misses are the emulator's, and so are
+//! those of the tick before it (whose frame the blocked world held back),
+//! and as many of a robot's late commands as it has such misses not yet
+//! answered late; none is charged to the robot.
 
 use hdrhistogram::Histogram;
 use swarm_model::ClockMode;
@@ -49,6 +58,15 @@ pub struct TimingScorer {
     /// Each robot's late count at the last frame.
     late: Vec<u32>,
     missed_now: Vec<u32>,
+    /// The last frame's tick was stalled: the misses this frame reports
+    /// (of the last tick's commands) are the emulator's.
+    last_stalled: bool,
+    stalled_ticks: u64,
+    /// Per robot: misses and late commands due to stalls, and the stall
+    /// misses whose late command has not come yet.
+    missed_in_stalls: Vec<u32>,
+    late_in_stalls: Vec<u32>,
+    stall_misses_unanswered: Vec<u32>,
 }
 
 impl TimingScorer {
@@ -69,6 +87,11 @@ impl TimingScorer {
             missed: vec![0; n],
             late: vec![0; n],
             missed_now: Vec::new(),
+            last_stalled: false,
+            stalled_ticks: 0,
+            missed_in_stalls: vec![0; n],
+            late_in_stalls: vec![0; n],
+            stall_misses_unanswered: vec![0; n],
         }
     }
 
@@ -91,6 +114,10 @@ impl TimingScorer {
         self.realtime_priority = frame.realtime_priority;
         // A running count: the last frame's is the run's.
         self.lost_wakeups = self.lost_wakeups.max(u64::from(frame.lost_wakeups));
+        let stalled = self.mode == ClockMode::Realtime
+            && frame.commands_due_ns > 0
+            && frame.published_ns > frame.commands_due_ns;
+        self.stalled_ticks += u64::from(stalled);
         let (mut sum, mut count, mut max, mut late) = (0u64, 0u64, 0u32, 0u32);
         self.missed_now.clear();
         for (index, (latency, lateness)) in frame.latency.iter().zip(&frame.lateness).enumerate() {
@@ -104,14 +131,27 @@ impl TimingScorer {
             if latency.late_us > 0 {
                 let _ = h.record(u64::from(latency.late_us));
             }
-            if lateness.missed > self.missed[index] {
+            let new_misses = lateness.missed.saturating_sub(self.missed[index]);
+            if new_misses > 0 {
                 self.missed_now.push(index as u32 + 1);
             }
             self.missed[index] = lateness.missed;
+            // The last tick's misses: the emulator's when that tick started
+            // late, or when this one did (the world blocked on publishing
+            // it, or was descheduled, during the last tick).
+            if self.last_stalled || stalled {
+                self.missed_in_stalls[index] += new_misses;
+                self.stall_misses_unanswered[index] += new_misses;
+            }
             // The frame carries running counts; the row, this tick's.
-            late += lateness.late.saturating_sub(self.late[index]);
+            let new_late = lateness.late.saturating_sub(self.late[index]);
+            late += new_late;
             self.late[index] = lateness.late;
+            let excused = new_late.min(self.stall_misses_unanswered[index]);
+            self.stall_misses_unanswered[index] -= excused;
+            self.late_in_stalls[index] += excused;
         }
+        self.last_stalled = stalled;
         let row = TimingRow {
             tick: frame.tick,
             due_ms: frame.scheduled_ns.saturating_sub(origin) as f64 / 1e6,
@@ -126,6 +166,7 @@ impl TimingScorer {
             },
             latency_max_us: max,
             lost_wakeups: frame.lost_wakeups,
+            stalled: u8::from(stalled),
         };
         (row, &self.missed_now)
     }
@@ -144,11 +185,15 @@ impl TimingScorer {
         for (index, h) in self.latencies.iter().enumerate() {
             let _ = all.add(h);
             let lateness = last.lateness.get(index).copied().unwrap_or_default();
+            let (missed_in_stalls, late_in_stalls) =
+                (self.missed_in_stalls[index], self.late_in_stalls[index]);
             robots.push(RobotTiming {
                 id: index as u32 + 1,
                 latency_us: quantiles(h),
-                late: lateness.late,
-                missed: lateness.missed,
+                late: lateness.late.saturating_sub(late_in_stalls),
+                missed: lateness.missed.saturating_sub(missed_in_stalls),
+                missed_during_stalls: missed_in_stalls,
+                late_during_stalls: late_in_stalls,
             });
         }
         Timing {
@@ -162,6 +207,12 @@ impl TimingScorer {
             late: robots.iter().map(|r| u64::from(r.late)).sum(),
             missed: robots.iter().map(|r| u64::from(r.missed)).sum(),
             lost_wakeups: self.lost_wakeups,
+            stalled_ticks: self.stalled_ticks,
+            missed_during_stalls: robots
+                .iter()
+                .map(|r| u64::from(r.missed_during_stalls))
+                .sum(),
+            late_during_stalls: robots.iter().map(|r| u64::from(r.late_during_stalls)).sum(),
             robots,
         }
     }
@@ -212,5 +263,58 @@ mod tests {
         assert_eq!((timing.missed, timing.late), (2, 3));
         assert_eq!(timing.robots[1].id, 2);
         assert_eq!(timing.robots[1].late, 2);
+        assert_eq!(timing.stalled_ticks, 0, "lockstep never stalls");
+    }
+
+    /// A realtime frame due at tick·1 ms, cut off 0.9 ms later, published
+    /// `late_us` after it was due.
+    fn realtime_frame(tick: u64, late_us: u64, lateness: [(u32, u32); 2]) -> Frame {
+        let mut f = frame(tick, lateness);
+        f.commands_due_ns = f.scheduled_ns + 900_000;
+        f.published_ns = f.scheduled_ns + late_us * 1000;
+        f
+    }
+
+    #[test]
+    fn misses_and_late_commands_of_stalled_ticks_are_the_emulators_not_the_robots() {
+        let scenario = Scenario {
+            robots: 2,
+            clock: crate::scenario::Clock {
+                mode: ClockMode::Realtime,
+                ..Default::default()
+            },
+            ..Scenario::default()
+        };
+        let mut scorer = TimingScorer::new(&scenario);
+        // Robot 1 misses tick 0 on its own; ticks 3 and 4 are published
+        // after their cutoff (the emulator stalled): both robots miss them
+        // and the tick before (whose publication the stall held up), and
+        // answer them late; robot 2 then misses tick 5 on its own and
+        // answers it late too.
+        let frames = [
+            realtime_frame(0, 30, [(0, 0), (0, 0)]),
+            realtime_frame(1, 30, [(1, 0), (0, 0)]),
+            realtime_frame(2, 30, [(1, 0), (0, 0)]),
+            realtime_frame(3, 5_000, [(2, 0), (1, 0)]),
+            realtime_frame(4, 4_000, [(3, 0), (2, 0)]),
+            realtime_frame(5, 30, [(4, 1), (3, 1)]),
+            realtime_frame(6, 30, [(4, 3), (4, 3)]),
+            realtime_frame(7, 30, [(4, 3), (4, 4)]),
+        ];
+        let stalled: Vec<u8> = frames.iter().map(|f| scorer.observe(f).0.stalled).collect();
+        assert_eq!(stalled, [0, 0, 0, 1, 1, 0, 0, 0]);
+        let timing = scorer.finish(frames.last().unwrap());
+        assert_eq!(timing.stalled_ticks, 2);
+        let own = |r: &RobotTiming| (r.missed, r.late);
+        let stalls = |r: &RobotTiming| (r.missed_during_stalls, r.late_during_stalls);
+        assert_eq!(own(&timing.robots[0]), (1, 0), "its own miss of tick 0");
+        assert_eq!(stalls(&timing.robots[0]), (3, 3));
+        assert_eq!(own(&timing.robots[1]), (1, 1), "its own miss of tick 5");
+        assert_eq!(stalls(&timing.robots[1]), (3, 3));
+        assert_eq!((timing.missed, timing.late), (2, 1));
+        assert_eq!(
+            (timing.missed_during_stalls, timing.late_during_stalls),
+            (6, 6)
+        );
     }
 }

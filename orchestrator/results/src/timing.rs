@@ -26,10 +26,19 @@ pub struct RobotTiming {
     /// From its detections published to its command received by the
     /// radar, late commands included.
     pub latency_us: Quantiles,
-    /// Commands that arrived after their tick had been applied.
+    /// Commands that arrived after their tick had been applied (those of
+    /// stalled ticks not counted).
     pub late: u32,
-    /// Ticks whose command missed the cutoff (the late policy applied).
+    /// Ticks whose command missed the cutoff (the late policy applied),
+    /// stalled ticks not counted.
     pub missed: u32,
+    /// Realtime: ticks missed because the emulator stalled (see
+    /// [`Timing::stalled_ticks`]), not counted in `missed`.
+    #[serde(default)]
+    pub missed_during_stalls: u32,
+    /// Late commands of ticks missed in stalls, not counted in `late`.
+    #[serde(default)]
+    pub late_during_stalls: u32,
 }
 
 /// A run's timing (`summary.json`'s `timing`).
@@ -57,6 +66,16 @@ pub struct Timing {
     /// only when its wait ran out (up to 50 ms later; in realtime, at the
     /// tick's cutoff).
     pub lost_wakeups: u64,
+    /// Realtime: ticks the emulator itself published after their commands'
+    /// cutoff (the orchestrator or the world was stopped or descheduled):
+    /// no robot could answer them in time, so their misses and late
+    /// commands are counted here and not in `missed` and `late`.
+    #[serde(default)]
+    pub stalled_ticks: u64,
+    #[serde(default)]
+    pub missed_during_stalls: u64,
+    #[serde(default)]
+    pub late_during_stalls: u64,
     /// Each robot's, in id order.
     pub robots: Vec<RobotTiming>,
 }
@@ -80,6 +99,10 @@ pub struct TimingRow {
     pub latency_max_us: u32,
     /// Lost wake-ups so far in the run (a running count).
     pub lost_wakeups: u32,
+    /// 1: the emulator published this tick after its commands' cutoff
+    /// (its misses, in the next row, and this row's are the emulator's).
+    #[serde(default)]
+    pub stalled: u8,
 }
 
 impl CsvRow for TimingRow {
@@ -93,6 +116,7 @@ impl CsvRow for TimingRow {
         "latency_mean_us",
         "latency_max_us",
         "lost_wakeups",
+        "stalled",
     ];
 }
 
@@ -125,6 +149,7 @@ mod tests {
                 latency_mean_us: 12.5,
                 latency_max_us: 30,
                 lost_wakeups: 0,
+                stalled: 1,
             },
         ];
         let mut w = TimingWriter::new(Path::new("t.csv"), Vec::new()).unwrap();
@@ -133,7 +158,7 @@ mod tests {
         }
         let text = String::from_utf8(w.into_inner().unwrap()).unwrap();
         assert!(text.starts_with(
-            "tick,due_ms,start_late_us,overrun,missed,late,latency_mean_us,latency_max_us,lost_wakeups\n"
+            "tick,due_ms,start_late_us,overrun,missed,late,latency_mean_us,latency_max_us,lost_wakeups,stalled\n"
         ));
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("timing.csv");
