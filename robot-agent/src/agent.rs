@@ -197,6 +197,13 @@ pub enum Act {
     Flood(Command, Vec<Command>),
     /// Stay alive and never answer again.
     Hang,
+    /// Send these commands (possibly none), then wake the radar with these
+    /// event ids instead of the robot's own (possibly none, or another
+    /// robot's): the fuzzing fixture's way to lie about who sent what.
+    Raw {
+        commands: Vec<Command>,
+        wake_ids: Vec<usize>,
+    },
 }
 
 /// Serves runs until the radar says the processes are shutting down;
@@ -304,21 +311,30 @@ pub fn run_with(
             velocity_km_s: decision.velocity_km_s.to_array(),
             next_range_km: decision.next_range_km,
         };
-        let (first, more) = match act(decided) {
-            Act::Send(c) => (c, Vec::new()),
-            Act::Flood(c, more) => (c, more),
+        // Vec::new() does not allocate: a robot that behaves pays nothing.
+        let (first, more, wake_ids) = match act(decided) {
+            Act::Send(c) => (Some(c), Vec::new(), None),
+            Act::Flood(c, more) => (Some(c), more, None),
             Act::Hang => loop {
                 std::thread::sleep(std::time::Duration::from_secs(3600));
             },
+            Act::Raw { commands, wake_ids } => (None, commands, Some(wake_ids)),
         };
-        for c in std::iter::once(first).chain(more) {
+        for c in first.into_iter().chain(more) {
             command
                 .send_copy(c)
                 .map_err(|e| failed(id, "sending the command", e))?;
         }
-        command_ready
-            .notify_with_custom_event_id(EventId::new(id as usize))
-            .map_err(|e| failed(id, "notifying the radar", e))?;
+        let notify = |wake_id: usize| {
+            command_ready
+                .notify_with_custom_event_id(EventId::new(wake_id))
+                .map(drop)
+                .map_err(|e| failed(id, "notifying the radar", e))
+        };
+        match wake_ids {
+            None => notify(id as usize)?,
+            Some(ids) => ids.into_iter().try_for_each(notify)?,
+        }
         times.record(woke);
         answered += 1;
     }
