@@ -46,17 +46,33 @@ pub fn read(path: &Path) -> Result<Recording, RecordingError> {
 
     let mut counts: BTreeMap<u16, u64> = BTreeMap::new();
     let mut frames = Vec::new();
-    for message in mcap::MessageStream::new(&bytes).map_err(not_mcap)? {
-        let message = message.map_err(not_mcap)?;
-        *counts.entry(message.channel.id).or_default() += 1;
-        if message.channel.topic == STATE_TOPIC {
+    // Each channel's topic and encoding, as its record comes (before its
+    // messages, as MCAP requires).
+    let mut topics: BTreeMap<u16, (String, String)> = BTreeMap::new();
+    for record in bounded_records(&bytes) {
+        let (header, data) = match record.map_err(not_mcap)? {
+            mcap::records::Record::Channel(c) => {
+                topics.insert(c.id, (c.topic, c.message_encoding));
+                continue;
+            }
+            mcap::records::Record::Message { header, data } => (header, data),
+            _ => continue,
+        };
+        let Some((topic, encoding)) = topics.get(&header.channel_id) else {
+            return Err(not_mcap(mcap::McapError::UnknownChannel(
+                header.sequence,
+                header.channel_id,
+            )));
+        };
+        *counts.entry(header.channel_id).or_default() += 1;
+        if topic == STATE_TOPIC {
             // CDR since the Foxglove SDK writes recordings; JSON before.
-            let frame = match message.channel.message_encoding.as_str() {
-                "json" => serde_json::from_slice(&message.data).map_err(|e| e.to_string()),
-                state::ENCODING => state::decode(&message.data),
+            let frame = match encoding.as_str() {
+                "json" => serde_json::from_slice(&data).map_err(|e| e.to_string()),
+                state::ENCODING => state::decode(&data),
                 other => Err(format!("unknown message encoding {other:?}")),
             }
-            .map_err(|e| invalid(format!("{STATE_TOPIC} message {}", message.sequence), e))?;
+            .map_err(|e| invalid(format!("{STATE_TOPIC} message {}", header.sequence), e))?;
             frames.push(frame);
         }
     }
@@ -85,5 +101,42 @@ pub fn read(path: &Path) -> Result<Recording, RecordingError> {
         summary,
         frames,
         channels,
+    })
+}
+
+/// The most bytes one record may claim, in the file or inside a chunk: the
+/// file's size, or 64 MiB for a record inside a well-compressed chunk.
+/// Without a limit the mcap crate's message stream allocates whatever a
+/// record's (possibly damaged) length field claims, before reading it: one
+/// bit flipped there aborted `swarm replay` with an allocation failure
+/// (found by tests/fuzz).
+const RECORD_LIMIT: usize = 64 << 20;
+
+/// Every record of an MCAP file, those inside chunks decompressed, with
+/// record lengths bounded by [`RECORD_LIMIT`] or the file's size.
+fn bounded_records(
+    bytes: &[u8],
+) -> impl Iterator<Item = mcap::McapResult<mcap::records::Record<'static>>> + '_ {
+    use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
+    let mut reader = LinearReader::new_with_options(
+        LinearReaderOptions::default().with_record_length_limit(bytes.len().max(RECORD_LIMIT)),
+    );
+    let mut rest = bytes;
+    std::iter::from_fn(move || {
+        while let Some(event) = reader.next_event() {
+            match event {
+                Ok(LinearReadEvent::ReadRequest(need)) => {
+                    let len = need.min(rest.len());
+                    reader.insert(len).copy_from_slice(&rest[..len]);
+                    reader.notify_read(len);
+                    rest = &rest[len..];
+                }
+                Ok(LinearReadEvent::Record { data, opcode }) => {
+                    return Some(mcap::parse_record(opcode, data).map(|r| r.into_owned()));
+                }
+                Err(e) => return Some(Err(e)),
+            }
+        }
+        None
     })
 }
