@@ -4,9 +4,10 @@
 
 use std::path::{Path, PathBuf};
 
-use swarm_results::{ResultsError, RunRecord, write_atomic};
+use swarm_results::{ResultsError, RunRecord};
 
 use crate::config::Campaign;
+use crate::shown;
 
 /// The folder a campaign writes into when `--out` is not given.
 pub fn default_dir(name: &str) -> PathBuf {
@@ -50,6 +51,9 @@ pub fn campaign_tag(resolved: &str, dir: &Path) -> String {
     }
     format!("c{:08x}", h as u32)
 }
+
+/// The folder of a campaign's recordings (`--record-cells`).
+pub const RECORDINGS_DIR: &str = "recordings";
 
 /// The name of a campaign folder's lock file.
 pub const LOCK_FILE: &str = ".lock";
@@ -174,6 +178,7 @@ pub fn clean_up_dead_campaign(tag: &str) {
 
 /// runs.jsonl as it is on disk: its complete records, each with its line
 /// as written (no newline), and whether a torn last line follows them.
+/// Every complete line is a record, so the record at index i is line i + 1.
 #[derive(Debug, Default)]
 pub struct RecordsFile {
     pub records: Vec<(RunRecord, String)>,
@@ -185,53 +190,49 @@ pub struct RecordsFile {
 
 /// Reads runs.jsonl without changing it (a missing file holds no record).
 /// Every complete line must be a record of a run of `campaign`; only the
-/// last line may be torn.
+/// last line may be torn (cut anywhere, even inside a character).
 pub fn parse_records(path: &Path, campaign: &Campaign) -> Result<RecordsFile, String> {
-    let text = match std::fs::read_to_string(path) {
-        Ok(t) => t,
+    let bytes = match std::fs::read(path) {
+        Ok(bytes) => bytes,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(RecordsFile::default()),
         Err(e) => return Err(format!("cannot read {}: {e}", path.display())),
     };
     let mut file = RecordsFile::default();
-    let lines: Vec<&str> = text.split_inclusive('\n').collect();
+    let lines: Vec<&[u8]> = bytes.split_inclusive(|b| *b == b'\n').collect();
     for (i, line) in lines.iter().enumerate() {
-        let complete = line.ends_with('\n');
-        let line = line.trim_end_matches('\n');
-        match RunRecord::from_json_line(line) {
-            Ok(r) if complete => {
+        let complete = line.ends_with(b"\n");
+        let last = i + 1 == lines.len();
+        let at = |why: String| format!("{} line {}: {why}", path.display(), i + 1);
+        let line = &line[..line.len() - usize::from(complete)];
+        let record = std::str::from_utf8(line)
+            .map_err(|e| {
+                format!(
+                    "not UTF-8 text (a bad byte at column {}), so not a record",
+                    e.valid_up_to() + 1
+                )
+            })
+            .and_then(|text| {
+                RunRecord::from_json_line(text)
+                    .map(|r| (r, text))
+                    .map_err(|e| shown::cut(&e))
+            });
+        match record {
+            Ok((r, text)) if complete => {
                 if r.cell_index >= campaign.cells.len() || r.run >= campaign.runs {
-                    return Err(format!(
-                        "{} line {}: cell {} run {} is not in this campaign",
-                        path.display(),
-                        i + 1,
-                        r.cell_index,
-                        r.run
-                    ));
+                    return Err(at(format!(
+                        "cell {} run {} is not in this campaign",
+                        r.cell_index, r.run
+                    )));
                 }
                 file.good_len += line.len() + 1;
-                file.records.push((r, line.to_owned()));
+                file.records.push((r, text.to_owned()));
             }
-            _ if i + 1 == lines.len() => file.torn = true,
-            Err(e) => return Err(format!("{} line {}: {e}", path.display(), i + 1)),
+            _ if last && !complete => file.torn = true,
+            Err(why) => return Err(at(why)),
             Ok(_) => unreachable!("only the last line can lack its newline"),
         }
     }
     Ok(file)
-}
-
-/// Reads runs.jsonl for a resume; a torn last line (the campaign died
-/// while writing it) is cut off, any other bad line refuses the resume.
-pub fn read_records(path: &Path, campaign: &Campaign) -> Result<Vec<RunRecord>, String> {
-    let file = parse_records(path, campaign)?;
-    if file.torn {
-        let f = std::fs::OpenOptions::new()
-            .write(true)
-            .open(path)
-            .map_err(|e| format!("cannot repair {}: {e}", path.display()))?;
-        f.set_len(file.good_len as u64)
-            .map_err(|e| format!("cannot repair {}: {e}", path.display()))?;
-    }
-    Ok(file.records.into_iter().map(|(r, _)| r).collect())
 }
 
 /// Lines of runs.jsonl in the order a finished campaign keeps them: by
@@ -246,10 +247,10 @@ pub fn in_table_order(mut lines: Vec<(usize, u32, &str)>) -> String {
         .collect()
 }
 
-/// Rewrites a finished campaign's runs.jsonl in table order, atomically
-/// (the lines as they were written, only their order changes); nothing is
-/// written if it is in that order already.
-pub fn put_in_table_order(path: &Path) -> Result<(), ResultsError> {
+/// A finished campaign's runs.jsonl in table order (the lines as they
+/// were written, only their order changes), or `None` if it is in that
+/// order already.
+pub fn table_order(path: &Path) -> Result<Option<String>, ResultsError> {
     #[derive(serde::Deserialize)]
     struct Key {
         cell_index: usize,
@@ -261,15 +262,12 @@ pub fn put_in_table_order(path: &Path) -> Result<(), ResultsError> {
         let key: Key = serde_json::from_str(line).map_err(|e| ResultsError::BadRow {
             path: path.to_owned(),
             row: i as u64 + 1,
-            reason: e.to_string(),
+            reason: shown::cut(&e.to_string()),
         })?;
         lines.push((key.cell_index, key.run, line));
     }
     let sorted = in_table_order(lines);
-    if sorted != text {
-        write_atomic(path, sorted.as_bytes())?;
-    }
-    Ok(())
+    Ok((sorted != text).then_some(sorted))
 }
 
 #[cfg(test)]
@@ -329,13 +327,14 @@ mod tests {
             outcome: swarm_results::RunOutcome::Failed {
                 seed: u64::from(run),
                 reason: format!("run {run} of cell {cell}"),
+                fault: None,
             },
         }
         .to_json_line()
     }
 
     #[test]
-    fn records_are_read_without_change_and_a_torn_line_is_cut_for_a_resume() {
+    fn records_are_read_without_change_and_a_torn_last_line_is_found() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("runs.jsonl");
         let campaign = campaign();
@@ -348,35 +347,58 @@ mod tests {
         assert_eq!(file.good_len, whole.len());
         assert_eq!(file.records[0].1, line(1, 2), "the line as written");
         assert_eq!(std::fs::read_to_string(&path).unwrap(), text, "unchanged");
-        let records = read_records(&path, &campaign).unwrap();
-        assert_eq!(records.len(), 2);
-        assert_eq!(std::fs::read_to_string(&path).unwrap(), whole, "cut");
         std::fs::write(&path, format!("{whole}{}\n", line(2, 0))).unwrap();
         let err = parse_records(&path, &campaign).unwrap_err();
         assert!(
             err.contains("line 3") && err.contains("cell 2 run 0"),
             "{err}"
         );
+        // A torn line may end inside a character.
+        let text = format!("{whole}{{\"reason\":\"caf\u{e9}");
+        std::fs::write(&path, &text.as_bytes()[..text.len() - 1]).unwrap();
+        assert!(parse_records(&path, &campaign).unwrap().torn);
+    }
+
+    #[test]
+    fn a_line_that_is_not_text_or_not_a_record_is_named_by_file_and_line() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("runs.jsonl");
+        let campaign = campaign();
+        let mut bytes = format!("{}\n", line(0, 0)).into_bytes();
+        bytes.extend_from_slice(b"{\"run\": \xff\xfe}\n");
+        bytes.extend_from_slice(format!("{}\n", line(0, 1)).as_bytes());
+        std::fs::write(&path, bytes).unwrap();
+        let err = parse_records(&path, &campaign).unwrap_err();
+        assert!(
+            err.contains(&format!("{} line 2: not UTF-8", path.display())),
+            "{err}"
+        );
+        // A bad value is echoed cut short.
+        let huge = format!("{{\"run\":\"{}\"}}\n", "x".repeat(100_000));
+        std::fs::write(&path, format!("{}\n{huge}{}\n", line(0, 0), line(0, 1))).unwrap();
+        let err = parse_records(&path, &campaign).unwrap_err();
+        assert!(
+            err.contains("line 2: ") && err.len() < 1000,
+            "{}",
+            shown::cut(&err)
+        );
     }
 
     #[test]
     fn a_finished_campaigns_records_are_put_in_table_order_as_written() {
-        use std::os::unix::fs::MetadataExt;
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("runs.jsonl");
         let order = [(1, 0), (0, 2), (0, 0), (1, 2), (0, 1), (1, 1)];
         let text: String = order.iter().map(|&(c, r)| line(c, r) + "\n").collect();
         std::fs::write(&path, text).unwrap();
-        put_in_table_order(&path).unwrap();
         let sorted: String = [(0, 0), (0, 1), (0, 2), (1, 0), (1, 1), (1, 2)]
             .iter()
             .map(|&(c, r)| line(c, r) + "\n")
             .collect();
-        assert_eq!(std::fs::read_to_string(&path).unwrap(), sorted);
-        // In order already: left alone (the same file, not a new one).
-        let inode = std::fs::metadata(&path).unwrap().ino();
-        put_in_table_order(&path).unwrap();
-        assert_eq!(std::fs::metadata(&path).unwrap().ino(), inode);
+        assert_eq!(table_order(&path).unwrap(), Some(sorted.clone()));
+        // In order already: nothing to write.
+        std::fs::write(&path, &sorted).unwrap();
+        assert_eq!(table_order(&path).unwrap(), None);
         // Two records of one run keep their order.
         let lines = vec![(0, 1, "b"), (0, 0, "x"), (0, 1, "a")];
         assert_eq!(in_table_order(lines), "x\nb\na\n");

@@ -8,8 +8,11 @@
 pub mod config;
 pub mod folder;
 pub mod merge;
+mod outputs;
+pub mod resume;
 pub mod runner;
 pub mod shard;
+mod shown;
 pub mod stats;
 pub mod table;
 

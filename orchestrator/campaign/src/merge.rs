@@ -18,11 +18,12 @@ use swarm_results::{CAMPAIGN_FILE, RUNS_FILE, ResultsError, RunRecord, prepare_d
 
 use crate::config::{self, Campaign};
 use crate::folder::{self, FolderLock, LockError};
-use crate::runner::write_tables;
+use crate::outputs::write_all_or_none;
+use crate::runner::tables;
 use crate::shard::{self, SHARD_FILE, Shard};
 
 /// The folder of a campaign's recordings (`--record-cells`).
-const RECORDINGS: &str = "recordings";
+const RECORDINGS: &str = folder::RECORDINGS_DIR;
 
 /// What a merge is asked to do.
 #[derive(Debug, Clone)]
@@ -232,7 +233,7 @@ fn list_recordings(dir: &Path) -> Result<Vec<PathBuf>, String> {
 }
 
 /// The top-level keys of two resolved campaigns whose values differ.
-fn differing_keys(a: &str, b: &str) -> Vec<String> {
+pub(crate) fn differing_keys(a: &str, b: &str) -> Vec<String> {
     let (Ok(a), Ok(b)) = (a.parse::<toml::Table>(), b.parse::<toml::Table>()) else {
         return Vec::new();
     };
@@ -405,7 +406,9 @@ pub fn merge(options: &MergeOptions) -> Result<Merged, MergeError> {
     .map_err(MergeError::Write)?;
     let mut records: Vec<RunRecord> = folders.iter().flat_map(|f| f.records.clone()).collect();
     records.sort_by_key(|r| (r.cell_index, r.run));
-    let table_md = write_tables(&tmp, campaign, &records, None).map_err(MergeError::Write)?;
+    let tables = tables(campaign, &records, None).map_err(MergeError::Write)?;
+    write_all_or_none(&tables.files(&tmp)).map_err(MergeError::Write)?;
+    let table_md = tables.md;
     if !recording_owner.is_empty() {
         let recordings = tmp.join(RECORDINGS);
         std::fs::create_dir(&recordings).map_err(|e| write_err(&recordings, e))?;
@@ -476,6 +479,7 @@ mod tests {
                 RunOutcome::Failed {
                     seed: config::run_seed(campaign.seed, run),
                     reason: "the radar died".into(),
+                    fault: Some(swarm_results::Fault::Infrastructure),
                 }
             } else {
                 let met = cell < 2;
@@ -509,7 +513,8 @@ mod tests {
         let jsonl: String = records.iter().map(|r| r.to_json_line() + "\n").collect();
         std::fs::write(dir.join(RUNS_FILE), jsonl).unwrap();
         records.sort_by_key(|r| (r.cell_index, r.run));
-        write_tables(&dir, &campaign, &records, shard).unwrap();
+        let tables = tables(&campaign, &records, shard).unwrap();
+        write_all_or_none(&tables.files(&dir)).unwrap();
         dir
     }
 

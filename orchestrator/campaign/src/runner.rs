@@ -13,13 +13,14 @@ use crossbeam::channel;
 use swarm_engine::scenario::Scenario;
 use swarm_engine::{Pool, RunError, RunOptions};
 use swarm_results::{
-    CAMPAIGN_FILE, RUNS_FILE, ResultsError, RunOutcome, RunRecord, Summary, TABLE_CSV_FILE,
-    TABLE_MD_FILE, TickSink, prepare_dir, write_atomic,
+    CAMPAIGN_FILE, Fault, RUNS_FILE, ResultsError, RunOutcome, RunRecord, Summary, TABLE_CSV_FILE,
+    TABLE_MD_FILE, TickSink, prepare_dir,
 };
 
 use crate::config::{self, Campaign, run_seed};
+use crate::outputs::write_all_or_none;
 use crate::shard::{SHARD_FILE, Shard};
-use crate::{folder, table};
+use crate::{folder, resume, table};
 
 /// What a campaign is asked to do.
 #[derive(Debug, Clone)]
@@ -127,7 +128,7 @@ struct Task {
 /// A finished task, as a worker reports it.
 struct Done {
     task: Task,
-    outcome: Result<Summary, String>,
+    outcome: Result<Summary, (String, Fault)>,
     /// Seconds this run took in all (pool start, if any, included).
     elapsed_s: f64,
 }
@@ -144,6 +145,8 @@ struct Prepared {
     jobs: usize,
     tag: String,
     records: Vec<RunRecord>,
+    /// What a resume dropped, changed or removed in the folder, to say.
+    warnings: Vec<String>,
 }
 
 fn prepare(options: &CampaignOptions) -> Result<Prepared, CampaignError> {
@@ -182,6 +185,7 @@ fn prepare(options: &CampaignOptions) -> Result<Prepared, CampaignError> {
             CampaignError::Folder(ResultsError::write(dir.join(folder::LOCK_FILE), e))
         }
     })?;
+    let mut warnings = Vec::new();
     let records = if options.resume {
         let resume_err = |why: String| CampaignError::Resume {
             dir: dir.clone(),
@@ -189,20 +193,18 @@ fn prepare(options: &CampaignOptions) -> Result<Prepared, CampaignError> {
         };
         let recorded = std::fs::read_to_string(dir.join(CAMPAIGN_FILE))
             .map_err(|e| resume_err(format!("cannot read its {CAMPAIGN_FILE}: {e}")))?;
-        if !same_campaign(&recorded, &resolved, &dir) {
-            return Err(resume_err(format!(
-                "it holds a different campaign than {} (its {CAMPAIGN_FILE} differs: name, runs, seed, base, grid or paper values)",
-                options.campaign.display()
-            )));
-        }
+        same_campaign(&recorded, &resolved, &dir, &options.campaign).map_err(resume_err)?;
         let recorded_shard = Shard::read(&dir).map_err(resume_err)?;
         if recorded_shard != options.shard {
             return Err(resume_err(shard_mismatch(recorded_shard, options.shard)));
         }
-        let records = folder::read_records(&dir.join(RUNS_FILE), &campaign).map_err(resume_err)?;
+        let path = dir.join(RUNS_FILE);
         if let Some(shard) = options.shard
-            && let Some(r) = records
+            && let Some(r) = folder::parse_records(&path, &campaign)
+                .map_err(resume_err)?
+                .records
                 .iter()
+                .map(|(r, _)| r)
                 .find(|r| !shard.holds(&campaign, r.cell_index, r.run))
         {
             return Err(resume_err(format!(
@@ -210,7 +212,11 @@ fn prepare(options: &CampaignOptions) -> Result<Prepared, CampaignError> {
                 r.cell_index, r.run
             )));
         }
-        records
+        // Checked: from here the resume changes the folder.
+        let resumed = resume::read_records(&path, &campaign).map_err(resume_err)?;
+        warnings = resumed.warnings;
+        warnings.extend(resume::remove_stale_temporaries(&dir));
+        resumed.records
     } else {
         if dir.join(RUNS_FILE).exists() {
             return Err(CampaignError::Exists { dir });
@@ -227,7 +233,7 @@ fn prepare(options: &CampaignOptions) -> Result<Prepared, CampaignError> {
             },
         }
         .map_err(CampaignError::Folder)?;
-        write_atomic(&dir.join(CAMPAIGN_FILE), resolved.as_bytes())
+        write_all_or_none(&[(dir.join(CAMPAIGN_FILE), resolved.as_bytes())])
             .map_err(CampaignError::Folder)?;
         Vec::new()
     };
@@ -237,7 +243,7 @@ fn prepare(options: &CampaignOptions) -> Result<Prepared, CampaignError> {
     }
     swarm_protocol::domain::remove_stale(None);
     if record.iter().any(|r| *r) {
-        prepare_dir(&dir.join("recordings")).map_err(CampaignError::Folder)?;
+        prepare_dir(&dir.join(folder::RECORDINGS_DIR)).map_err(CampaignError::Folder)?;
     }
     Ok(Prepared {
         _lock: lock,
@@ -247,6 +253,7 @@ fn prepare(options: &CampaignOptions) -> Result<Prepared, CampaignError> {
         jobs,
         tag,
         records,
+        warnings,
     })
 }
 
@@ -281,6 +288,7 @@ pub fn run(
         jobs,
         tag,
         mut records,
+        warnings: resume_warnings,
     } = prepare(options)?;
     let done: BTreeSet<(usize, u32)> = records.iter().map(|r| (r.cell_index, r.run)).collect();
     // Cell by cell: a job's consecutive runs then mostly share N and reuse
@@ -318,7 +326,8 @@ pub fn run(
         );
     }
     let mut warned = BTreeSet::new();
-    for warning in campaign.cells.iter().flat_map(|c| c.scenario.warnings()) {
+    let scenario_warnings = campaign.cells.iter().flat_map(|c| c.scenario.warnings());
+    for warning in resume_warnings.into_iter().chain(scenario_warnings) {
         if warned.insert(warning.clone()) {
             eprintln!("swarm campaign: warning: {warning}");
         }
@@ -339,6 +348,12 @@ pub fn run(
         .append(true)
         .open(&jsonl_path)
         .map_err(|e| CampaignError::Folder(ResultsError::write(&jsonl_path, e)))?;
+    // The length of the records written: a line that could not be written
+    // whole is cut back to it.
+    let mut recorded_len = jsonl
+        .metadata()
+        .map_err(|e| CampaignError::Folder(ResultsError::read(&jsonl_path, e)))?
+        .len();
 
     let (task_tx, task_rx) = channel::unbounded::<Task>();
     for t in tasks {
@@ -375,7 +390,7 @@ pub fn run(
                 fresh_processes: options.fresh_processes,
                 record: &record,
                 recorder,
-                recordings: dir.join("recordings"),
+                recordings: dir.join(folder::RECORDINGS_DIR),
             };
             scope.spawn(move || worker(&job, &task_rx, &done_tx, interrupted));
         }
@@ -392,9 +407,10 @@ pub fn run(
                 run: finished.task.run,
                 outcome: match finished.outcome {
                     Ok(summary) => RunOutcome::Completed(Box::new(summary)),
-                    Err(reason) => RunOutcome::Failed {
+                    Err((reason, fault)) => RunOutcome::Failed {
                         seed: run_seed(campaign.seed, finished.task.run),
                         reason,
+                        fault: Some(fault),
                     },
                 },
             };
@@ -404,10 +420,13 @@ pub fn run(
                 .write_all(line.as_bytes())
                 .and_then(|()| jsonl.sync_data())
             {
+                // A full disk: runs.jsonl keeps whole records only.
+                let _ = jsonl.set_len(recorded_len);
                 write_error = Some(e);
                 interrupted.store(true, Ordering::Relaxed);
                 break;
             }
+            recorded_len += line.len() as u64;
             records.push(record);
             progress.advance(started);
         }
@@ -433,9 +452,16 @@ pub fn run(
     // the runs finished in, so that a campaign's runs.jsonl does not depend
     // on its jobs, its resumes or its shards.
     drop(jsonl);
-    folder::put_in_table_order(&jsonl_path).map_err(CampaignError::Tables)?;
+    let in_order = folder::table_order(&jsonl_path).map_err(CampaignError::Tables)?;
     records.sort_by_key(|r| (r.cell_index, r.run));
-    let table_md = write_tables(&dir, &campaign, &records, shard).map_err(CampaignError::Tables)?;
+    let tables = tables(&campaign, &records, shard).map_err(CampaignError::Tables)?;
+    // The records in order and the tables, all or none.
+    let mut files = tables.files(&dir).to_vec();
+    if let Some(text) = &in_order {
+        files.insert(0, (jsonl_path.clone(), text.as_bytes()));
+    }
+    write_all_or_none(&files).map_err(CampaignError::Tables)?;
+    let table_md = tables.md;
     if ran > 0 {
         let outside_s = (running_s - ticking_s).max(0.0);
         eprintln!(
@@ -448,15 +474,32 @@ pub fn run(
     Ok(Finished { dir, table_md })
 }
 
-/// Writes `table.md` and `table.csv` of `records` (sorted by cell and run)
-/// into `dir`; returns `table.md`'s text. A shard's tables count its runs
-/// only, and `table.md` says so under its title.
-pub(crate) fn write_tables(
-    dir: &Path,
+/// A campaign's tables, as their files hold them.
+pub(crate) struct Tables {
+    /// `table.md`.
+    pub md: String,
+    /// `table.csv`.
+    pub csv: Vec<u8>,
+}
+
+impl Tables {
+    /// Each table's file in `dir` and its bytes.
+    pub fn files(&self, dir: &Path) -> [(PathBuf, &[u8]); 2] {
+        [
+            (dir.join(TABLE_MD_FILE), self.md.as_bytes()),
+            (dir.join(TABLE_CSV_FILE), &self.csv),
+        ]
+    }
+}
+
+/// `table.md` and `table.csv` of `records` (sorted by cell and run). A
+/// shard's tables count its runs only, and `table.md` says so under its
+/// title.
+pub(crate) fn tables(
     campaign: &Campaign,
     records: &[RunRecord],
     shard: Option<Shard>,
-) -> Result<String, ResultsError> {
+) -> Result<Tables, ResultsError> {
     let rows = table::cell_rows(campaign, records);
     let mut table_md = table::table_markdown(campaign, &rows);
     if let Some(shard) = shard {
@@ -473,11 +516,8 @@ pub(crate) fn write_tables(
     }
     let axes: Vec<String> = campaign.axes.iter().map(|(key, _)| key.clone()).collect();
     let mut csv = Vec::new();
-    let csv_path = dir.join(TABLE_CSV_FILE);
-    swarm_results::campaign::write_table(&csv_path, &mut csv, &axes, &rows)?;
-    write_atomic(&dir.join(TABLE_MD_FILE), table_md.as_bytes())?;
-    write_atomic(&csv_path, &csv)?;
-    Ok(table_md)
+    swarm_results::campaign::write_table(Path::new(TABLE_CSV_FILE), &mut csv, &axes, &rows)?;
+    Ok(Tables { md: table_md, csv })
 }
 
 /// What a worker needs to know about its campaign.
@@ -544,7 +584,7 @@ fn worker(
         }
         let finished = Done {
             task,
-            outcome: result.map_err(|e| e.to_string()),
+            outcome: result.map_err(|e| (e.to_string(), fault(&e))),
             elapsed_s: began.elapsed().as_secs_f64(),
         };
         if done.send(finished).is_err() {
@@ -568,6 +608,19 @@ impl Job<'_> {
             }
             _ => Ok(Vec::new()),
         }
+    }
+}
+
+/// Whose fault a failed run was: a robot's own program's if it could not
+/// start or ended before it was ready, else the infrastructure's (a robot
+/// lost in a run does not fail the run: it dies in the model).
+fn fault(error: &RunError) -> Fault {
+    match error {
+        RunError::AgentSpawn { .. }
+        | RunError::FailedAtStart {
+            command: Some(_), ..
+        } => Fault::Robots,
+        _ => Fault::Infrastructure,
     }
 }
 
@@ -625,11 +678,24 @@ impl Progress {
 
 /// Whether a folder's recorded `campaign.toml` is the campaign resolved
 /// now: the same text, or text an older binary wrote that resolves to the
-/// same (the grid's place in the file changed when case axes came).
-fn same_campaign(recorded: &str, resolved: &str, dir: &Path) -> bool {
-    recorded == resolved
-        || config::from_toml_str(recorded, &dir.join(CAMPAIGN_FILE), None)
-            .is_ok_and(|c| c.resolved_toml() == resolved)
+/// same (the grid's place in the file changed when case axes came). If not,
+/// why: it is no campaign (the error, with its line), or which of its
+/// keys differ from those of `given` (the campaign file).
+fn same_campaign(recorded: &str, resolved: &str, dir: &Path, given: &Path) -> Result<(), String> {
+    if recorded == resolved {
+        return Ok(());
+    }
+    let campaign = config::from_toml_str(recorded, &dir.join(CAMPAIGN_FILE), None)
+        .map_err(|e| format!("its {CAMPAIGN_FILE} is not a campaign: {e}"))?;
+    let recorded = campaign.resolved_toml();
+    if recorded == resolved {
+        return Ok(());
+    }
+    Err(format!(
+        "it holds a different campaign than {} (its {CAMPAIGN_FILE} differs in: {})",
+        given.display(),
+        crate::merge::differing_keys(&recorded, resolved).join(", ")
+    ))
 }
 
 #[cfg(test)]
@@ -643,15 +709,28 @@ mod tests {
                     \"controller.kind\" = [\"P\", \"R\"]\n[labels]\n\"controller.kind\" = [\"p\", \"r\"]\n";
         let campaign = config::from_toml_str(text, &dir.join(CAMPAIGN_FILE), None).unwrap();
         let resolved = campaign.resolved_toml();
-        assert!(same_campaign(&resolved, &resolved, dir));
+        let given = Path::new("t.toml");
+        assert!(same_campaign(&resolved, &resolved, dir, given).is_ok());
         // Before case axes the grid came before [labels] (and [[paper]]):
         // the same campaign, another text.
         let older = "name = \"t\"\nruns = 3\nseed = 9\n\n[base]\nrobots = 4\n\n[grid]\n\
                      \"controller.kind\" = [\"P\", \"R\"]\n\n[labels]\n\"controller.kind\" = [\"p\", \"r\"]\n";
         assert_ne!(older, resolved);
-        assert!(same_campaign(older, &resolved, dir));
+        assert!(same_campaign(older, &resolved, dir, given).is_ok());
         let other = older.replace("runs = 3", "runs = 4");
-        assert!(!same_campaign(&other, &resolved, dir));
-        assert!(!same_campaign("not toml [", &resolved, dir));
+        let err = same_campaign(&other, &resolved, dir, given).unwrap_err();
+        assert!(
+            err.contains("different campaign than t.toml") && err.ends_with("differs in: runs)"),
+            "{err}"
+        );
+        // A garbled file: the TOML error and its line, not "different".
+        let garbled = older.replace("[grid]", "[grid");
+        let err = same_campaign(&garbled, &resolved, dir, given).unwrap_err();
+        assert!(
+            err.contains("campaign.toml is not a campaign")
+                && err.contains("TOML parse error at line 8")
+                && !err.contains("different"),
+            "{err}"
+        );
     }
 }

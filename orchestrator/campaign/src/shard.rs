@@ -13,9 +13,10 @@ use std::fmt;
 use std::path::Path;
 use std::str::FromStr;
 
-use swarm_results::{ResultsError, write_atomic};
+use swarm_results::ResultsError;
 
 use crate::config::Campaign;
+use crate::outputs::write_all_or_none;
 
 /// The file of a shard's folder that names the shard.
 pub const SHARD_FILE: &str = "shard.toml";
@@ -114,7 +115,7 @@ impl Shard {
              shard = {}\nof = {}\n",
             self.index, self.count
         );
-        write_atomic(&dir.join(SHARD_FILE), text.as_bytes()).map(|_| ())
+        write_all_or_none(&[(dir.join(SHARD_FILE), text.as_bytes())])
     }
 }
 

@@ -303,6 +303,7 @@ pub(crate) mod tests {
                 Err(reason) => RunOutcome::Failed {
                     seed: config::run_seed(1, run),
                     reason: reason.into(),
+                    fault: None,
                 },
             },
         }

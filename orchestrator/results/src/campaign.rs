@@ -34,10 +34,40 @@ pub enum RunOutcome {
     Failed {
         seed: u64,
         reason: String,
+        /// Whose fault it was. Records written before it was have none:
+        /// read as they were then (a resume keeps them).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        fault: Option<Fault>,
     },
 }
 
+/// Why a run could not complete, as `fault` in its record.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Fault {
+    /// A robot's own program (an `[[agent]]`) could not start or ended
+    /// before it was ready: the robots under test, and a run again would
+    /// fail alike.
+    Robots,
+    /// Anything outside the robots: a start failure, the world's or the
+    /// radar's death, a lost domain, a stall, an output that could not be
+    /// written. `--resume` runs it again, so that a fault of the machine
+    /// cannot bias a table.
+    Infrastructure,
+}
+
 impl RunRecord {
+    /// Whether `--resume` runs it again: it failed outside the robots.
+    pub fn failed_outside_the_robots(&self) -> bool {
+        matches!(
+            self.outcome,
+            RunOutcome::Failed {
+                fault: Some(Fault::Infrastructure),
+                ..
+            }
+        )
+    }
+
     pub fn completed(&self) -> Option<&Summary> {
         match &self.outcome {
             RunOutcome::Completed(summary) => Some(summary),
@@ -252,19 +282,37 @@ mod tests {
         assert_eq!(RunRecord::from_json_line(&line).unwrap(), completed);
         assert_eq!(completed.seed(), 7);
 
+        // An older binary's failure, without a fault: read and written as it was.
+        let older = "{\"cell\":{\"robots\":5},\"cell_index\":3,\"reason\":\"robot 3 died\",\"run\":9,\"seed\":11,\"status\":\"failed\"}";
         let failed = RunRecord {
             outcome: RunOutcome::Failed {
                 seed: 11,
                 reason: "robot 3 died".into(),
+                fault: None,
             },
-            ..completed
+            ..completed.clone()
         };
-        let line = failed.to_json_line();
-        assert_eq!(
-            line,
-            "{\"cell\":{\"robots\":5},\"cell_index\":3,\"reason\":\"robot 3 died\",\"run\":9,\"seed\":11,\"status\":\"failed\"}"
-        );
-        assert_eq!(RunRecord::from_json_line(&line).unwrap(), failed);
+        assert_eq!(failed.to_json_line(), older);
+        assert_eq!(RunRecord::from_json_line(older).unwrap(), failed);
+        assert!(!failed.failed_outside_the_robots());
+        for (fault, name, again) in [
+            (Fault::Robots, "robots", false),
+            (Fault::Infrastructure, "infrastructure", true),
+        ] {
+            let record = RunRecord {
+                outcome: RunOutcome::Failed {
+                    seed: 11,
+                    reason: "the radar died".into(),
+                    fault: Some(fault),
+                },
+                ..completed.clone()
+            };
+            let line = record.to_json_line();
+            assert!(line.contains(&format!("\"fault\":\"{name}\"")), "{line}");
+            assert_eq!(RunRecord::from_json_line(&line).unwrap(), record);
+            assert_eq!(record.failed_outside_the_robots(), again);
+        }
+        assert!(!completed.failed_outside_the_robots());
         assert!(RunRecord::from_json_line("{\"status\":\"odd\"}").is_err());
     }
 

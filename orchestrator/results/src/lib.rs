@@ -25,7 +25,7 @@ mod csv_io;
 mod error;
 
 pub use atomic::{AtomicFile, prepare_dir, write_atomic};
-pub use campaign::{CellRow, RunOutcome, RunRecord};
+pub use campaign::{CellRow, Fault, RunOutcome, RunRecord};
 pub use connectivity::{ConnectivityRow, ConnectivityWriter};
 pub use csv_io::{CsvRow, RowWriter};
 pub use error::ResultsError;

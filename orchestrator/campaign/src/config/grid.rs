@@ -6,6 +6,7 @@ use swarm_engine::scenario::{self, Scenario, ScenarioError};
 use toml::{Table, Value};
 
 use super::{CampaignError, Cell, MAX_CELLS};
+use crate::shown::cut;
 
 pub(super) type Invalid<'a> = dyn Fn(&str, &dyn std::fmt::Display, String) -> CampaignError + 'a;
 pub(super) type ScenarioFault<'a> = dyn Fn(ScenarioError) -> CampaignError + 'a;
@@ -75,7 +76,11 @@ pub(super) fn axes(
                 ScenarioError::Set { reason, .. } => invalid(&shown_key, value, reason),
                 other => scenario_error(other),
             })?;
-            deserializes(&table, &format!("{shown_key} = {value}")).map_err(scenario_error)?;
+            deserializes(
+                &table,
+                &format!("{shown_key} = {}", cut(&value.to_string())),
+            )
+            .map_err(scenario_error)?;
         }
         axes.push((key, values));
     }
@@ -175,7 +180,7 @@ pub(super) fn cells(
             let origin = if axes.is_empty() {
                 base_origin.to_owned()
             } else {
-                format!("[grid] cell {}", cell.label())
+                format!("[grid] cell {}", cut(&cell.label()))
             };
             cell.scenario = scenario::from_table(table, &origin).map_err(scenario_error)?;
             Ok(cell)

@@ -14,6 +14,8 @@ use swarm_engine::scenario::{self, Scenario, ScenarioError};
 use swarm_model::streams::splitmix64;
 use toml::{Table, Value};
 
+use crate::shown::{cut, cut_lines};
+
 mod file;
 mod grid;
 mod paper;
@@ -169,9 +171,9 @@ pub fn from_toml_str(
     let invalid =
         |key: &str, value: &dyn std::fmt::Display, reason: String| CampaignError::Invalid {
             path: source.to_owned(),
-            key: key.to_owned(),
-            value: value.to_string(),
-            reason,
+            key: cut(key),
+            value: cut(&value.to_string()),
+            reason: cut_lines(&reason),
         };
     let scenario_error = |source_error| CampaignError::Scenario {
         path: source.to_owned(),
@@ -179,7 +181,7 @@ pub fn from_toml_str(
     };
     let file: CampaignFile = toml::from_str(text).map_err(|e| CampaignError::Parse {
         path: source.to_owned(),
-        detail: e.to_string().trim_end().to_owned(),
+        detail: cut_lines(e.to_string().trim_end()),
     })?;
 
     let name = file.name.unwrap_or_else(|| {
@@ -706,5 +708,35 @@ mod tests {
         .unwrap();
         let resolved = campaign.resolved_toml();
         assert!(!resolved.contains(&*root.to_string_lossy()), "{resolved}");
+    }
+
+    #[test]
+    fn a_huge_value_is_echoed_cut_short_with_its_key_and_line() {
+        let huge = "x".repeat(200_000);
+        let cases = [
+            // A TOML syntax error quotes its line.
+            (format!("[grid]\nrobots = [3]\nname = \"{huge}\n"), "line 3"),
+            // A value refused by the campaign.
+            (format!("[grid]\nrobots = \"{huge}\"\n"), "[grid] robots"),
+        ];
+        for (text, needle) in cases {
+            let err = parse(&text).unwrap_err().to_string();
+            let shown = crate::shown::cut(&err);
+            assert!(err.contains(needle), "lacks {needle:?}: {shown}");
+            assert!(err.len() < 4000, "{} bytes: {shown}", err.len());
+        }
+        // A value the scenario refuses: the origin the campaign gives it
+        // names the key and the value cut (the scenario's own message is
+        // the scenario's to cut).
+        let err = parse(&format!("[grid]\nrobots = [\"{huge}\"]\n"))
+            .unwrap_err()
+            .to_string();
+        let shown = crate::shown::cut(&err);
+        assert!(err.contains("[grid] robots = \"xxx"), "{shown}");
+        assert!(
+            err.len() < huge.len() + 4000,
+            "{} bytes: {shown}",
+            err.len()
+        );
     }
 }
