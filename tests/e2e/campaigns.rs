@@ -864,3 +864,248 @@ fn bad_shards_are_refused_with_exit_2_naming_the_option_and_its_form() {
     assert_eq!(r.status.code(), Some(2), "{}", stderr(&r));
     assert!(stderr(&r).contains("<DIR>"), "{}", stderr(&r));
 }
+
+/// `swarm campaign FILE --out DIR --jobs 1 --resume`, run to its end.
+fn resume(file: &str, out: &Path) -> std::process::Output {
+    campaign(file, out, &["--jobs", "1", "--resume"])
+        .output()
+        .unwrap()
+}
+
+/// A failed run's record for the run of `line`, as a campaign writes it
+/// (`fault` as given, or none: an older binary's).
+fn failed_record(line: &serde_json::Value, fault: Option<&str>) -> String {
+    let mut failed = serde_json::json!({
+        "cell": line["cell"],
+        "cell_index": line["cell_index"],
+        "run": line["run"],
+        "seed": line["seed"],
+        "status": "failed",
+        "reason": "radar-emulator (pid 1) was killed by signal 9 (SIGKILL) at tick 3; the run was stopped",
+    });
+    if let Some(fault) = fault {
+        failed["fault"] = fault.into();
+    }
+    failed.to_string()
+}
+
+#[test]
+fn a_resume_drops_a_repeated_run_refuses_a_differing_one_and_runs_infrastructure_failures_again() {
+    let out = TempDir::new("repeat");
+    let r = campaign("split-campaign.toml", out.path(), &["--jobs", "1"])
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", stderr(&r));
+    let jsonl = out.path().join("runs.jsonl");
+    let text = std::fs::read_to_string(&jsonl).unwrap();
+    let records = lines(&jsonl);
+    let expected = records_without_wall_time(out.path());
+    let table = table_without_wall_time(out.path());
+
+    // Run 1 of cell 0 again, with another outcome: which would count?
+    let mut other = records[1].clone();
+    other["success"] = (!other["success"].as_bool().unwrap()).into();
+    let differing = format!("{text}{other}\n");
+    std::fs::write(&jsonl, &differing).unwrap();
+    let r = resume("split-campaign.toml", out.path());
+    assert_eq!(r.status.code(), Some(2), "{}", stderr(&r));
+    let was = records[1]["success"].to_string();
+    let needle = format!(
+        "records cell 0 run 1 twice, differently: lines 2 and 7 differ in success ({was} against {})",
+        other["success"]
+    );
+    assert!(stderr(&r).contains(&needle), "{}", stderr(&r));
+    assert_eq!(std::fs::read_to_string(&jsonl).unwrap(), differing);
+
+    // The same line twice: the repeat is dropped, with a warning.
+    let repeated = text.lines().nth(1).unwrap();
+    std::fs::write(&jsonl, format!("{text}{repeated}\n")).unwrap();
+    let r = resume("split-campaign.toml", out.path());
+    assert!(r.status.success(), "{}", stderr(&r));
+    assert!(
+        stderr(&r).contains("line 7 repeats line 2 (cell 0 run 1): dropped"),
+        "{}",
+        stderr(&r)
+    );
+    assert_eq!(std::fs::read_to_string(&jsonl).unwrap(), text);
+    assert_eq!(table_without_wall_time(out.path()), table);
+
+    // A run that failed outside the robots runs again; an older binary's
+    // failure (no fault) is kept; a dead writer's temporary is removed.
+    let mut edited: Vec<String> = text.lines().map(str::to_owned).collect();
+    edited[1] = failed_record(&records[1], Some("infrastructure"));
+    edited[4] = failed_record(&records[4], None);
+    std::fs::write(&jsonl, edited.join("\n") + "\n").unwrap();
+    let mut writer = std::process::Command::new("true").spawn().unwrap();
+    let dead = writer.id();
+    writer.wait().unwrap();
+    let stale = out.path().join(format!(".table.md.{dead}.tmp"));
+    std::fs::write(&stale, "half a table").unwrap();
+    let r = resume("split-campaign.toml", out.path());
+    assert!(r.status.success(), "{}", stderr(&r));
+    let err = stderr(&r);
+    assert!(
+        err.contains(
+            "1 run that failed outside the robots runs again (cell 0 run 1: radar-emulator"
+        ) && err.contains("5 recorded, 1 to run"),
+        "{err}"
+    );
+    assert!(
+        err.contains(&format!("removed {}", stale.display())),
+        "{err}"
+    );
+    assert!(!stale.exists());
+    let after = records_without_wall_time(out.path());
+    assert_eq!(after[1], expected[1], "run again, as it ran first");
+    assert_eq!(lines(&jsonl)[4]["status"], "failed");
+    assert!(lines(&jsonl)[4].get("fault").is_none());
+    assert_eq!(after.len(), 6);
+}
+
+#[test]
+fn a_campaign_on_a_full_disk_leaves_no_temporary_nor_half_its_outputs_and_resumes() {
+    // A genuinely full file system: a small tmpfs, mounted in a mount
+    // namespace of its own.
+    let probe = std::process::Command::new("unshare")
+        .args(["-m", "true"])
+        .output();
+    match probe {
+        Ok(o) if o.status.success() => {}
+        Ok(o) => {
+            eprintln!("skipped: unshare -m is refused: {}", stderr(&o));
+            return;
+        }
+        Err(e) => {
+            eprintln!("skipped: cannot run unshare: {e}");
+            return;
+        }
+    }
+    let whole = TempDir::new("fulldisk");
+    let r = campaign("split-campaign.toml", whole.path(), &["--jobs", "1"])
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", stderr(&r));
+    // Fill, then make room and resume, in one namespace (the tmpfs ends
+    // with it): each step's code, stderr and folder copied out.
+    let script = r#"
+        mount -t tmpfs -o "size=$5" tmpfs "$1" || exit 97
+        "$2" campaign "$3" --out "$1/c" --jobs 1 2>"$4/fail.err"; echo $? >"$4/fail.rc"
+        cp -a "$1/c" "$4/after-fail"
+        mount -o remount,size=1m "$1" || exit 98
+        "$2" campaign "$3" --out "$1/c" --jobs 1 --resume 2>"$4/resume.err"; echo $? >"$4/resume.rc"
+        cp -a "$1/c" "$4/after-resume"
+    "#;
+    let scratch = TempDir::new("fulldisk");
+    let read = |path: &Path| std::fs::read_to_string(path).unwrap_or_default();
+    let mut failed = 0;
+    // From full before the first record to room for everything.
+    for kb in (8..=32).step_by(4) {
+        let host = scratch.path().join(format!("{kb}k"));
+        let mnt = host.join("mnt");
+        std::fs::create_dir_all(&mnt).unwrap();
+        let r = command("unshare")
+            .args(["-m", "sh", "-c", script, "sh"])
+            .args([
+                &mnt,
+                Path::new(SWARM),
+                &fixture_path("split-campaign.toml"),
+                &host,
+            ])
+            .arg(format!("{kb}k"))
+            .output()
+            .unwrap();
+        assert!(r.status.success(), "{kb}k: {}", stderr(&r));
+        let (code, err) = (read(&host.join("fail.rc")), read(&host.join("fail.err")));
+        let at = format!("{kb}k, exit {}: {err}", code.trim());
+        match code.trim() {
+            "0" => {}
+            "3" => {
+                failed += 1;
+                assert!(err.contains("No space left on device"), "{at}");
+            }
+            _ => panic!("{at}"),
+        }
+        for step in ["after-fail", "after-resume"] {
+            let dir = host.join(step);
+            let names = file_names(&dir);
+            assert!(
+                !names.iter().any(|n| n.ends_with(".tmp")),
+                "{at}: {step} {names:?}"
+            );
+            let records = read(&dir.join("runs.jsonl"));
+            assert!(
+                records.is_empty() || records.ends_with('\n'),
+                "{at}: torn: {records}"
+            );
+            assert_eq!(
+                dir.join("table.md").exists(),
+                dir.join("table.csv").exists(),
+                "{at}: {step} {names:?}"
+            );
+        }
+        assert_eq!(
+            host.join("after-fail/table.csv").exists(),
+            code.trim() == "0",
+            "{at}"
+        );
+        let resumed = read(&host.join("resume.err"));
+        assert_eq!(
+            read(&host.join("resume.rc")).trim(),
+            "0",
+            "{at}\nresume: {resumed}"
+        );
+        assert_eq!(
+            table_without_wall_time(&host.join("after-resume")),
+            table_without_wall_time(whole.path()),
+            "{at}"
+        );
+        assert_eq!(lines_count(&host.join("after-resume/runs.jsonl")), 6);
+    }
+    assert!(
+        failed >= 3,
+        "the disk was full in only {failed} of the sizes"
+    );
+}
+
+#[test]
+fn a_resume_names_a_garbled_campaign_toml_and_a_line_of_runs_jsonl_that_is_not_text() {
+    let out = TempDir::new("garbled");
+    let r = campaign("split-campaign.toml", out.path(), &["--jobs", "1"])
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", stderr(&r));
+    let toml = out.path().join("campaign.toml");
+    let recorded = std::fs::read_to_string(&toml).unwrap();
+    std::fs::write(&toml, recorded.replace("[grid]", "[grid")).unwrap();
+    let r = resume("split-campaign.toml", out.path());
+    assert_eq!(r.status.code(), Some(2), "{}", stderr(&r));
+    let line = recorded.lines().position(|l| l == "[grid]").unwrap() + 1;
+    let err = stderr(&r);
+    assert!(
+        err.contains("campaign.toml is not a campaign")
+            && err.contains(&format!("TOML parse error at line {line}"))
+            && !err.contains("different campaign"),
+        "{err}"
+    );
+    std::fs::write(&toml, &recorded).unwrap();
+    let jsonl = out.path().join("runs.jsonl");
+    let mut bytes = std::fs::read(&jsonl).unwrap();
+    let third = bytes
+        .iter()
+        .enumerate()
+        .filter(|(_, b)| **b == b'\n')
+        .nth(1)
+        .unwrap()
+        .0
+        + 1;
+    bytes.splice(third..third, b"\xff\xfe binary\n".iter().copied());
+    std::fs::write(&jsonl, &bytes).unwrap();
+    let r = resume("split-campaign.toml", out.path());
+    assert_eq!(r.status.code(), Some(2), "{}", stderr(&r));
+    assert!(
+        stderr(&r).contains(&format!("{} line 3: not UTF-8", jsonl.display())),
+        "{}",
+        stderr(&r)
+    );
+    assert_eq!(std::fs::read(&jsonl).unwrap(), bytes, "nothing changed");
+}
