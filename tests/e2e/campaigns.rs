@@ -345,6 +345,8 @@ fn a_run_whose_radar_dies_is_recorded_as_failed_and_the_campaign_goes_on() {
         reason.contains("radar-emulator") && reason.contains("SIGKILL"),
         "{reason}"
     );
+    // Outside the robots: a resume would run it again.
+    assert_eq!(failed[0]["fault"], "infrastructure", "{:?}", failed[0]);
     let csv = std::fs::read_to_string(out.path().join("table.csv")).unwrap();
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
     let col = header.iter().position(|h| *h == "failed").unwrap();

@@ -703,6 +703,48 @@ mod tests {
     use super::*;
 
     #[test]
+    fn a_failure_is_the_robots_only_when_an_agent_program_could_not_start() {
+        use std::os::unix::process::ExitStatusExt;
+        use swarm_engine::supervisor::{Death, Role};
+        let death = |role| Death {
+            role,
+            pid: 7,
+            status: std::process::ExitStatus::from_raw(256),
+        };
+        let agent = RunError::FailedAtStart {
+            death: death(Role::Robot(2)),
+            command: Some("./agent, run in /tmp".into()),
+            output: String::new(),
+        };
+        assert_eq!(fault(&agent), Fault::Robots);
+        let missing = RunError::AgentSpawn {
+            id: 2,
+            program: "./agent".into(),
+            looked: String::new(),
+            source: std::io::ErrorKind::NotFound.into(),
+        };
+        assert_eq!(fault(&missing), Fault::Robots);
+        // The built-in robot-agent failing at start, the radar, a stall.
+        let builtin = RunError::FailedAtStart {
+            death: death(Role::Robot(2)),
+            command: None,
+            output: String::new(),
+        };
+        let radar = RunError::ProcessDied {
+            death: death(Role::Radar),
+            tick: 3,
+            output: String::new(),
+        };
+        let stall = RunError::Stalled {
+            tick: 3,
+            seconds: 10.0,
+        };
+        for error in [builtin, radar, stall] {
+            assert_eq!(fault(&error), Fault::Infrastructure, "{error}");
+        }
+    }
+
+    #[test]
     fn a_campaign_toml_of_an_older_layout_is_the_same_campaign() {
         let dir = Path::new("/nonexistent/campaign-folder");
         let text = "name = \"t\"\nruns = 3\nseed = 9\n[base]\nrobots = 4\n[grid]\n\
