@@ -9,7 +9,8 @@ use std::path::Path;
 
 use proptest::prelude::*;
 use proptest::sample::Index;
-use swarm_campaign::folder::{parse_records, read_records};
+use swarm_campaign::folder::parse_records;
+use swarm_campaign::resume::read_records;
 use swarm_campaign::{MergeOptions, merge};
 
 use crate::budget::cases;
@@ -115,12 +116,27 @@ proptest! {
                 for (r, _) in &file.records {
                     prop_assert!(r.cell_index < campaign.cells.len() && r.run < campaign.runs);
                 }
-                // A resume cuts a torn line off, and only that.
-                let records = read_records(&path, &campaign).unwrap();
-                let repaired = std::fs::read(&path).unwrap();
-                prop_assert_eq!(&repaired[..], &text[..file.good_len]);
-                prop_assert_eq!(records.len(), file.records.len());
-                prop_assert!(!parse_records(&path, &campaign).unwrap().torn);
+                // A resume cuts a torn line off and drops repeated lines,
+                // or refuses a run recorded twice differently, changing
+                // nothing.
+                match read_records(&path, &campaign) {
+                    Err(e) => {
+                        prop_assert!(e.contains("differ"), "{e}");
+                        prop_assert_eq!(std::fs::read(&path).unwrap(), text.clone());
+                    }
+                    Ok(resumed) => {
+                        let mut runs: Vec<_> =
+                            resumed.records.iter().map(|r| (r.cell_index, r.run)).collect();
+                        let count = runs.len();
+                        runs.sort();
+                        runs.dedup();
+                        prop_assert_eq!(runs.len(), count, "a run kept twice");
+                        prop_assert!(count <= file.records.len());
+                        let again = parse_records(&path, &campaign).unwrap();
+                        prop_assert!(!again.torn);
+                        prop_assert!(again.records.len() >= count);
+                    }
+                }
             }
         }
     }
