@@ -260,9 +260,12 @@ impl Domain {
                 source,
             });
         }
-        // The folder of roots goes with the last domain in it (this fails,
-        // harmlessly, while another run's root is there).
-        if let Some(parent) = self.root.parent() {
+        // The user's folder of roots goes with the last domain in it (this
+        // fails, harmlessly, while another run's root is there); never a
+        // folder that is not the user's own, which a refused run found.
+        if let Some(parent) = self.root.parent()
+            && check_private_dir(parent).is_ok()
+        {
             let _ = std::fs::remove_dir(parent);
         }
         match first_error {

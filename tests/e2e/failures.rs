@@ -422,10 +422,8 @@ fn an_agent_that_fails_before_it_is_ready_is_a_start_failure_showing_why() {
         ],
     );
     assert_eq!(out.status.code(), Some(3), "{}", stderr(&out));
-    assert!(
-        out.stdout.is_empty(),
-        "no summary for a run that never started"
-    );
+    // No summary for a run that never started: the error, as JSON.
+    assert_eq!(json_of(&out)["exit_code"], 3);
     let err = stderr(&out);
     for needle in [
         "robot-agent 3",

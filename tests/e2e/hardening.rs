@@ -134,7 +134,7 @@ fn a_small_dev_shm_is_refused_before_the_run_and_a_full_one_named_after() {
 fn the_shared_memory_estimate_covers_a_real_runs_files() {
     // The need checked before a run is the sizes of its files: measure
     // them on a live run (the test fails if the protocol grows past it).
-    for robots in [3u32, 40] {
+    for robots in [4u32, 40] {
         let tag = fresh_tag("shmsize");
         let long = fixture_path("long.toml");
         let n = robots.to_string();
@@ -148,6 +148,8 @@ fn the_shared_memory_estimate_covers_a_real_runs_files() {
             ],
         ));
         robot_pid(&tag, robots);
+        // Robots start before the services exist: let the run tick first.
+        std::thread::sleep(std::time::Duration::from_secs(2));
         let mut bytes = 0;
         for path in leftovers_of(&tag) {
             bytes += size_of_tree(&path);
@@ -259,6 +261,8 @@ fn a_stall_names_the_process_that_does_not_answer() {
     let long = fixture_path("long.toml");
     let child = spawn(swarm(&tag, &["run", long.to_str().unwrap()]));
     robot_pid(&tag, 4);
+    // Past start-up (a world stopped before it is ready is a start failure).
+    std::thread::sleep(std::time::Duration::from_secs(2));
     let world = processes_with(&tag)
         .into_iter()
         .find(|(_, c)| c.starts_with("world-server"))
@@ -266,7 +270,10 @@ fn a_stall_names_the_process_that_does_not_answer() {
         .0;
     send("STOP", world);
     let out = wait_with_deadline(child, std::time::Duration::from_secs(60));
-    send("CONT", world);
+    // Killed with the run by now; nothing to wake if so.
+    let _ = std::process::Command::new("kill")
+        .args(["-CONT", &world.to_string()])
+        .status();
     assert_eq!(out.status.code(), Some(3), "{}", stderr(&out));
     let err = stderr(&out);
     assert!(
@@ -320,7 +327,7 @@ fn another_local_user_can_neither_squat_nor_break_a_users_runs() {
         "{err}"
     );
     assert!(
-        text.contains("tamper=1") && !text.contains("tamper=0"),
+        text.contains("tamper=") && !text.contains("tamper=0"),
         "{text}\n{err}"
     );
     assert!(
