@@ -83,6 +83,14 @@ fn protocol_md_tables_are_the_binarys_description() {
         )),
         "PROTOCOL.md names another protocol version"
     );
+    // Every version the document states is this one, the agent's
+    // environment included.
+    let version = swarm_protocol::PROTOCOL_VERSION.to_string();
+    let stated = doc.split("`SWARM_PROTOCOL_VERSION` (").skip(1);
+    for rest in stated {
+        let number: String = rest.chars().take_while(char::is_ascii_digit).collect();
+        assert_eq!(number, version, "PROTOCOL.md's SWARM_PROTOCOL_VERSION");
+    }
 }
 
 fn block<'a>(doc: &'a str, name: &str) -> &'a str {
