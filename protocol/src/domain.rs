@@ -340,7 +340,7 @@ fn lock_if_stale(root: &Path) -> Option<Option<File>> {
 /// symlink) owned by this user, and is made 0700 if it was not.
 fn ensure_private_dir(dir: &Path) -> Result<(), DomainError> {
     match std::fs::DirBuilder::new().mode(0o700).create(dir) {
-        Ok(()) => return check_private_dir(dir),
+        Ok(()) => return check_private_dir(dir).map(drop),
         Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
         Err(source) => {
             return Err(DomainError::CreateRoot {
@@ -349,11 +349,7 @@ fn ensure_private_dir(dir: &Path) -> Result<(), DomainError> {
             });
         }
     }
-    check_private_dir(dir)?;
-    let meta = std::fs::symlink_metadata(dir).map_err(|source| DomainError::CreateRoot {
-        path: dir.to_path_buf(),
-        source,
-    })?;
+    let meta = check_private_dir(dir)?;
     if meta.mode() & 0o077 != 0 {
         std::fs::set_permissions(dir, std::fs::Permissions::from_mode(0o700)).map_err(
             |source| DomainError::CreateRoot {
@@ -365,8 +361,9 @@ fn ensure_private_dir(dir: &Path) -> Result<(), DomainError> {
     Ok(())
 }
 
-/// Refuses `dir` unless it is a real folder owned by this user.
-fn check_private_dir(dir: &Path) -> Result<(), DomainError> {
+/// Refuses `dir` unless it is a real folder owned by this user; gives its
+/// metadata.
+fn check_private_dir(dir: &Path) -> Result<std::fs::Metadata, DomainError> {
     let not_private = |why: String| DomainError::NotPrivate {
         path: dir.to_path_buf(),
         why,
@@ -392,7 +389,7 @@ fn check_private_dir(dir: &Path) -> Result<(), DomainError> {
             meta.uid()
         )));
     }
-    Ok(())
+    Ok(meta)
 }
 
 /// A short random id: 5 base-36 digits (60 million), drawn from the

@@ -250,7 +250,7 @@ fn a_huge_bad_value_is_named_not_echoed() {
     let err = stderr(&o);
     assert!(err.len() < 4_000, "{} bytes of stderr", err.len());
     assert!(
-        err.contains("robots") && err.contains("bytes more"),
+        err.contains("robots") && err.contains("bytes in all"),
         "{err}"
     );
 }

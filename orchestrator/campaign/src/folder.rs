@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use swarm_results::{ResultsError, RunRecord};
 
 use crate::config::Campaign;
-use crate::shown;
+use swarm_results::shown;
 
 /// The folder a campaign writes into when `--out` is not given.
 pub fn default_dir(name: &str) -> PathBuf {

@@ -12,7 +12,6 @@ mod outputs;
 pub mod resume;
 pub mod runner;
 pub mod shard;
-mod shown;
 pub mod stats;
 pub mod table;
 

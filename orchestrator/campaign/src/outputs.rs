@@ -4,26 +4,21 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-use swarm_results::{AtomicFile, ResultsError};
+use swarm_results::{AtomicFile, ResultsError, commit_all};
 
 /// Writes every file (each atomically) or, if one cannot be written, none:
-/// each is written out in full beside its name before any is renamed into
-/// place, and an uncommitted [`AtomicFile`] removes its temporary when it
-/// is dropped. (A failure of the renames themselves, which need no space,
-/// could still leave the first files renamed.)
+/// each is written out in full beside its name, then all are committed
+/// together ([`commit_all`]: synced before any is renamed), and an
+/// uncommitted [`AtomicFile`] removes its temporary when it is dropped.
 pub fn write_all_or_none(files: &[(PathBuf, &[u8])]) -> Result<(), ResultsError> {
     let mut written = Vec::with_capacity(files.len());
     for (path, bytes) in files {
         let mut file = AtomicFile::create(path)?;
-        // Flushed here, so that a full disk shows now, not in commit.
         file.write_all(bytes)
-            .and_then(|()| file.flush())
             .map_err(|e| ResultsError::write(path, e))?;
         written.push(file);
     }
-    for file in written {
-        file.commit()?;
-    }
+    commit_all(written)?;
     Ok(())
 }
 

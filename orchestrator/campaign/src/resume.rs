@@ -13,7 +13,7 @@ use swarm_results::RunRecord;
 use crate::config::Campaign;
 use crate::folder::{RECORDINGS_DIR, parse_records};
 use crate::outputs::write_all_or_none;
-use crate::shown::cut;
+use swarm_results::shown::cut;
 
 /// A folder's records as a resume keeps them.
 #[derive(Debug, Default)]

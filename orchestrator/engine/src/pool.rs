@@ -303,15 +303,6 @@ impl Pool {
         options: &RunOptions,
         interrupted: &AtomicBool,
     ) -> Result<Self, RunError> {
-        Self::start_processes(robots, agents, options, interrupted)
-    }
-
-    fn start_processes(
-        robots: u32,
-        agents: &[Agent],
-        options: &RunOptions,
-        interrupted: &AtomicBool,
-    ) -> Result<Self, RunError> {
         let domain = Domain::unique(
             options.domain_base.as_deref(),
             options.domain_tag.as_deref(),
@@ -335,13 +326,14 @@ impl Pool {
         // The orchestrator's ports exist before any child connects, so the
         // world's first frame always has a reader.
         // A full /dev/shm is named while the run's files still fill it.
-        let full = |e: RunError| name_a_full_shm(e);
         let services = Services::new("orchestrator", &domain.iceoryx_config(), robots)
-            .map_err(|e| full(e.into()))?;
+            .map_err(|e| name_a_full_shm(e.into()))?;
         // The first node made the domain's management segment, open to all:
         // close it before any other process can open the domain.
         domain.restrict_shm()?;
-        let all_services = services.create_all().map_err(|e| full(e.into()))?;
+        let all_services = services
+            .create_all()
+            .map_err(|e| name_a_full_shm(e.into()))?;
         if crate::shm_fault::faulted() {
             return Err(RunError::SharedMemoryFull { tick: 0 });
         }
@@ -367,7 +359,7 @@ impl Pool {
             options,
             interrupted,
         )
-        .map_err(full)?;
+        .map_err(name_a_full_shm)?;
         Ok(Self {
             frames_in,
             control,

@@ -16,6 +16,7 @@ pub mod atomic;
 pub mod campaign;
 pub mod connectivity;
 pub mod run_folder;
+pub mod shown;
 pub mod summary;
 pub mod tick;
 pub mod timing;

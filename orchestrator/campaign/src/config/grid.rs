@@ -6,7 +6,7 @@ use swarm_engine::scenario::{self, Scenario, ScenarioError};
 use toml::{Table, Value};
 
 use super::{CampaignError, Cell, MAX_CELLS};
-use crate::shown::cut;
+use swarm_results::shown::cut;
 
 pub(super) type Invalid<'a> = dyn Fn(&str, &dyn std::fmt::Display, String) -> CampaignError + 'a;
 pub(super) type ScenarioFault<'a> = dyn Fn(ScenarioError) -> CampaignError + 'a;

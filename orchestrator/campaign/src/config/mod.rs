@@ -14,7 +14,7 @@ use swarm_engine::scenario::{self, Scenario, ScenarioError};
 use swarm_model::streams::splitmix64;
 use toml::{Table, Value};
 
-use crate::shown::{cut, cut_lines};
+use swarm_results::shown::{cut, cut_lines};
 
 mod file;
 mod grid;
@@ -721,7 +721,7 @@ mod tests {
         ];
         for (text, needle) in cases {
             let err = parse(&text).unwrap_err().to_string();
-            let shown = crate::shown::cut(&err);
+            let shown = swarm_results::shown::cut(&err);
             assert!(err.contains(needle), "lacks {needle:?}: {shown}");
             assert!(err.len() < 4000, "{} bytes: {shown}", err.len());
         }
@@ -731,7 +731,7 @@ mod tests {
         let err = parse(&format!("[grid]\nrobots = [\"{huge}\"]\n"))
             .unwrap_err()
             .to_string();
-        let shown = crate::shown::cut(&err);
+        let shown = swarm_results::shown::cut(&err);
         assert!(err.contains("[grid] robots = \"xxx"), "{shown}");
         assert!(
             err.len() < huge.len() + 4000,

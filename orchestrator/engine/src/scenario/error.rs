@@ -3,6 +3,8 @@
 use std::fmt::Display;
 use std::path::PathBuf;
 
+use swarm_results::shown::cut_lines;
+
 /// Why a scenario was refused.
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
@@ -30,39 +32,18 @@ pub enum ScenarioError {
     },
 }
 
-/// The longest line of a value a refusal echoes back.
-const ECHO_MAX: usize = 300;
-
-/// `text` with every line cut to [`ECHO_MAX`] bytes, saying how much was
-/// cut: a 50 MB value is named, not echoed.
-pub fn shorten(text: &str) -> String {
-    text.lines()
-        .map(|line| {
-            if line.len() <= ECHO_MAX {
-                return line.to_owned();
-            }
-            let mut end = ECHO_MAX;
-            while !line.is_char_boundary(end) {
-                end -= 1;
-            }
-            format!("{}… ({} bytes more)", &line[..end], line.len() - end)
-        })
-        .collect::<Vec<_>>()
-        .join("\n")
-}
-
 impl ScenarioError {
     pub(super) fn parse(origin: &str, error: &toml::de::Error) -> Self {
         Self::Parse {
-            origin: shorten(origin),
-            detail: shorten(error.to_string().trim_end()),
+            origin: cut_lines(origin),
+            detail: cut_lines(error.to_string().trim_end()),
         }
     }
 
     pub(super) fn set(arg: &str, reason: impl Into<String>) -> Self {
         Self::Set {
-            arg: shorten(arg),
-            reason: shorten(&reason.into()),
+            arg: cut_lines(arg),
+            reason: cut_lines(&reason.into()),
         }
     }
 
@@ -87,8 +68,8 @@ impl ScenarioError {
 pub(super) fn invalid(key: &str, value: impl Display, reason: impl Into<String>) -> ScenarioError {
     ScenarioError::Invalid {
         origin: "scenario".to_owned(),
-        key: shorten(key),
-        value: shorten(&value.to_string()),
+        key: cut_lines(key),
+        value: cut_lines(&value.to_string()),
         reason: reason.into(),
     }
 }
