@@ -76,12 +76,12 @@ pub fn failure_specs(s: &Scenario) -> Vec<FailureSpec> {
             }
             None => f.at_s,
         };
-        let (kind, target) = match &f.kill {
-            Kill::Robot(id) => (FailureKind::Robot, *id),
-            Kill::Named(k) if k == "cut-vertex" => (FailureKind::CutVertex, 0),
-            Kill::Named(k) if k == "max-degree" => (FailureKind::MaxDegree, 0),
-            Kill::Named(k) if k == "area" => (FailureKind::Area, 0),
-            Kill::Named(_) => (FailureKind::Random, 0),
+        let (kind, target) = match f.kill {
+            Kill::Robot(id) => (FailureKind::Robot, id),
+            Kill::CutVertex => (FailureKind::CutVertex, 0),
+            Kill::MaxDegree => (FailureKind::MaxDegree, 0),
+            Kill::Area => (FailureKind::Area, 0),
+            Kill::Random => (FailureKind::Random, 0),
         };
         FailureSpec {
             target,

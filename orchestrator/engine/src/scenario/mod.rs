@@ -8,15 +8,17 @@
 
 use serde::{Deserialize, Serialize};
 
+mod agents;
 mod deployment;
 mod error;
 mod failures;
 mod load;
 mod validate;
 
+pub use agents::Agent;
 pub use deployment::DeploymentConfig;
 pub use error::ScenarioError;
-pub use failures::{Agent, Failure, Jam, KILL_WORDS, Kill};
+pub use failures::{Failure, Jam, Kill};
 pub use load::{folder_of, from_table, from_toml_str, load, read_table, set_key, working_dir};
 pub use swarm_model::{ClockMode, ControllerKind, LatePolicy};
 use swarm_model::{Delay, RandomDelay, Spend};

@@ -170,7 +170,7 @@ impl Scenario {
         };
         super::failures::validate_failures(&self.failure, &bounds)?;
         super::failures::validate_jams(&self.jam, self.failure.len(), &bounds)?;
-        super::failures::validate_agents(&self.agent, self.robots)?;
+        super::agents::validate_agents(&self.agent, self.robots)?;
         super::deployment::positions(self).map(|_| ())
     }
 
