@@ -22,6 +22,7 @@ use crate::cli::{
     RunArgs,
 };
 use crate::error::CliError;
+use crate::progress::{Progress, TickProgress};
 use crate::summary_text::readable;
 
 /// Runs the command `cli` names; returns the name its messages go under
@@ -185,7 +186,17 @@ fn run_command(args: &RunArgs) -> Result<(), CliError> {
             .map_err(CliError::Live)?;
         sinks.push(Box::new(view));
     }
-    let outcome = run(&scenario, &options, &interrupted, &mut sinks)?;
+    let progress = Progress::on_terminal(&scenario);
+    if let Some(progress) = &progress {
+        options.startup_progress = Some(progress.clone());
+        sinks.push(Box::new(TickProgress(progress.clone())));
+    }
+    let outcome = run(&scenario, &options, &interrupted, &mut sinks);
+    // Gone before the summary, an error or an interruption is printed.
+    if let Some(progress) = &progress {
+        progress.clear();
+    }
+    let outcome = outcome?;
     for sink in sinks {
         sink.finish(&outcome.summary).map_err(CliError::Output)?;
     }

@@ -1,14 +1,16 @@
 //! The `swarm` binary: the command line ([`cli`]), what each command does
-//! ([`commands`]), the one error type and its exit codes ([`error`]), and
-//! the benchmark ([`bench`]). Runs, campaigns and reports are the
-//! `swarm-engine`, `swarm-campaign` and `swarm-reports` crates; this crate
-//! only wires them to the command line.
+//! ([`commands`]), the one error type and its exit codes ([`error`]), a
+//! run's progress on a terminal ([`progress`]) and its summary in words
+//! ([`summary_text`]), and the benchmark ([`bench`]). Runs, campaigns and
+//! reports are the `swarm-engine`, `swarm-campaign` and `swarm-reports`
+//! crates; this crate only wires them to the command line.
 
 pub mod bench;
 pub mod cli;
 pub mod commands;
 pub mod error;
 pub mod in_process;
+pub mod progress;
 pub mod summary_text;
 
 pub use error::{CliError, exit_codes};

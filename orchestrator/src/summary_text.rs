@@ -1,6 +1,13 @@
-//! A run's summary for a person (`swarm run` without `--json`).
+//! A run's summary for a person (`swarm run` without `--json`): a line per
+//! figure, lists of robots shortened to min / median / max or a count
+//! beyond [`LISTED_ROBOTS`] (the JSON keeps every one).
 
-use swarm_results::Summary;
+use std::collections::BTreeMap;
+
+use swarm_results::{DeathEvent, Quantiles, Summary, Timing};
+
+/// Lists of at most this many robots are given in full.
+pub const LISTED_ROBOTS: usize = 24;
 
 pub fn readable(s: &Summary) -> String {
     let result = match s.rendezvous_time_s {
@@ -10,30 +17,35 @@ pub fn readable(s: &Summary) -> String {
             s.horizon_s, s.ticks
         ),
     };
-    let ranges: Vec<String> = s
-        .final_ranges()
-        .into_iter()
-        .map(|(id, r)| format!("{id}:{r:.1}"))
-        .collect();
     let energy: f64 = s.radar_energy.values().sum();
     let mut text = format!(
         "swarm run: {} robots, controller [{}], seed {}\n\
          \x20 success        {}\n\
          \x20 result         {result}\n\
-         \x20 wall time      {:.3} s ticking, {:.3} s starting {} processes\n\
+         \x20 wall time      {:.3} s ticking{}, {:.3} s starting {} processes\n\
+         {}\
          \x20 alive          {} of {}\n\
-         \x20 final ranges   km by robot: {}\n\
+         \x20 final ranges   {}\n\
          \x20 radar energy   {energy:.4} in all (sum of (S/S_u)^4 over ticks)\n",
         s.robots,
         s.controller,
         s.seed,
         if s.success { "yes" } else { "no" },
         s.wall_s,
+        s.timing
+            .as_ref()
+            .map(|t| format!(" in {}", t.mode))
+            .unwrap_or_default(),
         s.startup_s,
         s.robots + 2,
+        s.timing
+            .as_ref()
+            .filter(|t| t.mode == "realtime")
+            .map(realtime_lines)
+            .unwrap_or_default(),
         s.alive,
         s.robots,
-        ranges.join(" "),
+        final_ranges(&s.final_ranges()),
     );
     if let Some(t) = s.timing.as_ref().filter(|t| t.stalled_ticks > 0) {
         text.push_str(&format!(
@@ -49,25 +61,27 @@ pub fn readable(s: &Summary) -> String {
             c.nonfinite, c.overspeed, c.invalid_range, c.wrong_tick, c.flood
         ));
     }
-    for d in &s.deaths {
+    if s.deaths.len() > LISTED_ROBOTS {
         text.push_str(&format!(
-            "  destroyed      robot {} at tick {} ({}): {}\n",
-            d.robot, d.tick, d.cause, d.how
+            "  destroyed      {}\n",
+            deaths_in_short(&s.deaths)
         ));
+    } else {
+        for d in &s.deaths {
+            text.push_str(&format!(
+                "  destroyed      robot {} at tick {} ({}): {}\n",
+                d.robot, d.tick, d.cause, d.how
+            ));
+        }
     }
     for j in &s.jams {
-        let ids: Vec<String> = j.robots.iter().map(u32::to_string).collect();
         text.push_str(&format!(
-            "  jammed         ticks {}..{} within {} km of {:?}: robots {} (at most {} at once)\n",
+            "  jammed         ticks {}..{} within {} km of {:?}: {} (at most {} at once)\n",
             j.tick,
             j.until_tick,
             j.radius_km,
             j.center_km,
-            if ids.is_empty() {
-                "none".into()
-            } else {
-                ids.join(", ")
-            },
+            robot_ids(&j.robots),
             j.most_at_once
         ));
     }
@@ -93,4 +107,273 @@ pub fn readable(s: &Summary) -> String {
         ));
     }
     text
+}
+
+/// A realtime run's timing: the time scale, the commands, the jitter.
+fn realtime_lines(t: &Timing) -> String {
+    let scale = |v: Option<f64>| v.map_or("?".into(), |v| v.to_string());
+    format!(
+        "  time scale     {} asked, {} achieved, {} overrun{}; the world {}\n\
+         \x20 commands       {} late, {} missed; latency {}\n\
+         \x20 jitter         ticks published late by {}\n",
+        scale(t.time_scale),
+        t.achieved_time_scale
+            .map_or("?".into(), |v| format!("{v:.2}")),
+        t.overruns,
+        if t.overruns == 1 { "" } else { "s" },
+        if t.realtime_priority {
+            "under SCHED_FIFO"
+        } else {
+            "at normal priority (SCHED_FIFO refused)"
+        },
+        t.late,
+        t.missed,
+        quantiles(&t.command_latency_us),
+        t.tick_start_late_us.as_ref().map_or("?".into(), quantiles),
+    )
+}
+
+/// `p50 120 µs, p99 900 µs, max 2.1 ms`.
+fn quantiles(q: &Quantiles) -> String {
+    format!(
+        "p50 {}, p99 {}, max {}",
+        micros(q.p50),
+        micros(q.p99),
+        micros(q.max)
+    )
+}
+
+/// A time in µs, in the unit that reads best.
+fn micros(us: u64) -> String {
+    match us {
+        0..1000 => format!("{us} µs"),
+        1000..1_000_000 => format!("{:.1} ms", us as f64 / 1e3),
+        _ => format!("{:.2} s", us as f64 / 1e6),
+    }
+}
+
+/// Every robot's final range, or their min / median / max beyond
+/// [`LISTED_ROBOTS`].
+fn final_ranges(ranges: &[(u32, f64)]) -> String {
+    if ranges.len() <= LISTED_ROBOTS {
+        let each: Vec<String> = ranges
+            .iter()
+            .map(|(id, r)| format!("{id}:{r:.1}"))
+            .collect();
+        return format!("km by robot: {}", each.join(" "));
+    }
+    let mut values: Vec<f64> = ranges.iter().map(|&(_, r)| r).collect();
+    let (min, median, max) = min_median_max(&mut values);
+    format!(
+        "km, {} robots: min {min:.1}, median {median:.1}, max {max:.1} (every robot's in --json)",
+        ranges.len()
+    )
+}
+
+/// The smallest, the median (the mean of the middle two of an even count)
+/// and the largest of `values`, not empty.
+pub fn min_median_max(values: &mut [f64]) -> (f64, f64, f64) {
+    values.sort_by(f64::total_cmp);
+    let n = values.len();
+    let median = match n % 2 {
+        1 => values[n / 2],
+        _ => (values[n / 2 - 1] + values[n / 2]) / 2.0,
+    };
+    (values[0], median, values[n - 1])
+}
+
+/// `robots 3, 7`, `none`, or a count beyond [`LISTED_ROBOTS`].
+fn robot_ids(ids: &[u32]) -> String {
+    match ids.len() {
+        0 => "robots none".into(),
+        n if n > LISTED_ROBOTS => format!("{n} robots (every id in --json)"),
+        _ => {
+            let ids: Vec<String> = ids.iter().map(u32::to_string).collect();
+            format!("robots {}", ids.join(", "))
+        }
+    }
+}
+
+/// Many deaths in one line: how many, over which ticks, by cause.
+fn deaths_in_short(deaths: &[DeathEvent]) -> String {
+    let mut causes: BTreeMap<&str, usize> = BTreeMap::new();
+    for d in deaths {
+        *causes.entry(d.cause.as_str()).or_default() += 1;
+    }
+    let causes: Vec<String> = causes.iter().map(|(c, n)| format!("{n} {c}")).collect();
+    let first = deaths.iter().map(|d| d.tick).min().unwrap_or(0);
+    let last = deaths.iter().map(|d| d.tick).max().unwrap_or(0);
+    format!(
+        "{} robots from tick {first} to {last}: {} (every one in --json)",
+        deaths.len(),
+        causes.join(", ")
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use swarm_results::{JamEvent, Resilience};
+
+    /// A lockstep run of `robots` robots that met, robot i ending at range i.
+    fn summary(robots: u32) -> Summary {
+        Summary {
+            success: true,
+            rendezvous_time_s: Some(89.0),
+            ticks: 89,
+            robots,
+            alive: robots,
+            controller: "P".into(),
+            seed: 1,
+            wall_s: 0.016,
+            startup_s: 0.066,
+            horizon_s: 300.0,
+            rendezvous_km: 3.0,
+            anchor: 1,
+            final_ranges_km: (1..=robots)
+                .map(|i| (i.to_string(), f64::from(i)))
+                .collect(),
+            radar_energy: BTreeMap::new(),
+            corrected_commands: Default::default(),
+            corrected_commands_by_robot: BTreeMap::new(),
+            deaths: vec![],
+            no_cut_vertex_ticks: vec![],
+            split: false,
+            recovered: true,
+            time_to_recover_s: None,
+            splits: vec![],
+            resilience: Resilience::default(),
+            jams: vec![],
+            timing: Some(Timing {
+                mode: "lockstep".into(),
+                ..Timing::default()
+            }),
+        }
+    }
+
+    fn realtime(s: &mut Summary) {
+        s.timing = Some(Timing {
+            mode: "realtime".into(),
+            time_scale: Some(10.0),
+            achieved_time_scale: Some(9.987),
+            tick_start_late_us: Some(Quantiles {
+                p50: 12,
+                p99: 80,
+                max: 2100,
+                count: 89,
+            }),
+            overruns: 1,
+            command_latency_us: Quantiles {
+                p50: 120,
+                p99: 900,
+                max: 1_500_000,
+                count: 890,
+            },
+            late: 3,
+            missed: 2,
+            ..Timing::default()
+        });
+    }
+
+    fn line<'a>(text: &'a str, name: &str) -> &'a str {
+        text.lines()
+            .find(|l| l.trim_start().starts_with(name))
+            .unwrap_or_else(|| panic!("no {name:?} line in:\n{text}"))
+    }
+
+    #[test]
+    fn a_lockstep_summary_names_its_clock_and_keeps_its_seven_lines() {
+        let text = readable(&summary(10));
+        assert_eq!(text.lines().count(), 7, "{text}");
+        assert_eq!(
+            line(&text, "wall time"),
+            "  wall time      0.016 s ticking in lockstep, 0.066 s starting 12 processes"
+        );
+        assert!(!text.contains("time scale"), "{text}");
+    }
+
+    #[test]
+    fn a_realtime_summary_gives_its_time_scale_commands_and_jitter() {
+        let mut s = summary(10);
+        realtime(&mut s);
+        let text = readable(&s);
+        assert!(
+            line(&text, "wall time").contains("ticking in realtime"),
+            "{text}"
+        );
+        assert_eq!(
+            line(&text, "time scale"),
+            "  time scale     10 asked, 9.99 achieved, 1 overrun; the world at normal priority (SCHED_FIFO refused)"
+        );
+        assert_eq!(
+            line(&text, "commands"),
+            "  commands       3 late, 2 missed; latency p50 120 µs, p99 900 µs, max 1.50 s"
+        );
+        assert_eq!(
+            line(&text, "jitter"),
+            "  jitter         ticks published late by p50 12 µs, p99 80 µs, max 2.1 ms"
+        );
+    }
+
+    #[test]
+    fn final_ranges_are_listed_up_to_the_limit_then_summarised() {
+        let text = readable(&summary(LISTED_ROBOTS as u32));
+        let listed = line(&text, "final ranges");
+        assert!(
+            listed.contains(" 1:1.0 ") && listed.ends_with(" 24:24.0"),
+            "{listed}"
+        );
+        let text = readable(&summary(1000));
+        assert_eq!(
+            line(&text, "final ranges"),
+            "  final ranges   km, 1000 robots: min 1.0, median 500.5, max 1000.0 (every robot's in --json)"
+        );
+    }
+
+    #[test]
+    fn many_deaths_and_a_large_jam_are_counted_not_listed() {
+        let mut s = summary(100);
+        s.deaths = (1..=30)
+            .map(|i| DeathEvent {
+                tick: 10 + u64::from(i),
+                robot: i,
+                cause: if i % 3 == 0 { "died" } else { "random" }.into(),
+                how: "killed by the orchestrator (SIGKILL)".into(),
+            })
+            .collect();
+        s.jams = vec![JamEvent {
+            tick: 5,
+            until_tick: 9,
+            center_km: [0.0; 3],
+            radius_km: 50.0,
+            robots: (1..=40).collect(),
+            most_at_once: 40,
+        }];
+        let text = readable(&s);
+        assert_eq!(text.matches("destroyed").count(), 1, "{text}");
+        assert_eq!(
+            line(&text, "destroyed"),
+            "  destroyed      30 robots from tick 11 to 40: 10 died, 20 random (every one in --json)"
+        );
+        assert!(
+            line(&text, "jammed")
+                .ends_with(": 40 robots (every id in --json) (at most 40 at once)"),
+            "{text}"
+        );
+        s.deaths.truncate(2);
+        s.jams[0].robots = vec![3, 7];
+        let text = readable(&s);
+        assert_eq!(text.matches("destroyed").count(), 2, "{text}");
+        assert!(
+            line(&text, "jammed").contains(": robots 3, 7 (at most"),
+            "{text}"
+        );
+    }
+
+    #[test]
+    fn the_median_of_an_even_count_is_the_mean_of_the_middle_two() {
+        assert_eq!(min_median_max(&mut [3.0, 1.0, 2.0]), (1.0, 2.0, 3.0));
+        assert_eq!(min_median_max(&mut [4.0, 1.0, 2.0, 10.0]), (1.0, 3.0, 10.0));
+        assert_eq!(min_median_max(&mut [5.0]), (5.0, 5.0, 5.0));
+    }
 }

@@ -22,4 +22,5 @@ mod runs;
 mod scale;
 mod scenarios;
 mod splits;
+mod terminal;
 mod tick_zero;

@@ -11,6 +11,7 @@ pub mod connectivity;
 pub mod limits;
 pub mod pool;
 pub mod procs;
+pub mod progress;
 pub mod scenario;
 pub mod score;
 pub mod shm_fault;
@@ -25,4 +26,5 @@ mod readiness;
 
 pub use frame::Frame;
 pub use pool::{Pool, RunError, RunOptions, RunOutcome, run};
+pub use progress::{Startup, StartupProgress};
 pub use scenario::{Scenario, ScenarioError};

@@ -6,6 +6,7 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::os::unix::process::ExitStatusExt;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
@@ -20,6 +21,7 @@ use swarm_protocol::services::{
 use swarm_protocol::{DeathNotice, Domain, DomainError, RunTag, ServiceError, Services};
 use swarm_results::{ResultsError, Summary, TickSink};
 
+use crate::progress::{Startup, StartupProgress};
 use crate::readiness::Readiness;
 use crate::scenario::{Agent, Scenario};
 use crate::score::Scorer;
@@ -53,6 +55,8 @@ pub struct RunOptions {
     /// A folder where each `[[agent]]` robot's whole output (stdout and
     /// stderr) is written, as `ID.log`, as it comes (none: only forwarded).
     pub agent_logs: Option<PathBuf>,
+    /// Told each step of the start-up (none: nobody is told).
+    pub startup_progress: Option<Arc<dyn StartupProgress>>,
 }
 
 impl RunOptions {
@@ -66,6 +70,7 @@ impl RunOptions {
             radar_threads: 0,
             cpus: Vec::new(),
             agent_logs: None,
+            startup_progress: None,
         }
     }
 }
@@ -346,10 +351,12 @@ impl Pool {
         let radar_news = services.command_ready_notifier()?;
 
         resources.supervisor.open_gate();
-        for agent in agents {
+        let own = robots + 2 - agents.len() as u32;
+        for (n, agent) in (1..).zip(agents) {
             let supervisor = &mut resources.supervisor;
             let log = agent_log(options, agent.id, true)?;
             spawn_robot(supervisor, agent.id, robots, agents, options, &domain, log)?;
+            report_startup(options, robots, own + n);
         }
         let died_at_start = wait_until_ready(
             &mut resources.supervisor,
@@ -739,20 +746,36 @@ fn spawn_own(
     supervisor
         .spawn_gated(Role::World, exe, &common)
         .map_err(spawn_err(Role::World, exe))?;
+    report_startup(options, robots, 1);
     let mut radar_args = common.clone();
     radar_args.extend(["--threads".into(), options.radar_threads.to_string()]);
     supervisor
         .spawn_gated(Role::Radar, exe, &radar_args)
         .map_err(spawn_err(Role::Radar, exe))?;
-    for id in (1..=robots).filter(|id| !agents.iter().any(|a| a.id == *id)) {
+    report_startup(options, robots, 2);
+    let own_robots = (1..=robots).filter(|id| !agents.iter().any(|a| a.id == *id));
+    for (started, id) in (3..).zip(own_robots) {
         let mut args = common.clone();
         args.extend(["--id".into(), id.to_string()]);
         let role = Role::Robot(id);
         supervisor
             .spawn_gated(role, exe, &args)
             .map_err(spawn_err(role, exe))?;
+        report_startup(options, robots, started);
     }
     Ok(())
+}
+
+/// Tells the caller, if it asked, that `started` processes have been
+/// spawned (none is ready before all are).
+fn report_startup(options: &RunOptions, robots: u32, started: u32) {
+    if let Some(progress) = &options.startup_progress {
+        progress.starting(Startup {
+            processes: robots + 2,
+            started,
+            ready: 0,
+        });
+    }
 }
 
 /// The file robot `id`'s output is written to, if the run keeps agents'
@@ -873,10 +896,17 @@ fn wait_until_ready(
 ) -> Result<BTreeMap<u32, String>, RunError> {
     let mut died = BTreeMap::new();
     let deadline = Instant::now() + options.startup_timeout;
+    let mut told = None;
     while !readiness.complete() {
         let _ = swarm_protocol::wait::wait(ready, Duration::from_millis(5), |a| {
             readiness.ready(a.id.as_value())
         });
+        if let Some(progress) = &options.startup_progress {
+            let now = readiness.startup();
+            if told.replace(now) != Some(now) {
+                progress.starting(now);
+            }
+        }
         for death in supervisor.poll() {
             let output = || supervisor.output_tail(death.role, OUTPUT_GRACE);
             match death.role {

@@ -7,6 +7,8 @@ use std::collections::BTreeSet;
 
 use swarm_protocol::services::{radar_ready_id, world_ready_id};
 
+use crate::progress::Startup;
+
 #[derive(Debug, Clone)]
 pub struct Readiness {
     robots: u32,
@@ -46,6 +48,15 @@ impl Readiness {
         self.missing().is_empty()
     }
 
+    /// Where the start-up stands once every process has been spawned.
+    pub fn startup(&self) -> Startup {
+        Startup {
+            processes: self.robots + 2,
+            started: self.robots + 2,
+            ready: self.ready.len() as u32,
+        }
+    }
+
     /// The processes not ready yet, by name.
     pub fn missing(&self) -> Vec<String> {
         let mut missing: Vec<String> = (1..=self.robots)
@@ -83,6 +94,7 @@ mod tests {
         r.ready(2);
         r.ready(99);
         assert!(r.complete());
+        assert_eq!(r.startup().ready, 5, "an unknown id is not counted");
     }
 
     #[test]
