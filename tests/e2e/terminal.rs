@@ -32,7 +32,7 @@ fn open_pty() -> Pty {
         let near = OwnedFd::from_raw_fd(near);
         assert_eq!(libc::grantpt(near.as_raw_fd()), 0, "grantpt");
         assert_eq!(libc::unlockpt(near.as_raw_fd()), 0, "unlockpt");
-        let mut name = [0 as libc::c_char; 128];
+        let mut name: [libc::c_char; 128] = [0; 128];
         assert_eq!(
             libc::ptsname_r(near.as_raw_fd(), name.as_mut_ptr(), name.len()),
             0,
