@@ -46,6 +46,16 @@ impl Cli {
             _ => false,
         }
     }
+
+    /// Whether iceoryx2's own log is wanted (`--verbose`), in every process.
+    pub fn verbose(&self) -> bool {
+        match &self.command {
+            None => self.run.verbose,
+            Some(Commands::Run(args)) => args.verbose,
+            Some(Commands::Campaign(args)) => args.verbose,
+            _ => false,
+        }
+    }
 }
 
 #[derive(Debug, Clone, Args)]
@@ -157,6 +167,11 @@ pub struct RunArgs {
     /// With --live: hold the start until a viewer connects.
     #[arg(long, requires = "live")]
     pub live_wait: bool,
+    /// Let iceoryx2 log at debug level in every process of the run (its
+    /// lines are prefixed like the processes' other output), for debugging
+    /// the IPC. Without it iceoryx2 logs only fatal errors.
+    #[arg(long)]
+    pub verbose: bool,
 }
 
 #[derive(Debug, Clone, Args)]
@@ -196,6 +211,10 @@ pub struct CampaignArgs {
     /// pinned when there is a core for every job).
     #[arg(long)]
     pub no_pin: bool,
+    /// Let iceoryx2 log at debug level in every process (see `swarm run
+    /// --verbose`).
+    #[arg(long)]
+    pub verbose: bool,
 }
 
 #[derive(Debug, Clone, Subcommand)]

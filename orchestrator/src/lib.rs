@@ -16,7 +16,19 @@ pub use error::{CliError, exit_codes};
 /// `swarm`'s command line, run to its exit code.
 pub fn main() -> std::process::ExitCode {
     use clap::Parser;
+    swarm_engine::console::install(print_to_stderr);
+    // iceoryx2 logs only fatal errors, in this process and (as it is given
+    // this process's level) in every child, unless asked for more.
+    if let Some(bad) = swarm_protocol::iceoryx_log::init() {
+        eprintln!(
+            "swarm: warning: {}={bad:?} is not a level (trace, debug, info, warn, error, fatal); iceoryx2 logs only fatal errors",
+            swarm_protocol::iceoryx_log::ENV
+        );
+    }
     let cli = cli::Cli::parse();
+    if cli.verbose() {
+        swarm_protocol::iceoryx_log::set(swarm_protocol::iceoryx_log::VERBOSE);
+    }
     let json = cli.wants_json();
     let (command, result) = commands::dispatch(cli);
     match result {
@@ -35,6 +47,19 @@ pub fn main() -> std::process::ExitCode {
             std::process::ExitCode::from(error.exit_code())
         }
     }
+}
+
+/// The engine's text on `swarm`'s stderr: a run's processes' lines
+/// prefixed with their labels, its warnings as `swarm`'s (stdout stays the
+/// command's own).
+fn print_to_stderr(text: swarm_engine::console::Text<'_>) {
+    use std::io::Write;
+    use swarm_engine::console::Text;
+    let mut err = std::io::stderr().lock();
+    let _ = match text {
+        Text::Output { from, line } => writeln!(err, "[{from}] {line}"),
+        Text::Warning(warning) => writeln!(err, "swarm: warning: {warning}"),
+    };
 }
 
 /// Whether stdout failed (full, closed): a panic of `println!` says so, and

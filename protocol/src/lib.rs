@@ -10,6 +10,7 @@
 pub mod agent_to_radar;
 pub mod describe;
 pub mod domain;
+pub mod iceoryx_log;
 pub mod orchestrator_to_all;
 pub mod process_args;
 pub mod radar_to_agent;

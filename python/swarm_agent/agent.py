@@ -98,12 +98,22 @@ def _copy_header(sample, header_type):
     )
 
 
+def quiet_iceoryx():
+    """iceoryx2 logs only fatal errors in this process, as in every process
+    of a run, unless IOX2_LOG_LEVEL says otherwise (the orchestrator gives
+    each agent its own level: `swarm run --verbose` asks for debug). Its
+    warnings, such as whole port structures dumped when a run stops during
+    start-up, are not for the user."""
+    iox2.set_log_level_from_env_or(iox2.LogLevel.Fatal)
+
+
 class Connection:
     """One robot's ports in a run's domain, opened in the order the protocol
     asks (PROTOCOL.md "Start"): detections, their wake-up, the command and
     its notifier, the run config; `ready()` then tells the orchestrator."""
 
     def __init__(self, args):
+        quiet_iceoryx()
         self.args = args
         self.id = args.id
         self.config = args.iceoryx_config()

@@ -23,6 +23,8 @@ pub struct Args {
 
 pub fn main(args: impl IntoIterator<Item = OsString>) -> ExitCode {
     let _ = rustix::thread::set_name(c"radar-emulator");
+    // Before any iceoryx2 call: its warnings are not for the user.
+    swarm_protocol::iceoryx_log::init();
     let args = Args::parse_from(args);
     let threads = match args.threads {
         0 => std::thread::available_parallelism().map_or(1, usize::from),

@@ -32,6 +32,8 @@ fn prefer_batch_scheduling() {
 
 pub fn main(args: impl IntoIterator<Item = OsString>) -> ExitCode {
     let _ = rustix::thread::set_name(c"robot-agent");
+    // Before any iceoryx2 call: its warnings are not for the user.
+    swarm_protocol::iceoryx_log::init();
     prefer_batch_scheduling();
     let args = Args::parse_from(args);
     let domain = match args.process.domain() {

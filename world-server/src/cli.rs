@@ -19,6 +19,8 @@ pub struct Args {
 
 pub fn main(args: impl IntoIterator<Item = OsString>) -> ExitCode {
     let _ = rustix::thread::set_name(c"world-server");
+    // Before any iceoryx2 call: its warnings are not for the user.
+    swarm_protocol::iceoryx_log::init();
     let args = Args::parse_from(args);
     args.process.serve("world-server", run)
 }

@@ -706,8 +706,9 @@ mod tests {
     fn a_failure_is_the_robots_only_when_an_agent_program_could_not_start() {
         use std::os::unix::process::ExitStatusExt;
         use swarm_engine::supervisor::{Death, Role};
-        let death = |role| Death {
+        let death = |role: Role| Death {
             role,
+            label: role.to_string(),
             pid: 7,
             status: std::process::ExitStatus::from_raw(256),
         };
@@ -715,6 +716,7 @@ mod tests {
             death: death(Role::Robot(2)),
             command: Some("./agent, run in /tmp".into()),
             output: String::new(),
+            hint: String::new(),
         };
         assert_eq!(fault(&agent), Fault::Robots);
         let missing = RunError::AgentSpawn {
@@ -729,6 +731,7 @@ mod tests {
             death: death(Role::Robot(2)),
             command: None,
             output: String::new(),
+            hint: String::new(),
         };
         let radar = RunError::ProcessDied {
             death: death(Role::Radar),

@@ -8,6 +8,7 @@
 //! recordings or campaigns, which are built on it.
 
 pub mod connectivity;
+pub mod console;
 pub mod limits;
 pub mod pool;
 pub mod procs;
@@ -19,9 +20,11 @@ pub mod supervisor;
 pub mod timing;
 pub mod wire;
 
+mod agents;
 mod frame;
 mod logs;
 mod readiness;
+mod role;
 
 pub use frame::Frame;
 pub use pool::{Pool, RunError, RunOptions, RunOutcome, run};

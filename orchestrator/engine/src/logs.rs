@@ -1,6 +1,7 @@
 //! What a run's processes print: every child's stdout and stderr go into a
-//! pipe of its own, and one thread forwards each line to the orchestrator's
-//! stderr, prefixed with the process it came from, and keeps the last few
+//! pipe of its own, and one thread forwards each line to the engine's
+//! [`console`](crate::console), labelled with the process it came from
+//! (`swarm` prints it on its stderr, prefixed), and keeps the last few
 //! kilobytes of each (the tail a start failure shows); a process given a
 //! [`LogFile`] (an `[[agent]]`, in a run with `--out`) has its whole output
 //! appended there too, as it comes. The orchestrator's stdout stays its own
@@ -18,7 +19,8 @@ use std::time::{Duration, Instant};
 use rustix::event::{PollFd, PollFlags, poll};
 use rustix::pipe::{PipeFlags, pipe_with};
 
-use crate::supervisor::Role;
+use crate::console::{self, Text};
+use crate::role::Role;
 
 /// How much of each process's output is kept.
 const TAIL_BYTES: usize = 4096;
@@ -43,7 +45,7 @@ struct Tail {
 
 #[derive(Default)]
 struct State {
-    added: Vec<(Role, OwnedFd, Option<LogFile>)>,
+    added: Vec<(Role, String, OwnedFd, Option<LogFile>)>,
     tails: BTreeMap<Role, Tail>,
     stop: bool,
 }
@@ -80,13 +82,18 @@ impl Logs {
         })
     }
 
-    /// A pipe for `role`'s output, copied to `log` too if given: returns
-    /// the end the process writes to.
-    pub fn watch(&self, role: Role, log: Option<LogFile>) -> std::io::Result<OwnedFd> {
+    /// A pipe for `role`'s output, forwarded under `label` and copied to
+    /// `log` too if given: returns the end the process writes to.
+    pub fn watch(
+        &self,
+        role: Role,
+        label: String,
+        log: Option<LogFile>,
+    ) -> std::io::Result<OwnedFd> {
         let (read, write) = pipe_with(PipeFlags::CLOEXEC)?;
         let mut state = self.shared.state.lock().unwrap();
         state.tails.insert(role, Tail::default());
-        state.added.push((role, read, log));
+        state.added.push((role, label, read, log));
         drop(state);
         let _ = rustix::io::write(&self.wake, &[1]);
         Ok(write)
@@ -134,6 +141,7 @@ impl Drop for Logs {
 /// file its output is copied to.
 struct Source {
     role: Role,
+    label: String,
     fd: OwnedFd,
     line: Vec<u8>,
     log: Option<LogFile>,
@@ -146,8 +154,9 @@ fn forward(shared: &Shared, wake: &OwnedFd) {
     loop {
         let stop = {
             let mut state = shared.state.lock().unwrap();
-            sources.extend(state.added.drain(..).map(|(role, fd, log)| Source {
+            sources.extend(state.added.drain(..).map(|(role, label, fd, log)| Source {
                 role,
+                label,
                 fd,
                 line: Vec::new(),
                 log,
@@ -223,19 +232,20 @@ fn take(shared: &Shared, source: &mut Source, bytes: &[u8]) {
         return;
     };
     let lines: Vec<u8> = source.line.drain(..=end).collect();
-    let mut err = std::io::stderr().lock();
     for line in lines.split(|&b| b == b'\n').filter(|l| !l.is_empty()) {
-        let _ = writeln!(err, "[{}] {}", source.role, String::from_utf8_lossy(line));
+        console::emit(Text::Output {
+            from: &source.label,
+            line: &String::from_utf8_lossy(line),
+        });
     }
-    drop(err);
     if let Some(log) = &mut source.log
         && let Err(e) = log.file.write_all(&lines)
     {
-        eprintln!(
-            "swarm: warning: cannot write {}'s output to {}: {e}",
-            source.role,
+        console::warn(&format!(
+            "cannot write {}'s output to {}: {e}",
+            source.label,
             log.path.display()
-        );
+        ));
         source.log = None;
     }
     let mut state = shared.state.lock().unwrap();
@@ -254,7 +264,7 @@ mod tests {
     fn a_processes_lines_are_kept_until_its_end() {
         let logs = Logs::new().unwrap();
         let role = Role::Robot(3);
-        let write = logs.watch(role, None).unwrap();
+        let write = logs.watch(role, role.to_string(), None).unwrap();
         rustix::io::write(&write, b"first line\nsecond ").unwrap();
         rustix::io::write(&write, b"line\nno newline").unwrap();
         drop(write);
@@ -273,6 +283,7 @@ mod tests {
         let write = logs
             .watch(
                 role,
+                "agent 3".into(),
                 Some(LogFile {
                     path: path.clone(),
                     file,
@@ -302,7 +313,9 @@ mod tests {
     #[test]
     fn only_the_last_kilobytes_are_kept() {
         let logs = Logs::new().unwrap();
-        let write = logs.watch(Role::Radar, None).unwrap();
+        let write = logs
+            .watch(Role::Radar, "radar-emulator".into(), None)
+            .unwrap();
         let long = "x".repeat(100);
         for i in 0..60 {
             rustix::io::write(&write, format!("{long} {i}\n").as_bytes()).unwrap();

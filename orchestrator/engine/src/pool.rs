@@ -152,15 +152,19 @@ pub enum RunError {
     /// program, a crash at connect, a refused protocol): a start failure,
     /// not a robot lost in the run.
     #[error(
-        "could not start the run: {death} before it was ready{}{}",
+        "could not start the run: {death} before it was ready{}{}{}",
         command.as_ref().map(|c| format!(" (its command: {c})")).unwrap_or_default(),
-        last_output(.output)
+        last_output(.output),
+        if hint.is_empty() { String::new() } else { format!("\n  {hint}") }
     )]
     FailedAtStart {
         death: Death,
         /// An `[[agent]]`'s program and arguments, and where it ran.
         command: Option<String>,
         output: String,
+        /// What else would help (which interpreter ran a Python agent, and
+        /// how to run one with the package); empty if nothing.
+        hint: String,
     },
     #[error("no progress for {seconds:.1} s at tick {tick}: {who}; the run was stopped")]
     Stalled {
@@ -256,7 +260,7 @@ impl Drop for Resources {
     fn drop(&mut self) {
         self.supervisor.terminate_all(Duration::from_millis(500));
         if let Err(e) = self.domain.remove() {
-            eprintln!("swarm: warning: {e}");
+            crate::console::warn(&e.to_string());
         }
     }
 }
@@ -651,7 +655,7 @@ impl Pool {
             .running()
             .into_iter()
             .filter(|&(_, pid)| crate::procs::is_stopped(pid))
-            .map(|(role, pid)| format!("{role} (pid {pid})"))
+            .map(|(label, pid)| format!("{label} (pid {pid})"))
             .collect();
         let next = last_tick.map_or(0, |t| t + 1);
         match stopped.len() {
@@ -692,8 +696,8 @@ impl Pool {
                 .control
                 .notify_with_custom_event_id(EventId::new(control::SHUTDOWN));
             if !self.resources.supervisor.wait_all(Duration::from_secs(2)) {
-                for (role, pid) in self.resources.supervisor.running() {
-                    eprintln!("swarm: warning: {role} (pid {pid}) did not leave in time");
+                for (label, pid) in self.resources.supervisor.running() {
+                    crate::console::warn(&format!("{label} (pid {pid}) did not leave in time"));
                 }
             }
         }
@@ -812,20 +816,11 @@ fn spawn_robot(
     // the system's packages).
     let name = agent.program_name();
     let arg0 = executable.display().to_string();
-    let env = vec![
-        ("SWARM_DOMAIN".to_owned(), domain.prefix().to_owned()),
-        ("SWARM_ROOT".to_owned(), domain.root().display().to_string()),
-        ("SWARM_ROBOTS".to_owned(), robots.to_string()),
-        ("SWARM_ID".to_owned(), id.to_string()),
-        (
-            "SWARM_PROTOCOL_VERSION".to_owned(),
-            swarm_protocol::PROTOCOL_VERSION.to_string(),
-        ),
-    ];
     let program = Program {
+        label: crate::agents::label(agent),
+        env: crate::agents::environment(domain, robots, id, exe),
         arg0,
         args: agent.own_args().iter().cloned().chain(args).collect(),
-        env,
         dir: dir.clone(),
         log,
         executable: executable.clone(),
@@ -885,7 +880,8 @@ fn wait_until_ready(
                     readiness.died(id);
                 }
                 Role::Robot(id) => {
-                    let command = agents.iter().find(|a| a.id == id).map(|a| {
+                    let agent = agents.iter().find(|a| a.id == id);
+                    let command = agent.map(|a| {
                         format!(
                             "{}, run in {}",
                             a.shown_command(),
@@ -893,10 +889,14 @@ fn wait_until_ready(
                         )
                     });
                     let output = output();
+                    let hint = agent.map_or_else(String::new, |a| {
+                        crate::agents::start_failure_hint(a, &output)
+                    });
                     return Err(RunError::FailedAtStart {
                         death,
                         command,
                         output,
+                        hint,
                     });
                 }
                 _ => {

@@ -22,35 +22,7 @@ use rustix::process::{Pid, Signal, WaitId, WaitIdOptions};
 
 pub use crate::logs::LogFile;
 use crate::logs::Logs;
-
-/// Which process of the run a child is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
-pub enum Role {
-    World,
-    Radar,
-    Robot(u32),
-}
-
-impl Role {
-    /// The name the process shows in `ps` (argv[0] of the multi-call binary).
-    pub fn program_name(self) -> &'static str {
-        match self {
-            Role::World => "world-server",
-            Role::Radar => "radar-emulator",
-            Role::Robot(_) => "robot-agent",
-        }
-    }
-}
-
-impl fmt::Display for Role {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Role::World => f.write_str("world-server"),
-            Role::Radar => f.write_str("radar-emulator"),
-            Role::Robot(id) => write!(f, "robot-agent {id}"),
-        }
-    }
-}
+pub use crate::role::Role;
 
 /// How a child ended, in words a user can act on.
 pub fn describe(status: ExitStatus) -> String {
@@ -80,6 +52,9 @@ pub fn describe(status: ExitStatus) -> String {
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Death {
     pub role: Role,
+    /// What its output and errors are labelled with: the role's name, or an
+    /// `[[agent]]`'s program ([`crate::agents::label`]).
+    pub label: String,
     pub pid: u32,
     pub status: ExitStatus,
 }
@@ -97,7 +72,7 @@ impl fmt::Display for Death {
         write!(
             f,
             "{} (pid {}) {}",
-            self.role,
+            self.label,
             self.pid,
             describe(self.status)
         )
@@ -107,6 +82,8 @@ impl fmt::Display for Death {
 /// A program of the user's, as [`Supervisor::spawn_program`] starts it.
 #[derive(Debug)]
 pub struct Program {
+    /// What its output and errors are labelled with.
+    pub label: String,
     /// A path (absolute, or relative to the orchestrator's working
     /// directory: resolve it first), or a bare name looked up in PATH.
     pub executable: PathBuf,
@@ -122,6 +99,7 @@ pub struct Program {
 
 struct Supervised {
     role: Role,
+    label: String,
     child: Child,
     status: Option<ExitStatus>,
 }
@@ -173,7 +151,7 @@ impl Supervisor {
         let stdin = Stdio::from(read.try_clone()?);
         let mut command = Command::new(executable);
         command.arg0(role.program_name()).args(args);
-        self.start(role, command, stdin, None)
+        self.start(role, role.to_string(), command, stdin, None)
     }
 
     /// Children started from now on run only on these CPUs (none: on any).
@@ -197,7 +175,7 @@ impl Supervisor {
     ) -> std::io::Result<u32> {
         let mut command = Command::new(executable);
         command.arg0(arg0).args(args);
-        self.start(role, command, Stdio::null(), None)
+        self.start(role, role.to_string(), command, Stdio::null(), None)
     }
 
     /// Starts a program of the user's as `role` (an `[[agent]]`): in its
@@ -210,20 +188,26 @@ impl Supervisor {
             .args(&program.args)
             .envs(program.env)
             .current_dir(&program.dir);
-        self.start(role, command, Stdio::null(), program.log)
+        self.start(role, program.label, command, Stdio::null(), program.log)
     }
 
     fn start(
         &mut self,
         role: Role,
+        label: String,
         mut command: Command,
         stdin: Stdio,
         log: Option<LogFile>,
     ) -> std::io::Result<u32> {
-        let output = self.logs.watch(role, log)?;
+        let output = self.logs.watch(role, label.clone(), log)?;
         let parent = rustix::process::getpid();
         let cpus = self.cpus;
         command
+            // Every child logs iceoryx2's text at this process's level.
+            .env(
+                swarm_protocol::iceoryx_log::ENV,
+                swarm_protocol::iceoryx_log::current_name(),
+            )
             .stdin(stdin)
             .stdout(Stdio::from(output.try_clone()?))
             .stderr(Stdio::from(output))
@@ -252,6 +236,7 @@ impl Supervisor {
             .retain(|c| !(c.role == role && c.status.is_some()));
         self.children.push(Supervised {
             role,
+            label,
             child,
             status: None,
         });
@@ -266,12 +251,12 @@ impl Supervisor {
         self.children.is_empty()
     }
 
-    /// The pids of the children still running, with their roles.
-    pub fn running(&self) -> Vec<(Role, u32)> {
+    /// The pids of the children still running, with their labels.
+    pub fn running(&self) -> Vec<(&str, u32)> {
         self.children
             .iter()
             .filter(|c| c.status.is_none())
-            .map(|c| (c.role, c.child.id()))
+            .map(|c| (c.label.as_str(), c.child.id()))
             .collect()
     }
 
@@ -298,6 +283,7 @@ impl Supervisor {
                 c.status = Some(status);
                 deaths.push(Death {
                     role: c.role,
+                    label: c.label.clone(),
                     pid: c.child.id(),
                     status,
                 });
@@ -563,6 +549,7 @@ mod tests {
         let file = std::fs::File::create(&path).unwrap();
         let mut s = Supervisor::new().unwrap();
         let program = Program {
+            label: "my-agent 5".into(),
             executable: PathBuf::from("sh"),
             arg0: "my-agent".into(),
             args: vec![

@@ -463,6 +463,7 @@ struct EchoArgs {
 /// `swarm-floor-echo`: answers every sample with a command until told to
 /// stop; started only by `swarm bench --floor`.
 pub fn echo_main(args: impl IntoIterator<Item = OsString>) -> ExitCode {
+    swarm_protocol::iceoryx_log::init();
     let args = EchoArgs::parse_from(args);
     let receive = args.receive;
     args.process.serve(ECHO_PROGRAM, |domain, robots| {
