@@ -82,7 +82,7 @@ fn a_relative_command_runs_from_the_scenarios_folder_and_its_output_is_kept() {
     );
     // ... and still forwarded, prefixed, to swarm's stderr.
     assert!(
-        stderr(&out).contains("[robot-agent 3] hang-agent: robot 3 of 6"),
+        stderr(&out).contains("[agent 3] hang-agent: robot 3 of 6"),
         "{}",
         stderr(&out)
     );
@@ -193,7 +193,7 @@ fn agents_that_cannot_start_are_refused_naming_the_program_and_where_it_was_look
     assert_eq!(out.status.code(), Some(3), "{}", stderr(&out));
     let err = stderr(&out);
     for needle in [
-        "robot-agent 3",
+        "sh 3 (pid",
         "exited with status 7",
         "before it was ready",
         "its command: sh -c",

@@ -426,7 +426,7 @@ fn an_agent_that_fails_before_it_is_ready_is_a_start_failure_showing_why() {
     assert_eq!(json_of(&out)["exit_code"], 3);
     let err = stderr(&out);
     for needle in [
-        "robot-agent 3",
+        "agent.sh 3 (pid",
         "exited with status 7",
         "before it was ready",
         "agent.sh",

@@ -128,7 +128,41 @@ pub fn run_swarm(test: &str, args: &[&str]) -> Output {
     let tag = fresh_tag(test);
     let out = swarm(&tag, args).output().expect("swarm starts");
     assert_clean(&tag);
+    assert_no_iceoryx_text(&out);
     out
+}
+
+/// The lines of `stderr` that are iceoryx2's log, as its console logger
+/// writes them (`12 [W] origin`: a counter, then the level), alone or
+/// after a process's `[label] ` prefix.
+pub fn iceoryx_log_lines(stderr: &str) -> Vec<&str> {
+    stderr
+        .lines()
+        .filter(|line| {
+            let unprefixed = match line.strip_prefix('[') {
+                Some(rest) => rest.split_once("] ").map_or(*line, |(_, text)| text),
+                None => *line,
+            };
+            let mut words = unprefixed.split(' ');
+            let counter = words.next().unwrap_or_default();
+            let level = words.next().unwrap_or_default();
+            !counter.is_empty()
+                && counter.bytes().all(|b| b.is_ascii_digit())
+                && ["[T]", "[D]", "[I]", "[W]", "[E]", "[F]"].contains(&level)
+        })
+        .collect()
+}
+
+/// No iceoryx2 log text reached `swarm`'s stderr: it is not for the user
+/// (only `--verbose` asks for it). Every harness helper that hands a test
+/// a `swarm`'s output checks this.
+pub fn assert_no_iceoryx_text(out: &Output) {
+    let text = stderr(out);
+    let lines = iceoryx_log_lines(&text);
+    assert!(
+        lines.is_empty(),
+        "iceoryx2's log reached stderr: {lines:?}\nwhole stderr:\n{text}"
+    );
 }
 
 /// A run folder's `connectivity.csv` as numbers, a row per tick: tick,
@@ -147,6 +181,7 @@ pub fn stderr(o: &Output) -> String {
 }
 
 pub fn json_of(o: &Output) -> serde_json::Value {
+    assert_no_iceoryx_text(o);
     let text = String::from_utf8_lossy(&o.stdout);
     serde_json::from_str(text.trim()).unwrap_or_else(|e| {
         panic!(
@@ -242,11 +277,13 @@ pub fn wait_with_deadline(mut running: Running, deadline: Duration) -> Output {
         }
         std::thread::sleep(Duration::from_millis(10));
     };
-    Output {
+    let out = Output {
         status,
         stdout: stdout.join().unwrap_or_default(),
         stderr: stderr_thread.join().unwrap_or_default(),
-    }
+    };
+    assert_no_iceoryx_text(&out);
+    out
 }
 
 /// The pid of robot `id` of the tagged run, once it is running.

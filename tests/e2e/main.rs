@@ -13,6 +13,7 @@ mod hardening;
 mod harness;
 mod lifecycle;
 mod live;
+mod messages;
 mod plots;
 mod protocol;
 mod python;

@@ -86,11 +86,21 @@ fn protocol_md_tables_are_the_binarys_description() {
     // Every version the document states is this one, the agent's
     // environment included.
     let version = swarm_protocol::PROTOCOL_VERSION.to_string();
-    let stated = doc.split("`SWARM_PROTOCOL_VERSION` (").skip(1);
-    for rest in stated {
-        let number: String = rest.chars().take_while(char::is_ascii_digit).collect();
-        assert_eq!(number, version, "PROTOCOL.md's SWARM_PROTOCOL_VERSION");
+    let mut mentions = 0;
+    for pattern in [
+        "`SWARM_PROTOCOL_VERSION` (",
+        "| `SWARM_PROTOCOL_VERSION` | ",
+    ] {
+        for rest in doc.split(pattern).skip(1) {
+            let number: String = rest.chars().take_while(char::is_ascii_digit).collect();
+            assert_eq!(number, version, "PROTOCOL.md's SWARM_PROTOCOL_VERSION");
+            mentions += 1;
+        }
     }
+    assert!(
+        mentions > 0,
+        "PROTOCOL.md never gives SWARM_PROTOCOL_VERSION"
+    );
 }
 
 fn block<'a>(doc: &'a str, name: &str) -> &'a str {

@@ -53,7 +53,7 @@ fn python_env() -> &'static Path {
     })
 }
 
-fn python() -> PathBuf {
+pub(crate) fn python() -> PathBuf {
     python_env().join("bin/python3")
 }
 
