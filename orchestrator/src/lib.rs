@@ -57,11 +57,13 @@ pub fn main() -> std::process::ExitCode {
 fn print_to_stderr(text: swarm_engine::console::Text<'_>) {
     use std::io::Write;
     use swarm_engine::console::Text;
-    let mut err = std::io::stderr().lock();
-    let _ = match text {
-        Text::Output { from, line } => writeln!(err, "[{from}] {line}"),
-        Text::Warning(warning) => writeln!(err, "swarm: warning: {warning}"),
-    };
+    progress::above_the_bar(|| {
+        let mut err = std::io::stderr().lock();
+        let _ = match text {
+            Text::Output { from, line } => writeln!(err, "[{from}] {line}"),
+            Text::Warning(warning) => writeln!(err, "swarm: warning: {warning}"),
+        };
+    });
 }
 
 /// Whether stdout failed (full, closed): a panic of `println!` says so, and

@@ -20,6 +20,26 @@ const SHOW_AFTER: Duration = Duration::from_secs(1);
 /// The bar's text is remade at most this often (ticks come by the thousand).
 const REDRAW_EVERY: Duration = Duration::from_millis(100);
 
+/// The bar on the terminal now, if any: other text on stderr (children's
+/// lines, warnings) is written above it instead of through it.
+static ON_SCREEN: Mutex<Option<ProgressBar>> = Mutex::new(None);
+
+/// Writes to stderr through `write`, with the bar (if one is drawn) lifted
+/// for it and drawn again below.
+pub fn above_the_bar(write: impl FnOnce()) {
+    let bar = ON_SCREEN.lock().map(|bar| bar.clone()).unwrap_or_default();
+    match bar {
+        Some(bar) => bar.suspend(write),
+        None => write(),
+    }
+}
+
+fn put_on_screen(bar: Option<&ProgressBar>) {
+    if let Ok(mut on_screen) = ON_SCREEN.lock() {
+        *on_screen = bar.cloned();
+    }
+}
+
 /// A run's progress bar, told of its start-up by the engine and of its
 /// ticks through a [`TickProgress`].
 pub struct Progress {
@@ -56,6 +76,7 @@ impl Progress {
         bar.set_style(ProgressStyle::with_template("{bar:30} {msg}").expect("a valid template"));
         if realtime {
             bar.set_draw_target(ProgressDrawTarget::stderr());
+            put_on_screen(Some(&bar));
         }
         Self {
             bar,
@@ -74,6 +95,7 @@ impl Progress {
     pub fn clear(&self) {
         let mut state = self.state.lock().expect("progress state");
         if !std::mem::replace(&mut state.done, true) {
+            put_on_screen(None);
             self.bar.finish_and_clear();
         }
     }
@@ -110,6 +132,7 @@ impl Progress {
                 return;
             }
             self.bar.set_draw_target(ProgressDrawTarget::stderr());
+            put_on_screen(Some(&self.bar));
             state.shown = true;
         } else if state.last_drawn.is_some_and(|at| now - at < REDRAW_EVERY) {
             return;
