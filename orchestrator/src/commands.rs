@@ -4,17 +4,17 @@
 
 use std::path::{Path, PathBuf};
 
-use swarm_campaign::{CampaignOptions, MergeOptions, Recorder};
+use swarm_campaign::{CampaignOptions, MergeOptions};
 use swarm_engine::RunError;
-use swarm_engine::scenario::{self, Scenario};
+use swarm_engine::scenario;
 use swarm_engine::signals::interrupt_flag;
 use swarm_engine::{RunOptions, run};
 use swarm_reports::live::{self, LiveServer};
-use swarm_reports::recording::{self, RunInfo};
+use swarm_reports::recording;
 use swarm_results::run_folder::RUN_FILES;
 use swarm_results::{
-    AtomicFile, CAMPAIGN_FILE, RUNS_FILE, ResultsError, RunFolder, Summary, TABLE_CSV_FILE,
-    TABLE_MD_FILE, TickSink, TrajectoryWriter, check_outputs, output_target, prepare_dir,
+    AtomicFile, CAMPAIGN_FILE, RUNS_FILE, RunFolder, Summary, TABLE_CSV_FILE, TABLE_MD_FILE,
+    TickSink, TrajectoryWriter, check_outputs, output_target, prepare_dir,
 };
 
 use crate::cli::{
@@ -22,6 +22,7 @@ use crate::cli::{
     RunArgs,
 };
 use crate::error::CliError;
+use crate::recorder::{McapRecorder, recorder_for, run_info};
 use crate::summary_text::readable;
 
 /// Runs the command `cli` names; returns the name its messages go under
@@ -65,23 +66,6 @@ fn check_output_file(option: &'static str, file: &Path) -> Result<(), CliError> 
 
 /// Ticks per second a lockstep run streams with `--live` by default.
 const DEFAULT_LIVE_RATE: f64 = 10.0;
-
-/// What a recording or a live view needs of the scenario.
-fn run_info(scenario: &Scenario) -> RunInfo {
-    RunInfo {
-        scenario_json: serde_json::to_string_pretty(scenario).expect("a scenario serialises"),
-        dt_s: scenario.dt_s,
-        anchor: scenario.dynamics.anchor,
-        jams: swarm_engine::wire::jams(scenario),
-    }
-}
-
-/// A run's recording.
-pub fn recorder_for(path: &Path, scenario: &Scenario) -> Result<Box<dyn TickSink>, ResultsError> {
-    let recorder = recording::Recorder::create(path, run_info(scenario))
-        .map_err(|e| ResultsError::bad_file(path, e.to_string()))?;
-    Ok(Box::new(recorder))
-}
 
 fn run_command(args: &RunArgs) -> Result<(), CliError> {
     let scenario = scenario::load(args.scenario.as_deref(), &args.sets, args.seed)?;
@@ -203,19 +187,6 @@ fn print_summary(summary: &Summary, json: bool) {
         println!("{}", summary.to_json_line());
     } else {
         print!("{}", readable(summary));
-    }
-}
-
-/// The binary's recorder, for the campaign's recorded cells.
-struct McapRecorder;
-
-impl Recorder for McapRecorder {
-    fn recorder(
-        &self,
-        path: &Path,
-        scenario: &Scenario,
-    ) -> Result<Box<dyn TickSink>, ResultsError> {
-        recorder_for(path, scenario)
     }
 }
 

@@ -1,6 +1,6 @@
 //! The `swarm` binary: the command line ([`cli`]), what each command does
 //! ([`commands`]), the one error type and its exit codes ([`error`]), and
-//! the benchmark ([`bench`]). Runs, campaigns and reports are the
+//! the benchmark ([`bench`]), a run's recording ([`recorder`]). Runs, campaigns and reports are the
 //! `swarm-engine`, `swarm-campaign` and `swarm-reports` crates; this crate
 //! only wires them to the command line.
 
@@ -9,6 +9,7 @@ pub mod cli;
 pub mod commands;
 pub mod error;
 pub mod in_process;
+pub mod recorder;
 pub mod summary_text;
 
 pub use error::{CliError, exit_codes};

@@ -393,7 +393,7 @@ fn recording_cost(
     let file = dir.join(format!("n{robots}.mcap"));
     let scenario = bench_scenario(robots, ticks, 1);
     let spent = Arc::new(Mutex::new((Duration::ZERO, 0)));
-    let recorder = crate::commands::recorder_for(&file, &scenario).map_err(CliError::Output)?;
+    let recorder = crate::recorder::recorder_for(&file, &scenario).map_err(CliError::Output)?;
     let mut sinks: Vec<Box<dyn TickSink>> = vec![Box::new(Timed {
         inner: recorder,
         spent: Arc::clone(&spent),
