@@ -142,7 +142,8 @@ fn run_command(args: &RunArgs) -> Result<(), CliError> {
 
     let mut sinks: Vec<Box<dyn TickSink>> = Vec::new();
     if let Some(dir) = &args.out {
-        sinks.push(Box::new(RunFolder::create(dir).map_err(CliError::Output)?));
+        let folder = RunFolder::create(dir, &scenario.to_resolved_toml());
+        sinks.push(Box::new(folder.map_err(CliError::Output)?));
     }
     if let Some(file) = &args.record {
         sinks.push(recorder_for(file, &scenario).map_err(CliError::Output)?);

@@ -18,6 +18,7 @@ mod protocol;
 mod python;
 mod realtime;
 mod recordings;
+mod reruns;
 mod runs;
 mod scale;
 mod scenarios;

@@ -9,6 +9,7 @@
 //! | `trajectory.csv` | [`TrajectoryRow`] | `swarm run --out`, `swarm replay --trajectory` |
 //! | `connectivity.csv` | [`ConnectivityRow`] | `swarm run --out` |
 //! | `timing.csv` | [`TimingRow`] | `swarm run --out` |
+//! | `scenario.toml` | the engine's `Scenario`, as TOML | `swarm run --out` |
 //! | `runs.jsonl` | [`RunRecord`] | `swarm campaign` |
 //! | `table.csv` | [`CellRow`] | `swarm campaign` |
 
@@ -42,6 +43,7 @@ pub const SUMMARY_FILE: &str = "summary.json";
 pub const TRAJECTORY_FILE: &str = "trajectory.csv";
 pub const CONNECTIVITY_FILE: &str = "connectivity.csv";
 pub const TIMING_FILE: &str = "timing.csv";
+pub const SCENARIO_FILE: &str = "scenario.toml";
 /// The files a campaign's folder holds.
 pub const CAMPAIGN_FILE: &str = "campaign.toml";
 pub const RUNS_FILE: &str = "runs.jsonl";

@@ -1,18 +1,22 @@
-//! A run's `--out DIR`: `trajectory.csv`, `connectivity.csv` and
-//! `timing.csv` written as the ticks arrive, `summary.json` when the run is
-//! finished, all put in place only then (a run that fails leaves none of them half written).
+//! A run's `--out DIR`: `scenario.toml` (the run's scenario, resolved)
+//! written at the start, `trajectory.csv`, `connectivity.csv` and
+//! `timing.csv` as the ticks arrive, `summary.json` when the run is
+//! finished (or interrupted), all put in place only then (a run that fails
+//! leaves none of them half written).
 
 use std::path::{Path, PathBuf};
 
 use std::io::Write;
 
 use crate::{
-    AtomicFile, CONNECTIVITY_FILE, ConnectivityWriter, ResultsError, SUMMARY_FILE, Summary,
-    TIMING_FILE, TRAJECTORY_FILE, Tick, TickSink, TimingWriter, TrajectoryWriter, commit_all,
+    AtomicFile, CONNECTIVITY_FILE, ConnectivityWriter, ResultsError, SCENARIO_FILE, SUMMARY_FILE,
+    Summary, TIMING_FILE, TRAJECTORY_FILE, Tick, TickSink, TimingWriter, TrajectoryWriter,
+    commit_all,
 };
 
 /// The files a run folder holds when its run completed.
-pub const RUN_FILES: [&str; 4] = [
+pub const RUN_FILES: [&str; 5] = [
+    SCENARIO_FILE,
     TRAJECTORY_FILE,
     CONNECTIVITY_FILE,
     TIMING_FILE,
@@ -21,18 +25,26 @@ pub const RUN_FILES: [&str; 4] = [
 
 pub struct RunFolder {
     dir: PathBuf,
+    scenario: AtomicFile,
     trajectory: TrajectoryWriter<AtomicFile>,
     connectivity: ConnectivityWriter<AtomicFile>,
     timing: TimingWriter<AtomicFile>,
 }
 
 impl RunFolder {
-    /// Starts the files of a run in `dir` (which must exist).
-    pub fn create(dir: &Path) -> Result<Self, ResultsError> {
+    /// Starts the files of a run in `dir` (which must exist), its scenario
+    /// file holding `scenario_toml`.
+    pub fn create(dir: &Path, scenario_toml: &str) -> Result<Self, ResultsError> {
         let trajectory = dir.join(TRAJECTORY_FILE);
         let connectivity = dir.join(CONNECTIVITY_FILE);
         let timing = dir.join(TIMING_FILE);
+        let scenario_path = dir.join(SCENARIO_FILE);
+        let mut scenario = AtomicFile::create(&scenario_path)?;
+        scenario
+            .write_all(scenario_toml.as_bytes())
+            .map_err(|e| ResultsError::write(&scenario_path, e))?;
         Ok(Self {
+            scenario,
             timing: TimingWriter::new(&timing, AtomicFile::create(&timing)?)?,
             dir: dir.to_path_buf(),
             trajectory: TrajectoryWriter::new(&trajectory, AtomicFile::create(&trajectory)?)?,
@@ -51,7 +63,7 @@ impl TickSink for RunFolder {
         self.timing.write(&tick.timing)
     }
 
-    /// Puts all four files in place, or none (a full disk fails before any
+    /// Puts all five files in place, or none (a full disk fails before any
     /// is renamed).
     fn finish(self: Box<Self>, summary: &Summary) -> Result<(), ResultsError> {
         let path = self.dir.join(SUMMARY_FILE);
@@ -60,6 +72,7 @@ impl TickSink for RunFolder {
             .write_all(summary.to_json_pretty().as_bytes())
             .map_err(|e| ResultsError::write(&path, e))?;
         commit_all(vec![
+            self.scenario,
             self.trajectory.into_inner()?,
             self.connectivity.into_inner()?,
             self.timing.into_inner()?,
@@ -78,7 +91,8 @@ mod tests {
     #[test]
     fn the_files_appear_only_when_the_run_is_finished() {
         let dir = tempfile::tempdir().unwrap();
-        let mut folder: Box<dyn TickSink> = Box::new(RunFolder::create(dir.path()).unwrap());
+        let mut folder: Box<dyn TickSink> =
+            Box::new(RunFolder::create(dir.path(), "robots = 1\n").unwrap());
         let bodies = [Body::new(DVec3::new(1.0, 2.0, 3.0), 5.0)];
         let tick = Tick {
             tick: 0,
@@ -108,12 +122,14 @@ mod tests {
         let rows = crate::connectivity::read(&dir.path().join(CONNECTIVITY_FILE)).unwrap();
         assert_eq!(rows.len(), 1);
         assert!(Summary::read(&dir.path().join(SUMMARY_FILE)).is_ok());
+        let scenario = std::fs::read_to_string(dir.path().join(SCENARIO_FILE)).unwrap();
+        assert_eq!(scenario, "robots = 1\n");
     }
 
     #[test]
     fn a_run_dropped_unfinished_leaves_its_folder_empty() {
         let dir = tempfile::tempdir().unwrap();
-        drop(RunFolder::create(dir.path()).unwrap());
+        drop(RunFolder::create(dir.path(), "robots = 1\n").unwrap());
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
     }
 }

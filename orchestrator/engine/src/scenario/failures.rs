@@ -100,12 +100,18 @@ pub struct Agent {
     /// Only with `program`.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub args: Vec<String>,
-    /// The folder of the scenario file that names the agent (for a
-    /// scenario given without a file, or an `agent` set by `--set`, the
-    /// orchestrator's working directory): the program's working directory,
-    /// and where a relative path to it is found. Not a key: set when the
-    /// scenario is loaded ([`Scenario::set_agent_dir`]); empty, the
-    /// orchestrator's working directory.
+    /// The key `folder`: the folder to run in instead of the scenario
+    /// file's, relative to that one unless absolute. A run's
+    /// `scenario.toml` gives it absolute, so the agent runs where it ran.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub folder: Option<PathBuf>,
+    /// The folder the agent runs in: its `folder`, or the folder of the
+    /// scenario file that names it (for a scenario given without a file,
+    /// or an `agent` set by `--set`, the orchestrator's working directory):
+    /// the program's working directory, and where a relative path to it is
+    /// found. Not a key: set when the scenario is loaded
+    /// ([`Scenario::set_agent_dir`]); empty, the orchestrator's working
+    /// directory.
     ///
     /// [`Scenario::set_agent_dir`]: super::Scenario::set_agent_dir
     #[serde(skip)]

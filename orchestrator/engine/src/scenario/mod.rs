@@ -278,12 +278,27 @@ impl Scenario {
     }
 
     /// Sets the folder every `[[agent]]` runs in and takes a relative
-    /// program path from ([`Agent::dir`]): the folder of the file that
-    /// named the agents.
+    /// program path from ([`Agent::dir`]): its `folder`, taken from `dir`
+    /// (the folder of the file that named the agents) when relative, or
+    /// `dir` itself.
     pub fn set_agent_dir(&mut self, dir: &std::path::Path) {
         for agent in &mut self.agent {
-            agent.dir = dir.to_path_buf();
+            agent.dir = match &agent.folder {
+                Some(folder) => dir.join(folder),
+                None => dir.to_path_buf(),
+            };
         }
+    }
+
+    /// The scenario as a TOML file that runs it again from any folder:
+    /// every key as resolved (overrides and seed applied), each agent's
+    /// folder absolute. A run's `--out` keeps it as `scenario.toml`.
+    pub fn to_resolved_toml(&self) -> String {
+        let mut resolved = self.clone();
+        for agent in &mut resolved.agent {
+            agent.folder = Some(agent.working_dir());
+        }
+        toml::to_string(&resolved).expect("a validated scenario serialises to TOML")
     }
 
     /// Robot `id`'s injected delay: its `[[robot_delay]]`, else `[delay]`.
@@ -773,6 +788,41 @@ mod tests {
         });
         let text = toml::to_string(&scenario).expect("serializes");
         assert_eq!(from_toml_str(&text).expect("reads back"), scenario);
+    }
+
+    #[test]
+    fn a_resolved_scenario_reads_back_equal_to_the_last_bit() {
+        // Floats that need all 17 digits, tiny and huge ones, every list.
+        let sets = strings(&[
+            "radar.noise_km=0.30000000000000004",
+            "dynamics.noise_km=1e-300",
+            "workspace.size_km=123456.78901234567",
+            "dt_s=0.1",
+            "seed=9223372036854775807",
+            "deployment.kind=chain",
+            "deployment.spacing_km=2.0000000000000004",
+            "robot=[{id = 2, position_km = [1e-5, 0.1, 7.7]}]",
+            "failure=[{at_s = 3.3, kill = \"random\", count = 2}]",
+            "jam=[{at_s = 1.1, until_s = 2.2, center_km = [1.0, 2.0, 3.0], radius_km = 0.7}]",
+            "agent=[{id = 3, command = [\"./agent\", \"-v\"]}]",
+        ]);
+        let scenario = load(None, &sets, None).expect("valid");
+        let text = scenario.to_resolved_toml();
+        let again = from_toml_str(&text).expect("reads back");
+        // The agent's folder becomes a key, absolute: the same folder.
+        let folder = working_dir();
+        assert_eq!(again.agent[0].folder.as_deref(), Some(folder.as_path()));
+        assert_eq!(again.agent[0].working_dir(), folder);
+        let mut expected = scenario.clone();
+        expected.agent[0].folder = Some(folder);
+        assert_eq!(again, expected);
+        assert_eq!(again.to_resolved_toml(), text);
+    }
+
+    #[test]
+    fn a_seed_beyond_a_toml_integer_is_refused() {
+        let seed = i64::MAX as u64 + 1;
+        assert_refused("seed", load(None, &[], Some(seed)), &["seed", "TOML"]);
     }
 
     #[test]

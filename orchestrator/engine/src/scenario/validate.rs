@@ -76,6 +76,14 @@ impl Scenario {
             "km/s",
         )?;
 
+        // A TOML integer is signed: a larger seed could not be kept in the
+        // run's scenario.toml (a file cannot give one either).
+        ensure(
+            i64::try_from(self.seed).is_ok(),
+            "seed",
+            self.seed,
+            format!("must be at most {} (a TOML integer)", i64::MAX),
+        )?;
         let n = self.robots;
         ensure(n >= 1, "robots", n, "at least one robot is needed")?;
         ensure(
