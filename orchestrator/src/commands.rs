@@ -156,7 +156,11 @@ fn run_command(args: &RunArgs) -> Result<(), CliError> {
         if args.live_wait {
             eprintln!("swarm: waiting for a viewer to connect");
             if !server.wait_for_viewer(&interrupted) {
-                return Err(RunError::Interrupted { tick: 0 }.into());
+                return Err(RunError::Interrupted {
+                    tick: 0,
+                    summary: None,
+                }
+                .into());
             }
         }
         let rate = match scenario.clock.mode {
@@ -170,12 +174,38 @@ fn run_command(args: &RunArgs) -> Result<(), CliError> {
             .map_err(CliError::Live)?;
         sinks.push(Box::new(view));
     }
-    let outcome = run(&scenario, &options, &interrupted, &mut sinks)?;
+    let outcome = match run(&scenario, &options, &interrupted, &mut sinks) {
+        Ok(outcome) => outcome,
+        Err(RunError::Interrupted {
+            tick,
+            summary: Some(summary),
+        }) => return Err(keep_interrupted(sinks, tick, &summary, args)),
+        Err(e) => return Err(e.into()),
+    };
     for sink in sinks {
         sink.finish(&outcome.summary).map_err(CliError::Output)?;
     }
     print_summary(&outcome.summary, args.json);
     Ok(())
+}
+
+/// Finishes an interrupted run's outputs with the summary of the ticks it
+/// had, as a completed run's are (a signal meanwhile only sets the flag
+/// again): the error that says so, or the one that says why they could
+/// not be written.
+fn keep_interrupted(
+    sinks: Vec<Box<dyn TickSink>>,
+    tick: u64,
+    summary: &Summary,
+    args: &RunArgs,
+) -> CliError {
+    for sink in sinks {
+        if let Err(e) = sink.finish(summary) {
+            return CliError::Output(e);
+        }
+    }
+    let kept = args.out.iter().chain(&args.record).cloned().collect();
+    CliError::Interrupted { tick, kept }
 }
 
 /// Lockstep runs of at most this many robots are pinned to one core by
@@ -283,12 +313,20 @@ fn replay_command(args: &ReplayArgs) -> Result<(), CliError> {
         if args.live_wait {
             eprintln!("swarm: waiting for a viewer to connect");
             if !server.wait_for_viewer(&interrupted) {
-                return Err(RunError::Interrupted { tick: 0 }.into());
+                return Err(RunError::Interrupted {
+                    tick: 0,
+                    summary: None,
+                }
+                .into());
             }
         }
         live::serve_recording(&args.recording, &server, args.speed, &interrupted)?;
         if interrupted.load(std::sync::atomic::Ordering::Relaxed) {
-            return Err(RunError::Interrupted { tick: 0 }.into());
+            return Err(RunError::Interrupted {
+                tick: 0,
+                summary: None,
+            }
+            .into());
         }
     }
     if let Some(path) = &args.trajectory {

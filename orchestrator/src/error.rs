@@ -20,7 +20,8 @@ pub mod exit_codes {
     /// The run could not complete: a process of the run died, a start
     /// failed, it stalled, or its outputs could not be written.
     pub const RUN_FAILED: u8 = 3;
-    /// Interrupted by SIGINT or SIGTERM; stopped and cleaned up.
+    /// Interrupted by SIGINT, SIGTERM, SIGHUP or SIGQUIT; stopped and
+    /// cleaned up (`swarm run` keeps the ticks it had in its outputs).
     pub const INTERRUPTED: u8 = 130;
 }
 
@@ -40,6 +41,17 @@ pub enum CliError {
     Cpus { cpu: usize, last: usize },
     #[error(transparent)]
     Run(#[from] RunError),
+    /// `swarm run` interrupted after its first tick: its outputs hold the
+    /// ticks up to `tick`.
+    #[error(
+        "interrupted at tick {tick}; the run was stopped and cleaned up{}",
+        kept_clause(*.tick, .kept)
+    )]
+    Interrupted {
+        tick: u64,
+        /// The run's `--out` folder and `--record` file, if any.
+        kept: Vec<std::path::PathBuf>,
+    },
     /// The run completed, but its outputs could not be written.
     #[error(transparent)]
     Output(ResultsError),
@@ -66,6 +78,18 @@ pub enum CliError {
     Floor(#[from] crate::bench::floor::FloorError),
 }
 
+/// Where an interrupted run's ticks were kept, as the end of its message.
+fn kept_clause(tick: u64, kept: &[std::path::PathBuf]) -> String {
+    if kept.is_empty() {
+        return String::new();
+    }
+    let places: Vec<String> = kept.iter().map(|p| p.display().to_string()).collect();
+    format!(
+        "; ticks 0 to {tick} kept in {} (the summary says \"interrupted\": true)",
+        places.join(" and ")
+    )
+}
+
 impl CliError {
     pub fn exit_code(&self) -> u8 {
         use exit_codes::*;
@@ -78,7 +102,7 @@ impl CliError {
             | Self::Rate { .. } => BAD_INPUT,
             // A recording, a figure's folder: a bad input file.
             Self::Plot(_) | Self::Recording(_) => BAD_INPUT,
-            Self::Run(RunError::Interrupted { .. }) => INTERRUPTED,
+            Self::Run(RunError::Interrupted { .. }) | Self::Interrupted { .. } => INTERRUPTED,
             Self::Run(_) | Self::Output(_) => RUN_FAILED,
             Self::Campaign(CampaignError::Interrupted { .. }) => INTERRUPTED,
             Self::Campaign(e) if e.is_bad_input() => BAD_INPUT,

@@ -4,6 +4,7 @@ use swarm_results::Summary;
 
 pub fn readable(s: &Summary) -> String {
     let result = match s.rendezvous_time_s {
+        _ if s.interrupted => format!("interrupted at tick {}, no rendezvous by then", s.ticks),
         Some(t) => format!("rendezvous at t = {t:.1} s (tick {})", s.ticks),
         None => format!(
             "no rendezvous within {:.1} s ({} ticks)",

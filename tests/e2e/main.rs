@@ -11,6 +11,7 @@ mod failures;
 mod golden;
 mod hardening;
 mod harness;
+mod interrupts;
 mod lifecycle;
 mod live;
 mod plots;

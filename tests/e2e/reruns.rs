@@ -60,13 +60,21 @@ fn a_run_folders_scenario_runs_it_again_byte_for_byte() {
     // The sets took effect, so the rerun has something to reproduce.
     assert_eq!(summary["seed"], 4242, "{summary}");
     assert_eq!(summary["robots"], 9, "{summary}");
-    assert!(summary["deaths"].as_array().unwrap().len() >= 2, "{summary}");
+    assert!(
+        summary["deaths"].as_array().unwrap().len() >= 2,
+        "{summary}"
+    );
     assert!(!summary["jams"].as_array().unwrap().is_empty(), "{summary}");
 
     let scenario = first.join("scenario.toml");
     let out = run_swarm(
         "rerun",
-        &["run", scenario.to_str().unwrap(), "--out", second.to_str().unwrap()],
+        &[
+            "run",
+            scenario.to_str().unwrap(),
+            "--out",
+            second.to_str().unwrap(),
+        ],
     );
     assert!(out.status.success(), "{}", stderr(&out));
     assert_same_run(&first, &second);
@@ -102,7 +110,10 @@ fn a_run_folders_scenario_runs_its_agents_where_they_ran() {
         .unwrap();
     assert_clean(&tag);
     assert!(out.status.success(), "{}", stderr(&out));
-    assert_eq!(summary_in(&root.join("first"))["deaths"][0]["cause"], "timeout");
+    assert_eq!(
+        summary_in(&root.join("first"))["deaths"][0]["cause"],
+        "timeout"
+    );
 
     // From inside the run folder, where there is no `./agent`.
     let tag = fresh_tag("rerunagent");

@@ -266,6 +266,7 @@ pub(crate) mod tests {
     pub(crate) fn summary(success: bool, rendezvous_time_s: Option<f64>, wall_s: f64) -> Summary {
         Summary {
             success,
+            interrupted: false,
             rendezvous_time_s,
             ticks: 0,
             robots: 5,

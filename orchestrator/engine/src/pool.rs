@@ -170,7 +170,12 @@ pub enum RunError {
         who: String,
     },
     #[error("interrupted at tick {tick}; the run was stopped and cleaned up")]
-    Interrupted { tick: u64 },
+    Interrupted {
+        tick: u64,
+        /// The scores of ticks 0 to `tick`, marked interrupted, once the
+        /// run had a tick (none when it was stopped before its first).
+        summary: Option<Box<Summary>>,
+    },
     #[error(transparent)]
     Output(#[from] ResultsError),
 }
@@ -437,6 +442,7 @@ impl Pool {
         let stall_timeout = options.stall_timeout
             + Duration::from_millis(u64::from(scenario.clock.robot_timeout_ms));
         let mut last_progress = Instant::now();
+        let mut stopped = false;
         loop {
             let mut progressed = false;
             while let Ok(Some(sample)) = self.frames_in.receive() {
@@ -464,7 +470,9 @@ impl Pool {
                 }
                 last_tick = Some(frame.tick);
                 progressed = true;
-                if frame.status.is_final() {
+                // A paced sink (a live view) keeps this loop busy while the
+                // world runs ahead: an interrupt must not wait for the end.
+                if frame.status.is_final() || interrupted.load(Ordering::Relaxed) {
                     break;
                 }
             }
@@ -494,7 +502,14 @@ impl Pool {
                 self.report_death(run, id)?;
             }
             if interrupted.load(Ordering::Relaxed) {
-                return Err(RunError::Interrupted { tick });
+                if last_tick.is_none() {
+                    return Err(RunError::Interrupted {
+                        tick,
+                        summary: None,
+                    });
+                }
+                stopped = true;
+                break;
             }
             if crate::shm_fault::faulted() {
                 return Err(RunError::SharedMemoryFull { tick });
@@ -519,6 +534,14 @@ impl Pool {
             _ if replaced => replace_s,
             _ => 0.0,
         };
+        if stopped {
+            // The pool stays unusable: its processes are mid-run.
+            let summary = scorer.finish_interrupted(scenario, &frame, wall_s, startup_s);
+            return Err(RunError::Interrupted {
+                tick: frame.tick,
+                summary: Some(Box::new(summary)),
+            });
+        }
         // Dead robots are replaced before the next run.
         self.lost_robots = (1..=self.robots)
             .filter(|id| destroyed[*id as usize - 1] || how_died.contains_key(id))
@@ -906,7 +929,10 @@ fn wait_until_ready(
             }
         }
         if interrupted.load(Ordering::Relaxed) {
-            return Err(RunError::Interrupted { tick: 0 });
+            return Err(RunError::Interrupted {
+                tick: 0,
+                summary: None,
+            });
         }
         if crate::shm_fault::faulted() {
             return Err(RunError::SharedMemoryFull { tick: 0 });

@@ -196,6 +196,22 @@ impl Scorer {
         }
     }
 
+    /// The summary of a run stopped by a signal at `last`, the last frame
+    /// observed (not its final one): the scores of the ticks up to it,
+    /// marked interrupted.
+    pub fn finish_interrupted(
+        self,
+        scenario: &Scenario,
+        last: &Frame,
+        wall_s: f64,
+        startup_s: f64,
+    ) -> Summary {
+        Summary {
+            interrupted: true,
+            ..self.finish(scenario, last, wall_s, startup_s)
+        }
+    }
+
     /// The summary, from the last frame observed.
     pub fn finish(self, scenario: &Scenario, last: &Frame, wall_s: f64, startup_s: f64) -> Summary {
         let success = last.status == RunStatus::Rendezvous;
@@ -216,6 +232,7 @@ impl Scorer {
         }
         Summary {
             success,
+            interrupted: false,
             rendezvous_time_s: success.then_some(last.tick as f64 * scenario.dt_s),
             ticks: last.tick,
             robots: scenario.robots,
@@ -519,5 +536,36 @@ mod tests {
             ]
         );
         assert_eq!(sum.alive, 0);
+    }
+
+    #[test]
+    fn an_interrupted_run_is_scored_on_the_ticks_it_had() {
+        let mut died = body(5.0, true);
+        died.destroy(DeathCause::Died);
+        let frames = [
+            frame(
+                0,
+                RunStatus::Running,
+                vec![body(5.0, true), body(5.0, true)],
+            ),
+            frame(1, RunStatus::Running, vec![died, body(10.0, true)]),
+            frame(2, RunStatus::Running, vec![died, body(10.0, true)]),
+            frame(3, RunStatus::Rendezvous, vec![died, body(10.0, true)]),
+        ];
+        let s = scenario(2);
+        let whole = score(&s, &frames, &BTreeMap::new());
+        let mut scorer = Scorer::new(&s);
+        for f in &frames[..2] {
+            scorer.observe(f, &BTreeMap::new());
+        }
+        let partial = scorer.finish_interrupted(&s, &frames[1], 0.0, 0.0);
+        assert!(partial.interrupted && !whole.interrupted);
+        assert!(!partial.success && whole.success);
+        assert_eq!((partial.ticks, whole.ticks), (1, 3));
+        assert_eq!(partial.rendezvous_time_s, None);
+        assert_eq!(partial.deaths, whole.deaths);
+        assert_eq!(partial.final_ranges_km["2"], 10.0);
+        // Robot 2 sensed ticks 0 and 1 of the partial run, and tick 2 too of the whole.
+        assert!(partial.radar_energy["2"] < whole.radar_energy["2"]);
     }
 }

@@ -92,6 +92,11 @@ fn paper_rendezvous_km() -> f64 {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
     pub success: bool,
+    /// The run was stopped by a signal (Ctrl-C, SIGTERM, SIGHUP, SIGQUIT)
+    /// after tick `ticks`: every score is of ticks 0 to `ticks`, and
+    /// `success` is false. Absent when the run ended by itself.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub interrupted: bool,
     /// Tr = k·dt at the tick the rendezvous test passed; null on failure.
     pub rendezvous_time_s: Option<f64>,
     /// Control steps executed (the final frame's tick).
@@ -235,6 +240,7 @@ pub(crate) mod tests {
     pub(crate) fn example() -> Summary {
         Summary {
             success: true,
+            interrupted: false,
             rendezvous_time_s: Some(42.0),
             ticks: 42,
             robots: 3,
@@ -300,6 +306,21 @@ pub(crate) mod tests {
         std::fs::write(&path, s.to_json_pretty()).unwrap();
         assert_eq!(Summary::read(&path).unwrap(), s);
         assert_eq!(s.final_ranges(), [(1, 5.0), (2, 10.0), (10, 15.0)]);
+    }
+
+    #[test]
+    fn only_an_interrupted_summary_says_so() {
+        let complete = example();
+        assert!(!complete.to_json_line().contains("interrupted"));
+        let interrupted = Summary {
+            success: false,
+            interrupted: true,
+            ..example()
+        };
+        let text = interrupted.to_json_pretty();
+        assert!(text.contains("\"interrupted\": true"), "{text}");
+        let read = Summary::from_json(Path::new("s.json"), &text).unwrap();
+        assert_eq!(read, interrupted);
     }
 
     #[test]

@@ -41,6 +41,7 @@ fn death() -> DeathEvent {
 fn summary() -> Summary {
     Summary {
         success: true,
+        interrupted: false,
         rendezvous_time_s: Some(1.5),
         ticks: 3,
         robots: 3,

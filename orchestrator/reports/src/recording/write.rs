@@ -299,6 +299,7 @@ fn json_metadata(json: String) -> BTreeMap<String, String> {
 
 fn end_message(summary: &Summary) -> String {
     let outcome = match summary.rendezvous_time_s {
+        _ if summary.interrupted => "interrupted, no rendezvous by then".to_string(),
         Some(tr) if summary.success => format!("success, rendezvous at Tr = {tr} s"),
         _ => format!("failure, no rendezvous by T = {} s", summary.horizon_s),
     };
