@@ -116,16 +116,11 @@ fn interrupted_run_keeps_its_ticks(test: &str, signals: &[&str]) {
 
     // The recording reads back to the same ticks and the same summary.
     let again = dir.path().join("again.csv");
-    let replay = run_swarm(
-        test,
-        &[
-            "replay",
-            record.to_str().unwrap(),
-            "--trajectory",
-            again.to_str().unwrap(),
-            "--json",
-        ],
-    );
+    let replay = command(SWARM)
+        .args(["replay", "--json", "--trajectory"])
+        .args([&again, &record])
+        .output()
+        .unwrap();
     assert!(replay.status.success(), "{}", stderr(&replay));
     assert_eq!(json_of(&replay), summary);
     assert_eq!(

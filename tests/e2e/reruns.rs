@@ -39,7 +39,7 @@ fn a_run_folders_scenario_runs_it_again_byte_for_byte() {
     // Every kind of key, from the command line only: a deployment,
     // placements over it, failures, a jam, floats that need all their digits.
     let sets = [
-        "robots=9",
+        "robots=12",
         "dt_s=0.1",
         "max_time_s=40",
         "radar.noise_km=0.123456789012345",
@@ -59,7 +59,7 @@ fn a_run_folders_scenario_runs_it_again_byte_for_byte() {
     let summary = summary_in(&first);
     // The sets took effect, so the rerun has something to reproduce.
     assert_eq!(summary["seed"], 4242, "{summary}");
-    assert_eq!(summary["robots"], 9, "{summary}");
+    assert_eq!(summary["robots"], 12, "{summary}");
     assert!(
         summary["deaths"].as_array().unwrap().len() >= 2,
         "{summary}"
