@@ -554,6 +554,7 @@ mod tests {
             command: Some(vec![program.to_owned()]),
             program: None,
             args: Vec::new(),
+            folder: None,
             dir: PathBuf::from("/scenarios/mine"),
         };
         let cases = [
