@@ -800,7 +800,7 @@ mod tests {
             "dt_s=0.1",
             "seed=9223372036854775807",
             "deployment.kind=chain",
-            "deployment.spacing_km=2.0000000000000004",
+            "deployment.spacing_km=3.0000000000000004",
             "robot=[{id = 2, position_km = [1e-5, 0.1, 7.7]}]",
             "failure=[{at_s = 3.3, kill = \"random\", count = 2}]",
             "jam=[{at_s = 1.1, until_s = 2.2, center_km = [1.0, 2.0, 3.0], radius_km = 0.7}]",
