@@ -4,17 +4,17 @@
 
 use std::path::{Path, PathBuf};
 
-use swarm_campaign::{CampaignOptions, MergeOptions, Recorder};
+use swarm_campaign::{CampaignOptions, MergeOptions};
 use swarm_engine::RunError;
-use swarm_engine::scenario::{self, Scenario};
+use swarm_engine::scenario;
 use swarm_engine::signals::interrupt_flag;
 use swarm_engine::{RunOptions, run};
 use swarm_reports::live::{self, LiveServer};
-use swarm_reports::recording::{self, RunInfo};
+use swarm_reports::recording;
 use swarm_results::run_folder::RUN_FILES;
 use swarm_results::{
-    AtomicFile, CAMPAIGN_FILE, RUNS_FILE, ResultsError, RunFolder, Summary, TABLE_CSV_FILE,
-    TABLE_MD_FILE, TickSink, TrajectoryWriter, check_outputs, output_target, prepare_dir,
+    AtomicFile, CAMPAIGN_FILE, RUNS_FILE, RunFolder, Summary, TABLE_CSV_FILE, TABLE_MD_FILE,
+    TickSink, TrajectoryWriter, check_outputs, output_target, prepare_dir,
 };
 
 use crate::cli::{
@@ -23,6 +23,7 @@ use crate::cli::{
 };
 use crate::error::CliError;
 use crate::progress::{Progress, TickProgress};
+use crate::recorder::{McapRecorder, recorder_for, run_info};
 use crate::summary_text::readable;
 
 /// Runs the command `cli` names; returns the name its messages go under
@@ -66,23 +67,6 @@ fn check_output_file(option: &'static str, file: &Path) -> Result<(), CliError> 
 
 /// Ticks per second a lockstep run streams with `--live` by default.
 const DEFAULT_LIVE_RATE: f64 = 10.0;
-
-/// What a recording or a live view needs of the scenario.
-fn run_info(scenario: &Scenario) -> RunInfo {
-    RunInfo {
-        scenario_json: serde_json::to_string_pretty(scenario).expect("a scenario serialises"),
-        dt_s: scenario.dt_s,
-        anchor: scenario.dynamics.anchor,
-        jams: swarm_engine::wire::jams(scenario),
-    }
-}
-
-/// A run's recording.
-pub fn recorder_for(path: &Path, scenario: &Scenario) -> Result<Box<dyn TickSink>, ResultsError> {
-    let recorder = recording::Recorder::create(path, run_info(scenario))
-        .map_err(|e| ResultsError::bad_file(path, e.to_string()))?;
-    Ok(Box::new(recorder))
-}
 
 fn run_command(args: &RunArgs) -> Result<(), CliError> {
     let scenario = scenario::load(args.scenario.as_deref(), &args.sets, args.seed)?;
@@ -159,7 +143,8 @@ fn run_command(args: &RunArgs) -> Result<(), CliError> {
 
     let mut sinks: Vec<Box<dyn TickSink>> = Vec::new();
     if let Some(dir) = &args.out {
-        sinks.push(Box::new(RunFolder::create(dir).map_err(CliError::Output)?));
+        let folder = RunFolder::create(dir, &scenario.to_resolved_toml());
+        sinks.push(Box::new(folder.map_err(CliError::Output)?));
     }
     if let Some(file) = &args.record {
         sinks.push(recorder_for(file, &scenario).map_err(CliError::Output)?);
@@ -172,7 +157,11 @@ fn run_command(args: &RunArgs) -> Result<(), CliError> {
         if args.live_wait {
             eprintln!("swarm: waiting for a viewer to connect");
             if !server.wait_for_viewer(&interrupted) {
-                return Err(RunError::Interrupted { tick: 0 }.into());
+                return Err(RunError::Interrupted {
+                    tick: 0,
+                    summary: None,
+                }
+                .into());
             }
         }
         let rate = match scenario.clock.mode {
@@ -196,12 +185,38 @@ fn run_command(args: &RunArgs) -> Result<(), CliError> {
     if let Some(progress) = &progress {
         progress.clear();
     }
-    let outcome = outcome?;
+    let outcome = match outcome {
+        Ok(outcome) => outcome,
+        Err(RunError::Interrupted {
+            tick,
+            summary: Some(summary),
+        }) => return Err(keep_interrupted(sinks, tick, &summary, args)),
+        Err(e) => return Err(e.into()),
+    };
     for sink in sinks {
         sink.finish(&outcome.summary).map_err(CliError::Output)?;
     }
     print_summary(&outcome.summary, args.json);
     Ok(())
+}
+
+/// Finishes an interrupted run's outputs with the summary of the ticks it
+/// had, as a completed run's are (a signal meanwhile only sets the flag
+/// again): the error that says so, or the one that says why they could
+/// not be written.
+fn keep_interrupted(
+    sinks: Vec<Box<dyn TickSink>>,
+    tick: u64,
+    summary: &Summary,
+    args: &RunArgs,
+) -> CliError {
+    for sink in sinks {
+        if let Err(e) = sink.finish(summary) {
+            return CliError::Output(e);
+        }
+    }
+    let kept = args.out.iter().chain(&args.record).cloned().collect();
+    CliError::Interrupted { tick, kept }
 }
 
 /// Lockstep runs of at most this many robots are pinned to one core by
@@ -214,19 +229,6 @@ fn print_summary(summary: &Summary, json: bool) {
         println!("{}", summary.to_json_line());
     } else {
         print!("{}", readable(summary));
-    }
-}
-
-/// The binary's recorder, for the campaign's recorded cells.
-struct McapRecorder;
-
-impl Recorder for McapRecorder {
-    fn recorder(
-        &self,
-        path: &Path,
-        scenario: &Scenario,
-    ) -> Result<Box<dyn TickSink>, ResultsError> {
-        recorder_for(path, scenario)
     }
 }
 
@@ -322,12 +324,20 @@ fn replay_command(args: &ReplayArgs) -> Result<(), CliError> {
         if args.live_wait {
             eprintln!("swarm: waiting for a viewer to connect");
             if !server.wait_for_viewer(&interrupted) {
-                return Err(RunError::Interrupted { tick: 0 }.into());
+                return Err(RunError::Interrupted {
+                    tick: 0,
+                    summary: None,
+                }
+                .into());
             }
         }
         live::serve_recording(&args.recording, &server, args.speed, &interrupted)?;
         if interrupted.load(std::sync::atomic::Ordering::Relaxed) {
-            return Err(RunError::Interrupted { tick: 0 }.into());
+            return Err(RunError::Interrupted {
+                tick: 0,
+                summary: None,
+            }
+            .into());
         }
     }
     if let Some(path) = &args.trajectory {

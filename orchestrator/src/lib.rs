@@ -1,9 +1,10 @@
 //! The `swarm` binary: the command line ([`cli`]), what each command does
 //! ([`commands`]), the one error type and its exit codes ([`error`]), a
-//! run's progress on a terminal ([`progress`]) and its summary in words
-//! ([`summary_text`]), and the benchmark ([`bench`]). Runs, campaigns and
-//! reports are the `swarm-engine`, `swarm-campaign` and `swarm-reports`
-//! crates; this crate only wires them to the command line.
+//! run's progress on a terminal ([`progress`]), its recording
+//! ([`recorder`]) and its summary in words ([`summary_text`]), and the
+//! benchmark ([`bench`]). Runs, campaigns and reports are the
+//! `swarm-engine`, `swarm-campaign` and `swarm-reports` crates; this crate
+//! only wires them to the command line.
 
 pub mod bench;
 pub mod cli;
@@ -11,6 +12,7 @@ pub mod commands;
 pub mod error;
 pub mod in_process;
 pub mod progress;
+pub mod recorder;
 pub mod summary_text;
 
 pub use error::{CliError, exit_codes};
