@@ -87,6 +87,11 @@ impl SplitTracker {
         self.previous_weak = Some(weak);
     }
 
+    /// Whether a split is open: one the swarm has not recovered from (yet).
+    pub fn is_open(&self) -> bool {
+        self.splits.iter().any(|s| s.recovered_tick.is_none())
+    }
+
     pub fn scores(self) -> SplitScores {
         let splits = self.splits;
         SplitScores {

@@ -68,7 +68,8 @@ pub struct Scorer {
     dt_s: f64,
     anchor: u32,
     /// Over the ticks: the smallest largest-component share, their sum,
-    /// the ticks observed and those split.
+    /// the ticks observed, and the steps (ticks before the final one) with
+    /// a split not yet recovered.
     share_min: f64,
     share_sum: f64,
     observed: u64,
@@ -181,7 +182,10 @@ impl Scorer {
         self.share_min = self.share_min.min(connectivity.largest_share);
         self.share_sum += connectivity.largest_share;
         self.observed += 1;
-        self.split_ticks += u64::from(connectivity.weak_components > 1);
+        // Time split is the time from each split to its recovery (or the
+        // end): a step of dt for each tick but the final one, which ends the
+        // run; a deployment that starts apart and joins never split.
+        self.split_ticks += u64::from(frame.status == RunStatus::Running && self.splits.is_open());
         self.adjacency = adjacency;
         let (timing, missed) = self.timing.observe(frame);
         Tick {
@@ -341,7 +345,7 @@ mod tests {
     #[test]
     fn a_split_is_scored_by_its_share_its_time_the_stranded_and_the_energy_after() {
         // A path 0-4-8-12 km (anchor robot 1); robot 2 dies at tick 1:
-        // {1} and {3, 4}, for ticks 1 and 2 of dt = 2 s.
+        // {1} and {3, 4} from t = 2 s to the end of the run at tick 2 (4 s).
         let s = Scenario {
             dt_s: 2.0,
             ..scenario(4)
@@ -357,7 +361,7 @@ mod tests {
         let r = &sum.resilience;
         assert_eq!(r.largest_share_min, 2.0 / 3.0);
         assert_eq!(r.largest_share_mean, (1.0 + 2.0 / 3.0 + 2.0 / 3.0) / 3.0);
-        assert_eq!(r.time_split_s, 4.0);
+        assert_eq!(r.time_split_s, 2.0);
         // Robots 3 and 4 are alive but not with the anchor.
         assert_eq!(r.stranded, 2);
         // Sensing at tick 1 only (tick 2 is final): three live robots at 5 km.
@@ -386,6 +390,48 @@ mod tests {
                 ..Resilience::default()
             }
         );
+    }
+
+    #[test]
+    fn time_split_runs_from_a_split_to_its_recovery_or_the_horizon_only() {
+        let s = scenario(3);
+        let path = line(&[(0.0, true), (4.0, true), (8.0, true)]);
+        let cut = line(&[(0.0, true), (4.0, false), (8.0, true)]);
+        let apart = line(&[(0.0, true), (9.0, true), (18.0, true)]);
+        let run = |bodies: Vec<Vec<Body>>| {
+            let last = bodies.len() - 1;
+            let frames: Vec<Frame> = bodies
+                .into_iter()
+                .enumerate()
+                .map(|(tick, b)| {
+                    let status = if tick == last {
+                        RunStatus::Horizon
+                    } else {
+                        RunStatus::Running
+                    };
+                    frame(tick as u64, status, b)
+                })
+                .collect();
+            score(&s, &frames, &BTreeMap::new())
+        };
+        // A deployment that starts apart and joins at tick 1 never split.
+        let joined = run(vec![apart, path.clone(), path.clone()]);
+        assert_eq!((joined.split, joined.resilience.time_split_s), (false, 0.0));
+        // Cut at tick 0 and never joined again: split for the whole horizon
+        // of 3 ticks × 1 s, not for the 4 frames 0..=3.
+        let never = run(vec![cut.clone(), cut.clone(), cut.clone(), cut.clone()]);
+        assert!(never.split && !never.recovered);
+        assert_eq!(never.resilience.time_split_s, 3.0);
+        // Cut at tick 1, joined at tick 3: split for 2 s, its time to recover.
+        let back = run(vec![
+            path.clone(),
+            cut.clone(),
+            cut.clone(),
+            path.clone(),
+            path,
+        ]);
+        assert_eq!(back.resilience.time_split_s, 2.0);
+        assert_eq!(back.time_to_recover_s, Some(2.0));
     }
 
     #[test]
