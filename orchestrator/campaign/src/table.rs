@@ -47,7 +47,14 @@ pub fn cell_rows(campaign: &Campaign, records: &[RunRecord]) -> Vec<CellRow> {
                     _ => s.horizon_s,
                 })
                 .collect();
+            // The mean lies in [0, T]: its interval cut to [0, T] covers it
+            // as often, and shows no impossible time.
+            let horizon = completed.iter().map(|s| s.horizon_s).fold(0.0, f64::max);
             let tr = mean_interval(&tr, Z95);
+            let tr_bounds = value(tr.mean).map(|mean| {
+                let half = tr.half_width;
+                ((mean - half).max(0.0), (mean + half).min(horizon))
+            });
             let mean = |values: Vec<f64>| value(mean_interval(&values, Z95).mean);
             let share = |flags: Vec<bool>| {
                 mean(flags.into_iter().map(|f| f64::from(u8::from(f))).collect())
@@ -68,6 +75,8 @@ pub fn cell_rows(campaign: &Campaign, records: &[RunRecord]) -> Vec<CellRow> {
                 success_hi: Some(success_hi),
                 tr_mean: value(tr.mean),
                 tr_half_width: value(tr.half_width),
+                tr_lo: tr_bounds.map(|(lo, _)| lo),
+                tr_hi: tr_bounds.map(|(_, hi)| hi),
                 tc_mean: mean(completed.iter().map(|s| s.wall_s).collect()),
                 deaths_mean: mean(completed.iter().map(|s| s.deaths.len() as f64).collect()),
                 split: share(completed.iter().map(|s| s.split).collect()),
@@ -162,7 +171,7 @@ pub fn table_markdown(campaign: &Campaign, rows: &[CellRow]) -> String {
             "runs",
             "failed",
             "m(S) [95 % CI]",
-            "m(Tr) s ± 95 %",
+            "m(Tr) s [95 % CI]",
             "m(Tc) s",
         ]
         .map(String::from),
@@ -207,8 +216,8 @@ pub fn table_markdown(campaign: &Campaign, rows: &[CellRow]) -> String {
             (Some(s), Some(lo), Some(hi)) => format!("{s:.3} [{lo:.3}, {hi:.3}]"),
             _ => "—".to_owned(),
         });
-        cells.push(match (row.tr_mean, row.tr_half_width) {
-            (Some(mean), Some(half)) => format!("{mean:.1} ± {half:.1}"),
+        cells.push(match (row.tr_mean, row.tr_lo, row.tr_hi) {
+            (Some(mean), Some(lo), Some(hi)) => format!("{mean:.1} [{lo:.1}, {hi:.1}]"),
             _ => "—".to_owned(),
         });
         cells.push(fixed(row.tc_mean, 3));
@@ -235,7 +244,8 @@ pub fn table_markdown(campaign: &Campaign, rows: &[CellRow]) -> String {
     }
     text += "\nm(S): share of completed runs that met, with its 95 % Wilson interval. \
              m(Tr): mean rendezvous time, a run that did not meet counting as the horizon T, \
-             ± 1.96·sd/√n. m(Tc): mean wall-clock time of the ticking. \
+             with its 95 % interval mean ± 1.96·sd/√n cut to [0, T] (the mean lies in [0, T], so \
+             the cut interval covers it as often). m(Tc): mean wall-clock time of the ticking. \
              Runs that could not complete are counted under `failed` and left out of the means.\n";
     if with_failures {
         text += "deaths: mean robots destroyed per run. m(split): share of runs whose true graph's \
@@ -243,7 +253,8 @@ pub fn table_markdown(campaign: &Campaign, rows: &[CellRow]) -> String {
                  in which every split was followed by one component again. Time to recover: the \
                  last split's, mean over the runs that recovered. Min largest share: the largest \
                  weak component's smallest share of the live robots over a run, mean over the runs. \
-                 Time split: the ticks with more than one component × dt, mean. Stranded: robots \
+                 Time split: the time from each split to its recovery or the end of the run, \
+                 mean. Stranded: robots \
                  alive at the end outside the anchor's component, mean. Energy after failure: the \
                  radar energy spent from the first death or jam on, mean over the runs that had one.\n";
     }
@@ -361,6 +372,9 @@ pub(crate) mod tests {
         // = 36500, sd = √(36500/3) = 110.302614, half = 1.959964·110.302614/2.
         assert_eq!(p.tr_mean, Some(135.0));
         assert!(close(p.tr_half_width, 108.094575, 1e-5), "{p:?}");
+        // Within [0, T = 300]: the normal interval itself.
+        assert!(close(p.tr_lo, 135.0 - 108.094575, 1e-5), "{p:?}");
+        assert!(close(p.tr_hi, 135.0 + 108.094575, 1e-5), "{p:?}");
         // Tc: (0.1 + 0.2 + 0.3 + 0.4)/4.
         assert!(close(p.tc_mean, 0.25, 1e-12), "{p:?}");
         assert_eq!(
@@ -381,9 +395,9 @@ pub(crate) mod tests {
         let md = table_markdown(&campaign, &cell_rows(&campaign, &records()));
         assert!(md.starts_with("# t: J = 5 runs per cell, seed 1\n"), "{md}");
         for expected in [
-            "| controller.kind | robots | runs | failed | m(S) [95 % CI] | m(Tr) s ± 95 % \
+            "| controller.kind | robots | runs | failed | m(S) [95 % CI] | m(Tr) s [95 % CI] \
              | m(Tc) s | paper m(S) | paper m(Tr) s | paper m(Tc) s |\n",
-            "| P | 5 | 4 | 1 | 0.750 [0.301, 0.954] | 135.0 ± 108.1 | 0.250 | 1 | 70 | 0.1 |\n",
+            "| P | 5 | 4 | 1 | 0.750 [0.301, 0.954] | 135.0 [26.9, 243.1] | 0.250 | 1 | 70 | 0.1 |\n",
             "| R | 5 | 0 | 0 | — | — | — | — | — | — |\n",
         ] {
             assert!(md.contains(expected), "lacks {expected:?}:\n{md}");
@@ -416,15 +430,35 @@ pub(crate) mod tests {
         assert_eq!(
             lines[1],
             format!(
-                "controller.kind=P robots=5,P,5,4,1,0.75,{},{},135,{},0.25,0,0,,,,,1,0,0,,1,70,0.1",
+                "controller.kind=P robots=5,P,5,4,1,0.75,{},{},135,{},{},{},0.25,0,0,,,,,1,0,0,,1,70,0.1",
                 p.success_lo.unwrap(),
                 p.success_hi.unwrap(),
-                p.tr_half_width.unwrap()
+                p.tr_half_width.unwrap(),
+                p.tr_lo.unwrap(),
+                p.tr_hi.unwrap()
             )
         );
         assert_eq!(
             lines[2],
-            "controller.kind=R robots=5,R,5,0,0,,0,1,,,,,,,,,,,,,,,,"
+            "controller.kind=R robots=5,R,5,0,0,,0,1,,,,,,,,,,,,,,,,,,"
         );
+    }
+
+    #[test]
+    fn the_tr_interval_never_leaves_0_to_t() {
+        // Two runs, 10 s and a failure (T = 300 s): mean 155, sd 205.06,
+        // half-width 1.959964·205.06/√2 = 284.2, so mean ± half is
+        // [-129.2, 439.2], cut to [0, 300].
+        let campaign = campaign();
+        let records = vec![
+            record(0, 0, Ok(summary(true, Some(10.0), 0.1))),
+            record(0, 1, Ok(summary(false, None, 0.1))),
+        ];
+        let rows = cell_rows(&campaign, &records);
+        let p = &rows[0];
+        assert!(close(p.tr_half_width, 284.2, 0.1), "{p:?}");
+        assert_eq!((p.tr_lo, p.tr_hi), (Some(0.0), Some(300.0)));
+        let md = table_markdown(&campaign, &rows);
+        assert!(md.contains("| 155.0 [0.0, 300.0] |"), "{md}");
     }
 }

@@ -115,9 +115,15 @@ pub struct CellRow {
     pub success: Option<f64>,
     pub success_lo: Option<f64>,
     pub success_hi: Option<f64>,
-    /// m(Tr) ± its 95 % half-width, failures counted as T.
+    /// m(Tr), failures counted as T, the half-width of its normal 95 %
+    /// interval (1.96·sd/√n), and that interval cut to [0, T]: the bounds
+    /// `table.md` shows.
     pub tr_mean: Option<f64>,
     pub tr_half_width: Option<f64>,
+    #[serde(default)]
+    pub tr_lo: Option<f64>,
+    #[serde(default)]
+    pub tr_hi: Option<f64>,
     /// m(Tc).
     pub tc_mean: Option<f64>,
     /// Mean robots destroyed per run.
@@ -149,7 +155,7 @@ pub struct CellRow {
 
 impl CellRow {
     /// The columns after the settings, in file order.
-    pub const SCORES: [&'static str; 21] = [
+    pub const SCORES: [&'static str; 23] = [
         "runs",
         "failed",
         "success",
@@ -157,6 +163,8 @@ impl CellRow {
         "success_hi",
         "tr_mean",
         "tr_half_width",
+        "tr_lo",
+        "tr_hi",
         "tc_mean",
         "deaths_mean",
         "split",
@@ -189,6 +197,8 @@ impl CellRow {
                 self.success_hi,
                 self.tr_mean,
                 self.tr_half_width,
+                self.tr_lo,
+                self.tr_hi,
                 self.tc_mean,
                 self.deaths_mean,
                 self.split,
@@ -330,6 +340,8 @@ mod tests {
             success_hi: Some(1.0),
             tr_mean: Some(135.0),
             tr_half_width: Some(108.1),
+            tr_lo: Some(26.9),
+            tr_hi: Some(243.1),
             tc_mean: None,
             deaths_mean: Some(0.0),
             split: Some(0.0),
@@ -361,12 +373,12 @@ mod tests {
         assert_eq!(
             lines[0],
             "cell,controller.kind,grid,runs,failed,success,success_lo,success_hi,tr_mean,\
-             tr_half_width,tc_mean,deaths_mean,split,recovered,ttr_mean,late_mean,missed_mean,\
+             tr_half_width,tr_lo,tr_hi,tc_mean,deaths_mean,split,recovered,ttr_mean,late_mean,missed_mean,\
              share_min_mean,time_split_mean,stranded_mean,energy_after_mean,paper_success,paper_tr,paper_tc"
         );
         assert_eq!(
             lines[1],
-            "\"controller.kind=P grid=[1, 2]\",P,\"[1, 2]\",4,1,0.75,0.3006,1,135,108.1,,0,0,,,0.5,,,,,,1,70,"
+            "\"controller.kind=P grid=[1, 2]\",P,\"[1, 2]\",4,1,0.75,0.3006,1,135,108.1,26.9,243.1,,0,0,,,0.5,,,,,,1,70,"
         );
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("table.csv");

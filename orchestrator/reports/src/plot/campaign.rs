@@ -268,8 +268,14 @@ impl Metric {
         match self {
             Metric::Tr => {
                 let mean = cell.tr_mean?;
+                // The table's interval, cut to [0, T]; a table.csv written
+                // before it had those columns: mean ± half-width.
                 let half = cell.tr_half_width.unwrap_or(0.0);
-                Some((mean - half, mean, mean + half))
+                Some((
+                    cell.tr_lo.unwrap_or(mean - half),
+                    mean,
+                    cell.tr_hi.unwrap_or(mean + half),
+                ))
             }
             Metric::Success => {
                 let mean = cell.success?;
