@@ -17,6 +17,7 @@ use swarm_results::{
     TABLE_MD_FILE, TickSink, TrajectoryWriter, check_outputs, output_target, prepare_dir,
 };
 
+use crate::campaign_progress::Progress;
 use crate::cli::{
     CampaignArgs, CampaignCommand, Cli, Commands, MergeArgs, PlotArgs, ProtocolArgs, ReplayArgs,
     RunArgs,
@@ -61,6 +62,14 @@ fn check_output_file(option: &'static str, file: &Path) -> Result<(), CliError> 
     prepare_dir(parent_of(file)).map_err(bad)?;
     output_target(file).map_err(bad)?;
     Ok(())
+}
+
+/// The live view's server on `addr` (`--live`), with the SDK's warnings
+/// (a viewer refused) on stderr.
+fn start_live(addr: &str, name: &str) -> Result<LiveServer, CliError> {
+    let addr = live::parse_addr(addr)?;
+    crate::sdk_log::install();
+    Ok(LiveServer::start(addr, name)?)
 }
 
 /// Ticks per second a lockstep run streams with `--live` by default.
@@ -150,7 +159,7 @@ fn run_command(args: &RunArgs) -> Result<(), CliError> {
     }
     // Bound before anything starts: a port in use is bad input.
     let live = match &args.live {
-        Some(addr) => Some(LiveServer::start(live::parse_addr(addr)?, "swarm run")?),
+        Some(addr) => Some(start_live(addr, "swarm run")?),
         None => None,
     };
     swarm_protocol::domain::remove_stale(None);
@@ -243,7 +252,32 @@ fn campaign_command(args: &CampaignArgs) -> Result<(), CliError> {
         executable: executable()?,
     };
     let interrupted = interrupt_flag();
-    let finished = swarm_campaign::run(&options, Some(&McapRecorder), &interrupted)?;
+    let prepared = swarm_campaign::prepare(&options)?;
+    eprintln!("swarm campaign {}", prepared.plan());
+    for warning in prepared.warnings() {
+        eprintln!("swarm campaign: warning: {warning}");
+    }
+    let mut progress = Progress::new(prepared.to_run());
+    let finished = swarm_campaign::run(
+        prepared,
+        &options,
+        Some(&McapRecorder),
+        &interrupted,
+        &mut |done| progress.advance(done),
+    );
+    progress.finish();
+    let finished = finished?;
+    if let Some(t) = finished.throughput {
+        let outside_s = (t.running_s - t.ticking_s).max(0.0);
+        eprintln!(
+            "swarm campaign: {} runs in {:.1} s ({:.1} runs/s); outside ticks (start-up, configuration, shutdown): {:.1} ms per run, {:.0} % of run time",
+            t.runs,
+            t.elapsed_s,
+            t.runs as f64 / t.elapsed_s,
+            1e3 * outside_s / t.runs as f64,
+            100.0 * outside_s / t.running_s.max(f64::MIN_POSITIVE),
+        );
+    }
     print!("{}", finished.table_md);
     Ok(())
 }
@@ -301,7 +335,7 @@ fn replay_command(args: &ReplayArgs) -> Result<(), CliError> {
                 zero: "",
             });
         }
-        let server = LiveServer::start(live::parse_addr(addr)?, "swarm replay")?;
+        let server = start_live(addr, "swarm replay")?;
         eprintln!(
             "swarm: serving {} on ws://{} (Foxglove: Open connection, Foxglove WebSocket)",
             args.recording.display(),

@@ -5,10 +5,12 @@
 //! only wires them to the command line.
 
 pub mod bench;
+pub mod campaign_progress;
 pub mod cli;
 pub mod commands;
 pub mod error;
 pub mod in_process;
+pub mod sdk_log;
 pub mod summary_text;
 
 pub use error::{CliError, exit_codes};

@@ -311,6 +311,43 @@ fn bad_campaigns_are_refused_with_exit_2() {
         .unwrap();
     assert_eq!(r.status.code(), Some(2), "{}", stderr(&r));
     assert!(stderr(&r).contains("different campaign"), "{}", stderr(&r));
+    // The same file with another J: the key and both values are named, and
+    // the command it gives resumes what the folder holds.
+    let r = campaign("split-campaign.toml", other.path(), &["--resume"])
+        .output()
+        .unwrap();
+    assert_eq!(r.status.code(), Some(2), "{}", stderr(&r));
+    let recorded = other.path().join("campaign.toml");
+    let named = format!(
+        "runs = 1 in {}, 3 in {}",
+        recorded.display(),
+        fixture_path("split-campaign.toml").display()
+    );
+    assert!(
+        stderr(&r).contains(&named),
+        "lacks {named:?}: {}",
+        stderr(&r)
+    );
+    let given = stderr(&r)
+        .split_once("to resume the campaign it holds: ")
+        .map(|(_, command)| command.trim().to_owned())
+        .unwrap_or_else(|| panic!("no command to resume: {}", stderr(&r)));
+    assert_eq!(
+        given,
+        format!(
+            "swarm campaign {} --out {} --resume",
+            recorded.display(),
+            other.path().display()
+        )
+    );
+    let words: Vec<&str> = given.split(' ').collect();
+    let r = command(SWARM).args(&words[1..]).output().unwrap();
+    assert!(r.status.success(), "{given}: {}", stderr(&r));
+    assert!(
+        String::from_utf8_lossy(&r.stdout).contains("J = 1 runs per cell"),
+        "{}",
+        String::from_utf8_lossy(&r.stdout)
+    );
 }
 
 #[test]
@@ -691,7 +728,11 @@ fn merges_of_other_campaigns_overlapping_missing_or_unfinished_shards_are_refuse
     refused(
         &out,
         &[&a1, &at("other")],
-        &[&show(&at("other")), "different campaign", "runs"],
+        &[
+            &show(&at("other")),
+            "different campaign",
+            &format!("runs = 1 in {}, 2 in {}", show(&a1), show(&at("other"))),
+        ],
     );
     // The same shard twice, or a run claimed by two shards.
     copy_folder(&a1, &at("a1copy"));

@@ -1,7 +1,8 @@
 //! `swarm run --live` and `swarm replay --live`: a real Foxglove WebSocket
 //! client (tungstenite, subprotocol foxglove.sdk.v1, the SDK 0.30 name of
-//! foxglove.websocket.v1: the same messages, inline schemas) against the
-//! real server, and the runs it watches unchanged.
+//! foxglove.websocket.v1: the same messages, inline schemas; a client that
+//! offers only the old name is refused) against the real server, and the
+//! runs it watches unchanged.
 
 use std::io::{BufRead, BufReader};
 use std::net::TcpStream;
@@ -217,8 +218,67 @@ fn ctrl_c_while_waiting_for_a_viewer_ends_cleanly_with_130() {
 }
 
 #[test]
+fn a_viewer_offering_only_foxglove_websocket_v1_is_refused_and_swarm_says_so() {
+    let tag = fresh_tag("livev1");
+    // A bare port 0: any free port on 127.0.0.1.
+    let mut command = swarm(&tag, &["run", "--live", "0", "--live-wait"]);
+    command.stderr(Stdio::piped());
+    let mut child = command.spawn().unwrap();
+    // stderr's lines as they come; a wait for one is bounded, so that a
+    // swarm that never says it fails the test instead of hanging it.
+    let (tx, rx) = std::sync::mpsc::channel();
+    let stderr_lines = BufReader::new(child.stderr.take().unwrap()).lines();
+    let reader = std::thread::spawn(move || {
+        for line in stderr_lines {
+            let _ = tx.send(line.unwrap());
+        }
+    });
+    let mut seen = String::new();
+    let mut next_line_with = |needle: &str| loop {
+        match rx.recv_timeout(Duration::from_secs(60)) {
+            Ok(line) if line.contains(needle) => return line,
+            Ok(line) => seen += &(line + "\n"),
+            Err(_) => {
+                let _ = child.kill();
+                panic!("swarm never printed {needle:?}; it printed:\n{seen}");
+            }
+        }
+    };
+    let live = next_line_with("ws://");
+    let addr = live.split_once("ws://").unwrap().1;
+    let addr = addr.split_whitespace().next().unwrap().to_owned();
+    assert!(
+        addr.starts_with("127.0.0.1:") && !addr.ends_with(":0"),
+        "{addr}"
+    );
+    let mut request = format!("ws://{addr}").into_client_request().unwrap();
+    request.headers_mut().insert(
+        "Sec-WebSocket-Protocol",
+        "foxglove.websocket.v1".parse().unwrap(),
+    );
+    match tungstenite::connect(request) {
+        Err(tungstenite::Error::Http(response)) => assert_eq!(response.status(), 400),
+        Err(other) => panic!("refused otherwise: {other}"),
+        Ok(_) => panic!("a foxglove.websocket.v1-only client was accepted"),
+    }
+    // swarm says why on stderr (and keeps waiting for a viewer it can serve).
+    let said = next_line_with("handshake failed");
+    assert!(
+        said.starts_with("swarm: live view: ")
+            && said.contains("foxglove.sdk.v1")
+            && said.contains("foxglove.websocket.v1"),
+        "{said}"
+    );
+    send("INT", child.id());
+    let status = child.wait().unwrap();
+    reader.join().unwrap();
+    assert_eq!(status.code(), Some(130));
+    assert_clean(&tag);
+}
+
+#[test]
 fn a_bad_address_or_a_port_in_use_is_refused_before_anything_starts() {
-    for bad in ["nonsense", "127.0.0.1:99999", "localhost"] {
+    for bad in ["nonsense", "127.0.0.1:99999", "localhost", "65536", ":x"] {
         let tag = fresh_tag("livebad");
         let out = swarm(&tag, &["run", "--live", bad]).output().unwrap();
         assert_eq!(out.status.code(), Some(2), "{bad}: {}", stderr(&out));

@@ -1,6 +1,7 @@
-//! A campaign's folder: created fresh or resumed, locked while a campaign
-//! runs in it, its records read back (a torn last line cut off), and what
-//! a dead campaign left (processes, domains) found by its domain tag.
+//! A campaign's folder: where it is, its domain tag (by which a resume
+//! finds what a dead campaign left: `swarm_engine::domains`), locked while
+//! a campaign runs in it, and its records read back (a torn last line cut
+//! off).
 
 use std::path::{Path, PathBuf};
 
@@ -146,34 +147,6 @@ pub fn lock_to_read(dir: &Path) -> Result<Option<FolderLock>, LockError> {
         return Err(refused(&mut file, e));
     }
     Ok(Some(FolderLock { _file: file }))
-}
-
-/// Kills any process of the dead campaign's domains and removes the
-/// domains' files (the parent-death signal normally killed the processes
-/// already).
-pub fn clean_up_dead_campaign(tag: &str) {
-    use swarm_protocol::domain::{PREFIX_STEM, has_tag, shm_entries_with_prefix};
-    for p in swarm_engine::procs::in_domains(tag) {
-        if let Some(pid) = rustix::process::Pid::from_raw(p.pid as i32) {
-            let _ = rustix::process::kill_process(pid, rustix::process::Signal::KILL);
-        }
-    }
-    for path in shm_entries_with_prefix(PREFIX_STEM) {
-        if path
-            .file_name()
-            .is_some_and(|n| has_tag(&n.to_string_lossy(), tag))
-        {
-            let _ = std::fs::remove_file(path);
-        }
-    }
-    let roots = swarm_protocol::domain::roots_dir(None);
-    if let Ok(entries) = std::fs::read_dir(&roots) {
-        for e in entries.filter_map(Result::ok) {
-            if has_tag(&e.file_name().to_string_lossy(), tag) {
-                let _ = std::fs::remove_dir_all(e.path());
-            }
-        }
-    }
 }
 
 /// runs.jsonl as it is on disk: its complete records, each with its line

@@ -17,10 +17,11 @@ use std::path::{Path, PathBuf};
 use swarm_results::{CAMPAIGN_FILE, RUNS_FILE, ResultsError, RunRecord, prepare_dir, write_atomic};
 
 use crate::config::{self, Campaign};
+use crate::differences::{describe, differences};
 use crate::folder::{self, FolderLock, LockError};
 use crate::outputs::write_all_or_none;
-use crate::runner::tables;
 use crate::shard::{self, SHARD_FILE, Shard};
+use crate::tables::{partial_part, tables};
 
 /// The folder of a campaign's recordings (`--record-cells`).
 const RECORDINGS: &str = folder::RECORDINGS_DIR;
@@ -232,22 +233,6 @@ fn list_recordings(dir: &Path) -> Result<Vec<PathBuf>, String> {
     Ok(files)
 }
 
-/// The top-level keys of two resolved campaigns whose values differ.
-pub(crate) fn differing_keys(a: &str, b: &str) -> Vec<String> {
-    let (Ok(a), Ok(b)) = (a.parse::<toml::Table>(), b.parse::<toml::Table>()) else {
-        return Vec::new();
-    };
-    let mut keys: Vec<String> = a
-        .keys()
-        .chain(b.keys())
-        .filter(|key| a.get(*key) != b.get(*key))
-        .cloned()
-        .collect();
-    keys.sort();
-    keys.dedup();
-    keys
-}
-
 /// Checks that OUT can be created: it must hold nothing yet. Returns its
 /// parent folder and its name.
 fn check_out(out: &Path) -> Result<(PathBuf, String), MergeError> {
@@ -332,9 +317,13 @@ pub fn merge(options: &MergeOptions) -> Result<Merged, MergeError> {
         };
         if folder.resolved != first.resolved {
             return Err(refuse(format!(
-                "it holds a different campaign than {} (their {CAMPAIGN_FILE} differ in: {})",
+                "it holds a different campaign than {} (their {CAMPAIGN_FILE} differ: {})",
                 first.dir.display(),
-                differing_keys(&first.resolved, &folder.resolved).join(", ")
+                describe(
+                    &differences(&first.resolved, &folder.resolved),
+                    &first.dir.display().to_string(),
+                    &folder.dir.display().to_string(),
+                )
             )));
         }
         if folder.shard.count() != count {
@@ -406,7 +395,9 @@ pub fn merge(options: &MergeOptions) -> Result<Merged, MergeError> {
     .map_err(MergeError::Write)?;
     let mut records: Vec<RunRecord> = folders.iter().flat_map(|f| f.records.clone()).collect();
     records.sort_by_key(|r| (r.cell_index, r.run));
-    let tables = tables(campaign, &records, None).map_err(MergeError::Write)?;
+    // A partial merge's table says what it lacks.
+    let part = (!missing.is_empty()).then(|| partial_part(campaign, runs, &missing, out));
+    let tables = tables(campaign, &records, part.as_deref()).map_err(MergeError::Write)?;
     write_all_or_none(&tables.files(&tmp)).map_err(MergeError::Write)?;
     let table_md = tables.md;
     if !recording_owner.is_empty() {
@@ -513,7 +504,8 @@ mod tests {
         let jsonl: String = records.iter().map(|r| r.to_json_line() + "\n").collect();
         std::fs::write(dir.join(RUNS_FILE), jsonl).unwrap();
         records.sort_by_key(|r| (r.cell_index, r.run));
-        let tables = tables(&campaign, &records, shard).unwrap();
+        let part = shard.map(|shard| crate::tables::shard_part(&campaign, shard));
+        let tables = tables(&campaign, &records, part.as_deref()).unwrap();
         write_all_or_none(&tables.files(&dir)).unwrap();
         dir
     }
@@ -819,14 +811,17 @@ mod tests {
             !out.join(SHARD_FILE).exists(),
             "a partial merge is a whole campaign to finish"
         );
-    }
-
-    #[test]
-    fn differing_keys_name_what_differs() {
-        let a = "name = \"t\"\nruns = 2\nseed = 1\n[grid]\nrobots = [3]\n";
-        let b = "name = \"t\"\nruns = 3\nseed = 1\n[grid]\nrobots = [4]\n";
-        assert_eq!(differing_keys(a, b), ["grid", "runs"]);
-        assert!(differing_keys(a, a).is_empty());
+        // Its table says it is partial: what it counts, what is missing, how
+        // to finish it.
+        let table = read(&out.join(TABLE_MD_FILE));
+        let note = format!(
+            "Partial: this table counts 11 of the campaign's 16 runs; shard 2/3 is missing. \
+             Finish it with `swarm campaign {} --out {} --resume`.",
+            out.join(CAMPAIGN_FILE).display(),
+            out.display()
+        );
+        assert!(table.contains(&note), "{table}");
+        assert_eq!(merged.table_md, table);
     }
 
     #[test]

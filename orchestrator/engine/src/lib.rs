@@ -8,6 +8,7 @@
 //! recordings or campaigns, which are built on it.
 
 pub mod connectivity;
+pub mod domains;
 pub mod limits;
 pub mod pool;
 pub mod procs;

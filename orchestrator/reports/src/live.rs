@@ -1,5 +1,7 @@
 //! Watching a run live in Foxglove: the Foxglove SDK's WebSocket server
-//! (protocol `foxglove.websocket.v1`), fed from the orchestrator's frames
+//! (subprotocol `foxglove.sdk.v1` or `foxglove.sdk.v1.1`, as foxglove_bridge
+//! 3.x; a client offering only the older `foxglove.websocket.v1` is
+//! refused with HTTP 400), fed from the orchestrator's frames
 //! with the same channels as a recording. Nothing here is on a robot's or
 //! the world's path: the SDK queues each viewer's messages apart and drops
 //! them for a viewer that does not keep up, so a slow, stalled or absent
@@ -25,7 +27,7 @@ pub const DEFAULT_ADDR: &str = "127.0.0.1:8765";
 #[derive(Debug, thiserror::Error)]
 pub enum LiveError {
     #[error(
-        "bad --live address {0:?}: give HOST:PORT with HOST an IP address, e.g. 127.0.0.1:8765"
+        "bad --live address {0:?}: give PORT, :PORT or HOST:PORT with HOST an IP address or localhost, e.g. 8765 or 127.0.0.1:8765 (port 0: any free one)"
     )]
     Address(String),
     #[error("cannot serve --live on {addr}: {detail}")]
@@ -34,19 +36,24 @@ pub enum LiveError {
     Channels(String),
 }
 
-/// `HOST:PORT` (an IP address and a port, 0 for any free one).
+/// `PORT`, `:PORT` or `HOST:PORT`, HOST an IP address or `localhost`, and
+/// PORT 0 for any free one. Without a host the view stays on this machine
+/// (127.0.0.1).
 pub fn parse_addr(text: &str) -> Result<SocketAddr, LiveError> {
-    text.parse::<SocketAddr>()
-        .or_else(|_| {
-            // "localhost:8765" is what people type.
-            let (host, port) = text.rsplit_once(':').ok_or(())?;
-            let ip: IpAddr = match host {
-                "localhost" => IpAddr::from([127, 0, 0, 1]),
-                other => other.parse().map_err(|_| ())?,
-            };
-            Ok::<_, ()>(SocketAddr::new(ip, port.parse().map_err(|_| ())?))
-        })
-        .map_err(|()| LiveError::Address(text.to_string()))
+    let bad = || LiveError::Address(text.to_string());
+    if let Ok(addr) = text.parse::<SocketAddr>() {
+        return Ok(addr);
+    }
+    let (host, port) = text.rsplit_once(':').unwrap_or(("", text));
+    let ip: IpAddr = match host {
+        "" | "localhost" => IpAddr::from([127, 0, 0, 1]),
+        other => other.parse().map_err(|_| bad())?,
+    };
+    // Digits only: u16's parser would also take "+8765".
+    if port.is_empty() || !port.bytes().all(|b| b.is_ascii_digit()) {
+        return Err(bad());
+    }
+    Ok(SocketAddr::new(ip, port.parse().map_err(|_| bad())?))
 }
 
 /// A running Foxglove WebSocket server with a context of its own.
@@ -233,4 +240,44 @@ pub fn serve_recording(
         sent += 1;
     }
     Ok(sent)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_bare_port_serves_on_this_machine_and_port_0_is_any_free_one() {
+        let local = |port| SocketAddr::new(IpAddr::from([127, 0, 0, 1]), port);
+        for (text, addr) in [
+            ("0", local(0)),
+            (":0", local(0)),
+            ("8765", local(8765)),
+            (":8765", local(8765)),
+            ("localhost:0", local(0)),
+            ("127.0.0.1:0", local(0)),
+            ("0.0.0.0:8765", "0.0.0.0:8765".parse().unwrap()),
+            ("[::1]:0", "[::1]:0".parse().unwrap()),
+        ] {
+            assert_eq!(parse_addr(text).unwrap(), addr, "{text}");
+        }
+    }
+
+    #[test]
+    fn an_address_that_does_not_parse_is_named() {
+        for text in [
+            "",
+            ":",
+            "localhost",
+            "nonsense",
+            "65536",
+            "+8765",
+            "host:80",
+            "127.0.0.1:",
+            "1.2.3:80",
+        ] {
+            let err = parse_addr(text).unwrap_err().to_string();
+            assert!(err.contains(&format!("{text:?}")), "{text}: {err}");
+        }
+    }
 }
