@@ -9,6 +9,7 @@
 
 pub mod connectivity;
 pub mod console;
+pub mod domains;
 pub mod limits;
 pub mod pool;
 pub mod procs;
