@@ -8,6 +8,7 @@ use std::sync::OnceLock;
 use ab_glyph::FontVec;
 use plotters::prelude::*;
 
+use super::backend::WithLettering;
 use super::png_text::PngText;
 use super::{FONT_PATH, Figure, PlotError};
 
@@ -30,7 +31,8 @@ fn write_svg(figure: &Figure, out: &Path) -> Result<PathBuf, PlotError> {
     let path = out.join(format!("{}.svg", figure.stem()));
     let mut text = String::new();
     {
-        let area = SvgText(SVGBackend::with_string(&mut text, figure.size())).into_drawing_area();
+        let area =
+            svg_backend(SVGBackend::with_string(&mut text, figure.size())).into_drawing_area();
         figure
             .draw(&area)
             .and_then(|()| Ok(area.present()?))
@@ -46,7 +48,11 @@ fn write_png(figure: &Figure, font: &FontVec, out: &Path) -> Result<PathBuf, Plo
     let mut pixels = vec![0u8; 3 * width as usize * height as usize];
     {
         let backend = BitMapBackend::with_buffer(&mut pixels, (width, height));
-        let area = PngText { backend, font }.into_drawing_area();
+        let area = WithLettering {
+            backend,
+            lettering: PngText(font),
+        }
+        .into_drawing_area();
         figure
             .draw(&area)
             .and_then(|()| Ok(area.present()?))
@@ -103,117 +109,50 @@ fn read_font_file(path: &Path) -> Result<FontVec, String> {
 /// style traits the figures use.
 mod svg_text {
     use plotters::prelude::{DrawingBackend, SVGBackend};
-    use plotters_backend::{
-        BackendColor, BackendCoord, BackendStyle, BackendTextStyle, DrawingErrorKind,
-    };
+    use plotters_backend::{BackendCoord, BackendTextStyle, DrawingErrorKind};
 
-    /// The SVG backend with text sizes estimated from the font size alone
-    /// (plotters would ask the font file): the viewer lays SVG text out with
-    /// its own fonts anyway, and so the SVG needs no font here and comes out
-    /// the same on every machine.
-    pub(super) struct SvgText<'a>(pub(super) SVGBackend<'a>);
+    use crate::plot::backend::{Lettering, WithLettering};
 
-    impl DrawingBackend for SvgText<'_> {
-        type ErrorType = std::io::Error;
+    /// SVG text with sizes estimated from the font size alone (plotters
+    /// would ask the font file): the viewer lays SVG text out with its own
+    /// fonts anyway, and so the SVG needs no font here and comes out the
+    /// same on every machine.
+    pub(super) struct SvgText;
 
-        fn get_size(&self) -> (u32, u32) {
-            self.0.get_size()
+    /// The SVG backend with [`SvgText`].
+    pub(super) fn svg_backend(backend: SVGBackend<'_>) -> WithLettering<SVGBackend<'_>, SvgText> {
+        WithLettering {
+            backend,
+            lettering: SvgText,
         }
+    }
 
-        fn ensure_prepared(&mut self) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-            self.0.ensure_prepared()
-        }
-
-        fn present(&mut self) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-            self.0.present()
-        }
-
-        fn draw_pixel(
-            &mut self,
-            point: BackendCoord,
-            color: BackendColor,
-        ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-            self.0.draw_pixel(point, color)
-        }
-
-        fn draw_line<S: BackendStyle>(
-            &mut self,
-            from: BackendCoord,
-            to: BackendCoord,
-            style: &S,
-        ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-            self.0.draw_line(from, to, style)
-        }
-
-        fn draw_rect<S: BackendStyle>(
-            &mut self,
-            upper_left: BackendCoord,
-            bottom_right: BackendCoord,
-            style: &S,
-            fill: bool,
-        ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-            self.0.draw_rect(upper_left, bottom_right, style, fill)
-        }
-
-        fn draw_path<S: BackendStyle, I: IntoIterator<Item = BackendCoord>>(
-            &mut self,
-            path: I,
-            style: &S,
-        ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-            self.0.draw_path(path, style)
-        }
-
-        fn draw_circle<S: BackendStyle>(
-            &mut self,
-            center: BackendCoord,
-            radius: u32,
-            style: &S,
-            fill: bool,
-        ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-            self.0.draw_circle(center, radius, style, fill)
-        }
-
-        fn fill_polygon<S: BackendStyle, I: IntoIterator<Item = BackendCoord>>(
-            &mut self,
-            vert: I,
-            style: &S,
-        ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-            self.0.fill_polygon(vert, style)
-        }
-
+    impl<'b> Lettering<SVGBackend<'b>> for SvgText {
         fn draw_text<S: BackendTextStyle>(
-            &mut self,
+            &self,
+            backend: &mut SVGBackend<'b>,
             text: &str,
             style: &S,
             pos: BackendCoord,
-        ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-            self.0.draw_text(text, style, pos)
+        ) -> Result<(), DrawingErrorKind<std::io::Error>> {
+            backend.draw_text(text, style, pos)
         }
 
         fn estimate_text_size<S: BackendTextStyle>(
             &self,
             text: &str,
             style: &S,
-        ) -> Result<(u32, u32), DrawingErrorKind<Self::ErrorType>> {
+        ) -> Result<(u32, u32), DrawingErrorKind<std::io::Error>> {
             // The SVG's font-size is plotters' size / 1.24 (as in plotters-svg);
             // a sans-serif glyph is about 0.55 of it wide on average.
             let em = style.size() / 1.24;
             let width = 0.55 * em * text.chars().count() as f64;
             Ok((width.ceil() as u32, em.ceil() as u32))
         }
-
-        fn blit_bitmap(
-            &mut self,
-            pos: BackendCoord,
-            size: (u32, u32),
-            src: &[u8],
-        ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-            self.0.blit_bitmap(pos, size, src)
-        }
     }
 }
 
-use svg_text::SvgText;
+use svg_text::svg_backend;
 
 #[cfg(test)]
 mod tests {
@@ -245,7 +184,8 @@ mod tests {
     fn svg_needs_no_font() {
         let mut text = String::new();
         {
-            let area = SvgText(SVGBackend::with_string(&mut text, (300, 200))).into_drawing_area();
+            let area =
+                svg_backend(SVGBackend::with_string(&mut text, (300, 200))).into_drawing_area();
             let style = || TextStyle::from(("no-such-font", 14).into_font());
             let mut chart = ChartBuilder::on(&area)
                 .caption("caption", style())

@@ -20,8 +20,10 @@ use ab_glyph::{Font, FontVec, Glyph, PxScale, ScaleFont, point};
 use plotters::prelude::{BitMapBackend, DrawingBackend};
 use plotters::style::text_anchor::{HPos, VPos};
 use plotters_backend::{
-    BackendColor, BackendCoord, BackendStyle, BackendTextStyle, DrawingErrorKind, FontTransform,
+    BackendColor, BackendCoord, BackendTextStyle, DrawingErrorKind, FontTransform,
 };
+
+use super::backend::Lettering;
 
 /// A line of text laid out: its glyphs, positioned relative to the top left
 /// of its box, and the box's size.
@@ -113,12 +115,9 @@ impl Layout {
     }
 }
 
-/// The bitmap backend with text drawn from `font` (whatever family a style
-/// names) as [`Layout`] lays it out.
-pub(super) struct PngText<'a> {
-    pub(super) backend: BitMapBackend<'a>,
-    pub(super) font: &'a FontVec,
-}
+/// PNG text drawn from `font` (whatever family a style names) as
+/// [`Layout`] lays it out.
+pub(super) struct PngText<'a>(pub(super) &'a FontVec);
 
 /// Where the pixel `(x, y)` of text laid out horizontally goes when the
 /// text is turned about the top left corner of that pixel grid.
@@ -131,88 +130,21 @@ fn turn(transform: &FontTransform, (x, y): (i32, i32)) -> (i32, i32) {
     }
 }
 
-impl DrawingBackend for PngText<'_> {
-    type ErrorType = <BitMapBackend<'static> as DrawingBackend>::ErrorType;
-
-    fn get_size(&self) -> (u32, u32) {
-        self.backend.get_size()
-    }
-
-    fn ensure_prepared(&mut self) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-        self.backend.ensure_prepared()
-    }
-
-    fn present(&mut self) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-        self.backend.present()
-    }
-
-    fn draw_pixel(
-        &mut self,
-        point: BackendCoord,
-        color: BackendColor,
-    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-        self.backend.draw_pixel(point, color)
-    }
-
-    fn draw_line<S: BackendStyle>(
-        &mut self,
-        from: BackendCoord,
-        to: BackendCoord,
-        style: &S,
-    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-        self.backend.draw_line(from, to, style)
-    }
-
-    fn draw_rect<S: BackendStyle>(
-        &mut self,
-        upper_left: BackendCoord,
-        bottom_right: BackendCoord,
-        style: &S,
-        fill: bool,
-    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-        self.backend
-            .draw_rect(upper_left, bottom_right, style, fill)
-    }
-
-    fn draw_path<S: BackendStyle, I: IntoIterator<Item = BackendCoord>>(
-        &mut self,
-        path: I,
-        style: &S,
-    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-        self.backend.draw_path(path, style)
-    }
-
-    fn draw_circle<S: BackendStyle>(
-        &mut self,
-        center: BackendCoord,
-        radius: u32,
-        style: &S,
-        fill: bool,
-    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-        self.backend.draw_circle(center, radius, style, fill)
-    }
-
-    fn fill_polygon<S: BackendStyle, I: IntoIterator<Item = BackendCoord>>(
-        &mut self,
-        vert: I,
-        style: &S,
-    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-        self.backend.fill_polygon(vert, style)
-    }
-
+impl<'b> Lettering<BitMapBackend<'b>> for PngText<'_> {
     /// Draws `text` with its box anchored at `pos` as the style says, then
     /// turned about `pos` as the style says (as plotters would).
     fn draw_text<S: BackendTextStyle>(
-        &mut self,
+        &self,
+        backend: &mut BitMapBackend<'b>,
         text: &str,
         style: &S,
         pos: BackendCoord,
-    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+    ) -> Result<(), DrawingErrorKind<<BitMapBackend<'b> as DrawingBackend>::ErrorType>> {
         let color = style.color();
         if color.alpha == 0.0 {
             return Ok(());
         }
-        let layout = Layout::new(self.font, style.size(), text);
+        let layout = Layout::new(self.0, style.size(), text);
         let anchor = style.anchor();
         let dx = match anchor.h_pos {
             HPos::Left => 0.0,
@@ -225,13 +157,13 @@ impl DrawingBackend for PngText<'_> {
             VPos::Bottom => -layout.height,
         };
         let transform = style.transform();
-        for (x, y, coverage) in layout.coverage(self.font, (dx, dy)) {
+        for (x, y, coverage) in layout.coverage(self.0, (dx, dy)) {
             let (x, y) = turn(&transform, (x, y));
             let color = BackendColor {
                 alpha: color.alpha * f64::from(coverage),
                 rgb: color.rgb,
             };
-            self.backend.draw_pixel((pos.0 + x, pos.1 + y), color)?;
+            backend.draw_pixel((pos.0 + x, pos.1 + y), color)?;
         }
         Ok(())
     }
@@ -240,17 +172,9 @@ impl DrawingBackend for PngText<'_> {
         &self,
         text: &str,
         style: &S,
-    ) -> Result<(u32, u32), DrawingErrorKind<Self::ErrorType>> {
-        Ok(Layout::new(self.font, style.size(), text).size())
-    }
-
-    fn blit_bitmap(
-        &mut self,
-        pos: BackendCoord,
-        size: (u32, u32),
-        src: &[u8],
-    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-        self.backend.blit_bitmap(pos, size, src)
+    ) -> Result<(u32, u32), DrawingErrorKind<<BitMapBackend<'b> as DrawingBackend>::ErrorType>>
+    {
+        Ok(Layout::new(self.0, style.size(), text).size())
     }
 }
 
@@ -261,6 +185,7 @@ mod tests {
     use plotters::style::text_anchor::{HPos, Pos, VPos};
 
     use super::PngText;
+    use crate::plot::backend::WithLettering;
     use crate::plot::files::load_font;
 
     const SIZE: (u32, u32) = (700, 200);
@@ -275,9 +200,9 @@ mod tests {
         let mut pixels = vec![0u8; 3 * (SIZE.0 * SIZE.1) as usize];
         {
             let backend = BitMapBackend::with_buffer(&mut pixels, SIZE);
-            let area = PngText {
+            let area = WithLettering {
                 backend,
-                font: font(),
+                lettering: PngText(font()),
             }
             .into_drawing_area();
             area.fill(&WHITE).expect("fill");
@@ -402,9 +327,9 @@ mod tests {
         );
 
         let backend = BitMapBackend::with_buffer(&mut [], (0, 0));
-        let png = PngText {
+        let png = WithLettering {
             backend,
-            font: font.font(),
+            lettering: PngText(font.font()),
         };
         let style = TextStyle::from(("sans-serif", size).into_font());
         let width: f32 = "HH".chars().map(|c| font.h_advance(font.glyph_id(c))).sum();
