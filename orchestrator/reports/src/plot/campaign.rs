@@ -10,7 +10,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use swarm_results::campaign::read_table;
 use swarm_results::{CAMPAIGN_FILE, CellRow, ResultsError, TABLE_CSV_FILE};
 
-use super::{DrawResult, LEGEND_WIDTH, Mark, PlotError, draw_legend, font, number};
+use super::{DrawResult, LEGEND_WIDTH, Mark, PlotError, draw_legend, font, number, titled};
 
 pub(super) struct Campaign {
     name: String,
@@ -102,10 +102,12 @@ impl Campaign {
         }
     }
 
-    /// Whether the campaign has scores of failures (its table has their
-    /// columns): then it has a resilience figure.
+    /// Whether some run lost a robot or split: then the campaign has a
+    /// resilience figure (its table has the columns either way).
     pub(super) fn has_failures(&self) -> bool {
-        self.cells.iter().any(|c| c.split.is_some())
+        self.cells
+            .iter()
+            .any(|c| c.deaths_mean.is_some_and(|d| d > 0.0) || c.split.is_some_and(|s| s > 0.0))
     }
 
     fn panel_against_axis(&self, axis: usize, varying: &[usize]) -> Panel {
@@ -326,6 +328,17 @@ impl Metric {
         }
     }
 
+    /// What a panel of this metric without a single value says.
+    fn when_empty(self) -> &'static str {
+        match self {
+            Metric::Tr | Metric::Success => "no run completed: nothing to show",
+            Metric::Split => "no split scores in this table",
+            Metric::Recovered => "no run split: no recovery to score",
+            Metric::Stranded => "no stranded robots scored in this table",
+            Metric::EnergyAfter => "no run lost a robot or was jammed: no energy after a failure",
+        }
+    }
+
     fn is_share(self) -> bool {
         matches!(self, Metric::Success | Metric::Split | Metric::Recovered)
     }
@@ -411,12 +424,15 @@ where
         panel.against
     );
     let crowded = panel.ticks.len() > 6;
-    let mut chart = ChartBuilder::on(&plot)
-        .caption(title, font(16))
-        .margin(15)
+    let (plot, caption) = titled(&plot, &title, &font(16), 15)?;
+    let mut builder = ChartBuilder::on(&plot);
+    if let Some(caption) = caption {
+        builder.caption(caption, font(16)).margin(15);
+    }
+    let mut chart = builder
         .x_label_area_size(if crowded { 60 } else { 45 })
         .y_label_area_size(60)
-        .build_cartesian_2d(x_range, y_range.clone())?;
+        .build_cartesian_2d(x_range.clone(), y_range.clone())?;
     // The x labels are drawn below at the grid's own values instead.
     chart
         .configure_mesh()
@@ -470,6 +486,16 @@ where
                 .iter()
                 .map(|&p| Circle::new(p, 6, colour.stroke_width(2))),
         )?;
+    }
+
+    // A panel without a single value says why rather than stand empty.
+    if !campaign.cells.iter().any(|c| metric.interval(c).is_some()) {
+        let middle = (
+            (x_range.start + x_range.end) / 2.0,
+            (y_range.start + y_range.end) / 2.0,
+        );
+        let style = font(15).pos(Pos::new(HPos::Center, VPos::Center));
+        chart.draw_series([Text::new(metric.when_empty(), middle, style)])?;
     }
 
     // One series is ours alone: its line is the legend's first entry.
@@ -526,14 +552,11 @@ mod tests {
     fn a_campaign_gives_tr_and_success_against_its_numeric_axis() {
         let dir = campaign_dir("campaign");
         let files = plot_campaign(&dir.0, None).expect("plots");
-        // Its table has the failure columns: a resilience figure too.
+        // No run lost a robot or split: no resilience figure, though the
+        // table has its columns.
         check_files(
             &files,
-            &[
-                ("campaign-tr", SIZE_2D),
-                ("campaign-success", SIZE_2D),
-                ("campaign-resilience", (SIZE_2D.0, 4 * SIZE_2D.1)),
-            ],
+            &[("campaign-tr", SIZE_2D), ("campaign-success", SIZE_2D)],
         );
         let svg = std::fs::read_to_string(dir.0.join("campaign-tr.svg")).unwrap();
         for expected in [
@@ -543,6 +566,63 @@ mod tests {
             "paper",
         ] {
             assert!(svg.contains(expected), "lacks {expected}");
+        }
+    }
+
+    #[test]
+    fn a_campaign_that_split_gets_a_resilience_figure_whose_empty_panels_say_so() {
+        let dir = TempDir::new("campaign-split");
+        // One run of 20 split at N = 10 under [R]; nobody died, nothing
+        // was jammed: no energy after a failure to draw.
+        dir.write(
+            "table.csv",
+            &format!(
+                "{HEADER}\
+                 controller.kind=P robots=5,P,5,20,0,1,0.83,1,81.3,2.5,0.014,0,0,,,1,70,0.1\n\
+                 controller.kind=R robots=10,R,10,20,0,0,0,0.17,300,0,0.077,0,0.05,1,1,,,\n"
+            ),
+        );
+        let name = "a-campaign-whose-name-is-long-enough-to-push-titles-out";
+        dir.write("campaign.toml", &format!("name = \"{name}\"\nruns = 20\n"));
+        let files = plot_campaign(&dir.0, None).expect("plots");
+        check_files(
+            &files,
+            &[
+                ("campaign-tr", SIZE_2D),
+                ("campaign-success", SIZE_2D),
+                ("campaign-resilience", (SIZE_2D.0, 4 * SIZE_2D.1)),
+            ],
+        );
+        let svg = std::fs::read_to_string(dir.0.join("campaign-resilience.svg")).unwrap();
+        assert!(
+            svg.contains("no run lost a robot or was jammed"),
+            "the empty energy panel says nothing"
+        );
+        // Every title is whole, on lines that fit beside the legend (as the
+        // SVG's text is measured: 0.55 em a character).
+        let doc = roxmltree::Document::parse(&svg).unwrap();
+        let lines: Vec<&str> = doc
+            .descendants()
+            .filter(|n| n.has_tag_name("text"))
+            .filter_map(|n| n.text())
+            .map(str::trim)
+            .collect();
+        let title = |at: usize| lines[at..].join(" ");
+        let energy = lines
+            .iter()
+            .position(|l| l.starts_with(name) && l.contains("energy"));
+        let energy = energy.expect("the energy panel's title");
+        assert!(
+            title(energy).starts_with(&format!(
+                "{name}: radar energy after the first failure, mean (log scale) \
+                 against robots, J = 20 runs per cell"
+            )),
+            "{lines:?}"
+        );
+        let room = f64::from(SIZE_2D.0 - crate::plot::LEGEND_WIDTH - 30);
+        for line in &lines[energy..energy + 2] {
+            let width = 0.55 * 16.0 / 1.24 * line.chars().count() as f64;
+            assert!(width <= room, "{line:?} is {width} px wide, room {room}");
         }
     }
 

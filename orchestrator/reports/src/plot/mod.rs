@@ -18,6 +18,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
+mod backend;
 mod campaign;
 mod files;
 mod png_text;
@@ -50,6 +51,9 @@ pub enum PlotError {
     /// or a figure cannot be written.
     #[error(transparent)]
     Results(swarm_results::ResultsError),
+    /// A recording given instead of a folder cannot be read.
+    #[error(transparent)]
+    Recording(#[from] crate::recording::RecordingError),
     #[error(
         "cannot draw PNG text: no usable font at {} ({reason}); install Debian's \
          fonts-dejavu-core (the SVG figures were written)",
@@ -62,21 +66,33 @@ pub enum PlotError {
 
 /// Draws a run's figures into `dir` (the run's --out folder) unless `out`
 /// names another folder; returns the files written, the SVGs first:
-/// `figure2-trajectories`, `figure3-final-positions`, `figure4-final-ranges`
-/// and, when `connectivity.csv` exists, `connectivity`, each `.svg` and
-/// `.png`.
+/// `figure2-trajectories`, `figure3-final-positions`, `figure4-final-ranges`,
+/// `scene` and, when `connectivity.csv` exists, `connectivity`, each `.svg`
+/// and `.png`. `dir` may instead be a run's recording (`R.mcap`, from
+/// `swarm run --record`): the same figures from it alone, into the folder
+/// `R` beside it unless `out` names another.
 pub fn plot_run(dir: &Path, out: Option<&Path>) -> Result<Vec<PathBuf>, PlotError> {
+    if dir.is_file() {
+        let run = Run::from_recording(crate::recording::read(dir)?);
+        let beside = dir.with_extension("");
+        return render(&run_figures(&run), out.unwrap_or(&beside));
+    }
     let run = Run::read(dir)?;
+    render(&run_figures(&run), out.unwrap_or(dir))
+}
+
+/// A run's figures, in the order they are written.
+fn run_figures(run: &Run) -> Vec<Figure<'_>> {
     let mut figures = vec![
-        Figure::Trajectories(&run),
-        Figure::FinalPositions(&run),
-        Figure::FinalRanges(&run),
-        Figure::Scene(&run),
+        Figure::Trajectories(run),
+        Figure::FinalPositions(run),
+        Figure::FinalRanges(run),
+        Figure::Scene(run),
     ];
     if let Some(timeline) = &run.connectivity {
-        figures.push(Figure::Connectivity(&run, timeline));
+        figures.push(Figure::Connectivity(run, timeline));
     }
-    render(&figures, out.unwrap_or(dir))
+    figures
 }
 
 /// A campaign's figures: m(Tr) with its 95 % interval (`campaign-tr`) and
@@ -232,6 +248,65 @@ where
     Ok(())
 }
 
+/// Where a chart goes under its title. When `title` fits on one line
+/// across `area` inside `margin`, that is `area` itself and the title is
+/// handed back for plotters' caption (`margin` still to apply); else the
+/// title is drawn here, wrapped at spaces onto as many centred lines as it
+/// needs, and the area inside the margin below it is handed back with no
+/// caption (and no margin) left to apply.
+fn titled<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    style: &TextStyle,
+    margin: u32,
+) -> Result<(DrawingArea<DB, Shift>, Option<String>), Box<dyn Error>>
+where
+    DB::ErrorType: 'static,
+{
+    let room = area.dim_in_pixel().0.saturating_sub(2 * margin);
+    let fits = |text: &str| {
+        area.estimate_text_size(text, style)
+            .is_ok_and(|(width, _)| width <= room)
+    };
+    if fits(title) {
+        return Ok((area.clone(), Some(title.to_owned())));
+    }
+    let m = margin as i32;
+    let mut rest = area.margin(m, m, m, m);
+    for line in wrap_words(title, fits) {
+        rest = rest.titled(&line, style.clone())?;
+    }
+    Ok((rest, None))
+}
+
+/// `text` cut into lines that each `fit`, as few as can be: after its
+/// commas when every clause fits a line, else at any space; a word too long
+/// for a line of its own gets one anyway.
+fn wrap_words(text: &str, fits: impl Fn(&str) -> bool) -> Vec<String> {
+    let clauses: Vec<&str> = text.split_inclusive(", ").map(str::trim_end).collect();
+    let pieces: Vec<&str> = if clauses.iter().all(|c| fits(c)) {
+        clauses
+    } else {
+        text.split(' ').collect()
+    };
+    let mut lines: Vec<String> = Vec::new();
+    let mut line = String::new();
+    for piece in pieces {
+        let longer = if line.is_empty() {
+            piece.to_owned()
+        } else {
+            format!("{line} {piece}")
+        };
+        if line.is_empty() || fits(&longer) {
+            line = longer;
+        } else {
+            lines.push(std::mem::replace(&mut line, piece.to_owned()));
+        }
+    }
+    lines.push(line);
+    lines
+}
+
 /// A tick label: whole numbers without a decimal point, others to three
 /// decimals at most.
 fn number(v: &f64) -> String {
@@ -240,6 +315,45 @@ fn number(v: &f64) -> String {
     } else {
         let text = format!("{v:.3}");
         text.trim_end_matches('0').to_owned()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::wrap_words;
+
+    #[test]
+    fn a_long_title_is_wrapped_after_its_commas_or_at_spaces_into_lines_that_fit() {
+        let title = "study-delay: radar energy after the first failure, mean (log scale) \
+                     against delay.mean_ms, J = 40 runs per cell";
+        // Every clause fits: the lines break after commas.
+        let wide = |line: &str| line.chars().count() <= 95;
+        assert_eq!(
+            wrap_words(title, wide),
+            [
+                "study-delay: radar energy after the first failure, mean (log scale) \
+                 against delay.mean_ms,",
+                "J = 40 runs per cell"
+            ]
+        );
+        // The first clause is too long for a line: at spaces, as few lines
+        // as can be (no line could take the next one's first word).
+        let narrow = |line: &str| line.chars().count() <= 40;
+        let lines = wrap_words(title, narrow);
+        assert!(lines.len() > 2, "{lines:?}");
+        assert!(lines.iter().all(|l| narrow(l)), "{lines:?}");
+        assert_eq!(lines.join(" "), title, "words lost or moved");
+        for pair in lines.windows(2) {
+            let first = pair[1].split(' ').next().unwrap();
+            assert!(!narrow(&format!("{} {first}", pair[0])), "{lines:?}");
+        }
+        // What fits stays one line; a word wider than a line gets its own.
+        assert_eq!(wrap_words("a short title", narrow), ["a short title"]);
+        let long = "x".repeat(50);
+        assert_eq!(
+            wrap_words(&format!("a {long} b"), narrow),
+            ["a", long.as_str(), "b"]
+        );
     }
 }
 

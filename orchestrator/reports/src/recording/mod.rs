@@ -70,6 +70,9 @@ pub struct Recording {
     pub summary: swarm_results::Summary,
     /// From `/state`, in the file's order (ticks 0..=final).
     pub frames: Vec<RecordedFrame>,
+    /// From `/connectivity`, as `connectivity.csv` has it (empty in files
+    /// written before the topic).
+    pub connectivity: Vec<swarm_results::ConnectivityRow>,
     /// (topic, schema name, message count), by channel id.
     pub channels: Vec<(String, String, u64)>,
 }

@@ -4,7 +4,7 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use super::{Recording, RecordingError, STATE_TOPIC, state};
+use super::{CONNECTIVITY_TOPIC, Recording, RecordingError, STATE_TOPIC, state};
 
 /// Reads a recording written by a [`Recorder`](super::Recorder); every error names the file.
 pub fn read(path: &Path) -> Result<Recording, RecordingError> {
@@ -46,6 +46,7 @@ pub fn read(path: &Path) -> Result<Recording, RecordingError> {
 
     let mut counts: BTreeMap<u16, u64> = BTreeMap::new();
     let mut frames = Vec::new();
+    let mut connectivity = Vec::new();
     // Each channel's topic and encoding, as its record comes (before its
     // messages, as MCAP requires).
     let mut topics: BTreeMap<u16, (String, String)> = BTreeMap::new();
@@ -74,6 +75,14 @@ pub fn read(path: &Path) -> Result<Recording, RecordingError> {
             }
             .map_err(|e| invalid(format!("{STATE_TOPIC} message {}", header.sequence), e))?;
             frames.push(frame);
+        } else if topic == CONNECTIVITY_TOPIC {
+            let row = serde_json::from_slice(&data).map_err(|e| {
+                invalid(
+                    format!("{CONNECTIVITY_TOPIC} message {}", header.sequence),
+                    e.to_string(),
+                )
+            })?;
+            connectivity.push(row);
         }
     }
     if frames.is_empty() {
@@ -100,6 +109,7 @@ pub fn read(path: &Path) -> Result<Recording, RecordingError> {
         scenario_json,
         summary,
         frames,
+        connectivity,
         channels,
     })
 }

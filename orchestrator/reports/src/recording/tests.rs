@@ -229,6 +229,13 @@ fn state_and_metadata_round_trip_exactly() {
     }
     assert_eq!(recording.summary, summary());
     assert_eq!(recording.scenario_json, info().scenario_json);
+    // /connectivity comes back as connectivity.csv's rows: robot 2 died at tick 2.
+    let alive: Vec<(u64, u32)> = recording
+        .connectivity
+        .iter()
+        .map(|c| (c.tick, c.alive))
+        .collect();
+    assert_eq!(alive, [(0, 3), (1, 3), (2, 2), (3, 2)]);
     let channels: Vec<(&str, &str, u64)> = recording
         .channels
         .iter()

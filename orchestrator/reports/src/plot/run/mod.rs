@@ -16,7 +16,7 @@ use swarm_results::{
     TrajectoryRow,
 };
 
-use super::{PlotError, font, number};
+use super::{PlotError, font, number, titled};
 
 mod connectivity;
 mod figure2;
@@ -75,6 +75,26 @@ impl Run {
             last_tick,
             connectivity,
         })
+    }
+
+    /// A run from its recording (`swarm run --record`): the summary, the
+    /// trajectory and the connectivity it holds are the files' own.
+    pub(super) fn from_recording(recording: crate::recording::Recording) -> Self {
+        let mut tracks: BTreeMap<u32, Vec<TrajectoryRow>> = BTreeMap::new();
+        let mut last_tick = 0;
+        for frame in &recording.frames {
+            last_tick = last_tick.max(frame.tick);
+            for row in frame.rows() {
+                tracks.entry(row.robot).or_default().push(row);
+            }
+        }
+        let connectivity = Some(recording.connectivity).filter(|rows| !rows.is_empty());
+        Self {
+            summary: recording.summary,
+            tracks,
+            last_tick,
+            connectivity,
+        }
     }
 
     /// Robots alive at the last tick, with their positions then.
@@ -182,10 +202,12 @@ pub(super) fn chart_3d<'a, DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    let mut chart = ChartBuilder::on(area)
-        .caption(title, font(18))
-        .margin(20)
-        .build_cartesian_3d(cube.x.clone(), cube.z.clone(), cube.y.clone())?;
+    let (area, caption) = titled(area, title, &font(18), 20)?;
+    let mut builder = ChartBuilder::on(&area);
+    if let Some(caption) = caption {
+        builder.caption(caption, font(18)).margin(20);
+    }
+    let mut chart = builder.build_cartesian_3d(cube.x.clone(), cube.z.clone(), cube.y.clone())?;
     chart.with_projection(|mut p| {
         p.yaw = 0.6;
         p.pitch = 0.35;
