@@ -25,7 +25,8 @@ pub enum Commands {
     Campaign(CampaignArgs),
     /// Print a recording's summary; re-export its trajectory.
     Replay(ReplayArgs),
-    /// Draw a run's figures (its --out folder) or a campaign's (--campaign).
+    /// Draw a run's figures (its --out folder or recording) or a campaign's
+    /// (--campaign).
     Plot(PlotArgs),
     /// Measure tick latency, start-up time and robot memory (see BENCHMARKS.md).
     Bench(crate::bench::BenchArgs),
@@ -67,12 +68,14 @@ pub struct ProtocolArgs {
 
 #[derive(Debug, Clone, Args)]
 pub struct PlotArgs {
-    /// A run's --out folder, or with --campaign a campaign's folder.
+    /// A run's --out folder or its recording (--record R.mcap), or with
+    /// --campaign a campaign's folder.
     pub dir: PathBuf,
     /// DIR is a campaign's folder.
     #[arg(long)]
     pub campaign: bool,
-    /// Write the figures here instead of into DIR.
+    /// Write the figures here instead of into DIR (for R.mcap: the folder R
+    /// beside it).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
 }
