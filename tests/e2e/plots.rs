@@ -208,20 +208,27 @@ fn a_recording_is_drawn_like_its_run_folder() {
 #[test]
 fn a_folder_that_is_not_a_run_is_refused_with_exit_2() {
     let empty = TempDir::new("plotbad");
-    // A file that is no recording is refused by name too.
+    // A file that is no recording is refused by name too, as is a missing
+    // recording, and a file given as a campaign's folder.
     let not_mcap = empty.path().join("R.mcap");
     std::fs::write(&not_mcap, "tick,robot\n").unwrap();
-    for args in [
-        vec![empty.path().to_str().unwrap()],
-        vec!["--campaign", empty.path().to_str().unwrap()],
-        vec![not_mcap.to_str().unwrap()],
+    let missing = empty.path().join("gone.mcap");
+    let (empty_dir, not_mcap, missing) = (
+        empty.path().to_str().unwrap(),
+        not_mcap.to_str().unwrap(),
+        missing.to_str().unwrap(),
+    );
+    for (args, says) in [
+        (vec![empty_dir], "not a run's output folder"),
+        (vec!["--campaign", empty_dir], "not a campaign's folder"),
+        (vec![not_mcap], "not a whole MCAP file"),
+        (vec![missing], "cannot read recording"),
+        (vec!["--campaign", not_mcap], "not a campaign's folder"),
     ] {
         let out = plot(&args);
         assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
-        assert!(
-            stderr(&out).contains(empty.path().to_str().unwrap()),
-            "{}",
-            stderr(&out)
-        );
+        let named = args.last().unwrap();
+        assert!(stderr(&out).contains(named), "{}", stderr(&out));
+        assert!(stderr(&out).contains(says), "{}", stderr(&out));
     }
 }

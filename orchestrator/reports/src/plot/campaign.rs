@@ -29,7 +29,8 @@ impl Campaign {
     pub(super) fn read(dir: &Path) -> Result<Self, PlotError> {
         let path = dir.join(TABLE_CSV_FILE);
         let (axes, cells) = read_table(&path).map_err(|e| {
-            if e.is_not_found() {
+            // A file given for the folder: its table cannot be there either.
+            if e.is_not_found() || !dir.is_dir() {
                 PlotError::NotACampaign {
                     dir: dir.to_path_buf(),
                 }

@@ -72,7 +72,9 @@ pub enum PlotError {
 /// `swarm run --record`): the same figures from it alone, into the folder
 /// `R` beside it unless `out` names another.
 pub fn plot_run(dir: &Path, out: Option<&Path>) -> Result<Vec<PathBuf>, PlotError> {
-    if dir.is_file() {
+    // A file, or a name that says it is a recording even if it is missing
+    // (its error then names it as one).
+    if dir.is_file() || dir.extension().is_some_and(|e| e == "mcap") {
         let run = Run::from_recording(crate::recording::read(dir)?);
         let beside = dir.with_extension("");
         return render(&run_figures(&run), out.unwrap_or(&beside));
@@ -248,6 +250,9 @@ where
     Ok(())
 }
 
+/// The area a chart goes in, and the caption still to draw on it.
+type Titled<DB> = (DrawingArea<DB, Shift>, Option<String>);
+
 /// Where a chart goes under its title. When `title` fits on one line
 /// across `area` inside `margin`, that is `area` itself and the title is
 /// handed back for plotters' caption (`margin` still to apply); else the
@@ -259,7 +264,7 @@ fn titled<DB: DrawingBackend>(
     title: &str,
     style: &TextStyle,
     margin: u32,
-) -> Result<(DrawingArea<DB, Shift>, Option<String>), Box<dyn Error>>
+) -> Result<Titled<DB>, Box<dyn Error>>
 where
     DB::ErrorType: 'static,
 {
