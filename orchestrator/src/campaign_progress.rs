@@ -4,14 +4,14 @@
 use std::io::IsTerminal;
 use std::time::{Duration, Instant};
 
-pub struct Progress {
+pub struct CampaignProgress {
     bar: Option<indicatif::ProgressBar>,
     total: usize,
     started: Instant,
     last_line: Instant,
 }
 
-impl Progress {
+impl CampaignProgress {
     /// Progress over `total` runs, from now.
     pub fn new(total: usize) -> Self {
         let bar = std::io::stderr().is_terminal().then(|| {
@@ -22,6 +22,7 @@ impl Progress {
                 )
                 .expect("valid template"),
             );
+            crate::progress::put_on_screen(Some(&bar));
             bar
         });
         Self {
@@ -50,6 +51,7 @@ impl Progress {
 
     pub fn finish(&self) {
         if let Some(bar) = &self.bar {
+            crate::progress::put_on_screen(None);
             bar.finish_and_clear();
         }
     }

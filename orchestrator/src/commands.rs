@@ -17,7 +17,7 @@ use swarm_results::{
     TickSink, TrajectoryWriter, check_outputs, output_target, prepare_dir,
 };
 
-use crate::campaign_progress::Progress;
+use crate::campaign_progress::CampaignProgress;
 use crate::cli::{
     CampaignArgs, CampaignCommand, Cli, Commands, MergeArgs, PlotArgs, ProtocolArgs, ReplayArgs,
     RunArgs,
@@ -270,7 +270,7 @@ fn campaign_command(args: &CampaignArgs) -> Result<(), CliError> {
     for warning in prepared.warnings() {
         eprintln!("swarm campaign: warning: {warning}");
     }
-    let mut progress = Progress::new(prepared.to_run());
+    let mut progress = CampaignProgress::new(prepared.to_run());
     let finished = swarm_campaign::run(
         prepared,
         &options,

@@ -34,7 +34,8 @@ pub fn above_the_bar(write: impl FnOnce()) {
     }
 }
 
-fn put_on_screen(bar: Option<&ProgressBar>) {
+/// Makes `bar` the one other text is written above (none: no bar).
+pub fn put_on_screen(bar: Option<&ProgressBar>) {
     if let Ok(mut on_screen) = ON_SCREEN.lock() {
         *on_screen = bar.cloned();
     }

@@ -249,6 +249,7 @@ mod tests {
                 mode: "lockstep".into(),
                 ..Timing::default()
             }),
+            interrupted: false,
         }
     }
 

@@ -167,6 +167,7 @@ mod tests {
             command: Some(command.iter().map(|w| w.to_string()).collect()),
             program: None,
             args: Vec::new(),
+            folder: None,
             dir: PathBuf::new(),
         }
     }

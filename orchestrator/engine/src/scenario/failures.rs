@@ -384,7 +384,6 @@ pub(super) fn validate_jams(
 
 #[cfg(test)]
 mod tests {
-    use super::Kill;
     use crate::scenario::from_toml_str;
 
     #[test]
