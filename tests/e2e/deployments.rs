@@ -36,11 +36,12 @@ fn killing_an_inner_robot_of_a_chain_splits_an_r_swarm_in_two() {
     assert_eq!(rows[1][4], 5.0 / 9.0);
     let summary = json_of(&r);
     assert!(summary["split"].as_bool().unwrap());
-    // [R] never joins again: split from tick 1 to the end (tick 5, dt 1 s),
-    // and the five beyond the gap are stranded away from the anchor.
+    // [R] never joins again: split from t = 1 s to the end of the run
+    // (t = 5 s), and the five beyond the gap are stranded away from the
+    // anchor.
     let resilience = &summary["resilience"];
     assert_eq!(resilience["largest_share_min"], 5.0 / 9.0);
-    assert_eq!(resilience["time_split_s"], 5.0);
+    assert_eq!(resilience["time_split_s"], 4.0);
     assert_eq!(resilience["stranded"], 5);
     assert!(resilience["energy_after_failure"].as_f64().unwrap() > 0.0);
     // The anchor starts at the chain's end: its only neighbour is robot 2.

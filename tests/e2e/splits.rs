@@ -230,7 +230,7 @@ fn bad_area_adversary_and_jam_keys_are_refused_before_anything_starts() {
         ),
         (
             "[[failure]]\nat_s = 5.0\nkill = \"meteor\"\n",
-            "failure[0].kill = \"meteor\"",
+            "kill = \"meteor\": expected a robot id or one of",
         ),
         (
             "[[jam]]\nat_s = 5.0\nuntil_s = 35.0\ncenter_km = [-1.0, 10.0, 10.0]\nradius_km = 5.0\n",

@@ -3,8 +3,10 @@
 //! pool serving one run. However a run ends, every process is reaped and
 //! the domain's files removed.
 
+mod error;
+mod spawn;
+
 use std::collections::{BTreeMap, BTreeSet};
-use std::os::unix::process::ExitStatusExt;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -18,15 +20,19 @@ use swarm_protocol::services::{
     AllServices, ConfigPublisher, DeathsPublisher, FRAME_BUFFER, FailuresPublisher,
     FrameSubscriber, Ipc, control, deaths_event_id, radar_ready_id, world_ready_id,
 };
-use swarm_protocol::{DeathNotice, Domain, DomainError, RunTag, ServiceError, Services};
-use swarm_results::{ResultsError, Summary, TickSink};
+use swarm_protocol::{DeathNotice, Domain, RunTag, Services};
+use swarm_results::{Summary, TickSink};
 
-use crate::progress::{Startup, StartupProgress};
+pub use error::RunError;
+
+use crate::progress::StartupProgress;
 use crate::readiness::Readiness;
 use crate::scenario::{Agent, Scenario};
 use crate::score::Scorer;
-use crate::supervisor::{Death, LogFile, Program, Role, Supervisor, describe};
+use crate::supervisor::{Role, Supervisor, describe};
 use crate::{Frame, wire};
+use error::name_a_full_shm;
+use spawn::{agent_log, report_startup, spawn_own, spawn_robot, wait_until_ready};
 
 /// How often the orchestrator drains frames and checks its children.
 const FRAME_POLL: Duration = Duration::from_millis(2);
@@ -75,162 +81,6 @@ impl RunOptions {
     }
 }
 
-/// Why a run could not complete.
-#[derive(Debug, thiserror::Error)]
-pub enum RunError {
-    #[error("could not start the run: {0}")]
-    Domain(#[from] DomainError),
-    #[error("could not start the run: {0}")]
-    Services(#[from] ServiceError),
-    #[error("could not start the run: {0}")]
-    Limit(#[from] crate::limits::LimitError),
-    #[error("could not start the run: {0}")]
-    SharedMemory(#[from] crate::limits::SharedMemoryError),
-    /// A write to shared memory found no page (the file system is full):
-    /// the orchestrator's own SIGBUS, caught.
-    #[error(
-        "the shared-memory file system {} ran out of space at tick {tick} (SIGBUS in the orchestrator); \
-         the run was stopped. Give it more, e.g. `docker run --shm-size=...` or `mount -o remount,size=... {}` as root",
-        swarm_protocol::domain::SHM_DIR,
-        swarm_protocol::domain::SHM_DIR
-    )]
-    SharedMemoryFull { tick: u64 },
-    /// A run that failed while its shared-memory file system was full (a
-    /// process killed by SIGBUS, a node that could not be made): what
-    /// happened, and why.
-    #[error("{cause}\n  {full}")]
-    OutOfSharedMemory {
-        cause: Box<RunError>,
-        full: crate::limits::SharedMemoryFull,
-    },
-    #[error("could not start the run: cannot start {role} from {}: {source}", program.display())]
-    Spawn {
-        role: Role,
-        program: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
-    /// An `[[agent]]`'s program could not be started (no such program,
-    /// not executable).
-    #[error(
-        "could not start the run: cannot start robot {id}'s program {program}{looked}: {source}"
-    )]
-    AgentSpawn {
-        id: u32,
-        /// As the scenario names it.
-        program: String,
-        /// Where it was looked for, in words.
-        looked: String,
-        #[source]
-        source: std::io::Error,
-    },
-    #[error("could not start the run: cannot write robot {id}'s output to {}: {source}", path.display())]
-    AgentLog {
-        id: u32,
-        path: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
-    #[error("cannot {what}: {source}")]
-    Publish {
-        what: &'static str,
-        #[source]
-        source: Box<dyn std::error::Error + Send + Sync>,
-    },
-    #[error("could not start the run: not ready after {after:?}: {}", missing.join(", "))]
-    NotReady {
-        after: Duration,
-        missing: Vec<String>,
-    },
-    #[error("could not start the run: cannot collect its processes' output: {0}")]
-    Logs(std::io::Error),
-    #[error("{death} at tick {tick}; the run was stopped{}", last_output(.output))]
-    ProcessDied {
-        death: Death,
-        tick: u64,
-        output: String,
-    },
-    /// The world or the radar ended before the run was ready.
-    #[error("{death} before the run was ready; the run was stopped{}", last_output(.output))]
-    DiedAtStart { death: Death, output: String },
-    /// A robot's program ended by itself before it was ready (a wrong
-    /// program, a crash at connect, a refused protocol): a start failure,
-    /// not a robot lost in the run.
-    #[error(
-        "could not start the run: {death} before it was ready{}{}{}",
-        command.as_ref().map(|c| format!(" (its command: {c})")).unwrap_or_default(),
-        last_output(.output),
-        if hint.is_empty() { String::new() } else { format!("\n  {hint}") }
-    )]
-    FailedAtStart {
-        death: Death,
-        /// An `[[agent]]`'s program and arguments, and where it ran.
-        command: Option<String>,
-        output: String,
-        /// What else would help (which interpreter ran a Python agent, and
-        /// how to run one with the package); empty if nothing.
-        hint: String,
-    },
-    #[error("no progress for {seconds:.1} s at tick {tick}: {who}; the run was stopped")]
-    Stalled {
-        tick: u64,
-        seconds: f64,
-        /// Who did not answer, in words.
-        who: String,
-    },
-    #[error("interrupted at tick {tick}; the run was stopped and cleaned up")]
-    Interrupted {
-        tick: u64,
-        /// The scores of ticks 0 to `tick`, marked interrupted, once the
-        /// run had a tick (none when it was stopped before its first).
-        summary: Option<Box<Summary>>,
-    },
-    #[error(transparent)]
-    Output(#[from] ResultsError),
-}
-
-/// A run's failure, said to be the shared-memory file system's fault when
-/// that is full or a process died of SIGBUS (whatever else the processes
-/// reported on the way down).
-fn name_a_full_shm(error: RunError) -> RunError {
-    let sigbus = match &error {
-        RunError::ProcessDied { death, .. }
-        | RunError::DiedAtStart { death, .. }
-        | RunError::FailedAtStart { death, .. } => death.status.signal() == Some(libc::SIGBUS),
-        _ => false,
-    };
-    let dies_of_it = matches!(
-        error,
-        RunError::ProcessDied { .. }
-            | RunError::DiedAtStart { .. }
-            | RunError::FailedAtStart { .. }
-            | RunError::Services(_)
-            | RunError::NotReady { .. }
-            | RunError::Stalled { .. }
-    );
-    if !dies_of_it {
-        return error;
-    }
-    match crate::limits::shared_memory_full(Path::new(swarm_protocol::domain::SHM_DIR), sigbus) {
-        Some(full) => RunError::OutOfSharedMemory {
-            cause: Box::new(error),
-            full,
-        },
-        None => error,
-    }
-}
-
-/// A process's last output, for an error message; nothing if it said
-/// nothing.
-fn last_output(output: &str) -> String {
-    let lines: Vec<&str> = output.lines().filter(|l| !l.trim().is_empty()).collect();
-    if lines.is_empty() {
-        return String::new();
-    }
-    let shown = &lines[lines.len().saturating_sub(12)..];
-    format!("; its last output:\n    {}", shown.join("\n    "))
-}
-
 /// How long a process that just ended may take to deliver its last output.
 const OUTPUT_GRACE: Duration = Duration::from_millis(300);
 
@@ -244,17 +94,6 @@ fn publish_err(
 #[derive(Debug, Clone)]
 pub struct RunOutcome {
     pub summary: Summary,
-}
-
-fn domain_args(domain: &Domain, robots: u32) -> Vec<String> {
-    vec![
-        "--domain".into(),
-        domain.prefix().into(),
-        "--root".into(),
-        domain.root().display().to_string(),
-        "--robots".into(),
-        robots.to_string(),
-    ]
 }
 
 /// Cleans up however the processes end: every child terminated and reaped,
@@ -747,232 +586,4 @@ pub fn run(
     let outcome = pool.run(scenario, options, interrupted, sinks);
     pool.close();
     outcome
-}
-
-fn spawn_err(role: Role, program: &std::path::Path) -> impl FnOnce(std::io::Error) -> RunError {
-    let program = program.to_path_buf();
-    move |source| RunError::Spawn {
-        role,
-        program,
-        source,
-    }
-}
-
-/// Starts the world, the radar and every robot that runs `robot-agent`,
-/// all behind the supervisor's gate.
-fn spawn_own(
-    supervisor: &mut Supervisor,
-    robots: u32,
-    agents: &[Agent],
-    options: &RunOptions,
-    domain: &Domain,
-) -> Result<(), RunError> {
-    let exe = &options.executable;
-    let mut common = domain_args(domain, robots);
-    common.push("--gated".into());
-    supervisor
-        .spawn_gated(Role::World, exe, &common)
-        .map_err(spawn_err(Role::World, exe))?;
-    report_startup(options, robots, 1);
-    let mut radar_args = common.clone();
-    radar_args.extend(["--threads".into(), options.radar_threads.to_string()]);
-    supervisor
-        .spawn_gated(Role::Radar, exe, &radar_args)
-        .map_err(spawn_err(Role::Radar, exe))?;
-    report_startup(options, robots, 2);
-    let own_robots = (1..=robots).filter(|id| !agents.iter().any(|a| a.id == *id));
-    for (started, id) in (3..).zip(own_robots) {
-        let mut args = common.clone();
-        args.extend(["--id".into(), id.to_string()]);
-        let role = Role::Robot(id);
-        supervisor
-            .spawn_gated(role, exe, &args)
-            .map_err(spawn_err(role, exe))?;
-        report_startup(options, robots, started);
-    }
-    Ok(())
-}
-
-/// Tells the caller, if it asked, that `started` processes have been
-/// spawned (none is ready before all are).
-fn report_startup(options: &RunOptions, robots: u32, started: u32) {
-    if let Some(progress) = &options.startup_progress {
-        progress.starting(Startup {
-            processes: robots + 2,
-            started,
-            ready: 0,
-        });
-    }
-}
-
-/// The file robot `id`'s output is written to, if the run keeps agents'
-/// output: created (emptied) when `fresh`, else appended to.
-fn agent_log(options: &RunOptions, id: u32, fresh: bool) -> Result<Option<LogFile>, RunError> {
-    let Some(dir) = &options.agent_logs else {
-        return Ok(None);
-    };
-    let path = dir.join(format!("{id}.log"));
-    let err = |source| RunError::AgentLog {
-        id,
-        path: path.clone(),
-        source,
-    };
-    std::fs::create_dir_all(dir).map_err(err)?;
-    // Never a device or a fifo under the log's name.
-    let path = swarm_results::output_target(&path)
-        .map_err(|e| err(std::io::Error::other(e.to_string())))?;
-    let file = std::fs::OpenOptions::new()
-        .create(true)
-        .append(!fresh)
-        .write(true)
-        .truncate(fresh)
-        .open(&path)
-        .map_err(err)?;
-    Ok(Some(LogFile { path, file }))
-}
-
-/// Starts robot `id` now (its services exist): `robot-agent`, or the
-/// program an `[[agent]]` names, taking its own arguments then the
-/// protocol's (which its environment holds too), run in the agent's folder,
-/// its output also copied to `log`.
-fn spawn_robot(
-    supervisor: &mut Supervisor,
-    id: u32,
-    robots: u32,
-    agents: &[Agent],
-    options: &RunOptions,
-    domain: &Domain,
-    log: Option<LogFile>,
-) -> Result<(), RunError> {
-    let mut args = domain_args(domain, robots);
-    args.extend(["--id".into(), id.to_string()]);
-    let role = Role::Robot(id);
-    let exe = &options.executable;
-    let Some(agent) = agents.iter().find(|a| a.id == id) else {
-        supervisor
-            .spawn(role, exe, &args)
-            .map_err(spawn_err(role, exe))?;
-        return Ok(());
-    };
-    let dir = agent.working_dir();
-    let executable = agent.resolved_program(&dir);
-    // argv[0] as a shell gives it: the path when the program is a path, the
-    // bare name otherwise. An interpreter finds its installation from it (a
-    // virtual environment's python3 started as plain "python3" would take
-    // the system's packages).
-    let name = agent.program_name();
-    let arg0 = executable.display().to_string();
-    let program = Program {
-        label: crate::agents::label(agent),
-        env: crate::agents::environment(domain, robots, id, exe),
-        arg0,
-        args: agent.own_args().iter().cloned().chain(args).collect(),
-        dir: dir.clone(),
-        log,
-        executable: executable.clone(),
-    };
-    supervisor
-        .spawn_program(role, program)
-        .map_err(|source| RunError::AgentSpawn {
-            id,
-            program: format!("{:?}", name.display().to_string()),
-            looked: looked_for(name, &executable, &dir),
-            source,
-        })?;
-    Ok(())
-}
-
-/// Where an `[[agent]]`'s program `name` was looked for, as the clause of a
-/// start failure.
-fn looked_for(name: &Path, executable: &Path, dir: &Path) -> String {
-    if !dir.is_dir() {
-        format!(" (its folder {} cannot be entered)", dir.display())
-    } else if name.is_absolute() {
-        String::new()
-    } else if executable == name {
-        format!(" (looked for in PATH; it runs in {})", dir.display())
-    } else {
-        format!(
-            " (looked for in {}, as {})",
-            dir.display(),
-            executable.display()
-        )
-    }
-}
-
-/// Waits until every process has said it is ready. A robot killed
-/// before (SIGKILL: someone else did it) is destroyed at the first tick; a
-/// robot whose program ended by itself before it was ready, or the world or
-/// the radar ending, is a start failure. Returns how the dead robots died.
-fn wait_until_ready(
-    supervisor: &mut Supervisor,
-    ready: &Listener<Ipc>,
-    mut readiness: Readiness,
-    agents: &[Agent],
-    options: &RunOptions,
-    interrupted: &AtomicBool,
-) -> Result<BTreeMap<u32, String>, RunError> {
-    let mut died = BTreeMap::new();
-    let deadline = Instant::now() + options.startup_timeout;
-    let mut told = None;
-    while !readiness.complete() {
-        let _ = swarm_protocol::wait::wait(ready, Duration::from_millis(5), |a| {
-            readiness.ready(a.id.as_value())
-        });
-        if let Some(progress) = &options.startup_progress {
-            let now = readiness.startup();
-            if told.replace(now) != Some(now) {
-                progress.starting(now);
-            }
-        }
-        for death in supervisor.poll() {
-            let output = || supervisor.output_tail(death.role, OUTPUT_GRACE);
-            match death.role {
-                Role::Robot(id) if readiness.is_ready(id) || death.was_killed() => {
-                    died.insert(id, describe(death.status));
-                    readiness.died(id);
-                }
-                Role::Robot(id) => {
-                    let agent = agents.iter().find(|a| a.id == id);
-                    let command = agent.map(|a| {
-                        format!(
-                            "{}, run in {}",
-                            a.shown_command(),
-                            a.working_dir().display()
-                        )
-                    });
-                    let output = output();
-                    let hint = agent.map_or_else(String::new, |a| {
-                        crate::agents::start_failure_hint(a, &output)
-                    });
-                    return Err(RunError::FailedAtStart {
-                        death,
-                        command,
-                        output,
-                        hint,
-                    });
-                }
-                _ => {
-                    let output = output();
-                    return Err(RunError::DiedAtStart { death, output });
-                }
-            }
-        }
-        if interrupted.load(Ordering::Relaxed) {
-            return Err(RunError::Interrupted {
-                tick: 0,
-                summary: None,
-            });
-        }
-        if crate::shm_fault::faulted() {
-            return Err(RunError::SharedMemoryFull { tick: 0 });
-        }
-        if Instant::now() > deadline {
-            return Err(RunError::NotReady {
-                after: options.startup_timeout,
-                missing: readiness.missing(),
-            });
-        }
-    }
-    Ok(died)
 }
