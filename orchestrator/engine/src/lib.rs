@@ -22,7 +22,7 @@ pub mod supervisor;
 pub mod timing;
 pub mod wire;
 
-mod agents;
+mod agent_program;
 mod frame;
 mod logs;
 mod readiness;

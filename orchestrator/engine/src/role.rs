@@ -23,7 +23,7 @@ impl Role {
 }
 
 /// The label of one of `swarm`'s own processes (an `[[agent]]`'s program
-/// gets its own: [`crate::agents::label`]).
+/// gets its own: [`crate::agent_program::label`]).
 impl fmt::Display for Role {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {

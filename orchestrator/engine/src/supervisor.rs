@@ -53,7 +53,7 @@ pub fn describe(status: ExitStatus) -> String {
 pub struct Death {
     pub role: Role,
     /// What its output and errors are labelled with: the role's name, or an
-    /// `[[agent]]`'s program ([`crate::agents::label`]).
+    /// `[[agent]]`'s program ([`crate::agent_program::label`]).
     pub label: String,
     pub pid: u32,
     pub status: ExitStatus,

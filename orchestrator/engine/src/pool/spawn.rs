@@ -146,8 +146,8 @@ pub(super) fn spawn_robot(
     let name = agent.program_name();
     let arg0 = executable.display().to_string();
     let program = Program {
-        label: crate::agents::label(agent),
-        env: crate::agents::environment(domain, robots, id, exe),
+        label: crate::agent_program::label(agent),
+        env: crate::agent_program::environment(domain, robots, id, exe),
         arg0,
         args: agent.own_args().iter().cloned().chain(args).collect(),
         dir: dir.clone(),
@@ -226,7 +226,7 @@ pub(super) fn wait_until_ready(
                     });
                     let output = output();
                     let hint = agent.map_or_else(String::new, |a| {
-                        crate::agents::start_failure_hint(a, &output)
+                        crate::agent_program::start_failure_hint(a, &output)
                     });
                     return Err(RunError::FailedAtStart {
                         death,
