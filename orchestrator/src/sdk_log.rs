@@ -19,7 +19,8 @@ impl log::Log for SdkLogger {
 
     fn log(&self, record: &log::Record<'_>) {
         if self.enabled(record.metadata()) {
-            eprintln!("{}", line(&record.args().to_string()));
+            let line = line(&record.args().to_string());
+            crate::progress::above_the_bar(|| eprintln!("{line}"));
         }
     }
 

@@ -174,13 +174,9 @@ fn final_ranges(ranges: &[(u32, f64)]) -> String {
 /// The smallest, the median (the mean of the middle two of an even count)
 /// and the largest of `values`, not empty.
 pub fn min_median_max(values: &mut [f64]) -> (f64, f64, f64) {
-    values.sort_by(f64::total_cmp);
-    let n = values.len();
-    let median = match n % 2 {
-        1 => values[n / 2],
-        _ => (values[n / 2 - 1] + values[n / 2]) / 2.0,
-    };
-    (values[0], median, values[n - 1])
+    // The benchmark's median, which leaves the values sorted.
+    let median = crate::bench::stats::median(values);
+    (values[0], median, values[values.len() - 1])
 }
 
 /// `robots 3, 7`, `none`, or a count beyond [`LISTED_ROBOTS`].
