@@ -24,10 +24,13 @@ pub enum DeathCause {
     MaxDegree = 6,
     /// Inside the sphere of a scheduled area kill.
     Area = 7,
+    /// The host it ran on was lost (its `swarm host` ended, its machine or
+    /// its network went).
+    HostLost = 8,
 }
 
 impl DeathCause {
-    pub const ALL: [DeathCause; 7] = [
+    pub const ALL: [DeathCause; 8] = [
         Self::Scheduled,
         Self::CutVertex,
         Self::Random,
@@ -35,6 +38,7 @@ impl DeathCause {
         Self::TimedOut,
         Self::MaxDegree,
         Self::Area,
+        Self::HostLost,
     ];
 
     /// The cause a wire code names; 0 (alive) and unknown codes name none.
@@ -56,13 +60,15 @@ impl DeathCause {
             Self::TimedOut => "timeout",
             Self::MaxDegree => "max-degree",
             Self::Area => "area",
+            Self::HostLost => "host-lost",
         }
     }
 
     /// Deaths the world decided, which the orchestrator must carry out by
-    /// killing the robot's process (a robot that `Died` is already gone).
+    /// killing the robot's process (a robot that `Died` is already gone,
+    /// one whose host was lost is out of reach).
     pub fn needs_kill(self) -> bool {
-        self != Self::Died
+        !matches!(self, Self::Died | Self::HostLost)
     }
 }
 

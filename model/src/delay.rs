@@ -71,16 +71,23 @@ impl Delay {
         if tick < self.from_tick || self.is_none() {
             return 0.0;
         }
-        let mut rng = stream(seed, Purpose::ControllerDelay, robot, 0, tick);
-        let normal = |rng: &mut _| -> f64 { StandardNormal.sample(rng) };
+        self.draw(&mut stream(seed, Purpose::ControllerDelay, robot, 0, tick))
+    }
+
+    /// One draw of this delay from `rng` (ms, ≥ 0), whatever `from_tick`.
+    pub fn draw<R: rand::Rng + ?Sized>(&self, rng: &mut R) -> f64 {
         let random = match self.random {
             RandomDelay::None => 0.0,
-            RandomDelay::Normal { mean_ms, std_ms } => mean_ms + std_ms * normal(&mut rng),
+            RandomDelay::Normal { mean_ms, std_ms } => {
+                let z: f64 = StandardNormal.sample(rng);
+                mean_ms + std_ms * z
+            }
             RandomDelay::LogNormal { median_ms, sigma } => {
-                median_ms * (sigma * normal(&mut rng)).exp()
+                let z: f64 = StandardNormal.sample(rng);
+                median_ms * (sigma * z).exp()
             }
             RandomDelay::Exponential { mean_ms } => {
-                let e: f64 = Exp1.sample(&mut rng);
+                let e: f64 = Exp1.sample(rng);
                 mean_ms * e
             }
         };

@@ -21,6 +21,7 @@ pub mod area;
 pub mod delay;
 pub mod deployment;
 pub mod graph;
+pub mod network;
 pub mod sensing;
 pub mod streams;
 

@@ -32,6 +32,8 @@ pub enum Purpose {
     FailureTime = 6,
     /// Robot `a`'s injected controller delay at tick `tick`.
     ControllerDelay = 7,
+    /// Host `a`'s injected network fault, direction `b`, at tick `tick`.
+    NetworkFault = 8,
 }
 
 /// SplitMix64's finaliser: a bijective 64-bit mix.

@@ -33,6 +33,31 @@ pub enum Commands {
     /// Print the wire protocol of this binary: payload layouts, services,
     /// event ids, codes (see PROTOCOL.md).
     Protocol(ProtocolArgs),
+    /// Lend this machine's robots to runs elsewhere: a run's `[[host]]`
+    /// names this address (README, "Robots on other hosts").
+    Host(HostArgs),
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct HostArgs {
+    /// Where to listen, HOST:PORT (port 0: any free one). Only this machine
+    /// by default: give this machine's address on the lab's network (or
+    /// 0.0.0.0) to lend robots to another.
+    #[arg(long, value_name = "HOST:PORT", default_value = "127.0.0.1:7447")]
+    pub listen: String,
+    /// Read the token from this file (yours, mode 600) instead of
+    /// SWARM_HOST_TOKEN.
+    #[arg(long, value_name = "FILE")]
+    pub token_file: Option<PathBuf>,
+    /// A command line an `[[agent]]` robot may run here, exactly as the
+    /// run's scenario gives it (e.g. --allow "python3 paper_p.py"); run in
+    /// this folder. Without any, only robot-agent robots.
+    #[arg(long = "allow", value_name = "COMMAND")]
+    pub allow: Vec<String>,
+    /// Put TAG in the names of the runs' iceoryx2 domains here (default
+    /// `host`), to find them from outside.
+    #[arg(long, value_name = "TAG")]
+    pub domain_tag: Option<String>,
 }
 
 impl Cli {
@@ -122,6 +147,10 @@ pub struct RunArgs {
     /// Override the scenario's seed.
     #[arg(long)]
     pub seed: Option<u64>,
+    /// Point the scenario's `[[host]]` NAME at another address, e.g.
+    /// `--host lab2=192.168.1.20:7447`.
+    #[arg(long = "host", value_name = "NAME=ADDR")]
+    pub hosts: Vec<String>,
     /// Print exactly one JSON object on stdout (logs go to stderr).
     #[arg(long)]
     pub json: bool,

@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use swarm_campaign::{CampaignOptions, MergeOptions};
 use swarm_engine::RunError;
 use swarm_engine::scenario;
+use swarm_engine::scenario::ScenarioError;
 use swarm_engine::signals::interrupt_flag;
 use swarm_engine::{RunOptions, run};
 use swarm_reports::live::{self, LiveServer};
@@ -19,8 +20,8 @@ use swarm_results::{
 
 use crate::campaign_progress::CampaignProgress;
 use crate::cli::{
-    CampaignArgs, CampaignCommand, Cli, Commands, MergeArgs, PlotArgs, ProtocolArgs, ReplayArgs,
-    RunArgs,
+    CampaignArgs, CampaignCommand, Cli, Commands, HostArgs, MergeArgs, PlotArgs, ProtocolArgs,
+    ReplayArgs, RunArgs,
 };
 use crate::error::CliError;
 use crate::progress::{Progress, TickProgress};
@@ -42,7 +43,26 @@ pub fn dispatch(cli: Cli) -> (&'static str, Result<(), CliError>) {
         Some(Commands::Plot(args)) => ("swarm plot", plot_command(&args)),
         Some(Commands::Bench(args)) => ("swarm bench", crate::bench::main(&args)),
         Some(Commands::Protocol(args)) => ("swarm protocol", protocol_command(&args)),
+        Some(Commands::Host(args)) => ("swarm host", host_command(&args)),
     }
+}
+
+/// The transport to other hosts every run is given (used only by a
+/// scenario with `[[host]]`s).
+fn transport() -> Option<swarm_engine::remote::SharedTransport> {
+    Some(std::sync::Arc::new(swarm_hosts::ZenohTransport))
+}
+
+/// `swarm host`: lends this machine's robots until SIGINT or SIGTERM.
+fn host_command(args: &HostArgs) -> Result<(), CliError> {
+    let options = swarm_hosts::HostOptions {
+        listen: args.listen.clone(),
+        token_file: args.token_file.clone(),
+        allow: args.allow.clone(),
+        domain_tag: args.domain_tag.clone(),
+    };
+    let said = |line: &str| eprintln!("swarm host: {line}");
+    swarm_hosts::serve(&options, interrupt_flag(), &said).map_err(CliError::Host)
 }
 
 fn executable() -> Result<PathBuf, CliError> {
@@ -78,7 +98,16 @@ fn start_live(addr: &str, name: &str) -> Result<LiveServer, CliError> {
 const DEFAULT_LIVE_RATE: f64 = 10.0;
 
 fn run_command(args: &RunArgs) -> Result<(), CliError> {
-    let scenario = scenario::load(args.scenario.as_deref(), &args.sets, args.seed)?;
+    let mut scenario = scenario::load(args.scenario.as_deref(), &args.sets, args.seed)?;
+    for arg in &args.hosts {
+        let (name, address) = arg
+            .split_once('=')
+            .ok_or_else(|| ScenarioError::HostOverride {
+                arg: arg.clone(),
+                reason: "give NAME=HOST:PORT".into(),
+            })?;
+        scenario.set_host_address(name, address)?;
+    }
     for warning in scenario.warnings() {
         eprintln!("swarm: warning: {warning}");
     }
@@ -110,6 +139,7 @@ fn run_command(args: &RunArgs) -> Result<(), CliError> {
         return Err(CliError::DomainTag(tag.clone()));
     }
     let mut options = RunOptions::new(executable()?);
+    options.transport = transport();
     options.domain_tag = args.domain_tag.clone();
     options.radar_threads = args.radar_threads;
     // Each `[[agent]]`'s whole output, as it comes (kept if the run fails).
@@ -263,6 +293,7 @@ fn campaign_command(args: &CampaignArgs) -> Result<(), CliError> {
         shard: args.shard,
         pin_jobs: !args.no_pin,
         executable: executable()?,
+        transport: transport(),
     };
     let interrupted = interrupt_flag();
     let prepared = swarm_campaign::prepare(&options)?;

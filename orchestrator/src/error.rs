@@ -29,6 +29,10 @@ pub mod exit_codes {
 pub enum CliError {
     #[error("bad scenario: {0}")]
     Scenario(#[from] ScenarioError),
+    /// `swarm host` could not serve (no token, an address it cannot
+    /// listen on).
+    #[error("{0}")]
+    Host(swarm_hosts::DaemonError),
     #[error("bad {option}: {source}")]
     Option {
         option: &'static str,
@@ -99,7 +103,8 @@ impl CliError {
             | Self::DomainTag(_)
             | Self::Cpus { .. }
             | Self::Live(_)
-            | Self::Rate { .. } => BAD_INPUT,
+            | Self::Rate { .. }
+            | Self::Host(_) => BAD_INPUT,
             // A recording, a figure's folder: a bad input file.
             Self::Plot(_) | Self::Recording(_) => BAD_INPUT,
             Self::Run(RunError::Interrupted { .. }) | Self::Interrupted { .. } => INTERRUPTED,

@@ -198,11 +198,7 @@ pub fn types() -> Vec<TypeLayout> {
             radius_km
         }),
         layout!(RunTag { run }),
-        layout!(DeathNotice {
-            run,
-            robot,
-            _reserved
-        }),
+        layout!(DeathNotice { run, robot, cause }),
         layout!(TickHeader {
             run,
             tick,

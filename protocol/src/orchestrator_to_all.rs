@@ -292,5 +292,11 @@ pub struct RunTag {
 pub struct DeathNotice {
     pub run: u64,
     pub robot: u32,
-    pub _reserved: u32,
+    /// 0: its process died; [`DeathNotice::HOST_LOST`]: its host was lost.
+    pub cause: u32,
+}
+
+impl DeathNotice {
+    pub const PROCESS_DIED: u32 = 0;
+    pub const HOST_LOST: u32 = 1;
 }

@@ -36,15 +36,18 @@ pub enum CommandStatus {
     /// Realtime: no command by the tick's cutoff; the world applies the
     /// late policy.
     Late = 4,
+    /// The robot's host was lost (the orchestrator said so): destroy it.
+    HostLost = 5,
 }
 
 impl CommandStatus {
-    pub const ALL: [CommandStatus; 5] = [
+    pub const ALL: [CommandStatus; 6] = [
         Self::Received,
         Self::Missing,
         Self::Died,
         Self::TimedOut,
         Self::Late,
+        Self::HostLost,
     ];
 
     /// Its name in `swarm protocol --json`.
@@ -55,6 +58,7 @@ impl CommandStatus {
             Self::Died => "died",
             Self::TimedOut => "timed_out",
             Self::Late => "late",
+            Self::HostLost => "host_lost",
         }
     }
 

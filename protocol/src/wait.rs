@@ -63,6 +63,39 @@ pub fn wait(
     })
 }
 
+/// Waits up to `timeout` for notifications on any of `listeners` and hands
+/// each pending one to `callback` with the index of its listener. Every
+/// listener is drained, woken or not (see the module's note).
+pub fn wait_any(
+    listeners: &[&Listener<Ipc>],
+    timeout: Duration,
+    mut callback: impl FnMut(usize, EventActivation),
+) -> Result<Waited, ListenerWaitError> {
+    // SAFETY: as in `wait`: each descriptor belongs to its listener, which
+    // outlives the borrow.
+    let fds: Vec<BorrowedFd<'_>> = listeners
+        .iter()
+        .map(|l| unsafe { BorrowedFd::borrow_raw(l.file_descriptor().native_handle()) })
+        .collect();
+    let mut polled: Vec<PollFd<'_>> = fds
+        .iter()
+        .map(|fd| PollFd::new(fd, PollFlags::IN))
+        .collect();
+    let timeout = rustix::time::Timespec {
+        tv_sec: timeout.as_secs() as i64,
+        tv_nsec: i64::from(timeout.subsec_nanos()),
+    };
+    let woken = matches!(poll(&mut polled, Some(&timeout)), Ok(n) if n > 0);
+    let mut notifications = 0;
+    for (index, listener) in listeners.iter().enumerate() {
+        notifications += listener.try_wait(|a| callback(index, a))?;
+    }
+    Ok(Waited {
+        notifications,
+        woken,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

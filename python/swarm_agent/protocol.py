@@ -145,7 +145,7 @@ class RunTag(_Payload):
 
 class DeathNotice(_Payload):
     _type_name = "swarm::DeathNotice"
-    _fields_ = [("run", u64), ("robot", u32), ("_reserved", u32)]
+    _fields_ = [("run", u64), ("robot", u32), ("cause", u32)]
 
 
 class TickHeader(_Payload):

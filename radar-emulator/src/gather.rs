@@ -191,6 +191,12 @@ impl<'a> Gathering<'a> {
         self.without(index, CommandStatus::Died);
     }
 
+    /// Robot `index`'s host was lost (the orchestrator said so): it owes
+    /// nothing, and the world destroys it.
+    pub fn host_lost(&mut self, index: usize) {
+        self.without(index, CommandStatus::HostLost);
+    }
+
     /// Lockstep's deadline passed: every robot still silent is reported
     /// so, and the world destroys it.
     pub fn expire(&mut self) {

@@ -15,8 +15,8 @@ use swarm_protocol::services::{
     DetectionService, FrameSubscriber, Ipc, deaths_event_id,
 };
 use swarm_protocol::{
-    BodyState, Command, Detection, DetectionHeader, Domain, ForwardedCommand, RobotId, RunStatus,
-    SenseControl, ServiceError, Services, TickHeader,
+    BodyState, Command, CommandStatus, DeathNotice, Detection, DetectionHeader, Domain,
+    ForwardedCommand, RobotId, RunStatus, SenseControl, ServiceError, Services, TickHeader,
 };
 
 use swarm_model::Body;
@@ -97,7 +97,8 @@ struct Radar {
     /// found only when its wait ran out.
     lost_wakeups: u64,
     /// Robots whose processes died in this run (the orchestrator said so).
-    dead: Vec<bool>,
+    /// Robots the orchestrator reported dead, and how the world is told.
+    dead: Vec<Option<CommandStatus>>,
     /// Robots alive in the newest frame, final ones included.
     alive: Vec<bool>,
     configs: ConfigSubscriber,
@@ -141,7 +142,7 @@ pub fn run(domain: &Domain, robots: u32, threads: usize) -> Result<u64, RadarErr
         poll: GATHER_POLL,
         ledger: Ledger::new(robots as usize),
         lost_wakeups: 0,
-        dead: vec![false; robots as usize],
+        dead: vec![None; robots as usize],
         alive: vec![true; robots as usize],
         configs: services.config_subscriber()?,
         deaths: services.deaths_subscriber()?,
@@ -234,7 +235,7 @@ impl Radar {
         };
         self.ledger = Ledger::new(self.links.len());
         self.lost_wakeups = 0;
-        self.dead.fill(false);
+        self.dead.fill(None);
         Ok(())
     }
 
@@ -293,7 +294,7 @@ impl Radar {
         self.truth.extend(frame.iter().map(BodyState::body));
         let bodies = &self.truth;
         for (index, observes) in self.observes.iter_mut().enumerate() {
-            *observes = bodies[index].is_alive() && !self.dead[index];
+            *observes = bodies[index].is_alive() && self.dead[index].is_none();
         }
         // A small tick is computed robot by robot, each woken as soon as its
         // list is ready; a large one is swept first, on several threads.
@@ -361,8 +362,12 @@ impl Radar {
                 read_deaths(&self.deaths, self.run, &mut self.dead)?;
                 look_at_deaths = false;
             }
-            for index in (0..n).filter(|&i| self.dead[i]) {
-                gathering.died(index);
+            for index in 0..n {
+                match self.dead[index] {
+                    Some(CommandStatus::HostLost) => gathering.host_lost(index),
+                    Some(_) => gathering.died(index),
+                    None => {}
+                }
             }
             if gathering.is_complete() {
                 break;
@@ -450,7 +455,7 @@ impl Radar {
         let end = Instant::now() + LEAVE_WAIT;
         let staying = |index: usize| {
             self.alive[index]
-                && !self.dead[index]
+                && self.dead[index].is_none()
                 && self.links[index]
                     .service
                     .dynamic_config()
@@ -491,7 +496,11 @@ impl Radar {
 }
 
 /// Marks the robots the orchestrator reported dead in run `run`.
-fn read_deaths(deaths: &DeathsSubscriber, run: u64, dead: &mut [bool]) -> Result<(), RadarError> {
+fn read_deaths(
+    deaths: &DeathsSubscriber,
+    run: u64,
+    dead: &mut [Option<CommandStatus>],
+) -> Result<(), RadarError> {
     while let Some(sample) = deaths
         .receive()
         .map_err(|e| failed("receiving a death notice", e))?
@@ -502,7 +511,10 @@ fn read_deaths(deaths: &DeathsSubscriber, run: u64, dead: &mut [bool]) -> Result
                 .checked_sub(1)
                 .and_then(|i| dead.get_mut(i))
         {
-            *dead = true;
+            *dead = Some(match notice.cause {
+                DeathNotice::HOST_LOST => CommandStatus::HostLost,
+                _ => CommandStatus::Died,
+            });
         }
     }
     Ok(())

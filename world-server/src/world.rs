@@ -247,6 +247,10 @@ impl World {
                     body.destroy(DeathCause::TimedOut);
                     continue;
                 }
+                Some(CommandStatus::HostLost) => {
+                    body.destroy(DeathCause::HostLost);
+                    continue;
+                }
                 _ => {}
             }
             // The anchor's command is ignored altogether (it runs no

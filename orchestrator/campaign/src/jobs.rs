@@ -98,12 +98,11 @@ pub(crate) fn worker(
         let result = job.sinks(task, &scenario).and_then(|mut sinks| {
             let outcome = match pool.as_mut() {
                 Some(p) => p.run(&scenario, options, interrupted, &mut sinks),
-                None => Pool::start(scenario.robots, &scenario.agent, options, interrupted)
-                    .and_then(|mut p| {
-                        let r = p.run(&scenario, options, interrupted, &mut sinks);
-                        pool = Some(p);
-                        r
-                    }),
+                None => Pool::start(&scenario, options, interrupted).and_then(|mut p| {
+                    let r = p.run(&scenario, options, interrupted, &mut sinks);
+                    pool = Some(p);
+                    r
+                }),
             }?;
             for sink in sinks {
                 sink.finish(&outcome.summary)?;

@@ -45,6 +45,8 @@ pub struct CampaignOptions {
     pub pin_jobs: bool,
     /// The multi-call binary every process is started from.
     pub executable: PathBuf,
+    /// How a campaign whose scenario has `[[host]]`s reaches them.
+    pub transport: Option<swarm_engine::remote::SharedTransport>,
 }
 
 /// Records a run of a recorded cell (the binary gives the MCAP recorder:
@@ -103,6 +105,7 @@ pub fn run(
     let before = records.len();
     let mut run_options = RunOptions::new(options.executable.clone());
     run_options.domain_tag = Some(tag);
+    run_options.transport = options.transport.clone();
     // The cores go to the jobs first: a radar thread per core left over.
     let cores = std::thread::available_parallelism().map_or(1, usize::from);
     run_options.radar_threads = (cores / jobs.max(1)).max(1);

@@ -14,6 +14,7 @@ pub mod limits;
 pub mod pool;
 pub mod procs;
 pub mod progress;
+pub mod remote;
 pub mod scenario;
 pub mod score;
 pub mod shm_fault;
@@ -22,7 +23,7 @@ pub mod supervisor;
 pub mod timing;
 pub mod wire;
 
-mod agent_program;
+pub mod agent_program;
 mod frame;
 mod logs;
 mod readiness;

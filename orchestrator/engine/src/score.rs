@@ -18,7 +18,9 @@ use crate::timing::TimingScorer;
 /// the orchestrator knows of its process.
 fn how(cause: DeathCause, died: Option<&String>, robot_timeout_ms: u32) -> String {
     match cause {
-        DeathCause::Died => died.cloned().unwrap_or_else(|| "its process ended".into()),
+        DeathCause::Died | DeathCause::HostLost => {
+            died.cloned().unwrap_or_else(|| "its process ended".into())
+        }
         DeathCause::TimedOut => {
             format!("no command within {robot_timeout_ms} ms; killed by the orchestrator (SIGKILL)")
         }

@@ -123,6 +123,25 @@ pub enum RunError {
     },
     #[error(transparent)]
     Output(#[from] ResultsError),
+    /// A host could not serve the run (unreachable, a refused token, a
+    /// program it may not run), or was lost before the run was ready.
+    #[error("could not start the run: {0}")]
+    Host(#[from] crate::remote::HostError),
+    #[error("could not start the run: host {host:?} was lost before the run was ready: {why}")]
+    HostLostAtStart { host: String, why: String },
+    #[error("could not start the run: it has [[host]]s but this build reaches no other host")]
+    NoTransport,
+    /// A remote robot's program ended by itself before it was ready.
+    #[error(
+        "could not start the run: robot {id} on host {host} ended ({status}) before it was ready{}",
+        last_output(.output)
+    )]
+    RemoteFailedAtStart {
+        id: u32,
+        host: String,
+        status: String,
+        output: String,
+    },
 }
 
 /// A run's failure, said to be the shared-memory file system's fault when

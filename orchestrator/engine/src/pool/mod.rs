@@ -24,15 +24,17 @@ use swarm_protocol::{DeathNotice, Domain, RunTag, Services};
 use swarm_results::{Summary, TickSink};
 
 pub use error::RunError;
+pub use spawn::spawn_robot;
 
 use crate::progress::StartupProgress;
 use crate::readiness::Readiness;
-use crate::scenario::{Agent, Scenario};
+use crate::remote::{HostEvent, Place, RemoteHosts, RemotePlan, SharedTransport, place_of};
+use crate::scenario::{Agent, Host, Scenario};
 use crate::score::Scorer;
 use crate::supervisor::{Role, Supervisor, describe};
 use crate::{Frame, wire};
 use error::name_a_full_shm;
-use spawn::{agent_log, report_startup, spawn_own, spawn_robot, wait_until_ready};
+use spawn::{agent_log, report_startup, spawn_own, wait_until_ready};
 
 /// How often the orchestrator drains frames and checks its children.
 const FRAME_POLL: Duration = Duration::from_millis(2);
@@ -63,6 +65,9 @@ pub struct RunOptions {
     pub agent_logs: Option<PathBuf>,
     /// Told each step of the start-up (none: nobody is told).
     pub startup_progress: Option<Arc<dyn StartupProgress>>,
+    /// How robots on other hosts (`[[host]]`) are reached (none: a run
+    /// with hosts is refused).
+    pub transport: Option<SharedTransport>,
 }
 
 impl RunOptions {
@@ -77,6 +82,7 @@ impl RunOptions {
             cpus: Vec::new(),
             agent_logs: None,
             startup_progress: None,
+            transport: None,
         }
     }
 }
@@ -100,6 +106,9 @@ pub struct RunOutcome {
 /// then the domain's files removed.
 struct Resources {
     supervisor: Supervisor,
+    /// The run's other hosts, closed before the domain goes (their bridges
+    /// hold ports in it).
+    remote: Option<Box<dyn RemoteHosts>>,
     domain: Domain,
     /// Held while the domain's files exist: no other run sweeps them.
     _lock: Option<DomainLock>,
@@ -107,6 +116,9 @@ struct Resources {
 
 impl Drop for Resources {
     fn drop(&mut self) {
+        if let Some(remote) = &mut self.remote {
+            remote.close();
+        }
         self.supervisor.terminate_all(Duration::from_millis(500));
         if let Err(e) = self.domain.remove() {
             crate::console::warn(&e.to_string());
@@ -135,6 +147,7 @@ pub struct Pool {
     resources: Resources,
     robots: u32,
     agents: Vec<Agent>,
+    hosts: Vec<Host>,
     runs: u64,
     startup_s: f64,
     /// The last run completed: the processes can be shut down in order.
@@ -147,15 +160,19 @@ pub struct Pool {
 }
 
 impl Pool {
-    /// Creates a fresh domain, spawns the world, the radar and `robots`
-    /// robots (`robot-agent`, or the program an `[[agent]]` names), and
-    /// waits until all are ready.
+    /// Creates a fresh domain, spawns the world, the radar and the
+    /// scenario's N robots (`robot-agent`, or the program an `[[agent]]`
+    /// names; those of a `[[host]]` on that host), and waits until all are
+    /// ready.
     pub fn start(
-        robots: u32,
-        agents: &[Agent],
+        scenario: &Scenario,
         options: &RunOptions,
         interrupted: &AtomicBool,
     ) -> Result<Self, RunError> {
+        let (robots, agents, hosts) = (scenario.robots, &scenario.agent[..], &scenario.host[..]);
+        // Every host is asked first: one that cannot serve is refused
+        // before anything starts anywhere.
+        let remote = connect_hosts(scenario, options)?;
         let domain = Domain::unique(
             options.domain_base.as_deref(),
             options.domain_tag.as_deref(),
@@ -165,6 +182,7 @@ impl Pool {
         crate::shm_fault::install();
         let mut resources = Resources {
             supervisor: Supervisor::new().map_err(RunError::Logs)?,
+            remote,
             domain,
             _lock: None,
         };
@@ -175,7 +193,14 @@ impl Pool {
         // Our own processes start first, waiting behind the gate: forking
         // the orchestrator once it holds the run's services (8 descriptors
         // and 4 maps a robot) made start-up quadratic in N.
-        spawn_own(&mut resources.supervisor, robots, agents, options, &domain)?;
+        spawn_own(
+            &mut resources.supervisor,
+            robots,
+            agents,
+            hosts,
+            options,
+            &domain,
+        )?;
         // The orchestrator's ports exist before any child connects, so the
         // world's first frame always has a reader.
         // A full /dev/shm is named while the run's files still fill it.
@@ -199,8 +224,13 @@ impl Pool {
         let radar_news = services.command_ready_notifier()?;
 
         resources.supervisor.open_gate();
-        let own = robots + 2 - agents.len() as u32;
-        for (n, agent) in (1..).zip(agents) {
+        if let Some(remote) = &mut resources.remote {
+            remote.start(&domain)?;
+        }
+        let here = |id: u32| place_of(hosts, id) == Place::Here;
+        let local_agents: Vec<&Agent> = agents.iter().filter(|a| here(a.id)).collect();
+        let own = robots + 2 - local_agents.len() as u32;
+        for (n, agent) in (1..).zip(local_agents) {
             let supervisor = &mut resources.supervisor;
             let log = agent_log(options, agent.id, true)?;
             spawn_robot(supervisor, agent.id, robots, agents, options, &domain, log)?;
@@ -208,6 +238,7 @@ impl Pool {
         }
         let died_at_start = wait_until_ready(
             &mut resources.supervisor,
+            resources.remote.as_mut(),
             &ready,
             Readiness::new(robots),
             agents,
@@ -227,6 +258,7 @@ impl Pool {
             resources,
             robots,
             agents: agents.to_vec(),
+            hosts: hosts.to_vec(),
             runs: 0,
             startup_s: started.elapsed().as_secs_f64(),
             usable: true,
@@ -239,7 +271,10 @@ impl Pool {
     /// Whether the pool can serve `scenario` next: its last run completed,
     /// and it has the scenario's N and agents.
     pub fn serves(&self, scenario: &Scenario) -> bool {
-        self.usable && self.robots == scenario.robots && self.agents == scenario.agent
+        self.usable
+            && self.robots == scenario.robots
+            && self.agents == scenario.agent
+            && self.hosts == scenario.host
     }
 
     /// Runs one scenario (of this pool's N) to completion, handing every
@@ -285,7 +320,7 @@ impl Pool {
         let mut destroyed = vec![false; self.robots as usize];
         let mut how_died = std::mem::take(&mut self.died_at_start);
         for &id in how_died.keys() {
-            self.report_death(run, id)?;
+            self.report_death(run, id, DeathNotice::PROCESS_DIED)?;
         }
         // No progress is a stall only beyond the longest a tick may wait
         // for a silent robot.
@@ -309,9 +344,7 @@ impl Pool {
                         && !std::mem::replace(&mut destroyed[index], true)
                         && cause.needs_kill()
                     {
-                        self.resources
-                            .supervisor
-                            .kill(Role::Robot(index as u32 + 1));
+                        self.kill_robot(index as u32 + 1);
                     }
                 }
                 let tick = scorer.observe(&frame, &how_died);
@@ -349,8 +382,9 @@ impl Pool {
                 // A death nobody scheduled: the radar stops waiting for the
                 // robot and the world destroys it at once.
                 how_died.insert(id, describe(death.status));
-                self.report_death(run, id)?;
+                self.report_death(run, id, DeathNotice::PROCESS_DIED)?;
             }
+            self.hear_from_hosts(run, &destroyed, &mut how_died)?;
             if interrupted.load(Ordering::Relaxed) {
                 if last_tick.is_none() {
                     return Err(RunError::Interrupted {
@@ -392,11 +426,16 @@ impl Pool {
                 summary: Some(Box::new(summary)),
             });
         }
-        // Dead robots are replaced before the next run.
+        // Dead robots are replaced before the next run; a pool that lost a
+        // robot of another host is not reused (its host starts a run's
+        // robots once).
         self.lost_robots = (1..=self.robots)
             .filter(|id| destroyed[*id as usize - 1] || how_died.contains_key(id))
             .collect();
-        self.usable = true;
+        self.usable = self
+            .lost_robots
+            .iter()
+            .all(|&id| place_of(&self.hosts, id) == Place::Here);
         let summary = scorer.finish(scenario, &frame, wall_s, startup_s);
         Ok(RunOutcome { summary })
     }
@@ -474,6 +513,7 @@ impl Pool {
         }
         let died = wait_until_ready(
             supervisor,
+            None,
             &self.ready,
             readiness,
             &self.agents,
@@ -540,12 +580,59 @@ impl Pool {
         }
     }
 
-    /// Tells the radar that robot `id`'s process died.
-    fn report_death(&self, run: u64, id: u32) -> Result<(), RunError> {
+    /// Kills robot `id`'s process, here or on its host.
+    fn kill_robot(&mut self, id: u32) {
+        match (place_of(&self.hosts, id), &mut self.resources.remote) {
+            (Place::On(_), Some(remote)) => remote.kill(id),
+            _ => self.resources.supervisor.kill(Role::Robot(id)),
+        }
+    }
+
+    /// Turns what the hosts report into deaths the radar is told of: a
+    /// robot's process that ended on its host, or every live robot of a
+    /// host that was lost.
+    fn hear_from_hosts(
+        &mut self,
+        run: u64,
+        destroyed: &[bool],
+        how_died: &mut BTreeMap<u32, String>,
+    ) -> Result<(), RunError> {
+        let Some(remote) = &mut self.resources.remote else {
+            return Ok(());
+        };
+        for event in remote.poll() {
+            let (ids, how, cause) = match event {
+                HostEvent::RobotEnded {
+                    id, host, status, ..
+                } => (
+                    vec![id],
+                    format!("{status} on host {host}"),
+                    DeathNotice::PROCESS_DIED,
+                ),
+                HostEvent::HostLost { host, robots, why } => (
+                    robots,
+                    format!("host {host} lost: {why}"),
+                    DeathNotice::HOST_LOST,
+                ),
+            };
+            for id in ids {
+                let index = id as usize - 1;
+                if destroyed[index] || how_died.contains_key(&id) {
+                    continue;
+                }
+                how_died.insert(id, how.clone());
+                self.report_death(run, id, cause)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Tells the radar that robot `id`'s process died, or its host was lost.
+    fn report_death(&self, run: u64, id: u32, cause: u32) -> Result<(), RunError> {
         let notice = DeathNotice {
             run,
             robot: id,
-            _reserved: 0,
+            cause,
         };
         self.deaths_out
             .send_copy(notice)
@@ -582,8 +669,27 @@ pub fn run(
     interrupted: &AtomicBool,
     sinks: &mut [Box<dyn TickSink>],
 ) -> Result<RunOutcome, RunError> {
-    let mut pool = Pool::start(scenario.robots, &scenario.agent, options, interrupted)?;
+    let mut pool = Pool::start(scenario, options, interrupted)?;
     let outcome = pool.run(scenario, options, interrupted, sinks);
     pool.close();
     outcome
+}
+
+/// Reaches the scenario's hosts through the run's transport (none without
+/// `[[host]]`).
+fn connect_hosts(
+    scenario: &Scenario,
+    options: &RunOptions,
+) -> Result<Option<Box<dyn RemoteHosts>>, RunError> {
+    if scenario.host.is_empty() {
+        return Ok(None);
+    }
+    let transport = options.transport.as_ref().ok_or(RunError::NoTransport)?;
+    let plan = RemotePlan {
+        robots: scenario.robots,
+        hosts: scenario.host.clone(),
+        agents: scenario.agent.clone(),
+        iceoryx_log: swarm_protocol::iceoryx_log::current_name().to_string(),
+    };
+    Ok(Some(transport.connect(&plan)?))
 }

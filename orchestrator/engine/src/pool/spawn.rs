@@ -14,7 +14,8 @@ use swarm_protocol::services::Ipc;
 use super::{OUTPUT_GRACE, RunError, RunOptions};
 use crate::progress::Startup;
 use crate::readiness::Readiness;
-use crate::scenario::Agent;
+use crate::remote::{HostEvent, Place, RemoteHosts, place_of};
+use crate::scenario::{Agent, Host};
 use crate::supervisor::{LogFile, Program, Role, Supervisor, describe};
 
 fn domain_args(domain: &Domain, robots: u32) -> Vec<String> {
@@ -37,12 +38,13 @@ fn spawn_err(role: Role, program: &std::path::Path) -> impl FnOnce(std::io::Erro
     }
 }
 
-/// Starts the world, the radar and every robot that runs `robot-agent`,
-/// all behind the supervisor's gate.
+/// Starts the world, the radar and every robot of this machine that runs
+/// `robot-agent`, all behind the supervisor's gate.
 pub(super) fn spawn_own(
     supervisor: &mut Supervisor,
     robots: u32,
     agents: &[Agent],
+    hosts: &[Host],
     options: &RunOptions,
     domain: &Domain,
 ) -> Result<(), RunError> {
@@ -59,7 +61,8 @@ pub(super) fn spawn_own(
         .spawn_gated(Role::Radar, exe, &radar_args)
         .map_err(spawn_err(Role::Radar, exe))?;
     report_startup(options, robots, 2);
-    let own_robots = (1..=robots).filter(|id| !agents.iter().any(|a| a.id == *id));
+    let own_robots = (1..=robots)
+        .filter(|id| !agents.iter().any(|a| a.id == *id) && place_of(hosts, *id) == Place::Here);
     for (started, id) in (3..).zip(own_robots) {
         let mut args = common.clone();
         args.extend(["--id".into(), id.to_string()]);
@@ -118,7 +121,7 @@ pub(super) fn agent_log(
 /// program an `[[agent]]` names, taking its own arguments then the
 /// protocol's (which its environment holds too), run in the agent's folder,
 /// its output also copied to `log`.
-pub(super) fn spawn_robot(
+pub fn spawn_robot(
     supervisor: &mut Supervisor,
     id: u32,
     robots: u32,
@@ -189,6 +192,7 @@ fn looked_for(name: &Path, executable: &Path, dir: &Path) -> String {
 /// the radar ending, is a start failure. Returns how the dead robots died.
 pub(super) fn wait_until_ready(
     supervisor: &mut Supervisor,
+    mut remote: Option<&mut Box<dyn RemoteHosts>>,
     ready: &Listener<Ipc>,
     mut readiness: Readiness,
     agents: &[Agent],
@@ -238,6 +242,33 @@ pub(super) fn wait_until_ready(
                 _ => {
                     let output = output();
                     return Err(RunError::DiedAtStart { death, output });
+                }
+            }
+        }
+        for event in remote.as_mut().map(|r| r.poll()).unwrap_or_default() {
+            match event {
+                HostEvent::RobotEnded {
+                    id, status, killed, ..
+                } if killed || readiness.is_ready(id) => {
+                    died.insert(id, status);
+                    readiness.died(id);
+                }
+                HostEvent::RobotEnded {
+                    id,
+                    host,
+                    status,
+                    output,
+                    ..
+                } => {
+                    return Err(RunError::RemoteFailedAtStart {
+                        id,
+                        host,
+                        status,
+                        output,
+                    });
+                }
+                HostEvent::HostLost { host, why, .. } => {
+                    return Err(RunError::HostLostAtStart { host, why });
                 }
             }
         }

@@ -21,6 +21,9 @@ pub enum ScenarioError {
     /// A `--set` argument that is not `KEY=VALUE` or cannot be applied.
     #[error("--set `{arg}`: {reason}")]
     Set { arg: String, reason: String },
+    /// A `--host NAME=ADDR` that names no host of the scenario, or no address.
+    #[error("--host `{arg}`: {reason}")]
+    HostOverride { arg: String, reason: String },
     /// A well-typed value out of its range; `key` is a dotted path such as
     /// `radar.initial_range_km` or `robot[2].id` (index in the list, from 0).
     #[error("{origin}: {key} = {value}: {reason}")]

@@ -12,6 +12,7 @@ mod agents;
 mod deployment;
 mod error;
 mod failures;
+mod hosts;
 mod load;
 mod validate;
 
@@ -19,6 +20,7 @@ pub use agents::Agent;
 pub use deployment::DeploymentConfig;
 pub use error::ScenarioError;
 pub use failures::{Failure, Jam, Kill};
+pub use hosts::{Host, MAX_HOSTS, RobotIds, check_address};
 pub use load::{folder_of, from_table, from_toml_str, load, read_table, set_key, working_dir};
 pub use swarm_model::{ClockMode, ControllerKind, LatePolicy};
 use swarm_model::{Delay, RandomDelay, Spend};
@@ -86,6 +88,9 @@ pub struct Scenario {
     pub jam: Vec<Jam>,
     /// Robots run by another program (`[[agent]]`).
     pub agent: Vec<Agent>,
+    /// Machines that run some of the robots (`[[host]]`); the rest run here.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub host: Vec<Host>,
     /// Every robot's injected controller delay (`[delay]`).
     pub delay: DelayConfig,
     /// One robot's instead (`[[robot_delay]]`, with its `id`).
@@ -303,6 +308,33 @@ impl Scenario {
         toml::to_string(&resolved).expect("a validated scenario serialises to TOML")
     }
 
+    /// The host robot `id` runs on (none: this machine).
+    pub fn host_of(&self, id: u32) -> Option<&Host> {
+        self.host.iter().find(|h| h.robot_ids().contains(&id))
+    }
+
+    /// Points host `name` at `address` instead (`--host NAME=ADDR`).
+    pub fn set_host_address(&mut self, name: &str, address: &str) -> Result<(), ScenarioError> {
+        let names: Vec<&str> = self.host.iter().map(|h| h.name.as_str()).collect();
+        let reason = match names.is_empty() {
+            true => "the scenario has no [[host]]".to_string(),
+            false => format!("the scenario's hosts are {}", names.join(", ")),
+        };
+        let arg = format!("{name}={address}");
+        let Some(host) = self.host.iter_mut().find(|h| h.name == name) else {
+            return Err(ScenarioError::HostOverride {
+                arg,
+                reason: format!("no host is named {name:?}: {reason}"),
+            });
+        };
+        check_address(address).map_err(|reason| ScenarioError::HostOverride {
+            arg: arg.clone(),
+            reason: format!("host {name:?}: {reason}"),
+        })?;
+        host.address = address.to_string();
+        Ok(())
+    }
+
     /// Robot `id`'s injected delay: its `[[robot_delay]]`, else `[delay]`.
     pub fn delay_of(&self, id: u32) -> Delay {
         self.robot_delay
@@ -336,6 +368,7 @@ impl Default for Scenario {
             failure: Vec::new(),
             jam: Vec::new(),
             agent: Vec::new(),
+            host: Vec::new(),
             delay: DelayConfig::default(),
             robot_delay: Vec::new(),
         }

@@ -179,6 +179,7 @@ impl Scenario {
         super::failures::validate_failures(&self.failure, &bounds)?;
         super::failures::validate_jams(&self.jam, self.failure.len(), &bounds)?;
         super::agents::validate_agents(&self.agent, self.robots)?;
+        super::hosts::validate_hosts(&self.host, self.robots)?;
         super::deployment::positions(self).map(|_| ())
     }
 

@@ -1,0 +1,238 @@
+//! Robots lent by other machines (`[[host]]`): a host's name, the address
+//! of its `swarm host`, the robots it runs, and their validation.
+
+use std::collections::BTreeSet;
+use std::fmt;
+
+use serde::{Deserialize, Serialize};
+
+use super::ScenarioError;
+use super::error::invalid;
+
+/// Most hosts a run may use.
+pub const MAX_HOSTS: usize = 64;
+
+/// A machine that runs some of the robots (`[[host]]`): `name` (how every
+/// message names it), `address` (`HOST:PORT` of its `swarm host`) and
+/// `robots`, ids or ranges (`[1, 2, "11-20"]`). Robots no host names run on
+/// this machine.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Host {
+    pub name: String,
+    pub address: String,
+    pub robots: Vec<RobotIds>,
+}
+
+/// One entry of a host's `robots`: an id, or a range `"A-B"` (both ends in).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum RobotIds {
+    One(u32),
+    Range(String),
+}
+
+impl fmt::Display for RobotIds {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::One(id) => write!(f, "{id}"),
+            Self::Range(text) => write!(f, "{text:?}"),
+        }
+    }
+}
+
+impl RobotIds {
+    /// The ids this entry names, or why it names none.
+    fn ids(&self) -> Result<std::ops::RangeInclusive<u32>, String> {
+        match self {
+            Self::One(id) => Ok(*id..=*id),
+            Self::Range(text) => {
+                let (a, b) = text
+                    .split_once('-')
+                    .ok_or("a range is written \"FIRST-LAST\", such as \"11-20\"")?;
+                let parse = |s: &str| {
+                    s.trim()
+                        .parse::<u32>()
+                        .map_err(|_| format!("{:?} is not a robot id", s.trim()))
+                };
+                let (a, b) = (parse(a)?, parse(b)?);
+                if a > b {
+                    return Err(format!("the range runs backwards ({a} > {b})"));
+                }
+                Ok(a..=b)
+            }
+        }
+    }
+}
+
+impl Host {
+    /// The robots this host runs, in id order (valid once validated).
+    pub fn robot_ids(&self) -> Vec<u32> {
+        let ids: BTreeSet<u32> = self
+            .robots
+            .iter()
+            .filter_map(|r| r.ids().ok())
+            .flatten()
+            .collect();
+        ids.into_iter().collect()
+    }
+}
+
+/// Whether `name` may name a host: it goes into Zenoh keys and messages.
+fn is_host_name(name: &str) -> bool {
+    !name.is_empty()
+        && name.len() <= 64
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+}
+
+/// Refuses an address that is not `HOST:PORT` with a port of 1 to 65535.
+pub fn check_address(address: &str) -> Result<(), String> {
+    let (host, port) = address
+        .rsplit_once(':')
+        .ok_or("an address is HOST:PORT, such as 192.168.1.20:7447")?;
+    let host = host.trim_start_matches('[').trim_end_matches(']');
+    if host.is_empty() || host.chars().any(|c| c.is_whitespace() || c == '/') {
+        return Err("an address is HOST:PORT, such as 192.168.1.20:7447".into());
+    }
+    match port.parse::<u16>() {
+        Ok(p) if p > 0 => Ok(()),
+        _ => Err(format!("{port:?} is not a port (1 to 65535)")),
+    }
+}
+
+pub(super) fn validate_hosts(hosts: &[Host], n: u32) -> Result<(), ScenarioError> {
+    if hosts.len() > MAX_HOSTS {
+        return Err(invalid(
+            "host",
+            hosts.len(),
+            format!("at most {MAX_HOSTS} hosts"),
+        ));
+    }
+    let mut owner: Vec<Option<usize>> = vec![None; n as usize];
+    for (i, host) in hosts.iter().enumerate() {
+        let key = |field: &str| format!("host[{i}].{field}");
+        if !is_host_name(&host.name) {
+            return Err(invalid(
+                &key("name"),
+                format!("{:?}", host.name),
+                "a host's name is 1 to 64 letters, digits, '-' or '_'",
+            ));
+        }
+        if let Some(j) = hosts[..i].iter().position(|h| h.name == host.name) {
+            return Err(invalid(
+                &key("name"),
+                format!("{:?}", host.name),
+                format!("host[{j}] has this name already"),
+            ));
+        }
+        check_address(&host.address).map_err(|reason| {
+            invalid(
+                &key("address"),
+                format!("{:?}", host.address),
+                format!("host {:?}: {reason}", host.name),
+            )
+        })?;
+        if host.robots.is_empty() {
+            return Err(invalid(
+                &key("robots"),
+                "[]",
+                format!(
+                    "host {:?} runs no robot: name its robots or leave it out",
+                    host.name
+                ),
+            ));
+        }
+        for (r, entry) in host.robots.iter().enumerate() {
+            let key = format!("host[{i}].robots[{r}]");
+            let ids = entry.ids().map_err(|reason| {
+                invalid(&key, entry, format!("host {:?}: {reason}", host.name))
+            })?;
+            if *ids.start() < 1 || *ids.end() > n {
+                return Err(invalid(
+                    &key,
+                    entry,
+                    format!("host {:?}: no such robot: ids are 1..={n}", host.name),
+                ));
+            }
+            for id in ids {
+                match owner[id as usize - 1].replace(i) {
+                    Some(j) if j != i => {
+                        return Err(invalid(
+                            &key,
+                            entry,
+                            format!(
+                                "robot {id} is on two hosts: {:?} and {:?}",
+                                hosts[j].name, host.name
+                            ),
+                        ));
+                    }
+                    _ => {}
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn host(name: &str, robots: Vec<RobotIds>) -> Host {
+        Host {
+            name: name.into(),
+            address: "127.0.0.1:7447".into(),
+            robots,
+        }
+    }
+
+    #[test]
+    fn ranges_and_ids_name_the_robots_in_order() {
+        let h = host("b", vec![RobotIds::Range("11-13".into()), RobotIds::One(2)]);
+        validate_hosts(std::slice::from_ref(&h), 20).unwrap();
+        assert_eq!(h.robot_ids(), vec![2, 11, 12, 13]);
+    }
+
+    #[test]
+    fn bad_hosts_are_refused_naming_the_host() {
+        let err = |hosts: &[Host]| validate_hosts(hosts, 20).unwrap_err().to_string();
+        let two = [
+            host("a", vec![RobotIds::Range("1-5".into())]),
+            host("b", vec![RobotIds::One(5)]),
+        ];
+        assert!(
+            err(&two).contains("robot 5 is on two hosts: \"a\" and \"b\""),
+            "{}",
+            err(&two)
+        );
+        let out = [host("a", vec![RobotIds::Range("15-21".into())])];
+        assert!(err(&out).contains("host \"a\": no such robot: ids are 1..=20"));
+        let backwards = [host("a", vec![RobotIds::Range("9-3".into())])];
+        assert!(err(&backwards).contains("backwards"));
+        let zero = [host("a", vec![RobotIds::One(0)])];
+        assert!(err(&zero).contains("no such robot"));
+        let mut bad = host("a", vec![RobotIds::One(1)]);
+        bad.address = "nowhere".into();
+        assert!(err(&[bad]).contains("host[0].address"));
+        let unnamed = [host("a b", vec![RobotIds::One(1)])];
+        assert!(err(&unnamed).contains("host[0].name"));
+        let same = [
+            host("a", vec![RobotIds::One(1)]),
+            host("a", vec![RobotIds::One(2)]),
+        ];
+        assert!(err(&same).contains("host[0] has this name already"));
+        assert!(err(&[host("a", vec![])]).contains("runs no robot"));
+    }
+
+    #[test]
+    fn addresses_need_a_host_and_a_port() {
+        assert!(check_address("127.0.0.1:7447").is_ok());
+        assert!(check_address("lab-pc.local:1").is_ok());
+        assert!(check_address("[::1]:7447").is_ok());
+        for bad in ["7447", ":7447", "a:0", "a:70000", "a:x", "a b:1"] {
+            assert!(check_address(bad).is_err(), "{bad}");
+        }
+    }
+}

@@ -1,0 +1,226 @@
+//! `swarm host`: the long-lived process that lends this machine's robots
+//! to runs. It listens on one TCP address (127.0.0.1 unless told), admits
+//! only connections with the token, and serves each run it accepts on a
+//! thread of its own until the run ends, its home goes silent, or the
+//! daemon is stopped. It runs `robot-agent`, or an `[[agent]]` program its
+//! own `--allow` list names: never a path or a command line from the
+//! network.
+
+use std::net::TcpListener;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::thread::JoinHandle;
+use std::time::Duration;
+
+use swarm_engine::scenario::Agent;
+use zenoh::Wait;
+
+use crate::host_run::{self, Accepted};
+use crate::session;
+use crate::token;
+use crate::wire::{self, Open, OpenReply};
+
+/// What `swarm host` was told.
+#[derive(Debug, Clone)]
+pub struct HostOptions {
+    /// `HOST:PORT` to listen on; port 0 picks a free one.
+    pub listen: String,
+    pub token_file: Option<PathBuf>,
+    /// Command lines it may run for an `[[agent]]` (split at spaces).
+    pub allow: Vec<String>,
+    /// Put into the names of its runs' domains (default `host`).
+    pub domain_tag: Option<String>,
+}
+
+/// Why `swarm host` could not serve at all.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct DaemonError(pub String);
+
+/// The address to listen on: `address`, with port 0 replaced by one that
+/// is free now.
+fn listen_address(address: &str) -> Result<String, DaemonError> {
+    swarm_engine::scenario::check_address(address)
+        .or_else(|e| match address.ends_with(":0") {
+            true => Ok(()),
+            false => Err(e),
+        })
+        .map_err(|e| DaemonError(format!("--listen {address}: {e}")))?;
+    if !address.ends_with(":0") {
+        return Ok(address.to_string());
+    }
+    let listener =
+        TcpListener::bind(address).map_err(|e| DaemonError(format!("--listen {address}: {e}")))?;
+    let chosen = listener
+        .local_addr()
+        .map_err(|e| DaemonError(format!("--listen {address}: {e}")))?;
+    Ok(chosen.to_string())
+}
+
+/// Serves runs until `stop` is set (SIGINT, SIGTERM). `said` is told the
+/// daemon's lines.
+pub fn serve(
+    options: &HostOptions,
+    stop: Arc<AtomicBool>,
+    said: &dyn Fn(&str),
+) -> Result<(), DaemonError> {
+    let token = match &options.token_file {
+        Some(path) => token::from_file(path),
+        None => token::from_env().map_err(|_| {
+            format!(
+                "no token: set {} or give --token-file (the orchestrator sets the same {})",
+                token::ENV,
+                token::ENV
+            )
+        }),
+    }
+    .map_err(DaemonError)?;
+    let allowed: Vec<Vec<String>> = options
+        .allow
+        .iter()
+        .map(|a| a.split_whitespace().map(str::to_string).collect::<Vec<_>>())
+        .filter(|a| !a.is_empty())
+        .collect();
+    let tag = options.domain_tag.clone().unwrap_or_else(|| "host".into());
+    if !swarm_protocol::domain::valid_tag(&tag) {
+        return Err(DaemonError(format!(
+            "--domain-tag {tag:?}: use 1 to 10 lowercase letters or digits"
+        )));
+    }
+    // What a killed daemon's runs left here goes first.
+    for removed in swarm_protocol::domain::remove_stale(None) {
+        said(&format!(
+            "removed {removed}, left by a run that ended without cleaning up"
+        ));
+    }
+    let address = listen_address(&options.listen)?;
+    // Zenoh reads the token from a dictionary file: one of our own, in a
+    // folder nobody else can enter, gone with the daemon.
+    let private = tempfile::Builder::new()
+        .prefix("swarm-host-")
+        .tempdir()
+        .map_err(|e| DaemonError(format!("cannot make a private folder: {e}")))?;
+    let dictionary = private.path().join("token");
+    write_private(&dictionary, &session::dictionary_line(&token))?;
+    let config = session::host_config(&address, &dictionary)
+        .map_err(|e| DaemonError(format!("cannot configure Zenoh: {e}")))?;
+    let session = session::open(config)
+        .map_err(|e| DaemonError(format!("cannot listen on {address}: {e}")))?;
+    let queryable = session
+        .declare_queryable(session::OPEN_KEY)
+        .wait()
+        .map_err(|e| DaemonError(format!("cannot serve on {address}: {e}")))?;
+    said(&format!("listening on {address}"));
+    let folder = std::env::current_dir().unwrap_or_else(|_| PathBuf::from("/"));
+    let mut runs: Vec<(String, JoinHandle<String>)> = Vec::new();
+    while !stop.load(Ordering::Relaxed) {
+        runs.retain(|(name, run)| {
+            if run.is_finished() {
+                said(&format!("{name} ended"));
+            }
+            !run.is_finished()
+        });
+        let Ok(Some(query)) = queryable.recv_timeout(Duration::from_millis(200)) else {
+            continue;
+        };
+        let request = query
+            .payload()
+            .map(|p| wire::decode::<Open>(&p.to_bytes()))
+            .transpose()
+            .ok()
+            .flatten();
+        let reply = match request {
+            None => OpenReply::Refused("the request could not be read".into()),
+            Some(open) => match accept(open, &allowed, &folder, &tag) {
+                Ok(run) => {
+                    let name = format!(
+                        "run {} ({} robots of host {:?})",
+                        run.open.run_key,
+                        run.open.robots.len(),
+                        run.open.host
+                    );
+                    said(&format!("{name} accepted"));
+                    let (session, stop) = (session.clone(), stop.clone());
+                    let handle = std::thread::spawn(move || host_run::serve(session, run, stop));
+                    runs.push((name, handle));
+                    OpenReply::Ready
+                }
+                Err(reason) => {
+                    said(&format!("refused a run: {reason}"));
+                    OpenReply::Refused(reason)
+                }
+            },
+        };
+        let _ = query.reply(session::OPEN_KEY, wire::encode(&reply)).wait();
+    }
+    for (name, run) in runs {
+        let why = run.join().unwrap_or_else(|_| "its thread panicked".into());
+        said(&format!("{name} ended: {why}"));
+    }
+    Ok(())
+}
+
+fn write_private(path: &std::path::Path, text: &str) -> Result<(), DaemonError> {
+    use std::io::Write;
+    use std::os::unix::fs::OpenOptionsExt;
+    std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .mode(0o600)
+        .open(path)
+        .and_then(|mut f| f.write_all(text.as_bytes()))
+        .map_err(|e| DaemonError(format!("cannot write {}: {e}", path.display())))
+}
+
+/// Checks a run's request against what this host is and may run.
+fn accept(
+    open: Open,
+    allowed: &[Vec<String>],
+    folder: &std::path::Path,
+    tag: &str,
+) -> Result<Accepted, String> {
+    if let Some(why) = open.incompatibility() {
+        return Err(why);
+    }
+    if open.run_key.is_empty() || !open.run_key.bytes().all(|b| b.is_ascii_hexdigit()) {
+        return Err("its run key is not one of swarm's".into());
+    }
+    if open.robots.is_empty() || open.robots.iter().any(|&id| id == 0 || id > open.n) {
+        return Err(format!("its robots are not ids of a run of {}", open.n));
+    }
+    let mut agents = Vec::new();
+    for agent in &open.agents {
+        if !allowed.contains(&agent.command) {
+            let list = match allowed.is_empty() {
+                true => "it allows none: start it with --allow \"COMMAND\"".to_string(),
+                false => format!(
+                    "it allows {}",
+                    allowed
+                        .iter()
+                        .map(|a| format!("`{}`", a.join(" ")))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            };
+            return Err(format!(
+                "robot {}'s program `{}` is not in this host's --allow list ({list})",
+                agent.id,
+                agent.command.join(" ")
+            ));
+        }
+        agents.push(Agent {
+            id: agent.id,
+            command: Some(agent.command.clone()),
+            program: None,
+            args: Vec::new(),
+            folder: None,
+            dir: folder.to_path_buf(),
+        });
+    }
+    Ok(Accepted {
+        open,
+        agents,
+        domain_tag: tag.to_string(),
+    })
+}
