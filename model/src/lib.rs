@@ -58,7 +58,12 @@ pub fn rendezvous_reached(points: impl Iterator<Item = DVec3> + Clone, delta_km:
 /// R^4 law relative to full power (a documented approximation).
 /// `max_range_km` must be positive.
 pub fn radar_energy(range_km: f64, max_range_km: f64) -> f64 {
-    (range_km / max_range_km).powi(4)
+    // Two squarings written out: `powi(4)` is the same at run time, but a
+    // constant the compiler folds may be rounded otherwise, so two call
+    // sites of one build could disagree in the last bit.
+    let r = range_km / max_range_km;
+    let r2 = r * r;
+    r2 * r2
 }
 
 #[cfg(test)]

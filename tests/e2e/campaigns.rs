@@ -24,7 +24,7 @@ fn lines(path: &Path) -> Vec<serde_json::Value> {
 
 /// table.csv without the m(Tc) columns, the only ones that measure the
 /// machine rather than the runs.
-fn table_without_wall_time(dir: &Path) -> String {
+pub(crate) fn table_without_wall_time(dir: &Path) -> String {
     let csv = std::fs::read_to_string(dir.join("table.csv")).unwrap();
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
     let keep: Vec<usize> = (0..header.len())

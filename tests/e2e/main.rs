@@ -11,6 +11,7 @@ mod failures;
 mod golden;
 mod hardening;
 mod harness;
+mod hosts;
 mod interrupts;
 mod lifecycle;
 mod live;

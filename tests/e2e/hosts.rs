@@ -1,0 +1,688 @@
+//! Robots on other hosts: `swarm host` daemons started on this machine,
+//! each serving its runs in domains of its own, reached over 127.0.0.1
+//! with a token, and a run's robots split between home and them.
+
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use crate::harness::{
+    SWARM, TempDir, assert_clean, command, deterministic_part, fresh_tag, json_of, send, spawn,
+    stderr, swarm, wait_for, wait_with_deadline,
+};
+
+/// A token for one test, long enough for `swarm host`.
+fn token() -> String {
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .unwrap()
+        .as_nanos();
+    format!("t{:x}{:x}", std::process::id(), nanos)
+}
+
+/// A `swarm host` of the test's, killed on drop.
+struct Host {
+    child: Option<Child>,
+    address: String,
+    /// Its runs' domains carry this tag.
+    tag: String,
+    log: Arc<Mutex<String>>,
+}
+
+impl Host {
+    fn start(test: &str, token: &str, args: &[&str], dir: &Path) -> Self {
+        // "hd...": told apart from the runs' own tags at a glance.
+        let tag = fresh_tag(&format!("hd{test}"));
+        let mut c = command(SWARM);
+        c.args(["host", "--listen", "127.0.0.1:0", "--domain-tag", &tag])
+            .args(args)
+            .env("SWARM_HOST_TOKEN", token)
+            .current_dir(dir);
+        let mut child = c.spawn().expect("swarm host starts");
+        let err = child.stderr.take().expect("piped");
+        let log = Arc::new(Mutex::new(String::new()));
+        let (tx, rx) = std::sync::mpsc::channel();
+        let kept = log.clone();
+        std::thread::spawn(move || {
+            for line in BufReader::new(err).lines().map_while(Result::ok) {
+                if let Some(address) = line.strip_prefix("swarm host: listening on ") {
+                    let _ = tx.send(address.to_string());
+                }
+                let mut log = kept.lock().unwrap();
+                log.push_str(&line);
+                log.push('\n');
+            }
+        });
+        let address = rx
+            .recv_timeout(Duration::from_secs(20))
+            .unwrap_or_else(|_| panic!("swarm host did not listen: {}", log.lock().unwrap()));
+        Self {
+            child: Some(child),
+            address,
+            tag,
+            log,
+        }
+    }
+
+    fn pid(&self) -> u32 {
+        self.child.as_ref().expect("running").id()
+    }
+
+    fn log(&self) -> String {
+        self.log.lock().unwrap().clone()
+    }
+
+    /// Stops it as a user would (SIGTERM) and waits for it to end.
+    fn stop(mut self) {
+        if let Some(mut child) = self.child.take() {
+            send("TERM", child.id());
+            let _ = child.wait();
+        }
+    }
+}
+
+impl Drop for Host {
+    fn drop(&mut self) {
+        if let Some(mut child) = self.child.take() {
+            let _ = child.kill();
+            let _ = child.wait();
+        }
+    }
+}
+
+/// Nothing of a host's runs is left: its processes end first and its
+/// files go right after, so both are waited for.
+fn assert_host_clean(tag: &str) {
+    let left = wait_for(Duration::from_secs(5), || {
+        let files = crate::harness::leftovers_of(tag);
+        files.is_empty().then_some(()).ok_or(files.len())
+    });
+    assert!(left.is_ok(), "the host's runs left {left:?} files");
+    assert_clean(tag);
+}
+
+/// A scenario file in `dir`: `body`, then `hosts` as `[[host]]` tables of
+/// (name, address, robots).
+fn scenario(dir: &Path, name: &str, body: &str, hosts: &[(&str, &str, &str)]) -> PathBuf {
+    let mut text = body.to_string();
+    for (host, address, robots) in hosts {
+        text.push_str(&format!(
+            "\n[[host]]\nname = \"{host}\"\naddress = \"{address}\"\nrobots = {robots}\n"
+        ));
+    }
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn read(path: &Path) -> String {
+    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// `swarm run FILE --out OUT --json` with the token, to its end.
+fn run_with_token(
+    tag: &str,
+    token: &str,
+    file: &Path,
+    out: &Path,
+    extra: &[&str],
+) -> std::process::Output {
+    let mut args = vec![
+        "run",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ];
+    args.extend(extra);
+    let mut c = swarm(tag, &args);
+    c.env("SWARM_HOST_TOKEN", token);
+    wait_with_deadline(spawn(c), Duration::from_secs(120))
+}
+
+const TWENTY: &str = "robots = 20\nmax_time_s = 60\n";
+
+/// The same run on this machine alone, as the reference.
+fn one_host_run(dir: &Path, body: &str) -> PathBuf {
+    let file = scenario(dir, "one.toml", body, &[]);
+    let out = dir.join("one");
+    let tag = fresh_tag("onehost");
+    let o = swarm(
+        &tag,
+        &[
+            "run",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    )
+    .output()
+    .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_clean(&tag);
+    out
+}
+
+fn assert_same_run(a: &Path, b: &Path) {
+    for file in ["trajectory.csv", "connectivity.csv"] {
+        assert!(
+            read(&a.join(file)) == read(&b.join(file)),
+            "{file} differs between {} and {}",
+            a.display(),
+            b.display()
+        );
+    }
+    let summary = |d: &Path| {
+        deterministic_part(&serde_json::from_str(&read(&d.join("summary.json"))).unwrap())
+    };
+    assert_eq!(summary(a), summary(b));
+}
+
+#[test]
+fn robots_on_a_second_host_give_the_one_host_run_byte_for_byte() {
+    let dir = TempDir::new("hosts2");
+    let token = token();
+    let host = Host::start("hostsb", &token, &[], dir.path());
+    let reference = one_host_run(dir.path(), TWENTY);
+    let file = scenario(
+        dir.path(),
+        "two.toml",
+        TWENTY,
+        &[("b", &host.address, "[\"11-20\"]")],
+    );
+    for attempt in 0..2 {
+        let out = dir.path().join(format!("two{attempt}"));
+        let tag = fresh_tag("hosts2");
+        let o = run_with_token(&tag, &token, &file, &out, &[]);
+        assert!(o.status.success(), "{}\nhost: {}", stderr(&o), host.log());
+        assert_eq!(json_of(&o)["alive"], 20);
+        assert_same_run(&reference, &out);
+        assert_clean(&tag);
+    }
+    // The host served both runs and removed everything of them.
+    wait_for(Duration::from_secs(5), || {
+        let log = host.log();
+        (log.matches(" ended").count() == 2)
+            .then_some(())
+            .ok_or(log)
+    })
+    .expect("the host ended both runs");
+    assert_host_clean(&host.tag);
+    host.stop();
+}
+
+#[test]
+fn robots_spread_over_three_hosts_give_the_one_host_run() {
+    let dir = TempDir::new("hosts3");
+    let token = token();
+    let b = Host::start("hostsb", &token, &[], dir.path());
+    let c = Host::start("hostsc", &token, &[], dir.path());
+    let reference = one_host_run(dir.path(), TWENTY);
+    let file = scenario(
+        dir.path(),
+        "three.toml",
+        TWENTY,
+        &[
+            ("b", &b.address, "[1, \"8-13\"]"),
+            ("c", &c.address, "[\"14-20\"]"),
+        ],
+    );
+    let out = dir.path().join("three");
+    let tag = fresh_tag("hosts3");
+    let o = run_with_token(&tag, &token, &file, &out, &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_same_run(&reference, &out);
+    assert_clean(&tag);
+    drop((b, c));
+}
+
+/// The test's Python environment on PATH (for a host's `python3`).
+fn python_path() -> std::ffi::OsString {
+    let python = crate::python::python();
+    let bin = python.parent().unwrap().to_path_buf();
+    let path = std::env::var_os("PATH").unwrap_or_default();
+    let mut paths = vec![bin];
+    paths.extend(std::env::split_paths(&path));
+    std::env::join_paths(paths).unwrap()
+}
+
+#[test]
+fn python_agents_on_a_remote_host_give_the_same_run() {
+    let dir = TempDir::new("hostspy");
+    let examples = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/python");
+    let token = token();
+    // The host runs its own copy of the program, from its folder, found
+    // through its own PATH: the run names the command, never a path.
+    let tag = fresh_tag("hostspy");
+    let mut c = command(SWARM);
+    c.args([
+        "host",
+        "--listen",
+        "127.0.0.1:0",
+        "--domain-tag",
+        &tag,
+        "--allow",
+        "python3 paper_p.py",
+    ])
+    .env("SWARM_HOST_TOKEN", &token)
+    .env("PATH", python_path())
+    .current_dir(&examples);
+    let mut child = c.spawn().unwrap();
+    let mut lines = BufReader::new(child.stderr.take().unwrap()).lines();
+    let address = loop {
+        let line = lines
+            .next()
+            .expect("swarm host says where it listens")
+            .unwrap();
+        if let Some(a) = line.strip_prefix("swarm host: listening on ") {
+            break a.to_string();
+        }
+    };
+    std::thread::spawn(move || for _ in lines {});
+    let host = Host {
+        child: Some(child),
+        address,
+        tag,
+        log: Arc::default(),
+    };
+    let agents: String = (11..=20)
+        .map(|id| format!("\n[[agent]]\nid = {id}\ncommand = [\"python3\", \"paper_p.py\"]\nfolder = \"{}\"\n", examples.display()))
+        .collect();
+    let body = format!("{TWENTY}{agents}");
+    let reference = {
+        let file = scenario(dir.path(), "one.toml", &body, &[]);
+        let out = dir.path().join("one");
+        let tag = fresh_tag("hostspy");
+        let o = swarm(
+            &tag,
+            &[
+                "run",
+                file.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+            ],
+        )
+        .env("PATH", python_path())
+        .output()
+        .unwrap();
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert_clean(&tag);
+        out
+    };
+    let file = scenario(
+        dir.path(),
+        "two.toml",
+        &body,
+        &[("b", &host.address, "[\"11-20\"]")],
+    );
+    let out = dir.path().join("two");
+    let tag = fresh_tag("hostspy");
+    let o = run_with_token(&tag, &token, &file, &out, &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_same_run(&reference, &out);
+    assert_clean(&tag);
+    host.stop();
+}
+
+#[test]
+fn a_campaign_with_a_host_gives_the_one_host_tables() {
+    let dir = TempDir::new("hostscamp");
+    let token = token();
+    let host = Host::start("hostscamp", &token, &[], dir.path());
+    let campaign = |name: &str, hosts: &str| {
+        let path = dir.path().join(name);
+        std::fs::write(
+            &path,
+            format!(
+                "runs = 3\nseed = 5\n[base]\nrobots = 8\nmax_time_s = 40\n{hosts}\n[grid]\n\"controller.kind\" = [\"P\", \"R\"]\n"
+            ),
+        )
+        .unwrap();
+        path
+    };
+    let tables = |file: &Path, out: &str, with_token: bool| {
+        let out = dir.path().join(out);
+        let mut c = command(SWARM);
+        c.args([
+            "campaign",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--jobs",
+            "1",
+        ]);
+        if with_token {
+            c.env("SWARM_HOST_TOKEN", &token);
+        }
+        let o = wait_with_deadline(spawn(c), Duration::from_secs(300));
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert_clean(&crate::campaigns::campaign_tag(&stderr(&o)));
+        crate::campaigns::table_without_wall_time(&out)
+    };
+    let one = tables(&campaign("one.toml", ""), "one", false);
+    let hosts = format!(
+        "[[base.host]]\nname = \"b\"\naddress = \"{}\"\nrobots = [\"5-8\"]\n",
+        host.address
+    );
+    let two = tables(&campaign("two.toml", &hosts), "two", true);
+    assert_eq!(one, two);
+    host.stop();
+}
+
+/// A run of 20 robots, 11-20 on `host`, long enough to be hit mid-run.
+fn long_run_across(dir: &Path, host: &Host, max_time_s: u32, extra: &str) -> PathBuf {
+    scenario(
+        dir,
+        "long.toml",
+        &format!(
+            "robots = 20\nmax_time_s = {max_time_s}\n[controller]\nkind = \"static\"\n{extra}"
+        ),
+        &[("b", &host.address, "[\"11-20\"]")],
+    )
+}
+
+/// Waits until the run's stderr-free progress shows ticks: its robots on
+/// the host are running (their processes exist on the host's side).
+fn wait_for_remote_robots(host: &Host) {
+    wait_for(Duration::from_secs(30), || {
+        let n = crate::harness::processes_with(&host.tag).len();
+        (n >= 10).then_some(()).ok_or(n)
+    })
+    .expect("the host's robots started");
+}
+
+fn host_lost_deaths(summary: &serde_json::Value) -> Vec<u64> {
+    summary["deaths"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|d| d["cause"] == "host-lost")
+        .map(|d| d["robot"].as_u64().unwrap())
+        .collect()
+}
+
+#[test]
+fn a_killed_host_loses_its_robots_and_the_run_goes_on() {
+    let dir = TempDir::new("hostkill");
+    let token = token();
+    let host = Host::start("hostkill", &token, &[], dir.path());
+    let file = long_run_across(
+        dir.path(),
+        &host,
+        3000,
+        "[clock]\nmode = \"realtime\"\ntime_scale = 300\n",
+    );
+    let out = dir.path().join("out");
+    let tag = fresh_tag("hostkill");
+    let mut c = swarm(
+        &tag,
+        &[
+            "run",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--json",
+        ],
+    );
+    c.env("SWARM_HOST_TOKEN", &token);
+    let run = spawn(c);
+    wait_for_remote_robots(&host);
+    std::thread::sleep(Duration::from_millis(500));
+    let killed = Instant::now();
+    send("KILL", host.pid());
+    let o = wait_with_deadline(run, Duration::from_secs(120));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let summary = json_of(&o);
+    assert_eq!(
+        host_lost_deaths(&summary),
+        (11..=20).collect::<Vec<_>>(),
+        "{summary}"
+    );
+    // Its robots died with it; what they left is removed by the next
+    // swarm on that machine (here: the next host).
+    let host_tag = host.tag.clone();
+    drop(host);
+    wait_for(Duration::from_secs(5), || {
+        let p = crate::harness::processes_with(&host_tag);
+        p.is_empty().then_some(()).ok_or(p)
+    })
+    .expect("the killed host's robots died with it");
+    let next = Host::start("hostkill", &token, &[], dir.path());
+    assert_host_clean(&host_tag);
+    assert_clean(&tag);
+    next.stop();
+    let _ = killed;
+}
+
+#[test]
+fn a_stopped_host_is_lost_within_the_lease_and_cleans_up_when_it_wakes() {
+    let dir = TempDir::new("hoststop");
+    let token = token();
+    let host = Host::start("hoststop", &token, &[], dir.path());
+    let file = long_run_across(
+        dir.path(),
+        &host,
+        3000,
+        "[clock]\nmode = \"realtime\"\ntime_scale = 300\n",
+    );
+    let out = dir.path().join("out");
+    let tag = fresh_tag("hoststop");
+    let mut c = swarm(
+        &tag,
+        &[
+            "run",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--json",
+        ],
+    );
+    c.env("SWARM_HOST_TOKEN", &token);
+    let run = spawn(c);
+    wait_for_remote_robots(&host);
+    std::thread::sleep(Duration::from_millis(500));
+    // A partition: the host says nothing more, its robots live on.
+    send("STOP", host.pid());
+    let o = wait_with_deadline(run, Duration::from_secs(120));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let summary = json_of(&o);
+    assert_eq!(
+        host_lost_deaths(&summary),
+        (11..=20).collect::<Vec<_>>(),
+        "{summary}"
+    );
+    assert_clean(&tag);
+    // Woken, it finds home gone and removes the run; it is not reattached.
+    send("CONT", host.pid());
+    assert_host_clean(&host.tag);
+    wait_for(Duration::from_secs(5), || {
+        let log = host.log();
+        log.contains(" ended").then_some(()).ok_or(log)
+    })
+    .expect("the host ended the run");
+    host.stop();
+}
+
+#[test]
+fn a_killed_orchestrator_is_left_by_its_host_within_the_lease() {
+    let dir = TempDir::new("hostorch");
+    let token = token();
+    let host = Host::start("hostorch", &token, &[], dir.path());
+    // Lockstep, 100,000 ticks: far longer than the test.
+    let file = long_run_across(dir.path(), &host, 100_000, "");
+    let tag = fresh_tag("hostorch");
+    let mut c = swarm(&tag, &["run", file.to_str().unwrap()]);
+    c.env("SWARM_HOST_TOKEN", &token);
+    let run = spawn(c);
+    wait_for_remote_robots(&host);
+    let pid = run.id();
+    send("KILL", pid);
+    drop(run);
+    // Within the lease (0.5 s) and its cleanup: nothing of the run left
+    // on the host.
+    assert_host_clean(&host.tag);
+    // The host serves on; the next run at home removes what the killed
+    // orchestrator left there.
+    let again = scenario(
+        dir.path(),
+        "again.toml",
+        TWENTY,
+        &[("b", &host.address, "[\"11-20\"]")],
+    );
+    let out = dir.path().join("again");
+    let next = fresh_tag("hostorch");
+    let o = run_with_token(&next, &token, &again, &out, &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_clean(&tag);
+    assert_clean(&next);
+    host.stop();
+}
+
+/// `swarm run` of `file` that must fail with `code`, its message naming
+/// `words`, with nothing started anywhere.
+fn refused(file: &Path, token: &str, extra: &[&str], code: i32, words: &[&str], hosts: &[&Host]) {
+    let tag = fresh_tag("hostbad");
+    let mut args = vec!["run", file.to_str().unwrap()];
+    args.extend(extra);
+    let mut c = swarm(&tag, &args);
+    c.env("SWARM_HOST_TOKEN", token);
+    let started = Instant::now();
+    let o = wait_with_deadline(spawn(c), Duration::from_secs(60));
+    let text = stderr(&o);
+    assert_eq!(o.status.code(), Some(code), "{text}");
+    assert!(
+        started.elapsed() < Duration::from_secs(30),
+        "took {:?}",
+        started.elapsed()
+    );
+    for w in words {
+        assert!(text.contains(w), "{w:?} not in: {text}");
+    }
+    assert_clean(&tag);
+    for h in hosts {
+        assert_host_clean(&h.tag);
+        assert!(!h.log().contains("accepted"), "{}", h.log());
+    }
+}
+
+#[test]
+fn bad_hosts_are_refused_naming_the_host_and_nothing_starts() {
+    let dir = TempDir::new("hostbad");
+    let token = token();
+    let host = Host::start("hostbad", &token, &[], dir.path());
+    let addr = host.address.clone();
+    let two = scenario(
+        dir.path(),
+        "two.toml",
+        TWENTY,
+        &[("b", &addr, "[\"11-20\"]")],
+    );
+    // Scenario errors: exit 2.
+    refused(
+        &two,
+        &token,
+        &["--host", "z=127.0.0.1:1"],
+        2,
+        &["no host is named \"z\"", "b"],
+        &[&host],
+    );
+    let both = scenario(
+        dir.path(),
+        "both.toml",
+        TWENTY,
+        &[("b", &addr, "[\"11-15\"]"), ("c", &addr, "[15]")],
+    );
+    refused(
+        &both,
+        &token,
+        &[],
+        2,
+        &["robot 15 is on two hosts: \"b\" and \"c\""],
+        &[&host],
+    );
+    let out_of_range = scenario(
+        dir.path(),
+        "range.toml",
+        TWENTY,
+        &[("b", &addr, "[\"15-25\"]")],
+    );
+    refused(
+        &out_of_range,
+        &token,
+        &[],
+        2,
+        &["host \"b\": no such robot"],
+        &[&host],
+    );
+    // Hosts that cannot serve: exit 3, within 30 s.
+    let nobody = {
+        let l = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+        l.local_addr().unwrap().to_string()
+    };
+    refused(
+        &two,
+        &token,
+        &["--host", &format!("b={nobody}")],
+        3,
+        &["host \"b\"", "cannot reach it"],
+        &[&host],
+    );
+    refused(
+        &two,
+        "another-token-0123456789",
+        &[],
+        3,
+        &["host \"b\"", "refused the connection"],
+        &[&host],
+    );
+    let agent = format!("{TWENTY}\n[[agent]]\nid = 12\ncommand = [\"python3\", \"evil.py\"]\n");
+    let with_agent = scenario(
+        dir.path(),
+        "agent.toml",
+        &agent,
+        &[("b", &addr, "[\"11-20\"]")],
+    );
+    refused(
+        &with_agent,
+        &token,
+        &[],
+        3,
+        &[
+            "host \"b\"",
+            "robot 12's program `python3 evil.py` is not in this host's --allow list",
+        ],
+        &[&host],
+    );
+    host.stop();
+}
+
+#[test]
+fn swarm_host_refuses_a_missing_or_public_token() {
+    let dir = TempDir::new("hosttok");
+    let o = command(SWARM)
+        .args(["host", "--listen", "127.0.0.1:0"])
+        .env_remove("SWARM_HOST_TOKEN")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("no token"), "{}", stderr(&o));
+    let file = dir.path().join("token");
+    std::fs::write(&file, "0123456789abcdef0123\n").unwrap();
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::set_permissions(&file, std::fs::Permissions::from_mode(0o644)).unwrap();
+    let o = command(SWARM)
+        .args([
+            "host",
+            "--listen",
+            "127.0.0.1:0",
+            "--token-file",
+            file.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("others may read it"), "{}", stderr(&o));
+    let _ = Command::new("true").status();
+}
