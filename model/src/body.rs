@@ -158,9 +158,10 @@ mod tests {
             assert_eq!(DeathCause::from_code(cause.code()), Some(cause));
         }
         assert_eq!(DeathCause::from_code(0), None);
-        assert_eq!(DeathCause::from_code(8), None);
+        assert_eq!(DeathCause::from_code(9), None);
         assert!(!DeathCause::Died.needs_kill());
         assert!(DeathCause::TimedOut.needs_kill());
+        assert!(!DeathCause::HostLost.needs_kill());
     }
 
     #[test]

@@ -131,7 +131,24 @@ fn realtime_lines(t: &Timing) -> String {
         t.missed,
         quantiles(&t.command_latency_us),
         t.tick_start_late_us.as_ref().map_or("?".into(), quantiles),
-    )
+    ) + &host_lines(t)
+}
+
+/// A run with hosts: the commands by machine, home first.
+fn host_lines(t: &Timing) -> String {
+    t.hosts
+        .iter()
+        .map(|h| {
+            format!(
+                "  on {:<12} {} robots: {} late, {} missed; latency {}\n",
+                h.host,
+                h.robots,
+                h.late,
+                h.missed,
+                quantiles(&h.latency_us)
+            )
+        })
+        .collect()
 }
 
 /// `p50 120 µs, p99 900 µs, max 2.1 ms`.

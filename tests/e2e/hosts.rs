@@ -686,3 +686,85 @@ fn swarm_host_refuses_a_missing_or_public_token() {
     assert!(stderr(&o).contains("others may read it"), "{}", stderr(&o));
     let _ = Command::new("true").status();
 }
+
+/// A realtime run of 20 static robots for 100 ticks, 11-20 on `host`
+/// behind a link that delays each message 5 ms each way.
+fn realtime_with_a_slow_link(dir: &Path, host: &Host, time_scale: u32) -> PathBuf {
+    scenario(
+        dir,
+        &format!("rt{time_scale}.toml"),
+        &format!(
+            "robots = 20\nmax_time_s = 100\n[controller]\nkind = \"static\"\n\
+             [clock]\nmode = \"realtime\"\ntime_scale = {time_scale}\n"
+        ),
+        &[],
+    )
+    .with_host(host, "network = { delay = { fixed_ms = 5 } }")
+}
+
+trait WithHost {
+    fn with_host(self, host: &Host, extra: &str) -> PathBuf;
+}
+
+impl WithHost for PathBuf {
+    /// Appends host `b` (robots 11-20) with `extra` keys to the file.
+    fn with_host(self, host: &Host, extra: &str) -> PathBuf {
+        let mut text = read(&self);
+        text.push_str(&format!(
+            "\n[[host]]\nname = \"b\"\naddress = \"{}\"\nrobots = [\"11-20\"]\n{extra}\n",
+            host.address
+        ));
+        std::fs::write(&self, text).unwrap();
+        self
+    }
+}
+
+fn host_timing<'a>(summary: &'a serde_json::Value, name: &str) -> &'a serde_json::Value {
+    summary["timing"]["hosts"]
+        .as_array()
+        .unwrap_or_else(|| panic!("no timing by host: {summary}"))
+        .iter()
+        .find(|h| h["host"] == name)
+        .unwrap_or_else(|| panic!("no timing of {name}: {summary}"))
+}
+
+#[test]
+fn a_5_ms_link_is_in_time_at_50_ms_ticks_and_late_at_10_ms() {
+    let _machine = crate::harness::machine_lock();
+    let dir = TempDir::new("hostrt");
+    let token = token();
+    let host = Host::start("hostrt", &token, &[], dir.path());
+    // 50 ms ticks: the 10 ms round trip fits, nobody misses.
+    let file = realtime_with_a_slow_link(dir.path(), &host, 20);
+    let tag = fresh_tag("hostrt");
+    let o = run_with_token(&tag, &token, &file, &dir.path().join("slow"), &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = json_of(&o);
+    let (home, b) = (host_timing(&s, "home"), host_timing(&s, "b"));
+    assert_eq!(b["missed"], 0, "{s}");
+    assert_eq!(home["missed"], 0, "{s}");
+    // The link's 5 ms each way are in b's latencies, not in home's.
+    assert!(b["latency_us"]["p50"].as_u64().unwrap() >= 10_000, "{b}");
+    assert!(
+        home["latency_us"]["p50"].as_u64().unwrap() < 10_000,
+        "{home}"
+    );
+    assert_clean(&tag);
+    // 10 ms ticks: a command cut off 9 ms after its detections cannot
+    // make a 10 ms round trip: b's robots miss every tick, home's do not.
+    let file = realtime_with_a_slow_link(dir.path(), &host, 100);
+    let tag = fresh_tag("hostrt");
+    let o = run_with_token(&tag, &token, &file, &dir.path().join("fast"), &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = json_of(&o);
+    let (home, b) = (host_timing(&s, "home"), host_timing(&s, "b"));
+    // Ticks 1..=99 are on the clock (tick 0 is the warm-up, 100 the end).
+    let b_missed = b["missed"].as_u64().unwrap();
+    assert!(b_missed >= 10 * 95, "b missed {b_missed} of 990: {s}");
+    assert!(
+        home["missed"].as_u64().unwrap() <= 10 * 5,
+        "home missed: {s}"
+    );
+    assert_clean(&tag);
+    host.stop();
+}

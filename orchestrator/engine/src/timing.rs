@@ -13,7 +13,7 @@
 
 use hdrhistogram::Histogram;
 use swarm_model::ClockMode;
-use swarm_results::{Quantiles, RobotTiming, Timing, TimingRow};
+use swarm_results::{HostTiming, Quantiles, RobotTiming, Timing, TimingRow};
 
 use crate::Frame;
 use crate::scenario::Scenario;
@@ -67,6 +67,8 @@ pub struct TimingScorer {
     missed_in_stalls: Vec<u32>,
     late_in_stalls: Vec<u32>,
     stall_misses_unanswered: Vec<u32>,
+    /// With `[[host]]`s: each machine's name and robots, home first.
+    machines: Vec<(String, Vec<u32>)>,
 }
 
 impl TimingScorer {
@@ -92,6 +94,7 @@ impl TimingScorer {
             missed_in_stalls: vec![0; n],
             late_in_stalls: vec![0; n],
             stall_misses_unanswered: vec![0; n],
+            machines: machines(scenario),
         }
     }
 
@@ -196,7 +199,26 @@ impl TimingScorer {
                 late_during_stalls: late_in_stalls,
             });
         }
+        let hosts = self
+            .machines
+            .iter()
+            .map(|(host, ids)| {
+                let mut latency = histogram();
+                for &id in ids {
+                    let _ = latency.add(&self.latencies[id as usize - 1]);
+                }
+                let of = |id: &u32| &robots[*id as usize - 1];
+                HostTiming {
+                    host: host.clone(),
+                    robots: ids.len() as u32,
+                    latency_us: quantiles(&latency),
+                    late: ids.iter().map(|id| u64::from(of(id).late)).sum(),
+                    missed: ids.iter().map(|id| u64::from(of(id).missed)).sum(),
+                }
+            })
+            .collect();
         Timing {
+            hosts,
             mode: self.mode.as_str().into(),
             time_scale: realtime.then_some(self.time_scale),
             achieved_time_scale,
@@ -216,6 +238,25 @@ impl TimingScorer {
             robots,
         }
     }
+}
+
+/// Each machine of a run with `[[host]]`s and its robots, home first
+/// (none without hosts).
+fn machines(scenario: &Scenario) -> Vec<(String, Vec<u32>)> {
+    if scenario.host.is_empty() {
+        return Vec::new();
+    }
+    let home = (1..=scenario.robots)
+        .filter(|&id| scenario.host_of(id).is_none())
+        .collect();
+    std::iter::once(("home".to_string(), home))
+        .chain(
+            scenario
+                .host
+                .iter()
+                .map(|h| (h.name.clone(), h.robot_ids())),
+        )
+        .collect()
 }
 
 #[cfg(test)]

@@ -23,9 +23,11 @@ use swarm_protocol::wait::wait_any;
 use swarm_protocol::{Command, DetectionHeader, Domain, SenseControl, ServiceError, Services};
 use zenoh::Wait;
 
+use crate::faults::{DelayLine, LinkFaults};
 use crate::session::{self, HEARTBEAT, LEASE, RunKeys};
 use crate::token;
 use crate::wire::{self, AgentCommand, Down, Open, OpenReply, RobotDetections, Up};
+use swarm_model::network::{Direction, Fate};
 
 /// How long a host may take to answer an open request.
 const OPEN_TIMEOUT: Duration = Duration::from_secs(10);
@@ -213,7 +215,8 @@ struct ZenohHosts {
 
 impl RemoteHosts for ZenohHosts {
     fn start(&mut self, domain: &Domain) -> Result<(), HostError> {
-        for link in &mut self.links {
+        for (number, link) in (1..).zip(&mut self.links) {
+            let faults = LinkFaults::new(number, link.host.network.clone());
             let (ready_tx, ready_rx) = crossbeam::channel::bounded(2);
             let out = Outbound {
                 host: link.host.clone(),
@@ -224,6 +227,7 @@ impl RemoteHosts for ZenohHosts {
                 gone: link.gone.clone(),
                 closing: link.closing.clone(),
                 lost: link.lost.clone(),
+                faults: faults.clone(),
             };
             link.threads.push(
                 std::thread::Builder::new()
@@ -245,6 +249,7 @@ impl RemoteHosts for ZenohHosts {
                 gone: link.gone.clone(),
                 closing: link.closing.clone(),
                 lost: link.lost.clone(),
+                faults,
             };
             let (in_ready_tx, in_ready_rx) = crossbeam::channel::bounded(2);
             link.threads.push(
@@ -303,6 +308,7 @@ struct Outbound {
     gone: Arc<Mutex<BTreeSet<u32>>>,
     closing: Arc<AtomicBool>,
     lost: Arc<AtomicBool>,
+    faults: LinkFaults,
 }
 
 /// The outbound thread's ports: it reads what the radar sends the host's
@@ -355,12 +361,17 @@ impl Outbound {
 
     fn forward(&self, mut ports: OutPorts) {
         let mut batch: Vec<RobotDetections> = Vec::new();
+        let mut delayed: DelayLine<Vec<RobotDetections>> = DelayLine::default();
         while !self.closing.load(Ordering::Relaxed) {
+            for due in delayed.due() {
+                self.send(&Down::Detections(due));
+            }
             let timeout = if batch.is_empty() {
                 HEARTBEAT
             } else {
                 BATCH_GAP
             };
+            let timeout = delayed.wait().map_or(timeout, |w| w.min(timeout));
             let wakes: Vec<&Listener<Ipc>> = ports.wakes.iter().collect();
             let mut woken = vec![false; wakes.len()];
             let waited = wait_any(&wakes, timeout, |index, _| woken[index] = true);
@@ -385,6 +396,7 @@ impl Outbound {
             // before the run started, they are in by the time any detection
             // is (nothing wakes this thread for them).
             while let Ok(Some(sample)) = ports.configs.receive() {
+                self.faults.start_run(sample.user_header());
                 self.send(&Down::Config {
                     header: wire::bytes_of(sample.user_header()),
                     setups: wire::bytes_of_slice(sample.payload()),
@@ -396,7 +408,11 @@ impl Outbound {
                     .filter(|d| is_stop(&d.header))
                     .map(|d| d.id)
                     .collect();
-                self.send(&Down::Detections(std::mem::take(&mut batch)));
+                self.dispatch(
+                    std::mem::take(&mut batch),
+                    !stopped.is_empty(),
+                    &mut delayed,
+                );
                 for id in stopped {
                     self.gone.lock().expect("not poisoned").insert(id);
                     if let Some(index) = self.robots.iter().position(|&r| r == id) {
@@ -404,6 +420,34 @@ impl Outbound {
                     }
                 }
             }
+        }
+    }
+
+    /// Sends a tick's detections, or holds or drops them as the link's
+    /// faults have it. A stop goes at once, after whatever is held.
+    fn dispatch(
+        &self,
+        batch: Vec<RobotDetections>,
+        stop: bool,
+        delayed: &mut DelayLine<Vec<RobotDetections>>,
+    ) {
+        if stop {
+            for held in delayed.drain() {
+                self.send(&Down::Detections(held));
+            }
+            self.send(&Down::Detections(batch));
+            return;
+        }
+        let tick = batch
+            .first()
+            .and_then(|d| wire::value_of::<DetectionHeader>(&d.header))
+            .map_or(0, |h| h.tick);
+        match self.faults.fate(Direction::Down, tick) {
+            Fate::Lost => {}
+            Fate::Delivered { delay_ms } if delay_ms > 0.0 || !delayed.is_empty() => {
+                delayed.push(delay_ms, batch);
+            }
+            Fate::Delivered { .. } => self.send(&Down::Detections(batch)),
         }
     }
 
@@ -434,6 +478,7 @@ struct Inbound {
     gone: Arc<Mutex<BTreeSet<u32>>>,
     closing: Arc<AtomicBool>,
     lost: Arc<AtomicBool>,
+    faults: LinkFaults,
 }
 
 type UpSubscriber =
@@ -478,8 +523,15 @@ impl Inbound {
 
     fn receive(&self, subscriber: &UpSubscriber, ports: &InPorts) {
         let mut last_heard = Instant::now();
+        let mut delayed: DelayLine<Vec<(u32, Vec<u8>)>> = DelayLine::default();
         while !self.closing.load(Ordering::Relaxed) {
-            let sample = match subscriber.recv_timeout(HEARTBEAT / 2) {
+            for due in delayed.due() {
+                self.publish_commands(ports, due);
+            }
+            let timeout = delayed
+                .wait()
+                .map_or(HEARTBEAT / 2, |w| w.min(HEARTBEAT / 2));
+            let sample = match subscriber.recv_timeout(timeout) {
                 Ok(Some(sample)) => sample,
                 Ok(None) => {
                     if last_heard.elapsed() > LEASE {
@@ -499,17 +551,16 @@ impl Inbound {
             last_heard = Instant::now();
             match wire::decode::<Up>(&sample.payload().to_bytes()) {
                 Ok(Up::Commands(commands)) => {
-                    for (id, bytes) in commands {
-                        let (Some(index), Some(command)) = (
-                            self.robots.iter().position(|&r| r == id),
-                            wire::value_of::<Command>(&bytes),
-                        ) else {
-                            continue;
-                        };
-                        let _ = ports.commands[index].send_copy(command);
-                        let _ = ports
-                            .command_ready
-                            .notify_with_custom_event_id(EventId::new(id as usize));
+                    let tick = commands
+                        .first()
+                        .and_then(|(_, bytes)| wire::value_of::<Command>(bytes))
+                        .map_or(0, |c| c.tick);
+                    match self.faults.fate(Direction::Up, tick) {
+                        Fate::Lost => {}
+                        Fate::Delivered { delay_ms } if delay_ms > 0.0 || !delayed.is_empty() => {
+                            delayed.push(delay_ms, commands);
+                        }
+                        Fate::Delivered { .. } => self.publish_commands(ports, commands),
                     }
                 }
                 Ok(Up::Ready(ids)) => {
@@ -544,6 +595,22 @@ impl Inbound {
                     return;
                 }
             }
+        }
+    }
+
+    /// Publishes commands as their robots' own, and wakes the radar.
+    fn publish_commands(&self, ports: &InPorts, commands: Vec<(u32, Vec<u8>)>) {
+        for (id, bytes) in commands {
+            let (Some(index), Some(command)) = (
+                self.robots.iter().position(|&r| r == id),
+                wire::value_of::<Command>(&bytes),
+            ) else {
+                continue;
+            };
+            let _ = ports.commands[index].send_copy(command);
+            let _ = ports
+                .command_ready
+                .notify_with_custom_event_id(EventId::new(id as usize));
         }
     }
 

@@ -5,6 +5,7 @@
 //! admit each other by [`token`].
 
 pub mod daemon;
+pub mod faults;
 pub mod home;
 pub mod host_run;
 pub mod session;

@@ -35,7 +35,7 @@ pub use run_folder::RunFolder;
 pub use summary::{DeathEvent, JamEvent, Resilience, Split, Summary};
 pub use swarm_model::Corrections;
 pub use tick::{Tick, TickSink};
-pub use timing::{Quantiles, RobotTiming, Timing, TimingRow, TimingWriter};
+pub use timing::{HostTiming, Quantiles, RobotTiming, Timing, TimingRow, TimingWriter};
 pub use trajectory::{TrajectoryRow, TrajectoryWriter};
 
 /// The files a run's `--out` folder holds.

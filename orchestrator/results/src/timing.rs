@@ -41,6 +41,18 @@ pub struct RobotTiming {
     pub late_during_stalls: u32,
 }
 
+/// The timing of the robots on one machine of a run with `[[host]]`s.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct HostTiming {
+    /// The host's name; `home` for the robots no host runs.
+    pub host: String,
+    pub robots: u32,
+    /// Their commands' latencies together (the network's included).
+    pub latency_us: Quantiles,
+    pub late: u64,
+    pub missed: u64,
+}
+
 /// A run's timing (`summary.json`'s `timing`).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Timing {
@@ -78,6 +90,9 @@ pub struct Timing {
     pub late_during_stalls: u64,
     /// Each robot's, in id order.
     pub robots: Vec<RobotTiming>,
+    /// A run with `[[host]]`s: the same by machine, home first.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub hosts: Vec<HostTiming>,
 }
 
 /// One tick's timing, a row of `timing.csv`.

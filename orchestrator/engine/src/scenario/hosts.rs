@@ -5,9 +5,10 @@ use std::collections::BTreeSet;
 use std::fmt;
 
 use serde::{Deserialize, Serialize};
+use swarm_model::network::NetworkFault;
 
-use super::ScenarioError;
-use super::error::invalid;
+use super::error::{ensure, invalid};
+use super::{DelayConfig, ScenarioError};
 
 /// Most hosts a run may use.
 pub const MAX_HOSTS: usize = 64;
@@ -22,6 +23,71 @@ pub struct Host {
     pub name: String,
     pub address: String,
     pub robots: Vec<RobotIds>,
+    /// Faults injected on its link (`network = { delay = { fixed_ms = 5 },
+    /// loss_probability = 0.01 }`): none by default.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub network: Option<NetworkConfig>,
+}
+
+/// Faults injected on a host's link, each way: every message (a tick's
+/// detections down, its commands up) is delayed by a draw of `delay` (the
+/// keys of `[delay]`; its `how` is not used) or lost with
+/// `loss_probability`, from `from_s` until `until_s`, drawn from the run's
+/// seed like controller delays. A message delayed does not overtake the
+/// one before it (TCP does not reorder).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct NetworkConfig {
+    pub delay: DelayConfig,
+    pub loss_probability: f64,
+    pub from_s: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub until_s: Option<f64>,
+}
+
+impl NetworkConfig {
+    /// The model's faults, their times in ticks of `dt_s`.
+    pub fn fault(&self, dt_s: f64) -> NetworkFault {
+        let ticks = |s: f64| (s / dt_s).round() as u64;
+        NetworkFault {
+            delay: self.delay.delay(dt_s),
+            loss_probability: self.loss_probability,
+            from_tick: ticks(self.from_s),
+            until_tick: self.until_s.map(ticks),
+        }
+    }
+
+    fn validate(&self, key: &str, max_time_s: f64) -> Result<(), ScenarioError> {
+        ensure(
+            self.delay.id.is_none() && self.delay.from_s == 0.0,
+            &format!("{key}.delay"),
+            "id or from_s",
+            "a link's delay has no id, and its start is the link's from_s",
+        )?;
+        super::validate::validate_delay(&format!("{key}.delay"), &self.delay, max_time_s)?;
+        let p = self.loss_probability;
+        ensure(
+            (0.0..=1.0).contains(&p),
+            &format!("{key}.loss_probability"),
+            p,
+            "must be within [0, 1]",
+        )?;
+        ensure(
+            self.from_s.is_finite() && (0.0..=max_time_s).contains(&self.from_s),
+            &format!("{key}.from_s"),
+            self.from_s,
+            format!("must be within [0, max_time_s = {max_time_s}]"),
+        )?;
+        if let Some(until) = self.until_s {
+            ensure(
+                until.is_finite() && until > self.from_s,
+                &format!("{key}.until_s"),
+                until,
+                format!("must be after from_s = {}", self.from_s),
+            )?;
+        }
+        Ok(())
+    }
 }
 
 /// One entry of a host's `robots`: an id, or a range `"A-B"` (both ends in).
@@ -102,7 +168,7 @@ pub fn check_address(address: &str) -> Result<(), String> {
     }
 }
 
-pub(super) fn validate_hosts(hosts: &[Host], n: u32) -> Result<(), ScenarioError> {
+pub(super) fn validate_hosts(hosts: &[Host], n: u32, max_time_s: f64) -> Result<(), ScenarioError> {
     if hosts.len() > MAX_HOSTS {
         return Err(invalid(
             "host",
@@ -134,6 +200,9 @@ pub(super) fn validate_hosts(hosts: &[Host], n: u32) -> Result<(), ScenarioError
                 format!("host {:?}: {reason}", host.name),
             )
         })?;
+        if let Some(network) = &host.network {
+            network.validate(&key("network"), max_time_s)?;
+        }
         if host.robots.is_empty() {
             return Err(invalid(
                 &key("robots"),
@@ -185,19 +254,66 @@ mod tests {
             name: name.into(),
             address: "127.0.0.1:7447".into(),
             robots,
+            network: None,
+        }
+    }
+
+    #[test]
+    fn a_links_faults_are_checked_and_turned_into_ticks() {
+        let mut h = host("b", vec![RobotIds::One(1)]);
+        let mut network = NetworkConfig {
+            loss_probability: 0.5,
+            from_s: 10.0,
+            until_s: Some(20.0),
+            ..NetworkConfig::default()
+        };
+        network.delay.fixed_ms = 5.0;
+        h.network = Some(network.clone());
+        validate_hosts(std::slice::from_ref(&h), 2, 300.0).unwrap();
+        let fault = network.fault(0.5);
+        assert_eq!((fault.from_tick, fault.until_tick), (20, Some(40)));
+        assert_eq!(fault.delay.fixed_ms, 5.0);
+        for (bad, word) in [
+            (
+                NetworkConfig {
+                    loss_probability: 1.5,
+                    ..network.clone()
+                },
+                "loss_probability",
+            ),
+            (
+                NetworkConfig {
+                    until_s: Some(5.0),
+                    ..network.clone()
+                },
+                "until_s",
+            ),
+            (
+                NetworkConfig {
+                    from_s: -1.0,
+                    ..network.clone()
+                },
+                "from_s",
+            ),
+        ] {
+            h.network = Some(bad);
+            let e = validate_hosts(std::slice::from_ref(&h), 2, 300.0)
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(&format!("host[0].network.{word}")), "{e}");
         }
     }
 
     #[test]
     fn ranges_and_ids_name_the_robots_in_order() {
         let h = host("b", vec![RobotIds::Range("11-13".into()), RobotIds::One(2)]);
-        validate_hosts(std::slice::from_ref(&h), 20).unwrap();
+        validate_hosts(std::slice::from_ref(&h), 20, 300.0).unwrap();
         assert_eq!(h.robot_ids(), vec![2, 11, 12, 13]);
     }
 
     #[test]
     fn bad_hosts_are_refused_naming_the_host() {
-        let err = |hosts: &[Host]| validate_hosts(hosts, 20).unwrap_err().to_string();
+        let err = |hosts: &[Host]| validate_hosts(hosts, 20, 300.0).unwrap_err().to_string();
         let two = [
             host("a", vec![RobotIds::Range("1-5".into())]),
             host("b", vec![RobotIds::One(5)]),

@@ -20,7 +20,7 @@ pub use agents::Agent;
 pub use deployment::DeploymentConfig;
 pub use error::ScenarioError;
 pub use failures::{Failure, Jam, Kill};
-pub use hosts::{Host, MAX_HOSTS, RobotIds, check_address};
+pub use hosts::{Host, MAX_HOSTS, NetworkConfig, RobotIds, check_address};
 pub use load::{folder_of, from_table, from_toml_str, load, read_table, set_key, working_dir};
 pub use swarm_model::{ClockMode, ControllerKind, LatePolicy};
 use swarm_model::{Delay, RandomDelay, Spend};

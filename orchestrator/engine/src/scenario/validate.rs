@@ -179,7 +179,7 @@ impl Scenario {
         super::failures::validate_failures(&self.failure, &bounds)?;
         super::failures::validate_jams(&self.jam, self.failure.len(), &bounds)?;
         super::agents::validate_agents(&self.agent, self.robots)?;
-        super::hosts::validate_hosts(&self.host, self.robots)?;
+        super::hosts::validate_hosts(&self.host, self.robots, self.max_time_s)?;
         super::deployment::positions(self).map(|_| ())
     }
 
@@ -276,7 +276,11 @@ impl Scenario {
 }
 
 /// A delay's parameters: finite, not negative, a probability within [0, 1].
-fn validate_delay(key: &str, d: &super::DelayConfig, max_time_s: f64) -> Result<(), ScenarioError> {
+pub(super) fn validate_delay(
+    key: &str,
+    d: &super::DelayConfig,
+    max_time_s: f64,
+) -> Result<(), ScenarioError> {
     let durations = [
         ("fixed_ms", d.fixed_ms),
         ("mean_ms", d.mean_ms),
