@@ -115,12 +115,12 @@ pub fn serve(
     let folder = std::env::current_dir().unwrap_or_else(|_| PathBuf::from("/"));
     let mut runs: Vec<(String, JoinHandle<String>)> = Vec::new();
     while !stop.load(Ordering::Relaxed) {
-        runs.retain(|(name, run)| {
-            if run.is_finished() {
-                said(&format!("{name} ended"));
-            }
-            !run.is_finished()
-        });
+        let (ended, going): (Vec<_>, Vec<_>) = runs.into_iter().partition(|(_, r)| r.is_finished());
+        runs = going;
+        for (name, run) in ended {
+            let why = run.join().unwrap_or_else(|_| "its thread panicked".into());
+            said(&format!("{name} ended: {why}"));
+        }
         let Ok(Some(query)) = queryable.recv_timeout(Duration::from_millis(200)) else {
             continue;
         };

@@ -7,7 +7,7 @@
 //! when home goes silent for the lease, or when the daemon stops.
 
 use std::collections::BTreeSet;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
@@ -47,6 +47,39 @@ pub struct Accepted {
     pub domain_tag: String,
 }
 
+/// A run's tick traffic on this host's link: messages and their bytes
+/// (encoded, before Zenoh's framing), each way.
+#[derive(Default)]
+struct Traffic {
+    detections: AtomicU64,
+    detection_bytes: AtomicU64,
+    commands: AtomicU64,
+    command_bytes: AtomicU64,
+}
+
+impl Traffic {
+    fn count(counter: &AtomicU64, bytes: &AtomicU64, len: usize) {
+        counter.fetch_add(1, Ordering::Relaxed);
+        bytes.fetch_add(len as u64, Ordering::Relaxed);
+    }
+
+    /// In words, per tick message.
+    fn said(&self) -> String {
+        let per = |n: &AtomicU64, b: &AtomicU64| {
+            let (n, b) = (n.load(Ordering::Relaxed), b.load(Ordering::Relaxed));
+            format!(
+                "{n} messages, {} B each on average",
+                b.checked_div(n).unwrap_or(0)
+            )
+        };
+        format!(
+            "detections in: {}; commands out: {}",
+            per(&self.detections, &self.detection_bytes),
+            per(&self.commands, &self.command_bytes)
+        )
+    }
+}
+
 /// What the two threads of a run share.
 struct Shared {
     /// Robots sent detections and not answered yet.
@@ -68,8 +101,13 @@ pub fn serve(session: zenoh::Session, run: Accepted, stop: Arc<AtomicBool>) -> S
         (Err(e), _) | (_, Err(e)) => return format!("could not listen for it: {e}"),
     };
     let up = Arc::new(up);
+    let traffic = Arc::new(Traffic::default());
     let send = |message: &Up| {
-        let _ = up.put(wire::encode(message)).wait();
+        let bytes = wire::encode(message);
+        if matches!(message, Up::Commands(_)) {
+            Traffic::count(&traffic.commands, &traffic.command_bytes, bytes.len());
+        }
+        let _ = up.put(bytes).wait();
     };
     // The host says it is there every HEARTBEAT for as long as it serves
     // the run, whatever else it is doing (home loses a host it has not
@@ -87,7 +125,7 @@ pub fn serve(session: zenoh::Session, run: Accepted, stop: Arc<AtomicBool>) -> S
     let why = match await_start(&subscriber, &stop) {
         Err(why) => why,
         Ok(()) => match Robots::start(&run) {
-            Ok(robots) => robots.serve(&run, subscriber, &send, &stop),
+            Ok(robots) => robots.serve(&run, subscriber, &send, &stop, &traffic),
             Err(why) => {
                 send(&Up::Fault(why.clone()));
                 why
@@ -96,7 +134,7 @@ pub fn serve(session: zenoh::Session, run: Accepted, stop: Arc<AtomicBool>) -> S
     };
     serving.store(false, Ordering::Relaxed);
     let _ = beat.join();
-    why
+    format!("{why} ({})", traffic.said())
 }
 
 /// Waits for home's `Start`; why not, if it never comes.
@@ -131,8 +169,38 @@ impl Robots {
     fn start(run: &Accepted) -> Result<Self, String> {
         let open = &run.open;
         let fail = |e: &dyn std::fmt::Display| format!("could not set up its domain: {e}");
+        // What N needs of this machine (descriptors above all: the bridge
+        // holds ports for every robot of the host), raised or refused.
+        swarm_engine::limits::prepare(open.n).map_err(|e| format!("this machine's limits: {e}"))?;
         let domain = Domain::unique(None, Some(&run.domain_tag)).map_err(|e| fail(&e))?;
         let lock = domain.create_root().map_err(|e| fail(&e))?;
+        let mut supervisor = Supervisor::new().map_err(|e| fail(&e))?;
+        // Robot-agent robots start first, behind the gate, as at home: a
+        // fork of a process that holds the run's services costs every
+        // child a copy of its maps, and start-up grows with N².
+        let exe = std::env::current_exe().map_err(|e| format!("cannot find swarm itself: {e}"))?;
+        for id in open
+            .robots
+            .iter()
+            .filter(|id| !run.agents.iter().any(|a| a.id == **id))
+        {
+            let args: Vec<String> = [
+                "--domain",
+                domain.prefix(),
+                "--root",
+                &domain.root().display().to_string(),
+                "--robots",
+                &open.n.to_string(),
+                "--gated",
+                "--id",
+                &id.to_string(),
+            ]
+            .map(str::to_string)
+            .into();
+            supervisor
+                .spawn_gated(Role::Robot(*id), &exe, &args)
+                .map_err(|e| format!("cannot start robot {id}: {e}"))?;
+        }
         let services =
             Services::new("host", &domain.iceoryx_config(), open.n).map_err(|e| fail(&e))?;
         domain.restrict_shm().map_err(|e| fail(&e))?;
@@ -150,7 +218,6 @@ impl Robots {
             ))
         })()
         .map_err(|e| fail(&e))?;
-        let supervisor = Supervisor::new().map_err(|e| fail(&e))?;
         Ok(Self {
             ready: ports.0,
             command_ready: ports.1,
@@ -163,10 +230,13 @@ impl Robots {
         })
     }
 
+    /// Lets the robot-agent robots go (the ports they talk to exist), and
+    /// starts the `[[agent]]` programs.
     fn spawn_all(&mut self, run: &Accepted) -> Result<(), String> {
+        self.supervisor.open_gate();
         let exe = std::env::current_exe().map_err(|e| format!("cannot find swarm itself: {e}"))?;
         let options = RunOptions::new(exe);
-        for &id in &run.open.robots {
+        for id in run.agents.iter().map(|a| a.id) {
             swarm_engine::pool::spawn_robot(
                 &mut self.supervisor,
                 id,
@@ -187,6 +257,7 @@ impl Robots {
         subscriber: DownSubscriber,
         send: &dyn Fn(&Up),
         stop: &AtomicBool,
+        traffic: &Arc<Traffic>,
     ) -> String {
         let shared = Arc::new(Shared {
             owed: Mutex::default(),
@@ -200,6 +271,7 @@ impl Robots {
             open: run.open.clone(),
             shared: shared.clone(),
             kills: kills_tx,
+            traffic: traffic.clone(),
         };
         let thread = std::thread::spawn(move || publisher.run(subscriber, ready_tx));
         let opened = ready_rx
@@ -309,6 +381,7 @@ struct Publisher {
     open: Open,
     shared: Arc<Shared>,
     kills: Sender<u32>,
+    traffic: Arc<Traffic>,
 }
 
 struct PublisherPorts {
@@ -333,7 +406,13 @@ impl Publisher {
                 continue;
             };
             *self.shared.last_heard.lock().expect("not poisoned") = Instant::now();
-            match wire::decode::<Down>(&sample.payload().to_bytes()) {
+            let bytes = sample.payload().to_bytes();
+            let message = wire::decode::<Down>(&bytes);
+            if let Ok(Down::Detections(_)) = &message {
+                let t = &self.traffic;
+                Traffic::count(&t.detections, &t.detection_bytes, bytes.len());
+            }
+            match message {
                 Ok(Down::Config { header, setups }) => {
                     self.publish_config(&ports, &header, &setups)
                 }
