@@ -156,6 +156,7 @@ fn run_command(args: &RunArgs) -> Result<(), CliError> {
     } else if !args.no_pin
         && scenario.robots <= PIN_UP_TO
         && scenario.clock.mode == swarm_engine::scenario::ClockMode::Lockstep
+        && crate::placement::calibration(&options.executable).is_some_and(|c| c.pin())
     {
         // SAFETY: a plain query of the calling thread's CPU.
         let cpu = unsafe { libc::sched_getcpu() };
@@ -258,9 +259,11 @@ fn keep_interrupted(
     CliError::Interrupted { tick, kept }
 }
 
-/// Lockstep runs of at most this many robots are pinned to one core by
-/// default: at N = 20 a tick took 154–174 µs on one core against 299–345
-/// µs spread over two; from a few hundred robots the compute needs both.
+/// Lockstep runs of at most this many robots are pinned to one core when
+/// this machine measured one core faster (`placement.rs`): on one VM a
+/// tick of 20 took 154–174 µs on one core against 299–345 µs spread, on
+/// the next 379–386 µs against 233–275 µs. From a few hundred robots the
+/// compute needs every core.
 const PIN_UP_TO: u32 = 100;
 
 fn print_summary(summary: &Summary, json: bool) {
@@ -291,7 +294,10 @@ fn campaign_command(args: &CampaignArgs) -> Result<(), CliError> {
         record_cells: args.record_cells.clone(),
         fresh_processes: args.fresh_processes,
         shard: args.shard,
-        pin_jobs: !args.no_pin,
+        // A job on a core of its own is a pinned run: only where this
+        // machine measured that faster.
+        pin_jobs: !args.no_pin
+            && crate::placement::calibration(&executable()?).is_some_and(|c| c.pin()),
         executable: executable()?,
         transport: transport(),
     };

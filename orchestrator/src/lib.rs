@@ -12,6 +12,7 @@ pub mod cli;
 pub mod commands;
 pub mod error;
 pub mod in_process;
+pub mod placement;
 pub mod progress;
 pub mod recorder;
 pub mod sdk_log;

@@ -338,7 +338,7 @@ fn lock_if_stale(root: &Path) -> Option<Option<File>> {
 /// Makes sure `dir` is a private folder of this user's: creates it (0700)
 /// if it does not exist; an existing one must be a real folder (not a
 /// symlink) owned by this user, and is made 0700 if it was not.
-fn ensure_private_dir(dir: &Path) -> Result<(), DomainError> {
+pub fn ensure_private_dir(dir: &Path) -> Result<(), DomainError> {
     match std::fs::DirBuilder::new().mode(0o700).create(dir) {
         Ok(()) => return check_private_dir(dir).map(drop),
         Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}

@@ -517,6 +517,8 @@ fn a_killed_orchestrator_is_left_by_its_host_within_the_lease() {
     c.env("SWARM_HOST_TOKEN", &token);
     let run = spawn(c);
     wait_for_remote_robots(&host);
+    // Ticking by then: the short lease holds (start-up has a longer one).
+    std::thread::sleep(Duration::from_secs(1));
     let pid = run.id();
     send("KILL", pid);
     drop(run);

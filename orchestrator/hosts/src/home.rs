@@ -24,7 +24,7 @@ use swarm_protocol::{Command, DetectionHeader, Domain, SenseControl, ServiceErro
 use zenoh::Wait;
 
 use crate::faults::{DelayLine, LinkFaults};
-use crate::session::{self, HEARTBEAT, LEASE, RunKeys};
+use crate::session::{self, HEARTBEAT, LEASE, RunKeys, STARTUP_LEASE};
 use crate::token;
 use crate::wire::{self, AgentCommand, Down, Open, OpenReply, RobotDetections, Up};
 use swarm_model::network::{Direction, Fate};
@@ -523,6 +523,8 @@ impl Inbound {
 
     fn receive(&self, subscriber: &UpSubscriber, ports: &InPorts) {
         let mut last_heard = Instant::now();
+        // The short lease once the run ticks (its first commands came).
+        let mut lease = STARTUP_LEASE;
         let mut delayed: DelayLine<Vec<(u32, Vec<u8>)>> = DelayLine::default();
         while !self.closing.load(Ordering::Relaxed) {
             for due in delayed.due() {
@@ -534,7 +536,7 @@ impl Inbound {
             let sample = match subscriber.recv_timeout(timeout) {
                 Ok(Some(sample)) => sample,
                 Ok(None) => {
-                    if last_heard.elapsed() > LEASE {
+                    if last_heard.elapsed() > lease {
                         self.lose(format!(
                             "nothing heard from it for {:.1} s",
                             last_heard.elapsed().as_secs_f64()
@@ -551,6 +553,7 @@ impl Inbound {
             last_heard = Instant::now();
             match wire::decode::<Up>(&sample.payload().to_bytes()) {
                 Ok(Up::Commands(commands)) => {
+                    lease = LEASE;
                     let tick = commands
                         .first()
                         .and_then(|(_, bytes)| wire::value_of::<Command>(bytes))

@@ -24,7 +24,7 @@ use swarm_protocol::{
 };
 use zenoh::Wait;
 
-use crate::session::{self, HEARTBEAT, LEASE, RunKeys};
+use crate::session::{self, HEARTBEAT, LEASE, RunKeys, STARTUP_LEASE};
 use crate::wire::{self, Down, Open, Up};
 
 /// How long an accepted run waits for home to start it.
@@ -86,6 +86,8 @@ struct Shared {
     owed: Mutex<BTreeSet<u32>>,
     /// When home last spoke.
     last_heard: Mutex<Instant>,
+    /// Home has sent a tick's detections: the short lease holds.
+    ticking: AtomicBool,
     /// The run is over: home said so, went silent, or the daemon stops.
     ended: AtomicBool,
 }
@@ -262,6 +264,7 @@ impl Robots {
         let shared = Arc::new(Shared {
             owed: Mutex::default(),
             last_heard: Mutex::new(Instant::now()),
+            ticking: AtomicBool::new(false),
             ended: AtomicBool::new(false),
         });
         let (kills_tx, kills_rx) = crossbeam::channel::unbounded();
@@ -316,7 +319,11 @@ impl Robots {
                 return "home ended it".into();
             }
             let silent = shared.last_heard.lock().expect("not poisoned").elapsed();
-            if silent > LEASE {
+            let lease = match shared.ticking.load(Ordering::Relaxed) {
+                true => LEASE,
+                false => STARTUP_LEASE,
+            };
+            if silent > lease {
                 return format!("nothing heard from home for {:.1} s", silent.as_secs_f64());
             }
             let timeout = if batch.is_empty() {
@@ -409,6 +416,7 @@ impl Publisher {
             let bytes = sample.payload().to_bytes();
             let message = wire::decode::<Down>(&bytes);
             if let Ok(Down::Detections(_)) = &message {
+                self.shared.ticking.store(true, Ordering::Relaxed);
                 let t = &self.traffic;
                 Traffic::count(&t.detections, &t.detection_bytes, bytes.len());
             }

@@ -18,6 +18,10 @@ const USER: &str = "swarm";
 /// `robot_timeout_ms` (1 s), so its robots read `host-lost`, not
 /// `timeout`.
 pub const LEASE: Duration = Duration::from_millis(500);
+/// The lease until a run's first tick has crossed the link: starting
+/// hundreds of processes on a loaded machine can starve a heartbeat for
+/// longer than [`LEASE`], and a host lost then fails the whole run.
+pub const STARTUP_LEASE: Duration = Duration::from_secs(10);
 /// How often a side that has nothing else to send says it is there.
 pub const HEARTBEAT: Duration = Duration::from_millis(100);
 /// Zenoh's own link lease (ms): closes a dead transport soon after [`LEASE`].

@@ -93,7 +93,11 @@ pub enum OpenReply {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RobotDetections {
     pub id: u32,
+    // As bytes, not a sequence of numbers: a tick's detections of a large
+    // run are hundreds of kB.
+    #[serde(with = "serde_bytes")]
     pub header: Vec<u8>,
+    #[serde(with = "serde_bytes")]
     pub detections: Vec<u8>,
 }
 
@@ -103,7 +107,12 @@ pub enum Down {
     /// Start the robots.
     Start,
     /// The next run's settings (`run/config`).
-    Config { header: Vec<u8>, setups: Vec<u8> },
+    Config {
+        #[serde(with = "serde_bytes")]
+        header: Vec<u8>,
+        #[serde(with = "serde_bytes")]
+        setups: Vec<u8>,
+    },
     /// Detections of the host's robots (one tick's, normally).
     Detections(Vec<RobotDetections>),
     /// The world destroyed this robot: kill its process.
