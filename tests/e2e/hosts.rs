@@ -33,10 +33,31 @@ struct Host {
 
 impl Host {
     fn start(test: &str, token: &str, args: &[&str], dir: &Path) -> Self {
+        Self::start_in(None, "127.0.0.1", test, token, args, dir)
+    }
+
+    /// Started inside network namespace `netns` (none: here), listening
+    /// on `ip`.
+    fn start_in(
+        netns: Option<&str>,
+        ip: &str,
+        test: &str,
+        token: &str,
+        args: &[&str],
+        dir: &Path,
+    ) -> Self {
         // "hd...": told apart from the runs' own tags at a glance.
         let tag = fresh_tag(&format!("hd{test}"));
-        let mut c = command(SWARM);
-        c.args(["host", "--listen", "127.0.0.1:0", "--domain-tag", &tag])
+        let listen = format!("{ip}:0");
+        let mut c = match netns {
+            Some(ns) => {
+                let mut c = command("ip");
+                c.args(["netns", "exec", ns, SWARM]);
+                c
+            }
+            None => command(SWARM),
+        };
+        c.args(["host", "--listen", &listen, "--domain-tag", &tag])
             .args(args)
             .env("SWARM_HOST_TOKEN", token)
             .current_dir(dir);
@@ -769,4 +790,104 @@ fn a_5_ms_link_is_in_time_at_50_ms_ticks_and_late_at_10_ms() {
     );
     assert_clean(&tag);
     host.stop();
+}
+
+/// A network namespace of the test's own, joined to this one by a veth
+/// pair on a /30 of its own; removed (and its link with it) on drop.
+struct Netns {
+    name: String,
+    here: String,
+    there: String,
+}
+
+impl Netns {
+    /// Made with `ip`, or why it could not be (no privilege, no iproute2).
+    fn make() -> Result<Self, String> {
+        let id = std::process::id() % 100_000;
+        let subnet = 10 + id % 240;
+        let ns = Self {
+            name: format!("swarmh{id}"),
+            here: format!("10.213.{subnet}.1"),
+            there: format!("10.213.{subnet}.2"),
+        };
+        let (outer, inner) = (format!("swh{id}o"), format!("swh{id}i"));
+        let steps: Vec<Vec<String>> = [
+            vec!["netns", "add", &ns.name],
+            vec![
+                "link", "add", &outer, "type", "veth", "peer", "name", &inner,
+            ],
+            vec!["link", "set", &inner, "netns", &ns.name],
+            vec!["addr", "add", &format!("{}/30", ns.here), "dev", &outer],
+            vec!["link", "set", &outer, "up"],
+            vec![
+                "netns",
+                "exec",
+                &ns.name,
+                "ip",
+                "addr",
+                "add",
+                &format!("{}/30", ns.there),
+                "dev",
+                &inner,
+            ],
+            vec!["netns", "exec", &ns.name, "ip", "link", "set", &inner, "up"],
+            vec!["netns", "exec", &ns.name, "ip", "link", "set", "lo", "up"],
+        ]
+        .into_iter()
+        .map(|step| step.into_iter().map(str::to_string).collect())
+        .collect();
+        for step in steps {
+            let out = Command::new("ip")
+                .args(&step)
+                .output()
+                .map_err(|e| format!("ip: {e}"))?;
+            if !out.status.success() {
+                return Err(format!(
+                    "`ip {}`: {}",
+                    step.join(" "),
+                    String::from_utf8_lossy(&out.stderr).trim()
+                ));
+            }
+        }
+        Ok(ns)
+    }
+}
+
+impl Drop for Netns {
+    fn drop(&mut self) {
+        // Deleting the namespace deletes its end of the pair, and so both.
+        let _ = Command::new("ip")
+            .args(["netns", "del", &self.name])
+            .status();
+    }
+}
+
+#[test]
+fn a_host_in_another_network_namespace_gives_the_one_host_run() {
+    let ns = match Netns::make() {
+        Ok(ns) => ns,
+        Err(why) => {
+            eprintln!("skipped: cannot make a network namespace with a veth pair here: {why}");
+            return;
+        }
+    };
+    let dir = TempDir::new("hostns");
+    let token = token();
+    let host = Host::start_in(Some(&ns.name), &ns.there, "hostns", &token, &[], dir.path());
+    assert!(host.address.starts_with(&ns.there), "{}", host.address);
+    let reference = one_host_run(dir.path(), TWENTY);
+    let file = scenario(
+        dir.path(),
+        "ns.toml",
+        TWENTY,
+        &[("b", &host.address, "[\"11-20\"]")],
+    );
+    let out = dir.path().join("ns");
+    let tag = fresh_tag("hostns");
+    let o = run_with_token(&tag, &token, &file, &out, &[]);
+    assert!(o.status.success(), "{}\nhost: {}", stderr(&o), host.log());
+    assert_same_run(&reference, &out);
+    assert_clean(&tag);
+    host.stop();
+    drop(ns);
 }
