@@ -21,6 +21,7 @@ use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
+use iceoryx2::service::Service as ServiceType;
 use iceoryx2::service::attribute::{AttributeKey, AttributeValue};
 use iceoryx2::service::builder::publish_subscribe as publish_subscribe_builder;
 use iceoryx2::service::port_factory::{event, publish_subscribe};
@@ -33,22 +34,23 @@ use crate::{
 /// The service type of every port: inter-process, shared memory.
 pub type Ipc = ipc::Service;
 
-pub type FramePublisher = Publisher<Ipc, [BodyState], FrameHeader>;
-pub type FrameSubscriber = Subscriber<Ipc, [BodyState], FrameHeader>;
-pub type CommandsPublisher = Publisher<Ipc, [ForwardedCommand], TickHeader>;
-pub type CommandsSubscriber = Subscriber<Ipc, [ForwardedCommand], TickHeader>;
-pub type DetectionPublisher = Publisher<Ipc, [Detection], DetectionHeader>;
-pub type DetectionSubscriber = Subscriber<Ipc, [Detection], DetectionHeader>;
+pub type FramePublisher<S = Ipc> = Publisher<S, [BodyState], FrameHeader>;
+pub type FrameSubscriber<S = Ipc> = Subscriber<S, [BodyState], FrameHeader>;
+pub type CommandsPublisher<S = Ipc> = Publisher<S, [ForwardedCommand], TickHeader>;
+pub type CommandsSubscriber<S = Ipc> = Subscriber<S, [ForwardedCommand], TickHeader>;
+pub type DetectionPublisher<S = Ipc> = Publisher<S, [Detection], DetectionHeader>;
+pub type DetectionSubscriber<S = Ipc> = Subscriber<S, [Detection], DetectionHeader>;
 /// A robot's detections service itself: who is still subscribed to it.
-pub type DetectionService = publish_subscribe::PortFactory<Ipc, [Detection], DetectionHeader>;
-pub type CommandPublisher = Publisher<Ipc, Command, ()>;
-pub type CommandSubscriber = Subscriber<Ipc, Command, ()>;
-pub type ConfigPublisher = Publisher<Ipc, [RobotSetup], RunConfig>;
-pub type ConfigSubscriber = Subscriber<Ipc, [RobotSetup], RunConfig>;
-pub type FailuresPublisher = Publisher<Ipc, [FailureSpec], RunTag>;
-pub type FailuresSubscriber = Subscriber<Ipc, [FailureSpec], RunTag>;
-pub type DeathsPublisher = Publisher<Ipc, DeathNotice, ()>;
-pub type DeathsSubscriber = Subscriber<Ipc, DeathNotice, ()>;
+pub type DetectionService<S = Ipc> =
+    publish_subscribe::PortFactory<S, [Detection], DetectionHeader>;
+pub type CommandPublisher<S = Ipc> = Publisher<S, Command, ()>;
+pub type CommandSubscriber<S = Ipc> = Subscriber<S, Command, ()>;
+pub type ConfigPublisher<S = Ipc> = Publisher<S, [RobotSetup], RunConfig>;
+pub type ConfigSubscriber<S = Ipc> = Subscriber<S, [RobotSetup], RunConfig>;
+pub type FailuresPublisher<S = Ipc> = Publisher<S, [FailureSpec], RunTag>;
+pub type FailuresSubscriber<S = Ipc> = Subscriber<S, [FailureSpec], RunTag>;
+pub type DeathsPublisher<S = Ipc> = Publisher<S, DeathNotice, ()>;
+pub type DeathsSubscriber<S = Ipc> = Subscriber<S, DeathNotice, ()>;
 
 /// Most scheduled failures a run may have.
 pub const MAX_FAILURES: usize = 1024;
@@ -357,27 +359,42 @@ fn version_attribute() -> AttributeVerifier {
         .expect("one attribute fits")
 }
 
-type PubSub<P, H> = publish_subscribe::PortFactory<Ipc, P, H>;
+type PubSub<S, P, H> = publish_subscribe::PortFactory<S, P, H>;
 
 /// Every service of a run, held open (see [`Services::create_all`]).
-pub struct AllServices {
+pub struct AllServices<S: ServiceType = Ipc> {
     _pubsub: Vec<Box<dyn std::any::Any>>,
-    _events: Vec<event::PortFactory<Ipc>>,
+    _events: Vec<event::PortFactory<S>>,
 }
 
 /// Opens a run's services for one process. Every process constructs it
 /// with the same robot count, so every service is sized identically
 /// whoever creates it.
-pub struct Services {
-    node: Node<Ipc>,
+pub struct Services<S: ServiceType = Ipc> {
+    node: Node<S>,
     robots: u32,
 }
 
-impl Services {
+impl Services<Ipc> {
+    /// Creates this process's node in `config`'s domain, over shared
+    /// memory (every process of a run talks to its own machine's domain;
+    /// another host is reached through a bridge, not another service type).
+    pub fn new(node_name: &str, config: &Config, robots: u32) -> Result<Self, ServiceError> {
+        Self::with_service_type(node_name, config, robots)
+    }
+}
+
+/// Written once for every iceoryx2 service type, as iceoryx2's own ports
+/// are: `Services::<local::Service>` opens the same run in one process.
+impl<S: ServiceType + 'static> Services<S> {
     /// Creates this process's node in `config`'s domain. iceoryx2's own
     /// signal handling is off: a SIGTERM from the orchestrator ends the
     /// process at once, and the orchestrator removes the whole domain.
-    pub fn new(node_name: &str, config: &Config, robots: u32) -> Result<Self, ServiceError> {
+    pub fn with_service_type(
+        node_name: &str,
+        config: &Config,
+        robots: u32,
+    ) -> Result<Self, ServiceError> {
         let node_err = |source: Source| ServiceError::Node {
             name: node_name.to_string(),
             source,
@@ -387,12 +404,12 @@ impl Services {
             .name(&name)
             .config(config)
             .signal_handling_mode(SIGNAL_HANDLING)
-            .create::<Ipc>()
+            .create::<S>()
             .map_err(|e| node_err(Box::new(e)))?;
         Ok(Self { node, robots })
     }
 
-    pub fn node(&self) -> &Node<Ipc> {
+    pub fn node(&self) -> &Node<S> {
         &self.node
     }
 
@@ -404,7 +421,7 @@ impl Services {
         ServiceName::new(&service.name()).map_err(|e| open_err(service, e))
     }
 
-    fn event(&self, service: Service) -> Result<event::PortFactory<Ipc>, ServiceError> {
+    fn event(&self, service: Service) -> Result<event::PortFactory<S>, ServiceError> {
         let spec = service.event_spec(self.robots);
         self.node
             .service_builder(&Self::service_name(service)?)
@@ -420,14 +437,14 @@ impl Services {
             .map_err(|e| open_err(service, e))
     }
 
-    fn notifier(&self, service: Service) -> Result<Notifier<Ipc>, ServiceError> {
+    fn notifier(&self, service: Service) -> Result<Notifier<S>, ServiceError> {
         self.event(service)?
             .notifier_builder()
             .create()
             .map_err(|e| port_err(service, e))
     }
 
-    fn listener(&self, service: Service) -> Result<Listener<Ipc>, ServiceError> {
+    fn listener(&self, service: Service) -> Result<Listener<S>, ServiceError> {
         self.event(service)?
             .listener_builder()
             .create()
@@ -438,7 +455,7 @@ impl Services {
     fn sized<P, H>(
         &self,
         service: Service,
-    ) -> Result<publish_subscribe_builder::Builder<P, H, Ipc>, ServiceError>
+    ) -> Result<publish_subscribe_builder::Builder<P, H, S>, ServiceError>
     where
         P: std::fmt::Debug + IceoryxSend + ?Sized,
         H: std::fmt::Debug + ZeroCopySend,
@@ -457,7 +474,7 @@ impl Services {
             .enable_safe_overflow(spec.safe_overflow))
     }
 
-    fn pubsub<P, H>(&self, service: Service) -> Result<PubSub<P, H>, ServiceError>
+    fn pubsub<P, H>(&self, service: Service) -> Result<PubSub<S, P, H>, ServiceError>
     where
         P: std::fmt::Debug + ZeroCopySend,
         H: std::fmt::Debug + ZeroCopySend,
@@ -467,7 +484,7 @@ impl Services {
             .map_err(|e| open_err(service, e))
     }
 
-    fn pubsub_slice<T, H>(&self, service: Service) -> Result<PubSub<[T], H>, ServiceError>
+    fn pubsub_slice<T, H>(&self, service: Service) -> Result<PubSub<S, [T], H>, ServiceError>
     where
         T: std::fmt::Debug + ZeroCopySend,
         H: std::fmt::Debug + ZeroCopySend,
@@ -482,7 +499,7 @@ impl Services {
         &self,
         service: Service,
         buffer: Option<usize>,
-    ) -> Result<Subscriber<Ipc, P, H>, ServiceError>
+    ) -> Result<Subscriber<S, P, H>, ServiceError>
     where
         P: std::fmt::Debug + ZeroCopySend,
         H: std::fmt::Debug + ZeroCopySend,
@@ -499,7 +516,7 @@ impl Services {
         &self,
         service: Service,
         buffer: Option<usize>,
-    ) -> Result<Subscriber<Ipc, [T], H>, ServiceError>
+    ) -> Result<Subscriber<S, [T], H>, ServiceError>
     where
         T: std::fmt::Debug + ZeroCopySend,
         H: std::fmt::Debug + ZeroCopySend,
@@ -519,7 +536,7 @@ impl Services {
         service: Service,
         backpressure: Option<BackpressureStrategy>,
         max_loaned: Option<usize>,
-    ) -> Result<Publisher<Ipc, [T], H>, ServiceError>
+    ) -> Result<Publisher<S, [T], H>, ServiceError>
     where
         T: std::fmt::Debug + ZeroCopySend,
         H: std::fmt::Debug + ZeroCopySend,
@@ -544,7 +561,7 @@ impl Services {
     /// before starting any process, so no service is ever half-created by
     /// a process that gets killed while creating it (others would then
     /// find it "hanging in creation").
-    pub fn create_all(&self) -> Result<AllServices, ServiceError> {
+    pub fn create_all(&self) -> Result<AllServices<S>, ServiceError> {
         let mut pubsub: Vec<Box<dyn std::any::Any>> = Vec::new();
         let mut events = Vec::new();
         for service in Service::all(self.robots) {
@@ -584,7 +601,7 @@ impl Services {
 
     /// The world's frame publisher. It waits for a slow subscriber instead
     /// of dropping frames: the orchestrator records every tick.
-    pub fn frame_publisher(&self) -> Result<FramePublisher, ServiceError> {
+    pub fn frame_publisher(&self) -> Result<FramePublisher<S>, ServiceError> {
         self.slice_publisher(
             Service::Frame,
             Some(BackpressureStrategy::RetryUntilDelivered),
@@ -592,39 +609,39 @@ impl Services {
         )
     }
 
-    pub fn frame_subscriber(&self, buffer: usize) -> Result<FrameSubscriber, ServiceError> {
+    pub fn frame_subscriber(&self, buffer: usize) -> Result<FrameSubscriber<S>, ServiceError> {
         self.slice_subscriber(Service::Frame, Some(buffer))
     }
 
-    pub fn frame_ready_notifier(&self) -> Result<Notifier<Ipc>, ServiceError> {
+    pub fn frame_ready_notifier(&self) -> Result<Notifier<S>, ServiceError> {
         self.notifier(Service::FrameReady)
     }
 
-    pub fn frame_ready_listener(&self) -> Result<Listener<Ipc>, ServiceError> {
+    pub fn frame_ready_listener(&self) -> Result<Listener<S>, ServiceError> {
         self.listener(Service::FrameReady)
     }
 
     // --- gathered commands: radar → world ---------------------------------
 
-    pub fn commands_publisher(&self) -> Result<CommandsPublisher, ServiceError> {
+    pub fn commands_publisher(&self) -> Result<CommandsPublisher<S>, ServiceError> {
         self.slice_publisher(Service::Commands, None, None)
     }
 
-    pub fn commands_subscriber(&self) -> Result<CommandsSubscriber, ServiceError> {
+    pub fn commands_subscriber(&self) -> Result<CommandsSubscriber<S>, ServiceError> {
         self.slice_subscriber(Service::Commands, None)
     }
 
-    pub fn commands_ready_notifier(&self) -> Result<Notifier<Ipc>, ServiceError> {
+    pub fn commands_ready_notifier(&self) -> Result<Notifier<S>, ServiceError> {
         self.notifier(Service::CommandsReady)
     }
 
-    pub fn commands_ready_listener(&self) -> Result<Listener<Ipc>, ServiceError> {
+    pub fn commands_ready_listener(&self) -> Result<Listener<S>, ServiceError> {
         self.listener(Service::CommandsReady)
     }
 
     // --- per robot: command (robot → radar) -------------------------------
 
-    pub fn command_publisher(&self, id: RobotId) -> Result<CommandPublisher, ServiceError> {
+    pub fn command_publisher(&self, id: RobotId) -> Result<CommandPublisher<S>, ServiceError> {
         let service = Service::Command(id);
         self.pubsub::<Command, ()>(service)?
             .publisher_builder()
@@ -633,7 +650,7 @@ impl Services {
             .map_err(|e| port_err(service, e))
     }
 
-    pub fn command_subscriber(&self, id: RobotId) -> Result<CommandSubscriber, ServiceError> {
+    pub fn command_subscriber(&self, id: RobotId) -> Result<CommandSubscriber<S>, ServiceError> {
         self.subscriber(Service::Command(id), None)
     }
 
@@ -641,59 +658,62 @@ impl Services {
     /// for all robots, so the radar never scans N subscribers to find who
     /// answered. The orchestrator notifies it too, with
     /// [`deaths_event_id`], when a robot's process died.
-    pub fn command_ready_notifier(&self) -> Result<Notifier<Ipc>, ServiceError> {
+    pub fn command_ready_notifier(&self) -> Result<Notifier<S>, ServiceError> {
         self.notifier(Service::CommandReady)
     }
 
-    pub fn command_ready_listener(&self) -> Result<Listener<Ipc>, ServiceError> {
+    pub fn command_ready_listener(&self) -> Result<Listener<S>, ServiceError> {
         self.listener(Service::CommandReady)
     }
 
     // --- per robot: detections (radar → robot) ----------------------------
 
-    pub fn detections_publisher(&self, id: RobotId) -> Result<DetectionPublisher, ServiceError> {
+    pub fn detections_publisher(&self, id: RobotId) -> Result<DetectionPublisher<S>, ServiceError> {
         self.slice_publisher(Service::Detections(id), None, Some(1))
     }
 
-    pub fn detections_subscriber(&self, id: RobotId) -> Result<DetectionSubscriber, ServiceError> {
+    pub fn detections_subscriber(
+        &self,
+        id: RobotId,
+    ) -> Result<DetectionSubscriber<S>, ServiceError> {
         self.slice_subscriber(Service::Detections(id), None)
     }
 
     /// Robot `id`'s detections service, to count its subscribers: the
     /// radar waits at shutdown until its robots have left.
-    pub fn detections_service(&self, id: RobotId) -> Result<DetectionService, ServiceError> {
+    pub fn detections_service(&self, id: RobotId) -> Result<DetectionService<S>, ServiceError> {
         self.pubsub_slice(Service::Detections(id))
     }
 
-    pub fn detections_ready_notifier(&self, id: RobotId) -> Result<Notifier<Ipc>, ServiceError> {
+    pub fn detections_ready_notifier(&self, id: RobotId) -> Result<Notifier<S>, ServiceError> {
         self.notifier(Service::DetectionsReady(id))
     }
 
-    pub fn detections_ready_listener(&self, id: RobotId) -> Result<Listener<Ipc>, ServiceError> {
+    pub fn detections_ready_listener(&self, id: RobotId) -> Result<Listener<S>, ServiceError> {
         self.listener(Service::DetectionsReady(id))
     }
 
     // --- run config: orchestrator → everyone -----------------------------
 
-    pub fn config_publisher(&self) -> Result<ConfigPublisher, ServiceError> {
+    pub fn config_publisher(&self) -> Result<ConfigPublisher<S>, ServiceError> {
         self.slice_publisher(Service::Config, None, None)
     }
 
-    pub fn config_subscriber(&self) -> Result<ConfigSubscriber, ServiceError> {
+    pub fn config_subscriber(&self) -> Result<ConfigSubscriber<S>, ServiceError> {
         self.slice_subscriber(Service::Config, None)
     }
 
     // --- failures: orchestrator → world; deaths: orchestrator → radar ------
 
-    pub fn failures_publisher(&self) -> Result<FailuresPublisher, ServiceError> {
+    pub fn failures_publisher(&self) -> Result<FailuresPublisher<S>, ServiceError> {
         self.slice_publisher(Service::Failures, None, None)
     }
 
-    pub fn failures_subscriber(&self) -> Result<FailuresSubscriber, ServiceError> {
+    pub fn failures_subscriber(&self) -> Result<FailuresSubscriber<S>, ServiceError> {
         self.slice_subscriber(Service::Failures, None)
     }
 
-    pub fn deaths_publisher(&self) -> Result<DeathsPublisher, ServiceError> {
+    pub fn deaths_publisher(&self) -> Result<DeathsPublisher<S>, ServiceError> {
         let service = Service::Deaths;
         self.pubsub::<DeathNotice, ()>(service)?
             .publisher_builder()
@@ -701,25 +721,25 @@ impl Services {
             .map_err(|e| port_err(service, e))
     }
 
-    pub fn deaths_subscriber(&self) -> Result<DeathsSubscriber, ServiceError> {
+    pub fn deaths_subscriber(&self) -> Result<DeathsSubscriber<S>, ServiceError> {
         self.subscriber(Service::Deaths, None)
     }
 
     // --- run lifecycle: children → orchestrator, orchestrator → world -----
 
-    pub fn ready_notifier(&self) -> Result<Notifier<Ipc>, ServiceError> {
+    pub fn ready_notifier(&self) -> Result<Notifier<S>, ServiceError> {
         self.notifier(Service::Ready)
     }
 
-    pub fn ready_listener(&self) -> Result<Listener<Ipc>, ServiceError> {
+    pub fn ready_listener(&self) -> Result<Listener<S>, ServiceError> {
         self.listener(Service::Ready)
     }
 
-    pub fn control_notifier(&self) -> Result<Notifier<Ipc>, ServiceError> {
+    pub fn control_notifier(&self) -> Result<Notifier<S>, ServiceError> {
         self.notifier(Service::Control)
     }
 
-    pub fn control_listener(&self) -> Result<Listener<Ipc>, ServiceError> {
+    pub fn control_listener(&self) -> Result<Listener<S>, ServiceError> {
         self.listener(Service::Control)
     }
 }
@@ -805,7 +825,7 @@ mod tests {
             let future = AttributeValue::new(b"999").unwrap();
             let opened = services
                 .node()
-                .service_builder(&Services::service_name(Service::Command(1)).unwrap())
+                .service_builder(&Services::<Ipc>::service_name(Service::Command(1)).unwrap())
                 .publish_subscribe::<Command>()
                 .open_with_attributes(&AttributeVerifier::new().require(&key, &future).unwrap());
             assert!(opened.is_err(), "a version-999 opener was let in");
@@ -862,5 +882,37 @@ mod tests {
             assert!(other.config_subscriber().is_err());
         }
         domain.remove().unwrap();
+    }
+
+    #[test]
+    fn the_same_services_open_over_another_service_type() {
+        use iceoryx2::prelude::EventId;
+        use iceoryx2::service::local;
+        // In-process services of one run: the same specs, the same ports.
+        let domain = crate::Domain::unique(None, Some("plocal")).unwrap();
+        let _lock = domain.create_root().unwrap();
+        {
+            let config = domain.iceoryx_config();
+            let run = Services::<local::Service>::with_service_type("a", &config, 2).unwrap();
+            let _all = run.create_all().unwrap();
+            let robot = Services::<local::Service>::with_service_type("b", &config, 2).unwrap();
+            let command = robot.command_publisher(2).unwrap();
+            let wake = robot.command_ready_notifier().unwrap();
+            let commands = run.command_subscriber(2).unwrap();
+            let listener = run.command_ready_listener().unwrap();
+            let sent = Command {
+                run: 1,
+                tick: 4,
+                velocity_km_s: [0.5, 0.0, -0.5],
+                next_range_km: 3.0,
+            };
+            command.send_copy(sent).unwrap();
+            wake.notify_with_custom_event_id(EventId::new(2)).unwrap();
+            let mut ids = Vec::new();
+            listener.try_wait(|a| ids.push(a.id.as_value())).unwrap();
+            assert_eq!(ids, vec![2]);
+            assert_eq!(*commands.receive().unwrap().unwrap().payload(), sent);
+        }
+        let _ = domain.remove();
     }
 }
