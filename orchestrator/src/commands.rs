@@ -60,6 +60,8 @@ fn host_command(args: &HostArgs) -> Result<(), CliError> {
         token_file: args.token_file.clone(),
         allow: args.allow.clone(),
         domain_tag: args.domain_tag.clone(),
+        // Measured here, as `swarm run` measures its machine.
+        pin_small_runs: crate::placement::calibration(&executable()?).is_some_and(|c| c.pin()),
     };
     let said = |line: &str| eprintln!("swarm host: {line}");
     swarm_hosts::serve(&options, interrupt_flag(), &said).map_err(CliError::Host)
@@ -154,7 +156,7 @@ fn run_command(args: &RunArgs) -> Result<(), CliError> {
     options.cpus = if !args.cpus.is_empty() {
         args.cpus.clone()
     } else if !args.no_pin
-        && scenario.robots <= PIN_UP_TO
+        && scenario.robots <= swarm_engine::pool::PIN_UP_TO
         && scenario.clock.mode == swarm_engine::scenario::ClockMode::Lockstep
         && crate::placement::calibration(&options.executable).is_some_and(|c| c.pin())
     {
@@ -258,13 +260,6 @@ fn keep_interrupted(
     let kept = args.out.iter().chain(&args.record).cloned().collect();
     CliError::Interrupted { tick, kept }
 }
-
-/// Lockstep runs of at most this many robots are pinned to one core when
-/// this machine measured one core faster (`placement.rs`): on one VM a
-/// tick of 20 took 154–174 µs on one core against 299–345 µs spread, on
-/// the next 379–386 µs against 233–275 µs. From a few hundred robots the
-/// compute needs every core.
-const PIN_UP_TO: u32 = 100;
 
 fn print_summary(summary: &Summary, json: bool) {
     if json {

@@ -39,6 +39,9 @@ pub struct RemotePlan {
     pub agents: Vec<Agent>,
     /// The run's iceoryx2 log level, for the hosts' processes too.
     pub iceoryx_log: String,
+    /// A lockstep run: a host may pin a small one's robots to one core
+    /// where it measured that faster.
+    pub lockstep: bool,
 }
 
 /// Reaches hosts. Shared by every pool of a campaign.

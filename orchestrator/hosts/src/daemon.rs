@@ -31,6 +31,9 @@ pub struct HostOptions {
     pub allow: Vec<String>,
     /// Put into the names of its runs' domains (default `host`).
     pub domain_tag: Option<String>,
+    /// This machine measured one core faster for a small lockstep run:
+    /// such a run's robots here are pinned to one.
+    pub pin_small_runs: bool,
 }
 
 /// Why `swarm host` could not serve at all.
@@ -133,7 +136,8 @@ pub fn serve(
         let reply = match request {
             None => OpenReply::Refused("the request could not be read".into()),
             Some(open) => match accept(open, &allowed, &folder, &tag) {
-                Ok(run) => {
+                Ok(mut run) => {
+                    run.pin &= options.pin_small_runs;
                     let name = format!(
                         "run {} ({} robots of host {:?})",
                         run.open.run_key,
@@ -218,9 +222,11 @@ fn accept(
             dir: folder.to_path_buf(),
         });
     }
+    let pinned = open.lockstep && open.n <= swarm_engine::pool::PIN_UP_TO;
     Ok(Accepted {
         open,
         agents,
         domain_tag: tag.to_string(),
+        pin: pinned,
     })
 }

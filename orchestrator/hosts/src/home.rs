@@ -137,6 +137,7 @@ impl HostLink {
             robots: robots.clone(),
             agents,
             iceoryx_log: plan.iceoryx_log.clone(),
+            lockstep: plan.lockstep,
         };
         let keys = RunKeys::new(run_key, &host.name);
         let down = session::publisher(&session, &keys.down)

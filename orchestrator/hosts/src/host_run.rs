@@ -45,6 +45,8 @@ pub struct Accepted {
     pub agents: Vec<Agent>,
     /// Put into the name of the run's domain here.
     pub domain_tag: String,
+    /// Pin the run's robots to the core this thread runs on.
+    pub pin: bool,
 }
 
 /// A run's tick traffic on this host's link: messages and their bytes
@@ -177,6 +179,11 @@ impl Robots {
         let domain = Domain::unique(None, Some(&run.domain_tag)).map_err(|e| fail(&e))?;
         let lock = domain.create_root().map_err(|e| fail(&e))?;
         let mut supervisor = Supervisor::new().map_err(|e| fail(&e))?;
+        if run.pin {
+            // SAFETY: a plain query of the calling thread's CPU.
+            let cpu = unsafe { libc::sched_getcpu() };
+            supervisor.pin_to(&usize::try_from(cpu).map(|c| vec![c]).unwrap_or_default());
+        }
         // Robot-agent robots start first, behind the gate, as at home: a
         // fork of a process that holds the run's services costs every
         // child a copy of its maps, and start-up grows with N².

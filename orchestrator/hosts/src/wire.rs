@@ -61,6 +61,8 @@ pub struct Open {
     pub robots: Vec<u32>,
     pub agents: Vec<AgentCommand>,
     pub iceoryx_log: String,
+    /// A lockstep run (a host may pin a small one's robots).
+    pub lockstep: bool,
 }
 
 impl Open {
@@ -230,6 +232,7 @@ mod tests {
             robots: vec![2],
             agents: vec![],
             iceoryx_log: "Fatal".into(),
+            lockstep: true,
         };
         assert_eq!(open.incompatibility(), None);
         open.types[0].size += 8;

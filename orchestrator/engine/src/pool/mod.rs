@@ -36,6 +36,13 @@ use crate::{Frame, wire};
 use error::name_a_full_shm;
 use spawn::{agent_log, report_startup, spawn_own, wait_until_ready};
 
+/// Lockstep runs of at most this many robots are pinned to one core where
+/// the machine measured that faster (the binary's `placement.rs`): on one
+/// VM a tick of 20 took 154–174 µs on one core against 299–345 µs spread,
+/// on the next 379–386 µs against 233–275 µs. From a few hundred robots
+/// the compute needs every core.
+pub const PIN_UP_TO: u32 = 100;
+
 /// How often the orchestrator drains frames and checks its children.
 const FRAME_POLL: Duration = Duration::from_millis(2);
 /// The longest a replacement waits for one dead node another cleaner holds.
@@ -690,6 +697,7 @@ fn connect_hosts(
         hosts: scenario.host.clone(),
         agents: scenario.agent.clone(),
         iceoryx_log: swarm_protocol::iceoryx_log::current_name().to_string(),
+        lockstep: scenario.clock.mode == crate::scenario::ClockMode::Lockstep,
     };
     Ok(Some(transport.connect(&plan)?))
 }
