@@ -105,8 +105,15 @@ impl Host {
 }
 
 impl Drop for Host {
+    /// SIGTERM first, so that the host removes its runs' files (a SIGKILL
+    /// leaves them to the next swarm on the machine), SIGKILL after 5 s.
     fn drop(&mut self) {
         if let Some(mut child) = self.child.take() {
+            send("TERM", child.id());
+            let end = Instant::now() + Duration::from_secs(5);
+            while child.try_wait().ok().flatten().is_none() && Instant::now() < end {
+                std::thread::sleep(Duration::from_millis(10));
+            }
             let _ = child.kill();
             let _ = child.wait();
         }
@@ -256,7 +263,12 @@ fn robots_spread_over_three_hosts_give_the_one_host_run() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert_same_run(&reference, &out);
     assert_clean(&tag);
-    drop((b, c));
+    // Stopped as a user would: each host removes its runs before it ends.
+    let (b_tag, c_tag) = (b.tag.clone(), c.tag.clone());
+    b.stop();
+    c.stop();
+    assert_host_clean(&b_tag);
+    assert_host_clean(&c_tag);
 }
 
 /// The test's Python environment on PATH (for a host's `python3`).
