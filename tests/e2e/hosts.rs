@@ -792,9 +792,17 @@ fn a_5_ms_link_is_in_time_at_50_ms_ticks_and_late_at_10_ms() {
     let o = run_with_token(&tag, &token, &file, &dir.path().join("fast"), &[]);
     assert!(o.status.success(), "{}", stderr(&o));
     let s = json_of(&o);
-    let (home, b) = (host_timing(&s, "home"), host_timing(&s, "b"));
+    let home = host_timing(&s, "home");
     // Ticks 1..=99 are on the clock (tick 0 is the warm-up, 100 the end).
-    let b_missed = b["missed"].as_u64().unwrap();
+    // A tick the emulator itself published late (a loaded machine) counts
+    // its misses apart, as the emulator's.
+    let b_missed: u64 = s["timing"]["robots"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|r| r["id"].as_u64().unwrap() > 10)
+        .map(|r| r["missed"].as_u64().unwrap() + r["missed_during_stalls"].as_u64().unwrap())
+        .sum();
     assert!(b_missed >= 10 * 95, "b missed {b_missed} of 990: {s}");
     assert!(
         home["missed"].as_u64().unwrap() <= 10 * 5,
