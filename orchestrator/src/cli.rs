@@ -36,6 +36,25 @@ pub enum Commands {
     /// Lend this machine's robots to runs elsewhere: a run's `[[host]]`
     /// names this address (README, "Robots on other hosts").
     Host(HostArgs),
+    /// Steer a running run of yours: pause, resume, step, kill, jam, stop
+    /// (README, "Steering").
+    Control(ControlArgs),
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct ControlArgs {
+    /// The run's --domain-tag (a run without one printed the tag it chose).
+    #[arg(value_name = "TAG")]
+    pub tag: String,
+    /// The request: pause | resume | step [K] | stop | rate TICKS_PER_S |
+    /// kill ID | kill cut-vertex | kill random [COUNT] | kill max-degree |
+    /// kill area X,Y,Z R | kill area robot ID R | kill area random-robot R |
+    /// jam X,Y,Z R | unjam JAM
+    #[arg(value_name = "REQUEST", required = true, num_args = 1.., allow_hyphen_values = true)]
+    pub request: Vec<String>,
+    /// Print the answer as one JSON object.
+    #[arg(long)]
+    pub json: bool,
 }
 
 #[derive(Debug, Clone, Args)]
@@ -69,6 +88,7 @@ impl Cli {
             Some(Commands::Run(args)) => args.json,
             Some(Commands::Replay(args)) => args.json,
             Some(Commands::Protocol(args)) => args.json,
+            Some(Commands::Control(args)) => args.json,
             _ => false,
         }
     }
@@ -161,7 +181,8 @@ pub struct RunArgs {
     #[arg(long, value_name = "FILE.mcap")]
     pub record: Option<PathBuf>,
     /// Put TAG in the names of the run's iceoryx2 domain (its /dev/shm files
-    /// and root folder), to find them from outside.
+    /// and root folder), to find them from outside and to steer it with
+    /// `swarm control TAG` (default: r and the pid).
     #[arg(long, value_name = "TAG")]
     pub domain_tag: Option<String>,
     /// Threads for the radar's detections when N >= 128 (default: one per

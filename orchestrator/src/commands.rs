@@ -44,6 +44,7 @@ pub fn dispatch(cli: Cli) -> (&'static str, Result<(), CliError>) {
         Some(Commands::Bench(args)) => ("swarm bench", crate::bench::main(&args)),
         Some(Commands::Protocol(args)) => ("swarm protocol", protocol_command(&args)),
         Some(Commands::Host(args)) => ("swarm host", host_command(&args)),
+        Some(Commands::Control(args)) => ("swarm control", crate::control::control_command(&args)),
     }
 }
 
@@ -89,11 +90,52 @@ fn check_output_file(option: &'static str, file: &Path) -> Result<(), CliError> 
 }
 
 /// The live view's server on `addr` (`--live`), with the SDK's warnings
-/// (a viewer refused) on stderr.
-fn start_live(addr: &str, name: &str) -> Result<LiveServer, CliError> {
+/// (a viewer refused) on stderr, and with `control` its service
+/// `/control`.
+fn start_live(
+    addr: &str,
+    name: &str,
+    control: Option<(live::ControlHandler, String)>,
+) -> Result<LiveServer, CliError> {
     let addr = live::parse_addr(addr)?;
     crate::sdk_log::install();
-    Ok(LiveServer::start(addr, name)?)
+    Ok(LiveServer::start(addr, name, control)?)
+}
+
+/// The live view's `/control` for a steered run: each request asked on
+/// the run's channel, its answer awaited (30 s at most), and a fresh
+/// token a request must carry.
+fn live_control(control: &swarm_engine::steering::Control) -> (live::ControlHandler, String) {
+    let ask = control.ask.clone();
+    let handler: live::ControlHandler = std::sync::Arc::new(move |command: &str, by: &str| {
+        let answer = swarm_engine::steering::ask_run(&ask, command, by.to_string());
+        serde_json::to_value(answer).unwrap_or_else(
+            |e| serde_json::json!({ "ok": false, "message": format!("the answer: {e}") }),
+        )
+    });
+    (handler, control_token())
+}
+
+/// 16 random lowercase hex digits (the system's random source).
+fn control_token() -> String {
+    use std::io::Read;
+    let mut bytes = [0u8; 8];
+    let from_system = std::fs::File::open("/dev/urandom")
+        .and_then(|mut f| f.read_exact(&mut bytes))
+        .is_ok();
+    if !from_system {
+        // std's hasher keys come from the system's random source too.
+        use std::hash::{BuildHasher, Hasher};
+        let mut hasher = std::collections::hash_map::RandomState::new().build_hasher();
+        hasher.write_u128(
+            std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .map_or(0, |d| d.as_nanos()),
+        );
+        hasher.write_u32(std::process::id());
+        bytes = hasher.finish().to_le_bytes();
+    }
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
 }
 
 /// Ticks per second a lockstep run streams with `--live` by default.
@@ -142,7 +184,25 @@ fn run_command(args: &RunArgs) -> Result<(), CliError> {
     }
     let mut options = RunOptions::new(executable()?);
     options.transport = transport();
-    options.domain_tag = args.domain_tag.clone();
+    // Every run has a tag, so that `swarm control TAG` finds it.
+    let tag = args
+        .domain_tag
+        .clone()
+        .unwrap_or_else(|| format!("r{}", std::process::id()));
+    options.domain_tag = Some(tag.clone());
+    // Paced in the world, so that what a viewer sees is what it steers.
+    let pace_hz = match (&args.live, scenario.clock.mode) {
+        (Some(_), swarm_engine::scenario::ClockMode::Lockstep) => {
+            args.live_rate.unwrap_or(DEFAULT_LIVE_RATE)
+        }
+        _ => 0.0,
+    };
+    options.steering = Some(swarm_engine::steering::Control::new(pace_hz));
+    if std::io::IsTerminal::is_terminal(&std::io::stderr()) || args.live.is_some() {
+        eprintln!(
+            "swarm: steer this run with `swarm control {tag} REQUEST` (pause, step, kill, jam, stop: README \"Steering\")"
+        );
+    }
     options.radar_threads = args.radar_threads;
     // Each `[[agent]]`'s whole output, as it comes (kept if the run fails).
     options.agent_logs = args.out.as_ref().map(|dir| dir.join("agents"));
@@ -175,9 +235,12 @@ fn run_command(args: &RunArgs) -> Result<(), CliError> {
             zero: ", or 0 (as fast as the run)",
         });
     }
-    // Bound before anything starts: a port in use is bad input.
+    // Bound before anything starts: a port in use is bad input. A steered
+    // run's view offers `/control` too.
+    let control = options.steering.as_ref().map(live_control);
+    let token = control.as_ref().map(|(_, token)| token.clone());
     let live = match &args.live {
-        Some(addr) => Some(start_live(addr, "swarm run")?),
+        Some(addr) => Some(start_live(addr, "swarm run", control)?),
         None => None,
     };
     swarm_protocol::domain::remove_stale(None);
@@ -186,14 +249,24 @@ fn run_command(args: &RunArgs) -> Result<(), CliError> {
     let mut sinks: Vec<Box<dyn TickSink>> = Vec::new();
     if let Some(dir) = &args.out {
         let folder = RunFolder::create(dir, &scenario.to_resolved_toml());
-        sinks.push(Box::new(folder.map_err(CliError::Output)?));
+        // A steered run keeps the scenario that gives it again.
+        let steered = scenario.clone();
+        let folder = folder
+            .map_err(CliError::Output)?
+            .with_replay(Box::new(move |summary| {
+                swarm_engine::steering::replay(&steered, &summary.interventions).to_resolved_toml()
+            }));
+        sinks.push(Box::new(folder));
     }
     if let Some(file) = &args.record {
         sinks.push(recorder_for(file, &scenario).map_err(CliError::Output)?);
     }
     if let Some(server) = live {
+        let control = token
+            .map(|t| format!("; control token {t} for /control"))
+            .unwrap_or_default();
         eprintln!(
-            "swarm: live on ws://{} (Foxglove: Open connection, Foxglove WebSocket)",
+            "swarm: live on ws://{} (Foxglove: Open connection, Foxglove WebSocket){control}",
             server.addr()
         );
         if args.live_wait {
@@ -206,14 +279,9 @@ fn run_command(args: &RunArgs) -> Result<(), CliError> {
                 .into());
             }
         }
-        let rate = match scenario.clock.mode {
-            swarm_engine::scenario::ClockMode::Lockstep => {
-                Some(args.live_rate.unwrap_or(DEFAULT_LIVE_RATE))
-            }
-            swarm_engine::scenario::ClockMode::Realtime => None,
-        };
+        // The world paces the run (`pace_hz`), not the view.
         let view = server
-            .view(&run_info(&scenario), rate)
+            .view(&run_info(&scenario), None)
             .map_err(CliError::Live)?;
         sinks.push(Box::new(view));
     }
@@ -380,7 +448,7 @@ fn replay_command(args: &ReplayArgs) -> Result<(), CliError> {
                 zero: "",
             });
         }
-        let server = start_live(addr, "swarm replay")?;
+        let server = start_live(addr, "swarm replay", None)?;
         eprintln!(
             "swarm: serving {} on ws://{} (Foxglove: Open connection, Foxglove WebSocket)",
             args.recording.display(),

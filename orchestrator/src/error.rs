@@ -80,6 +80,12 @@ pub enum CliError {
     Executable(std::io::Error),
     #[error(transparent)]
     Floor(#[from] crate::bench::floor::FloorError),
+    /// The run refused the request (it is unaffected).
+    #[error("refused: {0}")]
+    ControlRefused(String),
+    /// No run of this user's has the tag, or it did not answer.
+    #[error("{0}")]
+    ControlUnreachable(String),
 }
 
 /// Where an interrupted run's ticks were kept, as the end of its message.
@@ -104,7 +110,9 @@ impl CliError {
             | Self::Cpus { .. }
             | Self::Live(_)
             | Self::Rate { .. }
+            | Self::ControlRefused(_)
             | Self::Host(_) => BAD_INPUT,
+            Self::ControlUnreachable(_) => RUN_FAILED,
             // A recording, a figure's folder: a bad input file.
             Self::Plot(_) | Self::Recording(_) => BAD_INPUT,
             Self::Run(RunError::Interrupted { .. }) | Self::Interrupted { .. } => INTERRUPTED,

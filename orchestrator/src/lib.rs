@@ -10,6 +10,7 @@ pub mod bench;
 pub mod campaign_progress;
 pub mod cli;
 pub mod commands;
+pub mod control;
 pub mod error;
 pub mod in_process;
 pub mod placement;

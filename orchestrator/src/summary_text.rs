@@ -55,6 +55,15 @@ pub fn readable(s: &Summary) -> String {
             t.stalled_ticks, t.missed_during_stalls, t.late_during_stalls, t.missed, t.late
         ));
     }
+    if let (Some(first), Some(last)) = (s.interventions.first(), s.interventions.last()) {
+        let n = s.interventions.len();
+        text.push_str(&format!(
+            "  steered        {n} intervention{} from tick {} to {} (every one in --json)\n",
+            if n == 1 { "" } else { "s" },
+            first.tick,
+            last.tick
+        ));
+    }
     let c = s.corrected_commands;
     if !c.is_zero() {
         text.push_str(&format!(
@@ -131,7 +140,20 @@ fn realtime_lines(t: &Timing) -> String {
         t.missed,
         quantiles(&t.command_latency_us),
         t.tick_start_late_us.as_ref().map_or("?".into(), quantiles),
-    ) + &host_lines(t)
+    ) + &pause_line(t)
+        + &host_lines(t)
+}
+
+/// Steering's pauses: the clock shifted by them, so nothing in them is late.
+fn pause_line(t: &Timing) -> String {
+    match t.pauses {
+        0 => String::new(),
+        n => format!(
+            "  paused         {:.2} s in {n} pause{}, off the clock (no tick was due, late or missed in it)\n",
+            t.paused_s,
+            if n == 1 { "" } else { "s" }
+        ),
+    }
 }
 
 /// A run with hosts: the commands by machine, home first.
@@ -263,6 +285,7 @@ mod tests {
                 ..Timing::default()
             }),
             interrupted: false,
+            interventions: vec![],
         }
     }
 
@@ -294,6 +317,32 @@ mod tests {
         text.lines()
             .find(|l| l.trim_start().starts_with(name))
             .unwrap_or_else(|| panic!("no {name:?} line in:\n{text}"))
+    }
+
+    #[test]
+    fn a_steered_and_paused_run_says_so() {
+        let mut s = summary(10);
+        realtime(&mut s);
+        if let Some(t) = &mut s.timing {
+            (t.paused_s, t.pauses) = (1.5, 1);
+        }
+        let step = |tick, what: &str| swarm_results::Intervention {
+            tick,
+            what: what.into(),
+            by: "swarm control (pid 1)".into(),
+            destroyed: None,
+            center_km: None,
+        };
+        s.interventions = vec![step(12, "pause"), step(12, "resume")];
+        let text = readable(&s);
+        assert_eq!(
+            line(&text, "paused"),
+            "  paused         1.50 s in 1 pause, off the clock (no tick was due, late or missed in it)"
+        );
+        assert_eq!(
+            line(&text, "steered"),
+            "  steered        2 interventions from tick 12 to 12 (every one in --json)"
+        );
     }
 
     #[test]

@@ -21,7 +21,7 @@ use crate::services::{
 use crate::{
     BodyState, Command, CommandStatus, DeathNotice, DelaySpec, Detection, DetectionHeader, Domain,
     FailureSpec, ForwardedCommand, FrameHeader, PROTOCOL_VERSION, RobotSetup, RunConfig, RunTag,
-    SenseControl, TickHeader,
+    SenseControl, Steer, Steered, TickHeader,
 };
 
 /// Everything `swarm protocol --json` prints, for a run of `robots` robots.
@@ -228,6 +228,31 @@ pub fn types() -> Vec<TypeLayout> {
             lost_wakeups,
             realtime_priority,
         }),
+        layout!(Steer {
+            run,
+            seq,
+            action,
+            count,
+            rate_hz,
+            kind,
+            target,
+            center,
+            _reserved,
+            jam_seq,
+            center_km,
+            radius_km,
+        }),
+        layout!(Steered {
+            run,
+            seq,
+            tick,
+            at_ns,
+            outcome,
+            destroyed,
+            first_destroyed,
+            _reserved,
+            center_km,
+        }),
         layout!(BodyState {
             position_km,
             range_km,
@@ -332,6 +357,8 @@ fn ends(service: Service) -> (&'static str, &'static str) {
         Service::Config => ("orchestrator", "world, radar, every robot"),
         Service::Failures => ("orchestrator", "world"),
         Service::Deaths => ("orchestrator", "radar"),
+        Service::Steer => ("orchestrator", "world"),
+        Service::Steered => ("world", "orchestrator"),
         Service::Command(_) => ("robot {id}", "radar"),
         Service::Detections(_) => ("radar", "robot {id}"),
         Service::DetectionsReady(_) => ("radar", "robot {id}"),
@@ -385,12 +412,18 @@ fn event_ids(service: Service, robots: u32) -> Vec<EventIdMeaning> {
                 "start the run whose config was just published",
             ),
             id(control::SHUTDOWN, "shut down"),
+            id(
+                control::STEER,
+                "a steering request waits, receive from swarm/run/steer",
+            ),
         ],
         Service::Frame
         | Service::Commands
         | Service::Config
         | Service::Failures
         | Service::Deaths
+        | Service::Steer
+        | Service::Steered
         | Service::Command(_)
         | Service::Detections(_) => Vec::new(),
     }
@@ -459,6 +492,7 @@ pub struct Events {
 pub struct ControlEvents {
     pub start: usize,
     pub shutdown: usize,
+    pub steer: usize,
 }
 
 #[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]
@@ -546,6 +580,7 @@ pub fn describe(robots: u32) -> Description {
             control: ControlEvents {
                 start: control::START,
                 shutdown: control::SHUTDOWN,
+                steer: control::STEER,
             },
             ready: ReadyEvents {
                 robot: "its id (1..=N)",
@@ -707,6 +742,8 @@ mod tests {
                 "swarm::TickHeader",
                 "swarm::ForwardedCommand",
                 "swarm::FrameHeader",
+                "swarm::Steer",
+                "swarm::Steered",
                 "swarm::BodyState",
                 "()",
             ]
@@ -732,7 +769,7 @@ mod tests {
             .unwrap();
         assert_eq!(setup.fields[3].type_name, "swarm::DelaySpec");
         assert_eq!(
-            (types[13].size, types[13].align, types[13].fields.len()),
+            (types[15].size, types[15].align, types[15].fields.len()),
             (0, 1, 0)
         );
         // Every type a service carries is described.
@@ -755,7 +792,7 @@ mod tests {
         let mut names: Vec<String> = described.iter().map(|s| s.name().to_string()).collect();
         names.sort();
         assert_eq!(names, expected);
-        assert_eq!(described.len(), 13);
+        assert_eq!(described.len(), 15);
         for s in &described {
             let (per_robot, written_by, read_by) = match s {
                 ServiceDescription::PubSub(p) => (p.per_robot, p.written_by, p.read_by),

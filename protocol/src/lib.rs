@@ -12,23 +12,27 @@ pub mod describe;
 pub mod domain;
 pub mod iceoryx_log;
 pub mod orchestrator_to_all;
+pub mod orchestrator_to_world;
 pub mod process_args;
 pub mod radar_to_agent;
 pub mod radar_to_world;
 pub mod services;
 pub mod wait;
 pub mod world_to_all;
+pub mod world_to_orchestrator;
 
 pub use agent_to_radar::Command;
 pub use domain::{Domain, DomainError};
 pub use orchestrator_to_all::{
     AreaCenter, DeathNotice, DelaySpec, FailureKind, FailureSpec, RobotSetup, RunConfig, RunTag,
 };
+pub use orchestrator_to_world::{CENTER_ON_TARGET, Steer, SteerAction};
 pub use process_args::ProcessArgs;
 pub use radar_to_agent::{Detection, DetectionHeader, SenseControl};
 pub use radar_to_world::{CommandStatus, ForwardedCommand, TickHeader};
 pub use services::{ServiceError, Services};
 pub use world_to_all::{BodyState, FrameHeader, Latency, RunStatus};
+pub use world_to_orchestrator::{SteerOutcome, Steered};
 
 /// Bumped whenever a payload's layout or meaning changes. Every service is
 /// created with this version as an attribute and opened only by processes

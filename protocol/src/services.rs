@@ -28,7 +28,8 @@ use iceoryx2::service::port_factory::{event, publish_subscribe};
 
 use crate::{
     BodyState, Command, DeathNotice, Detection, DetectionHeader, FailureSpec, ForwardedCommand,
-    FrameHeader, PROTOCOL_VERSION, RobotId, RobotSetup, RunConfig, RunTag, TickHeader,
+    FrameHeader, PROTOCOL_VERSION, RobotId, RobotSetup, RunConfig, RunTag, Steer, Steered,
+    TickHeader,
 };
 
 /// The service type of every port: inter-process, shared memory.
@@ -51,6 +52,14 @@ pub type FailuresPublisher<S = Ipc> = Publisher<S, [FailureSpec], RunTag>;
 pub type FailuresSubscriber<S = Ipc> = Subscriber<S, [FailureSpec], RunTag>;
 pub type DeathsPublisher<S = Ipc> = Publisher<S, DeathNotice, ()>;
 pub type DeathsSubscriber<S = Ipc> = Subscriber<S, DeathNotice, ()>;
+pub type SteerPublisher<S = Ipc> = Publisher<S, Steer, ()>;
+pub type SteerSubscriber<S = Ipc> = Subscriber<S, Steer, ()>;
+pub type SteeredPublisher<S = Ipc> = Publisher<S, Steered, ()>;
+pub type SteeredSubscriber<S = Ipc> = Subscriber<S, Steered, ()>;
+
+/// Steering requests (and answers) that may wait unread: far more than a
+/// person or a script sends between two ticks.
+pub const STEER_BUFFER: usize = 256;
 
 /// Most scheduled failures a run may have.
 pub const MAX_FAILURES: usize = 1024;
@@ -59,6 +68,8 @@ pub const MAX_FAILURES: usize = 1024;
 pub mod control {
     pub const START: usize = 1;
     pub const SHUTDOWN: usize = 2;
+    /// A steering request waits on `run/steer`.
+    pub const STEER: usize = 3;
 }
 
 /// Frames the orchestrator may lag behind the world before the world waits
@@ -117,6 +128,10 @@ pub enum Service {
     Failures,
     /// orchestrator → radar: a robot's process died.
     Deaths,
+    /// orchestrator → world: steer the running run.
+    Steer,
+    /// world → orchestrator: what became of a steering request.
+    Steered,
     /// robot i → radar: its command.
     Command(RobotId),
     /// radar → robot i: its detections (also its tick signal).
@@ -233,6 +248,8 @@ impl Service {
             Self::Config,
             Self::Failures,
             Self::Deaths,
+            Self::Steer,
+            Self::Steered,
         ]
         .into_iter()
         .chain((1..=robots).flat_map(|id| {
@@ -258,6 +275,8 @@ impl Service {
             Self::Config => "swarm/run/config",
             Self::Failures => "swarm/run/failures",
             Self::Deaths => "swarm/run/deaths",
+            Self::Steer => "swarm/run/steer",
+            Self::Steered => "swarm/run/steered",
             Self::Command(_) => "swarm/robot/{id}/command",
             Self::Detections(_) => "swarm/robot/{id}/detections",
             Self::DetectionsReady(_) => "swarm/robot/{id}/detections-ready",
@@ -289,6 +308,8 @@ impl Service {
             Self::Config => Some(Carries::slice::<RobotSetup, RunConfig>()),
             Self::Failures => Some(Carries::slice::<FailureSpec, RunTag>()),
             Self::Deaths => Some(Carries::single::<DeathNotice, ()>()),
+            Self::Steer => Some(Carries::single::<Steer, ()>()),
+            Self::Steered => Some(Carries::single::<Steered, ()>()),
             Self::Command(_) => Some(Carries::single::<Command, ()>()),
             Self::Detections(_) => Some(Carries::slice::<Detection, DetectionHeader>()),
             Self::FrameReady
@@ -323,6 +344,7 @@ impl Service {
             Self::Config => pubsub(n + 2, 2, 2, n.max(1), true),
             Self::Failures => pubsub(2, 2, 2, MAX_FAILURES, true),
             Self::Deaths => pubsub(2, n.max(1), n.max(1), 1, true),
+            Self::Steer | Self::Steered => pubsub(1, STEER_BUFFER, STEER_BUFFER, 1, true),
             // A robot that floods overwrites its own older commands and
             // nobody else's: the newest few are kept, never blocking it.
             Self::Command(_) => pubsub(2, 4, 4, 1, true),
@@ -332,7 +354,7 @@ impl Service {
             Self::FrameReady | Self::CommandsReady | Self::DetectionsReady(_) => event(1, 1, 1),
             Self::CommandReady => event(n + 1, 1, deaths_event_id(robots)),
             Self::Ready => event(n + 2, 1, radar_ready_id(robots)),
-            Self::Control => event(1, 1, control::SHUTDOWN),
+            Self::Control => event(1, 1, control::STEER),
         }
     }
 
@@ -579,6 +601,8 @@ impl<S: ServiceType + 'static> Services<S> {
                     pubsub.push(Box::new(self.pubsub_slice::<FailureSpec, RunTag>(service)?))
                 }
                 Service::Deaths => pubsub.push(Box::new(self.pubsub::<DeathNotice, ()>(service)?)),
+                Service::Steer => pubsub.push(Box::new(self.pubsub::<Steer, ()>(service)?)),
+                Service::Steered => pubsub.push(Box::new(self.pubsub::<Steered, ()>(service)?)),
                 Service::Command(_) => pubsub.push(Box::new(self.pubsub::<Command, ()>(service)?)),
                 Service::Detections(_) => pubsub.push(Box::new(
                     self.pubsub_slice::<Detection, DetectionHeader>(service)?,
@@ -714,8 +738,15 @@ impl<S: ServiceType + 'static> Services<S> {
     }
 
     pub fn deaths_publisher(&self) -> Result<DeathsPublisher<S>, ServiceError> {
-        let service = Service::Deaths;
-        self.pubsub::<DeathNotice, ()>(service)?
+        self.single_publisher::<DeathNotice>(Service::Deaths)
+    }
+
+    /// The publisher of a service that carries one `T` with no header.
+    fn single_publisher<T: std::fmt::Debug + ZeroCopySend + 'static>(
+        &self,
+        service: Service,
+    ) -> Result<Publisher<S, T, ()>, ServiceError> {
+        self.pubsub::<T, ()>(service)?
             .publisher_builder()
             .create()
             .map_err(|e| port_err(service, e))
@@ -723,6 +754,24 @@ impl<S: ServiceType + 'static> Services<S> {
 
     pub fn deaths_subscriber(&self) -> Result<DeathsSubscriber<S>, ServiceError> {
         self.subscriber(Service::Deaths, None)
+    }
+
+    // --- steering: orchestrator → world → orchestrator --------------------
+
+    pub fn steer_publisher(&self) -> Result<SteerPublisher<S>, ServiceError> {
+        self.single_publisher::<Steer>(Service::Steer)
+    }
+
+    pub fn steer_subscriber(&self) -> Result<SteerSubscriber<S>, ServiceError> {
+        self.subscriber(Service::Steer, None)
+    }
+
+    pub fn steered_publisher(&self) -> Result<SteeredPublisher<S>, ServiceError> {
+        self.single_publisher::<Steered>(Service::Steered)
+    }
+
+    pub fn steered_subscriber(&self) -> Result<SteeredSubscriber<S>, ServiceError> {
+        self.subscriber(Service::Steered, None)
     }
 
     // --- run lifecycle: children → orchestrator, orchestrator → world -----
@@ -841,7 +890,7 @@ mod tests {
     #[test]
     fn every_service_has_its_own_name_and_a_spec() {
         let services: Vec<Service> = Service::all(12).collect();
-        assert_eq!(services.len(), 10 + 3 * 12);
+        assert_eq!(services.len(), 12 + 3 * 12);
         let mut names: Vec<String> = services.iter().map(|s| s.name()).collect();
         names.sort();
         names.dedup();

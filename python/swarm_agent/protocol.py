@@ -138,6 +138,43 @@ class FailureSpec(_Payload):
     ]
 
 
+class Steer(_Payload):
+    """orchestrator -> world (an agent never opens it; mirrored for completeness)."""
+
+    _type_name = "swarm::Steer"
+    _fields_ = [
+        ("run", u64),
+        ("seq", u64),
+        ("action", u32),
+        ("count", u32),
+        ("rate_hz", f64),
+        ("kind", u32),
+        ("target", u32),
+        ("center", u32),
+        ("_reserved", u32),
+        ("jam_seq", u64),
+        ("center_km", Vec3),
+        ("radius_km", f64),
+    ]
+
+
+class Steered(_Payload):
+    """world -> orchestrator (an agent never opens it; mirrored for completeness)."""
+
+    _type_name = "swarm::Steered"
+    _fields_ = [
+        ("run", u64),
+        ("seq", u64),
+        ("tick", u64),
+        ("at_ns", u64),
+        ("outcome", u32),
+        ("destroyed", u32),
+        ("first_destroyed", u32),
+        ("_reserved", u32),
+        ("center_km", Vec3),
+    ]
+
+
 class RunTag(_Payload):
     _type_name = "swarm::RunTag"
     _fields_ = [("run", u64)]
@@ -218,6 +255,8 @@ PAYLOADS = [
     TickHeader,
     ForwardedCommand,
     FrameHeader,
+    Steer,
+    Steered,
     BodyState,
 ]
 

@@ -25,24 +25,38 @@ type Socket = WebSocket<MaybeTlsStream<TcpStream>>;
 /// Reads `child`'s stderr until the line naming its live address; the
 /// rest of its stderr is kept by a thread and returned at the end.
 fn live_addr(child: &mut Child) -> (String, std::thread::JoinHandle<String>) {
+    let (line, rest) = live_line(child);
+    (word_after(&line, "ws://"), rest)
+}
+
+/// The line of `child`'s stderr naming its live address, and the rest
+/// of its stderr (kept by a thread, returned at the end).
+fn live_line(child: &mut Child) -> (String, std::thread::JoinHandle<String>) {
     let mut lines = BufReader::new(child.stderr.take().unwrap()).lines();
     let mut seen = String::new();
     for line in lines.by_ref() {
         let line = line.unwrap();
         seen += &line;
         seen.push('\n');
-        if let Some(at) = line.find("ws://") {
-            let addr = line[at + 5..]
-                .split_whitespace()
-                .next()
-                .unwrap()
-                .to_string();
+        if line.contains("ws://") {
             let rest =
                 std::thread::spawn(move || lines.map(|l| l.unwrap() + "\n").collect::<String>());
-            return (addr, rest);
+            return (line, rest);
         }
     }
     panic!("swarm never said where it serves:\n{seen}");
+}
+
+/// The word right after `marker` in `line`.
+fn word_after(line: &str, marker: &str) -> String {
+    let at = line
+        .find(marker)
+        .unwrap_or_else(|| panic!("no {marker:?} in {line:?}"));
+    line[at + marker.len()..]
+        .split_whitespace()
+        .next()
+        .unwrap_or_else(|| panic!("nothing after {marker:?} in {line:?}"))
+        .to_string()
 }
 
 fn connect(addr: &str) -> Socket {
@@ -360,4 +374,164 @@ fn a_recording_is_served_live_at_simulated_speed() {
     let status = child.wait().unwrap();
     let _ = rest.join();
     assert!(status.success());
+}
+
+/// The server's services, from its `advertiseServices` (after its info
+/// and channels, in the order it likes).
+fn advertised_services(socket: &mut Socket) -> Vec<Value> {
+    loop {
+        let m = next_text(socket);
+        if m["op"] == "advertiseServices" {
+            return m["services"].as_array().unwrap().clone();
+        }
+    }
+}
+
+/// Calls service `service` (Foxglove WebSocket v1: a client binary
+/// message, opcode 2) with `request` in JSON; its JSON response (server
+/// binary message, opcode 3).
+fn call(socket: &mut Socket, service: u32, call_id: u32, request: &Value) -> Value {
+    let payload = request.to_string();
+    let mut message = vec![2u8];
+    message.extend(service.to_le_bytes());
+    message.extend(call_id.to_le_bytes());
+    message.extend(4u32.to_le_bytes());
+    message.extend(b"json");
+    message.extend(payload.as_bytes());
+    socket.send(Message::binary(message)).unwrap();
+    loop {
+        match socket.read().expect("the server answers") {
+            Message::Binary(b) if b[0] == 3 => {
+                let u32_at = |at: usize| u32::from_le_bytes(b[at..at + 4].try_into().unwrap());
+                assert_eq!(u32_at(1), service);
+                if u32_at(5) != call_id {
+                    continue;
+                }
+                let encoding_len = u32_at(9) as usize;
+                assert_eq!(&b[13..13 + encoding_len], b"json");
+                return serde_json::from_slice(&b[13 + encoding_len..]).unwrap();
+            }
+            Message::Text(t) => {
+                let m: Value = serde_json::from_str(&t).unwrap();
+                assert_ne!(m["op"], "serviceCallFailure", "{m}");
+            }
+            _ => {}
+        }
+    }
+}
+
+/// Kills the child if the test ends before it did (its children die with it).
+struct Killed(Child);
+
+impl Drop for Killed {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+#[test]
+fn the_live_view_steers_the_run_through_control_with_the_token_swarm_printed() {
+    let tag = fresh_tag("livectl");
+    let args = [
+        "run",
+        "--set",
+        "robots=6",
+        "--set",
+        "max_time_s=400",
+        "--json",
+        "--live",
+        "0",
+        "--live-rate",
+        "50",
+    ];
+    let mut command = swarm(&tag, &args);
+    command.stderr(Stdio::piped());
+    let mut child = Killed(command.spawn().unwrap());
+    let (line, rest) = live_line(&mut child.0);
+    let addr = word_after(&line, "ws://");
+    let token = word_after(&line, "control token ");
+    assert!(
+        token.len() == 16
+            && token
+                .bytes()
+                .all(|b| b.is_ascii_hexdigit() && !b.is_ascii_uppercase()),
+        "{line}"
+    );
+    assert!(line.contains("for /control"), "{line}");
+
+    let mut viewer = connect(&addr);
+    let services = advertised_services(&mut viewer);
+    let control = services
+        .iter()
+        .find(|s| s["name"] == "/control")
+        .unwrap_or_else(|| panic!("/control not advertised, only {services:?}"));
+    assert_eq!(control["request"]["encoding"], "json");
+    assert_eq!(control["request"]["schemaEncoding"], "jsonschema");
+    let schema: Value =
+        serde_json::from_str(control["request"]["schema"].as_str().unwrap()).unwrap();
+    assert_eq!(schema["required"], serde_json::json!(["command", "token"]));
+    let id = u32::try_from(control["id"].as_u64().unwrap()).unwrap();
+
+    let paused = call(
+        &mut viewer,
+        id,
+        1,
+        &serde_json::json!({ "command": "pause", "token": token }),
+    );
+    assert_eq!(paused["ok"], true, "{paused}");
+    assert!(paused["tick"].is_u64(), "{paused}");
+
+    for (n, wrong) in [
+        serde_json::json!({ "command": "stop", "token": "0123456789abcdef" }),
+        serde_json::json!({ "command": "stop" }),
+    ]
+    .iter()
+    .enumerate()
+    {
+        let refused = call(&mut viewer, id, 2 + n as u32, wrong);
+        assert_eq!(refused["ok"], false, "{refused}");
+        let message = refused["message"].as_str().unwrap();
+        assert!(message.contains("token"), "{message}");
+        assert!(
+            !message.contains(&token),
+            "the token is never said: {message}"
+        );
+    }
+
+    let stopped = call(
+        &mut viewer,
+        id,
+        9,
+        &serde_json::json!({ "command": "stop", "token": token }),
+    );
+    assert_eq!(stopped["ok"], true, "{stopped}");
+
+    let deadline = Instant::now() + Duration::from_secs(60);
+    let status = loop {
+        if let Some(status) = child.0.try_wait().unwrap() {
+            break status;
+        }
+        assert!(Instant::now() < deadline, "the stopped run did not end");
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    let mut stdout = String::new();
+    std::io::Read::read_to_string(child.0.stdout.as_mut().unwrap(), &mut stdout).unwrap();
+    let err = rest.join().unwrap();
+    assert!(status.success(), "{status}: {err}");
+    assert!(!err.contains(&token), "the token is said once only: {err}");
+    let summary: Value =
+        serde_json::from_str(stdout.trim()).unwrap_or_else(|e| panic!("{e}: {stdout:?}\n{err}"));
+    let interventions = summary["interventions"].as_array().unwrap_or_else(|| {
+        panic!("no interventions: {summary}");
+    });
+    let whats: Vec<&str> = interventions
+        .iter()
+        .map(|i| i["what"].as_str().unwrap())
+        .collect();
+    assert_eq!(whats, ["pause", "stop"], "{summary}");
+    for i in interventions {
+        assert!(i["by"].as_str().unwrap().contains("live view"), "{i}");
+    }
+    assert_clean(&tag);
 }

@@ -26,5 +26,6 @@ mod runs;
 mod scale;
 mod scenarios;
 mod splits;
+mod steering;
 mod terminal;
 mod tick_zero;

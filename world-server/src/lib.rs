@@ -4,4 +4,5 @@
 
 pub mod cli;
 pub mod server;
+pub mod steering;
 pub mod world;

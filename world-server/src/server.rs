@@ -28,10 +28,11 @@ use swarm_protocol::{
     RunStatus, ServiceError, Services, TickHeader,
 };
 
+use crate::steering::{SteerPorts, Steering};
 use crate::world::{World, WorldParams};
 
 /// How long a wait lasts before the world looks again by itself.
-const POLL: Duration = Duration::from_millis(50);
+pub(crate) const POLL: Duration = Duration::from_millis(50);
 
 /// Before a realtime deadline the world sleeps until this close, then
 /// spins: a stock kernel's wake-ups are tens of µs late.
@@ -60,7 +61,10 @@ pub enum WorldError {
     NonFinite(crate::world::NonFinite),
 }
 
-fn failed(what: &'static str, e: impl std::error::Error + Send + Sync + 'static) -> WorldError {
+pub(crate) fn failed(
+    what: &'static str,
+    e: impl std::error::Error + Send + Sync + 'static,
+) -> WorldError {
     WorldError::Io {
         what,
         source: Box::new(e),
@@ -81,6 +85,9 @@ pub struct Due {
 pub trait TickDriver {
     /// Waits until tick `tick` may be published.
     fn due(&mut self, tick: u64) -> Due;
+
+    /// The run was held `ns` (a pause): later ticks are due that much later.
+    fn shift(&mut self, _ns: u64) {}
 }
 
 /// Lockstep: a tick is due as soon as the last one's commands are in.
@@ -149,11 +156,19 @@ impl TickDriver for Wallclock {
             overrun,
         }
     }
+
+    /// Shifted, not caught up: no tick is due during a pause, nor made
+    /// late by it.
+    fn shift(&mut self, ns: u64) {
+        if let Some(start) = &mut self.start_ns {
+            *start += ns;
+        }
+    }
 }
 
 /// Sleeps on the monotonic clock until shortly before `deadline_ns`, then
 /// spins to it.
-fn sleep_until(deadline_ns: u64) {
+pub(crate) fn sleep_until(deadline_ns: u64) {
     use rustix::thread::{ClockId, clock_nanosleep_absolute};
     loop {
         let now = monotonic_ns();
@@ -270,6 +285,7 @@ pub fn run(domain: &Domain, robots: u32) -> Result<u64, WorldError> {
     let configs = services.config_subscriber()?;
     let failures_in = services.failures_subscriber()?;
     let mut commands = CommandsIn::new(&services)?;
+    let steer = SteerPorts::new(&services)?;
     services
         .ready_notifier()?
         .notify_with_custom_event_id(EventId::new(world_ready_id(robots)))
@@ -305,12 +321,16 @@ pub fn run(domain: &Domain, robots: u32) -> Result<u64, WorldError> {
             frames: &frames,
             frame_ready: &frame_ready,
             realtime_priority: fifo,
+            steer: &steer,
+            control: &control,
         };
         let world = World::new(params_of(&config, &setups));
+        let steering = Steering::new(config.run, mode == ClockMode::Lockstep);
         run_one(
             config.run,
             world,
-            &failures,
+            failures,
+            steering,
             &ports,
             driver.as_mut(),
             &mut commands,
@@ -335,6 +355,9 @@ struct Ports<'a> {
     frames: &'a FramePublisher,
     frame_ready: &'a Notifier<Ipc>,
     realtime_priority: bool,
+    steer: &'a SteerPorts,
+    /// Wakes a paused world for the next steering request.
+    control: &'a Listener<Ipc>,
 }
 
 fn publish(
@@ -358,7 +381,8 @@ fn publish(
 fn run_one(
     run: u64,
     mut world: World,
-    failures: &[FailureSpec],
+    mut failures: Vec<FailureSpec>,
+    mut steering: Steering,
     ports: &Ports,
     driver: &mut dyn TickDriver,
     commands_in: &mut CommandsIn,
@@ -366,9 +390,23 @@ fn run_one(
     let robots = world.params().robots as usize;
     // What the radar said with the last commands (nothing yet at tick 0).
     let mut radar = TickHeader::default();
+    let mut alive_before = Vec::with_capacity(robots);
     loop {
-        // Scheduled kills take effect at the start of their tick.
-        let no_cut_vertex = world.apply_failures(failures);
+        // Steering takes effect at the boundary, then scheduled kills (and
+        // steered ones, after them) at the start of their tick.
+        steering.at_boundary(
+            ports.steer,
+            ports.control,
+            &mut world,
+            &mut failures,
+            driver,
+        )?;
+        if steering.has_kills() {
+            alive_before.clear();
+            alive_before.extend(world.bodies().iter().map(|b| b.is_alive()));
+        }
+        let no_cut_vertex = world.apply_failures(&failures);
+        steering.after_failures(ports.steer, &world, &alive_before)?;
         let status = world.status();
         let tick = world.tick();
         if let Some(bad) = world.nonfinite() {

@@ -183,6 +183,12 @@ impl World {
         &self.params
     }
 
+    /// Ends the run at this tick, as a horizon here would: `max_time_s`
+    /// becomes tick·dt, computed as a scenario of that horizon computes it.
+    pub fn end_here(&mut self) {
+        self.params.max_time_s = self.tick as f64 * self.params.dt_s;
+    }
+
     pub fn tick(&self) -> u64 {
         self.tick
     }

@@ -302,6 +302,7 @@ pub(crate) mod tests {
             resilience: Default::default(),
             jams: Vec::new(),
             timing: None,
+            interventions: Vec::new(),
         }
     }
 

@@ -19,6 +19,7 @@ pub mod scenario;
 pub mod score;
 pub mod shm_fault;
 pub mod signals;
+pub mod steering;
 pub mod supervisor;
 pub mod timing;
 pub mod wire;

@@ -199,7 +199,32 @@ impl Scorer {
             deaths: &self.deaths[first_new..],
             timing,
             missed,
+            interventions: &[],
         }
+    }
+
+    /// A jam steering started at `tick`, active until the horizon or its
+    /// end ([`Scorer::end_jam`]).
+    pub fn add_jam(&mut self, jam: &swarm_model::area::Jam) {
+        self.jams.push(JamEvent::new(jam));
+    }
+
+    /// The jam at `index` (the scenario's first, then steering's) ends
+    /// before `tick`.
+    pub fn end_jam(&mut self, index: usize, tick: u64) {
+        if let Some(jam) = self.jams.get_mut(index) {
+            jam.until_tick = jam.until_tick.min(tick);
+        }
+    }
+
+    /// How many jams there are so far.
+    pub fn jam_count(&self) -> usize {
+        self.jams.len()
+    }
+
+    /// When the run was held by steering: not on its clock.
+    pub fn set_paused(&mut self, pauses: &[(u64, u64)]) {
+        self.timing.set_paused(pauses);
     }
 
     /// The summary of a run stopped by a signal at `last`, the last frame
@@ -273,6 +298,7 @@ impl Scorer {
             },
             jams: self.jams,
             timing: Some(timing),
+            interventions: Vec::new(),
         }
     }
 }

@@ -69,6 +69,8 @@ pub struct TimingScorer {
     stall_misses_unanswered: Vec<u32>,
     /// With `[[host]]`s: each machine's name and robots, home first.
     machines: Vec<(String, Vec<u32>)>,
+    /// Steering's pauses (CLOCK_MONOTONIC ns).
+    pauses: Vec<(u64, u64)>,
 }
 
 impl TimingScorer {
@@ -95,6 +97,7 @@ impl TimingScorer {
             late_in_stalls: vec![0; n],
             stall_misses_unanswered: vec![0; n],
             machines: machines(scenario),
+            pauses: Vec::new(),
         }
     }
 
@@ -174,12 +177,25 @@ impl TimingScorer {
         (row, &self.missed_now)
     }
 
+    /// When the run was held by steering.
+    pub fn set_paused(&mut self, pauses: &[(u64, u64)]) {
+        self.pauses = pauses.to_vec();
+    }
+
     /// The run's timing, from the last frame observed.
     pub fn finish(self, last: &Frame) -> Timing {
         let realtime = self.mode == ClockMode::Realtime;
+        // A pause is not the run's time (one before the clock started, at
+        // tick 0, is outside it already).
         let achieved_time_scale = match (self.first, self.last) {
-            (Some((t0, ns0)), Some((t1, ns1))) if ns1 > ns0 && t1 > t0 => {
-                Some((t1 - t0) as f64 * self.dt_s / ((ns1 - ns0) as f64 / 1e9))
+            (Some((t0, ns0)), Some((t1, ns1))) if t1 > t0 => {
+                let paused: u64 = self
+                    .pauses
+                    .iter()
+                    .map(|&(a, b)| b.min(ns1).saturating_sub(a.max(ns0)))
+                    .sum();
+                let wall = ns1.saturating_sub(ns0 + paused);
+                (wall > 0).then(|| (t1 - t0) as f64 * self.dt_s / (wall as f64 / 1e9))
             }
             _ => None,
         };
@@ -235,6 +251,8 @@ impl TimingScorer {
                 .map(|r| u64::from(r.missed_during_stalls))
                 .sum(),
             late_during_stalls: robots.iter().map(|r| u64::from(r.late_during_stalls)).sum(),
+            paused_s: 0.0,
+            pauses: 0,
             robots,
         }
     }

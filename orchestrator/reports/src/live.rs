@@ -8,6 +8,17 @@
 //! viewer changes nothing of a run. In lockstep the stream may be paced
 //! (the run then waits for it, which changes no result); in realtime it
 //! goes as the run goes.
+//!
+//! A run's server may also offer the service `/control` (JSON both ways),
+//! which steers the run from the Foxglove app's Service Call panel: the
+//! request is `{"command": "pause", "token": "…"}` with a command of the
+//! steering grammar (`pause`, `resume`, `step [K]`, `stop`, `rate
+//! TICKS_PER_S`, `kill …`, `jam …`, `unjam JAM`) and the token `swarm`
+//! printed at start; the response is `{"ok": bool, "message": "…",
+//! "tick": N}` (`tick` when it took effect). A request without the right
+//! token, or that is not that JSON, is refused here, without reaching the
+//! run; the rest goes to the caller's [`ControlHandler`] (this crate knows
+//! nothing of the engine).
 
 use std::collections::BTreeMap;
 use std::net::{IpAddr, SocketAddr};
@@ -16,7 +27,9 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
+use foxglove::websocket::service::{Request, Service, ServiceSchema};
 use foxglove::{Context, PartialMetadata, Schema, WebSocketServer, WebSocketServerHandle};
+use serde_json::{Value, json};
 use swarm_results::{ResultsError, Summary, Tick, TickSink};
 
 use crate::recording::{RecordingError, RunInfo, SceneChannels};
@@ -56,6 +69,99 @@ pub fn parse_addr(text: &str) -> Result<SocketAddr, LiveError> {
     Ok(SocketAddr::new(ip, port.parse().map_err(|_| bad())?))
 }
 
+/// Steers the run `/control` is for: given a command in words and who
+/// asks (`live view client 3`), returns the JSON answer `{"ok": bool,
+/// "message": "…", "tick": N?}`. Called on a blocking thread of its own
+/// per request; it may wait (for the world) as long as it needs.
+pub type ControlHandler = Arc<dyn Fn(&str, &str) -> Value + Send + Sync>;
+
+/// The service that steers a run.
+pub const CONTROL_SERVICE: &str = "/control";
+
+/// The JSON schema of `/control`'s requests.
+const CONTROL_REQUEST_SCHEMA: &str = r#"{"type":"object","properties":{"command":{"type":"string","description":"pause | resume | step [K] | stop | rate TICKS_PER_S | kill ID | kill cut-vertex | kill random [COUNT] | kill max-degree | kill area X,Y,Z R | kill area robot ID R | kill area random-robot R | jam X,Y,Z R | unjam JAM"},"token":{"type":"string","description":"the control token swarm printed at start"}},"required":["command","token"]}"#;
+
+/// The JSON schema of `/control`'s responses.
+const CONTROL_RESPONSE_SCHEMA: &str = r#"{"type":"object","properties":{"ok":{"type":"boolean"},"message":{"type":"string"},"tick":{"type":"integer","description":"the tick it took effect at"}},"required":["ok","message"]}"#;
+
+fn refused(message: impl Into<String>) -> Value {
+    json!({ "ok": false, "message": message.into() })
+}
+
+/// What `/control` answers `payload` (in `encoding`) from `by`: the
+/// handler's answer, or a refusal naming what is wrong with the request.
+fn control_answer(
+    encoding: &str,
+    payload: &[u8],
+    by: &str,
+    token: &str,
+    handler: &ControlHandler,
+) -> Value {
+    const SHAPE: &str = r#"send {"command": "pause", "token": "TOKEN"}"#;
+    if encoding != "json" {
+        return refused(format!(
+            "the request is encoded as {encoding:?}: /control takes json; {SHAPE}"
+        ));
+    }
+    let request: Value = match serde_json::from_slice(payload) {
+        Ok(v) => v,
+        Err(e) => return refused(format!("the request is not JSON ({e}): {SHAPE}")),
+    };
+    if !request.is_object() {
+        return refused(format!("the request is not a JSON object: {SHAPE}"));
+    }
+    match request.get("token") {
+        None => {
+            return refused(
+                "the request has no token: add \"token\", the one swarm printed at start",
+            );
+        }
+        Some(Value::String(t)) if t == token => {}
+        Some(Value::String(_)) => {
+            return refused("the token is wrong: use the one swarm printed at start");
+        }
+        Some(_) => {
+            return refused(
+                "the token is not a string: use the one swarm printed at start, in quotes",
+            );
+        }
+    }
+    match request.get("command") {
+        Some(Value::String(command)) => handler(command, by),
+        Some(_) => refused(format!("the command is not a string: {SHAPE}")),
+        None => refused(format!("the request has no command: {SHAPE}")),
+    }
+}
+
+/// The service `/control`: each request answered on a blocking thread.
+fn control_service(handler: ControlHandler, token: String) -> Service {
+    let schema = ServiceSchema::new("swarm.Control")
+        .with_request(
+            "json",
+            Schema::new(
+                "swarm.ControlRequest",
+                "jsonschema",
+                CONTROL_REQUEST_SCHEMA.as_bytes().to_vec(),
+            ),
+        )
+        .with_response(
+            "json",
+            Schema::new(
+                "swarm.ControlResponse",
+                "jsonschema",
+                CONTROL_RESPONSE_SCHEMA.as_bytes().to_vec(),
+            ),
+        );
+    Service::builder(CONTROL_SERVICE, schema).blocking_handler_fn(
+        move |request: Request| -> Result<Vec<u8>, std::convert::Infallible> {
+            let by = format!("live view client {}", request.client_id());
+            let answer =
+                control_answer(request.encoding(), request.payload(), &by, &token, &handler);
+            Ok(answer.to_string().into_bytes())
+        },
+    )
+}
+
 /// A running Foxglove WebSocket server with a context of its own.
 pub struct LiveServer {
     context: Arc<Context>,
@@ -65,18 +171,27 @@ pub struct LiveServer {
 
 impl LiveServer {
     /// Binds `addr` and starts serving (before anything of the run starts,
-    /// so a port in use is refused first).
-    pub fn start(addr: SocketAddr, name: &str) -> Result<Self, LiveError> {
+    /// so a port in use is refused first); with `control` (a handler and
+    /// the token a request must carry), also the service `/control`.
+    pub fn start(
+        addr: SocketAddr,
+        name: &str,
+        control: Option<(ControlHandler, String)>,
+    ) -> Result<Self, LiveError> {
         let context = Context::new();
-        let server = WebSocketServer::new()
+        let mut server = WebSocketServer::new()
             .name(name)
             .context(&context)
-            .bind(addr.ip().to_string(), addr.port())
-            .start_blocking()
-            .map_err(|e| LiveError::Bind {
-                addr: addr.to_string(),
-                detail: e.to_string(),
-            })?;
+            .bind(addr.ip().to_string(), addr.port());
+        if let Some((handler, token)) = control {
+            server = server
+                .supported_encodings(["json"])
+                .services([control_service(handler, token)]);
+        }
+        let server = server.start_blocking().map_err(|e| LiveError::Bind {
+            addr: addr.to_string(),
+            detail: e.to_string(),
+        })?;
         let addr = SocketAddr::new(addr.ip(), server.port());
         Ok(Self {
             context,
@@ -245,6 +360,68 @@ pub fn serve_recording(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn echo() -> ControlHandler {
+        Arc::new(
+            |command: &str, by: &str| json!({ "ok": true, "message": format!("{by}: {command}"), "tick": 7 }),
+        )
+    }
+
+    #[test]
+    fn control_passes_on_a_request_with_the_token_and_refuses_the_rest_without_asking() {
+        let handler = echo();
+        let answer = |encoding: &str, payload: &str| {
+            control_answer(
+                encoding,
+                payload.as_bytes(),
+                "live view client 3",
+                "abc",
+                &handler,
+            )
+        };
+        assert_eq!(
+            answer("json", r#"{"command":"pause","token":"abc"}"#),
+            json!({ "ok": true, "message": "live view client 3: pause", "tick": 7 })
+        );
+        for (encoding, payload, names) in [
+            (
+                "json",
+                r#"{"command":"pause","token":"abd"}"#,
+                "token is wrong",
+            ),
+            ("json", r#"{"command":"pause"}"#, "no token"),
+            (
+                "json",
+                r#"{"command":"pause","token":1}"#,
+                "token is not a string",
+            ),
+            ("json", r#"{"token":"abc"}"#, "no command"),
+            (
+                "json",
+                r#"{"command":["pause"],"token":"abc"}"#,
+                "command is not a string",
+            ),
+            ("json", "pause", "not JSON"),
+            ("json", r#"["pause"]"#, "not a JSON object"),
+            ("cbor", r#"{"command":"pause","token":"abc"}"#, "takes json"),
+        ] {
+            let a = answer(encoding, payload);
+            assert_eq!(a["ok"], false, "{payload}: {a}");
+            let message = a["message"].as_str().unwrap();
+            assert!(message.contains(names), "{payload}: {message}");
+            assert!(
+                !message.contains("abc"),
+                "the token is never said: {message}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_control_schemas_are_json() {
+        for schema in [CONTROL_REQUEST_SCHEMA, CONTROL_RESPONSE_SCHEMA] {
+            serde_json::from_str::<Value>(schema).unwrap();
+        }
+    }
 
     #[test]
     fn a_bare_port_serves_on_this_machine_and_port_0_is_any_free_one() {

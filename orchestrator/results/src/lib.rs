@@ -32,7 +32,7 @@ pub use connectivity::{ConnectivityRow, ConnectivityWriter};
 pub use csv_io::{CsvRow, RowWriter};
 pub use error::ResultsError;
 pub use run_folder::RunFolder;
-pub use summary::{DeathEvent, JamEvent, Resilience, Split, Summary};
+pub use summary::{DeathEvent, Intervention, JamEvent, Resilience, Split, Summary};
 pub use swarm_model::Corrections;
 pub use tick::{Tick, TickSink};
 pub use timing::{HostTiming, Quantiles, RobotTiming, Timing, TimingRow, TimingWriter};

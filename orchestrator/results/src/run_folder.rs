@@ -23,9 +23,13 @@ pub const RUN_FILES: [&str; 5] = [
     SUMMARY_FILE,
 ];
 
+/// The scenario a run's interventions become (given its summary).
+pub type Replay = Box<dyn Fn(&Summary) -> String>;
+
 pub struct RunFolder {
     dir: PathBuf,
     scenario: AtomicFile,
+    replay: Option<Replay>,
     trajectory: TrajectoryWriter<AtomicFile>,
     connectivity: ConnectivityWriter<AtomicFile>,
     timing: TimingWriter<AtomicFile>,
@@ -45,6 +49,7 @@ impl RunFolder {
             .map_err(|e| ResultsError::write(&scenario_path, e))?;
         Ok(Self {
             scenario,
+            replay: None,
             timing: TimingWriter::new(&timing, AtomicFile::create(&timing)?)?,
             dir: dir.to_path_buf(),
             trajectory: TrajectoryWriter::new(&trajectory, AtomicFile::create(&trajectory)?)?,
@@ -53,6 +58,15 @@ impl RunFolder {
                 AtomicFile::create(&connectivity)?,
             )?,
         })
+    }
+}
+
+impl RunFolder {
+    /// A run that was steered keeps, as its `scenario.toml`, the scenario
+    /// `replay` gives from its summary (the interventions made entries).
+    pub fn with_replay(mut self, replay: Replay) -> Self {
+        self.replay = Some(replay);
+        self
     }
 }
 
@@ -71,8 +85,19 @@ impl TickSink for RunFolder {
         summary_file
             .write_all(summary.to_json_pretty().as_bytes())
             .map_err(|e| ResultsError::write(&path, e))?;
+        let scenario = match &self.replay {
+            Some(replay) if !summary.interventions.is_empty() => {
+                let path = self.dir.join(SCENARIO_FILE);
+                drop(self.scenario);
+                let mut file = AtomicFile::create(&path)?;
+                file.write_all(replay(summary).as_bytes())
+                    .map_err(|e| ResultsError::write(&path, e))?;
+                file
+            }
+            _ => self.scenario,
+        };
         commit_all(vec![
-            self.scenario,
+            scenario,
             self.trajectory.into_inner()?,
             self.connectivity.into_inner()?,
             self.timing.into_inner()?,
@@ -110,6 +135,7 @@ mod tests {
             deaths: &[],
             timing: crate::TimingRow::default(),
             missed: &[],
+            interventions: &[],
         };
         folder.tick(&tick).unwrap();
         assert!(!dir.path().join(TRAJECTORY_FILE).exists());

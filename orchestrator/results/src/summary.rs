@@ -147,6 +147,27 @@ pub struct Summary {
     /// written before it was measured).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub timing: Option<crate::Timing>,
+    /// What was done to the run while it ran (`swarm control`, the live
+    /// view's `/control`), in order; absent when nothing was.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub interventions: Vec<Intervention>,
+}
+
+/// One steering request the world applied.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Intervention {
+    /// The tick it took effect at (the world's choice: its next boundary).
+    pub tick: u64,
+    /// The request in `swarm control`'s words, e.g. `kill cut-vertex`.
+    pub what: String,
+    /// Who asked: `swarm control` or the live view's client.
+    pub by: String,
+    /// A kill: the robots destroyed at this tick.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub destroyed: Option<u32>,
+    /// An area kill around a robot: where its centre was.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub center_km: Option<[f64; 3]>,
 }
 
 /// What a run's splits cost it, beside `split` and `recovered`.
@@ -295,6 +316,7 @@ pub(crate) mod tests {
                 most_at_once: 2,
             }],
             timing: None,
+            interventions: Vec::new(),
         }
     }
 

@@ -24,6 +24,8 @@ pub struct Tick<'a> {
     pub timing: TimingRow,
     /// The robots (ids) whose command missed the last tick's cutoff.
     pub missed: &'a [u32],
+    /// What steering did at this tick.
+    pub interventions: &'a [crate::Intervention],
 }
 
 /// An output written tick by tick and finished with the run's summary.

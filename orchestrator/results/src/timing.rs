@@ -88,6 +88,13 @@ pub struct Timing {
     pub missed_during_stalls: u64,
     #[serde(default)]
     pub late_during_stalls: u64,
+    /// Time the run was paused by steering (realtime: its schedule was
+    /// shifted by it, so no tick was due, late or missed in it), and how
+    /// many pauses; absent when never paused.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub paused_s: f64,
+    #[serde(default, skip_serializing_if = "is_zero_u32")]
+    pub pauses: u32,
     /// Each robot's, in id order.
     pub robots: Vec<RobotTiming>,
     /// A run with `[[host]]`s: the same by machine, home first.
@@ -141,6 +148,14 @@ pub type TimingWriter<W> = RowWriter<TimingRow, W>;
 /// Reads a timing file.
 pub fn read(path: &Path) -> Result<Vec<TimingRow>, ResultsError> {
     csv_io::read_rows(path)
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
+}
+
+fn is_zero_u32(v: &u32) -> bool {
+    *v == 0
 }
 
 #[cfg(test)]

@@ -96,7 +96,11 @@ fn one_run(
     })];
     let mut viewer_thread = None;
     if live {
-        let server = LiveServer::start("127.0.0.1:0".parse().expect("an address"), "swarm bench")?;
+        let server = LiveServer::start(
+            "127.0.0.1:0".parse().expect("an address"),
+            "swarm bench",
+            None,
+        )?;
         let info = RunInfo {
             scenario_json: String::new(),
             dt_s: scenario.dt_s,

@@ -80,6 +80,8 @@ pub enum RunError {
     },
     #[error("could not start the run: cannot collect its processes' output: {0}")]
     Logs(std::io::Error),
+    #[error("could not start the run: cannot open its control socket: {0}")]
+    ControlSocket(std::io::Error),
     #[error("{death} at tick {tick}; the run was stopped{}", last_output(.output))]
     ProcessDied {
         death: Death,

@@ -31,6 +31,7 @@ use crate::readiness::Readiness;
 use crate::remote::{HostEvent, Place, RemoteHosts, RemotePlan, SharedTransport, place_of};
 use crate::scenario::{Agent, Host, Scenario};
 use crate::score::Scorer;
+use crate::steering::{Control, ControlSocket, Request, RunView, SteerPorts, Steerer};
 use crate::supervisor::{Role, Supervisor, describe};
 use crate::{Frame, wire};
 use error::name_a_full_shm;
@@ -75,6 +76,9 @@ pub struct RunOptions {
     /// How robots on other hosts (`[[host]]`) are reached (none: a run
     /// with hosts is refused).
     pub transport: Option<SharedTransport>,
+    /// Steering of the running run: its requests, its control socket in
+    /// the run's folder, its pace (none: it is not steered).
+    pub steering: Option<Control>,
 }
 
 impl RunOptions {
@@ -90,6 +94,7 @@ impl RunOptions {
             agent_logs: None,
             startup_progress: None,
             transport: None,
+            steering: None,
         }
     }
 }
@@ -112,6 +117,8 @@ pub struct RunOutcome {
 /// Cleans up however the processes end: every child terminated and reaped,
 /// then the domain's files removed.
 struct Resources {
+    /// `swarm control`'s way in, gone before the folder it is in.
+    control_socket: Option<ControlSocket>,
     supervisor: Supervisor,
     /// The run's other hosts, closed before the domain goes (their bridges
     /// hold ports in it).
@@ -123,6 +130,7 @@ struct Resources {
 
 impl Drop for Resources {
     fn drop(&mut self) {
+        self.control_socket.take();
         if let Some(remote) = &mut self.remote {
             remote.close();
         }
@@ -145,6 +153,8 @@ pub struct Pool {
     failures_out: FailuresPublisher,
     deaths_out: DeathsPublisher,
     radar_news: Notifier<Ipc>,
+    /// Lent to a steered run's [`Steerer`].
+    steer_ports: Option<SteerPorts>,
     /// The orchestrator's ready listener: replaced robots say so too.
     ready: Listener<Ipc>,
     /// Every service of the run, created before any child started.
@@ -188,6 +198,7 @@ impl Pool {
         crate::limits::check_shared_memory(robots, Path::new(swarm_protocol::domain::SHM_DIR))?;
         crate::shm_fault::install();
         let mut resources = Resources {
+            control_socket: None,
             supervisor: Supervisor::new().map_err(RunError::Logs)?,
             remote,
             domain,
@@ -195,6 +206,11 @@ impl Pool {
         };
         let domain = resources.domain.clone();
         resources._lock = Some(domain.create_root()?);
+        if let Some(control) = &options.steering {
+            let socket = ControlSocket::bind(domain.root(), control.ask.clone())
+                .map_err(RunError::ControlSocket)?;
+            resources.control_socket = Some(socket);
+        }
         let started = Instant::now();
         resources.supervisor.pin_to(&options.cpus);
         // Our own processes start first, waiting behind the gate: forking
@@ -229,6 +245,10 @@ impl Pool {
         let failures_out = services.failures_publisher()?;
         let deaths_out = services.deaths_publisher()?;
         let radar_news = services.command_ready_notifier()?;
+        let steer_ports = SteerPorts {
+            out: services.steer_publisher()?,
+            answers: services.steered_subscriber()?,
+        };
 
         resources.supervisor.open_gate();
         if let Some(remote) = &mut resources.remote {
@@ -260,6 +280,7 @@ impl Pool {
             failures_out,
             deaths_out,
             radar_news,
+            steer_ports: Some(steer_ports),
             _all_services: all_services,
             _services: services,
             resources,
@@ -335,8 +356,30 @@ impl Pool {
             + Duration::from_millis(u64::from(scenario.clock.robot_timeout_ms));
         let mut last_progress = Instant::now();
         let mut stopped = false;
+        let mut steerer = match (&options.steering, self.steer_ports.take()) {
+            (Some(c), Some(ports)) => Some(Steerer::new(
+                c.asks.clone(),
+                ports,
+                run,
+                c.pace_hz,
+                &self.control,
+            )),
+            (_, ports) => {
+                self.steer_ports = ports;
+                None
+            }
+        };
         loop {
             let mut progressed = false;
+            if let Some(steerer) = &mut steerer {
+                let view = RunView {
+                    robots: self.robots,
+                    workspace_km: scenario.workspace.size_km,
+                    lockstep: scenario.clock.mode == crate::scenario::ClockMode::Lockstep,
+                    destroyed: &destroyed,
+                };
+                steerer.poll(&view, &self.control);
+            }
             while let Ok(Some(sample)) = self.frames_in.receive() {
                 let header = *sample.user_header();
                 if header.run != run {
@@ -354,7 +397,13 @@ impl Pool {
                         self.kill_robot(index as u32 + 1);
                     }
                 }
-                let tick = scorer.observe(&frame, &how_died);
+                let steered = match &mut steerer {
+                    Some(s) => s.take_until(frame.tick),
+                    None => &[],
+                };
+                steered_jams(&mut scorer, scenario, steered);
+                let mut tick = scorer.observe(&frame, &how_died);
+                tick.interventions = steered;
                 for sink in sinks.iter_mut() {
                     sink.tick(&tick)?;
                 }
@@ -405,7 +454,8 @@ impl Pool {
             if crate::shm_fault::faulted() {
                 return Err(RunError::SharedMemoryFull { tick });
             }
-            if progressed {
+            // A pause holds the world: no frame is no stall then.
+            if progressed || steerer.as_ref().is_some_and(Steerer::paused) {
                 last_progress = Instant::now();
             } else if last_progress.elapsed() > stall_timeout {
                 return Err(RunError::Stalled {
@@ -419,6 +469,30 @@ impl Pool {
             std::thread::sleep(FRAME_POLL);
         }
         let wall_s = ticking.elapsed().as_secs_f64();
+        let mut steering = crate::steering::Steering::default();
+        if let Some(s) = steerer {
+            let (done, ports) = s.finish(frame.tick, swarm_protocol::world_to_all::monotonic_ns());
+            (steering, self.steer_ports) = (done, Some(ports));
+        }
+        scorer.set_paused(&steering.pauses);
+        // A stopped run is scored as the scenario that ends there.
+        let mut scored_as = std::borrow::Cow::Borrowed(scenario);
+        if let Some(stop) = steering
+            .interventions
+            .iter()
+            .find(|i| Request::parse(&i.what) == Ok(Request::Stop))
+        {
+            scored_as.to_mut().max_time_s = stop.tick as f64 * scenario.dt_s;
+        }
+        let scenario = scored_as.as_ref();
+        let steered = |mut summary: Summary| {
+            if let Some(timing) = &mut summary.timing {
+                timing.paused_s = steering.paused_s();
+                timing.pauses = steering.pauses.len() as u32;
+            }
+            summary.interventions = steering.interventions.clone();
+            summary
+        };
         // Start-up is this run's if it started the pool or replaced robots.
         let startup_s = match run {
             1 => self.startup_s,
@@ -427,7 +501,7 @@ impl Pool {
         };
         if stopped {
             // The pool stays unusable: its processes are mid-run.
-            let summary = scorer.finish_interrupted(scenario, &frame, wall_s, startup_s);
+            let summary = steered(scorer.finish_interrupted(scenario, &frame, wall_s, startup_s));
             return Err(RunError::Interrupted {
                 tick: frame.tick,
                 summary: Some(Box::new(summary)),
@@ -443,7 +517,7 @@ impl Pool {
             .lost_robots
             .iter()
             .all(|&id| place_of(&self.hosts, id) == Place::Here);
-        let summary = scorer.finish(scenario, &frame, wall_s, startup_s);
+        let summary = steered(scorer.finish(scenario, &frame, wall_s, startup_s));
         Ok(RunOutcome { summary })
     }
 
@@ -665,6 +739,35 @@ impl Pool {
             }
         }
         // Dropping terminates whatever is left and removes the domain.
+    }
+}
+
+/// Steering's jams, for the summary's record of jams: started, or ended
+/// (the scenario's own come first).
+fn steered_jams(scorer: &mut Scorer, scenario: &Scenario, steered: &[swarm_results::Intervention]) {
+    let own = scenario.jam.len();
+    let horizon = swarm_model::horizon_ticks(scenario.max_time_s, scenario.dt_s);
+    for i in steered {
+        match Request::parse(&i.what) {
+            Ok(Request::Jam {
+                center_km,
+                radius_km,
+            }) => scorer.add_jam(&swarm_model::area::Jam {
+                from_tick: i.tick,
+                until_tick: horizon,
+                sphere: swarm_model::area::Sphere {
+                    center: swarm_model::DVec3::from_array(center_km),
+                    radius_km,
+                },
+            }),
+            Ok(Request::Unjam(j)) => scorer.end_jam(own + j as usize - 1, i.tick),
+            Ok(Request::Stop) => {
+                for index in 0..scorer.jam_count() {
+                    scorer.end_jam(index, i.tick);
+                }
+            }
+            _ => {}
+        }
     }
 }
 

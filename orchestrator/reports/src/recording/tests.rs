@@ -70,6 +70,7 @@ fn summary() -> Summary {
         resilience: Default::default(),
         jams: Vec::new(),
         timing: None,
+        interventions: Vec::new(),
     }
 }
 
@@ -86,6 +87,13 @@ fn info() -> RunInfo {
 fn record(path: &Path) {
     let mut recorder: Box<dyn TickSink> = Box::new(Recorder::create(path, info()).unwrap());
     let deaths = [death()];
+    let steered = [swarm_results::Intervention {
+        tick: 2,
+        what: "kill 2".into(),
+        by: "swarm control (pid 7)".into(),
+        destroyed: Some(1),
+        center_km: None,
+    }];
     for (tick, bodies) in (0..).zip(ticks()) {
         let adjacency = graph::adjacency(&bodies);
         let row = ConnectivityRow {
@@ -110,6 +118,7 @@ fn record(path: &Path) {
                     ..Default::default()
                 },
                 missed: if tick == 1 { &[3] } else { &[] },
+                interventions: if tick == 2 { &steered } else { &[] },
             })
             .unwrap();
     }
@@ -191,7 +200,7 @@ fn channels_schemas_and_counts_as_documented() {
         assert_eq!(times, [0, 500_000_000, 1_000_000_000, 1_500_000_000]);
     }
     let events = messages(&bytes, EVENTS_TOPIC);
-    assert_eq!(events.len(), 2);
+    assert_eq!(events.len(), 3);
     let death = Log::decode(&events[0].data[..]).unwrap();
     assert_eq!(death.level, 3, "WARNING");
     assert_eq!(death.name, "swarm");
@@ -203,7 +212,13 @@ fn channels_schemas_and_counts_as_documented() {
         death.message
     );
     assert_eq!(events[0].log_time, 1_000_000_000);
-    let end = Log::decode(&events[1].data[..]).unwrap();
+    let steered = Log::decode(&events[1].data[..]).unwrap();
+    assert_eq!(
+        steered.message,
+        "steered at tick 2 by swarm control (pid 7): kill 2"
+    );
+    assert_eq!(events[1].log_time, 1_000_000_000);
+    let end = Log::decode(&events[2].data[..]).unwrap();
     assert_eq!(end.level, 2, "INFO");
     assert!(
         end.message.contains("success") && end.message.contains("Tr = 1.5 s"),
@@ -250,7 +265,7 @@ fn state_and_metadata_round_trip_exactly() {
             ("/state", "swarm::RobotStates", 4),
             ("/timing", "swarm.TickTiming", 4),
             ("/connectivity", "swarm.Connectivity", 4),
-            ("/events", "foxglove.Log", 2),
+            ("/events", "foxglove.Log", 3),
         ]
     );
 }

@@ -163,6 +163,11 @@ impl SceneChannels {
             self.events
                 .log_with_time(&log_entry(ns, log::Level::Warning, &text), ns);
         }
+        for i in tick.interventions {
+            let text = format!("steered at tick {} by {}: {}", i.tick, i.by, i.what);
+            self.events
+                .log_with_time(&log_entry(ns, log::Level::Info, &text), ns);
+        }
         for (index, jam) in self.jams.iter().enumerate() {
             let [x, y, z] = jam.sphere.center.to_array();
             let text = if tick.tick == jam.from_tick {
