@@ -17,8 +17,10 @@ use tungstenite::stream::MaybeTlsStream;
 use tungstenite::{Message, WebSocket};
 
 use crate::harness::{
-    TempDir, assert_clean, deterministic_part, fresh_tag, json_of, run_swarm, send, stderr, swarm,
+    TempDir, assert_clean, deterministic_part, fresh_tag, json_of, machine_lock, run_swarm, send,
+    stderr, swarm,
 };
+use crate::steering::{assert_replays, whats};
 
 type Socket = WebSocket<MaybeTlsStream<TcpStream>>;
 
@@ -533,5 +535,122 @@ fn the_live_view_steers_the_run_through_control_with_the_token_swarm_printed() {
     for i in interventions {
         assert!(i["by"].as_str().unwrap().contains("live view"), "{i}");
     }
+    assert_clean(&tag);
+}
+
+#[test]
+fn a_lockstep_run_steered_from_the_live_view_is_recorded_and_replayed() {
+    // Timed like the steering tests (three ticks at 20 a second must be
+    // done within a sleep), so not beside a machine-loading test.
+    let _machine = machine_lock();
+    let dir = TempDir::new("livesteer");
+    let tag = fresh_tag("livesteer");
+    let args = [
+        "run",
+        "--json",
+        "--live",
+        "0",
+        "--live-rate",
+        "20",
+        "--out",
+        dir.path().to_str().unwrap(),
+        "--set",
+        "robots=10",
+        "--set",
+        "max_time_s=400",
+    ];
+    let mut command = swarm(&tag, &args);
+    command.stderr(Stdio::piped());
+    let mut child = Killed(command.spawn().unwrap());
+    let (line, rest) = live_line(&mut child.0);
+    let addr = word_after(&line, "ws://");
+    let token = word_after(&line, "control token ");
+
+    let mut viewer = connect(&addr);
+    let services = advertised_services(&mut viewer);
+    let control = services
+        .iter()
+        .find(|s| s["name"] == "/control")
+        .unwrap_or_else(|| panic!("/control not advertised, only {services:?}"));
+    let id = u32::try_from(control["id"].as_u64().unwrap()).unwrap();
+    let mut call_id = 0;
+    let mut ask = |command: &str| -> (String, u64) {
+        call_id += 1;
+        let answer = call(
+            &mut viewer,
+            id,
+            call_id,
+            &serde_json::json!({ "command": command, "token": token }),
+        );
+        assert_eq!(answer["ok"], true, "{command}: {answer}");
+        let message = answer["message"].as_str().unwrap().to_string();
+        let tick = answer["tick"]
+            .as_u64()
+            .unwrap_or_else(|| panic!("{command}: no tick in {answer}"));
+        (message, tick)
+    };
+
+    let (paused, held) = ask("pause");
+    assert_eq!(paused, format!("paused before tick {held}"));
+    // Held: nothing moves while paused.
+    std::thread::sleep(Duration::from_millis(300));
+    let (stepped, at) = ask("step 3");
+    assert!(stepped.contains("stepping 3 ticks"), "{stepped}");
+    assert_eq!(at, held, "{stepped}");
+    // Three ticks at 20 a second, then held again.
+    std::thread::sleep(Duration::from_millis(800));
+    let (killed, at) = ask("kill cut-vertex");
+    assert!(
+        killed.contains(&format!("takes effect at tick {}", held + 3)),
+        "{killed}"
+    );
+    assert_eq!(at, held + 3, "{killed}");
+    let (jammed, at) = ask("jam 10,10,10 5");
+    assert_eq!(jammed, format!("jam 1 started at tick {}", held + 3));
+    assert_eq!(at, held + 3, "{jammed}");
+    let (_, at) = ask("resume");
+    assert_eq!(at, held + 3);
+    ask("rate 0");
+
+    let deadline = Instant::now() + Duration::from_secs(60);
+    let status = loop {
+        if let Some(status) = child.0.try_wait().unwrap() {
+            break status;
+        }
+        assert!(Instant::now() < deadline, "the steered run did not end");
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    let mut stdout = String::new();
+    std::io::Read::read_to_string(child.0.stdout.as_mut().unwrap(), &mut stdout).unwrap();
+    let err = rest.join().unwrap();
+    assert_eq!(status.code(), Some(0), "{status}: {err}");
+    let summary: Value =
+        serde_json::from_str(stdout.trim()).unwrap_or_else(|e| panic!("{e}: {stdout:?}\n{err}"));
+    let steps = whats(&summary);
+    let names: Vec<&str> = steps.iter().map(|(_, w)| w.as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            "pause",
+            "step 3",
+            "kill cut-vertex",
+            "jam 10,10,10 5",
+            "resume",
+            "rate 0"
+        ],
+        "{summary}"
+    );
+    // The world decided the ticks: the step from where it held, the rest
+    // where the step left it.
+    assert_eq!(steps[0].0, held);
+    assert_eq!(steps[1].0, held);
+    for (tick, what) in &steps[2..5] {
+        assert_eq!(*tick, held + 3, "{what}");
+    }
+    for i in summary["interventions"].as_array().unwrap() {
+        assert!(i["by"].as_str().unwrap().contains("live view"), "{i}");
+    }
+    assert_eq!(summary["jams"][0]["tick"], held + 3, "{summary}");
+    assert_replays(&dir, &summary);
     assert_clean(&tag);
 }

@@ -63,7 +63,7 @@ fn start(tag: &str, out: &TempDir, sets: &[&str]) -> Running {
     spawn(swarm(tag, &args))
 }
 
-fn whats(summary: &Value) -> Vec<(u64, String)> {
+pub(crate) fn whats(summary: &Value) -> Vec<(u64, String)> {
     summary["interventions"]
         .as_array()
         .unwrap_or_else(|| panic!("no interventions: {summary}"))
@@ -79,7 +79,7 @@ fn whats(summary: &Value) -> Vec<(u64, String)> {
 
 /// `swarm run DIR/scenario.toml` gives DIR's trajectory, connectivity and
 /// deaths, byte for byte.
-fn assert_replays(dir: &TempDir, summary: &Value) {
+pub(crate) fn assert_replays(dir: &TempDir, summary: &Value) {
     let again = TempDir::new("again");
     let tag = fresh_tag("steeragain");
     let scenario = dir.path().join("scenario.toml");
@@ -165,20 +165,23 @@ fn pause_step_a_cut_vertex_kill_a_jam_and_resume_are_recorded_and_replayed() {
 }
 
 #[test]
-fn a_stop_kills_of_a_robot_and_around_one_and_an_ended_jam_are_replayed() {
+fn a_stop_every_kind_of_kill_and_an_ended_jam_are_replayed() {
     let _machine = machine_lock();
     let dir = TempDir::new("steerstop");
     let tag = fresh_tag("steerstop");
     let run = start(
         &tag,
         &dir,
-        &["robots=10", "max_time_s=400", "controller.kind=static"],
+        &["robots=20", "max_time_s=400", "controller.kind=static"],
     );
     control_ok(&tag, "jam 5,5,5 8");
     let killed = control_ok(&tag, "kill 3");
     assert!(killed.contains("robot 3 destroyed"), "{killed}");
     control_ok(&tag, "kill area robot 4 2");
     control_ok(&tag, "kill random");
+    control_ok(&tag, "kill max-degree");
+    control_ok(&tag, "kill area 10,10,10 2");
+    control_ok(&tag, "kill area random-robot 1");
     control_ok(&tag, "unjam 1");
     let stopped = control_ok(&tag, "stop");
     assert!(stopped.contains("is the run's last"), "{stopped}");

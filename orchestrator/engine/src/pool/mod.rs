@@ -466,7 +466,11 @@ impl Pool {
             }
             // Frames wait in the subscriber's buffer: draining them in batches
             // keeps the orchestrator from competing with the tick for a core.
-            std::thread::sleep(FRAME_POLL);
+            // A steering request cuts the wait short.
+            match &mut steerer {
+                Some(steerer) => steerer.wait(FRAME_POLL),
+                None => std::thread::sleep(FRAME_POLL),
+            }
         }
         let wall_s = ticking.elapsed().as_secs_f64();
         let mut steering = crate::steering::Steering::default();

@@ -114,6 +114,8 @@ pub struct Steerer {
     interventions: Vec<Intervention>,
     /// The first intervention not yet handed to the sinks.
     handed: usize,
+    /// An ask that woke [`Steerer::wait`], taken at the next poll.
+    woke: Option<Ask>,
 }
 
 impl Steerer {
@@ -149,6 +151,7 @@ impl Steerer {
             pauses: Vec::new(),
             interventions: Vec::new(),
             handed: 0,
+            woke: None,
         }
     }
 
@@ -162,13 +165,20 @@ impl Steerer {
         // Answers first: a frame drained after them cannot be of a tick
         // whose intervention is still unheard.
         self.take_answers();
-        while let Ok(ask) = self.asks.try_recv() {
+        while let Some(ask) = self.woke.take().or_else(|| self.asks.try_recv().ok()) {
             match Request::parse(&ask.command).and_then(|r| self.check(r, view)) {
                 Ok(request) => self.send(request, ask, wake),
                 Err(why) => {
                     let _ = ask.answer.send(Answer::refused(why));
                 }
             }
+        }
+    }
+
+    /// Sleeps up to `timeout`, or until an ask comes (then at once).
+    pub fn wait(&mut self, timeout: std::time::Duration) {
+        if self.woke.is_none() {
+            self.woke = self.asks.recv_timeout(timeout).ok();
         }
     }
 
@@ -200,7 +210,7 @@ impl Steerer {
         // The world answers before it publishes the frame a request ends
         // the run at (a stop): that answer is in by now.
         self.take_answers();
-        while let Ok(ask) = self.asks.try_recv() {
+        while let Some(ask) = self.woke.take().or_else(|| self.asks.try_recv().ok()) {
             let _ = ask
                 .answer
                 .send(Answer::refused(format!("the run ended at tick {tick}")));

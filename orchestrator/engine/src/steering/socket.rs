@@ -5,7 +5,7 @@
 
 use std::io::{BufRead, BufReader, Write};
 use std::os::unix::net::{UnixListener, UnixStream};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::thread::JoinHandle;
@@ -24,6 +24,7 @@ const ANSWER_WAIT: Duration = Duration::from_secs(30);
 
 /// Serving the socket until dropped.
 pub struct ControlSocket {
+    path: PathBuf,
     stop: Arc<AtomicBool>,
     thread: Option<JoinHandle<()>>,
 }
@@ -31,14 +32,15 @@ pub struct ControlSocket {
 impl ControlSocket {
     /// Binds `folder/control.sock` and serves it on a thread of its own.
     pub fn bind(folder: &Path, ask: Sender<Ask>) -> std::io::Result<Self> {
-        let listener = UnixListener::bind(folder.join(CONTROL_SOCKET))?;
-        listener.set_nonblocking(true)?;
+        let path = folder.join(CONTROL_SOCKET);
+        let listener = UnixListener::bind(&path)?;
         let stop = Arc::new(AtomicBool::new(false));
         let stopped = stop.clone();
         let thread = std::thread::Builder::new()
             .name("control-socket".into())
             .spawn(move || serve(&listener, &ask, &stopped))?;
         Ok(Self {
+            path,
             stop,
             thread: Some(thread),
         })
@@ -48,19 +50,24 @@ impl ControlSocket {
 impl Drop for ControlSocket {
     fn drop(&mut self) {
         self.stop.store(true, Ordering::Relaxed);
-        if let Some(thread) = self.thread.take() {
+        // The thread waits in accept: a connection of our own wakes it.
+        let woken = UnixStream::connect(&self.path).is_ok();
+        if let Some(thread) = self.thread.take()
+            && woken
+        {
             let _ = thread.join();
         }
     }
 }
 
 fn serve(listener: &UnixListener, ask: &Sender<Ask>, stop: &AtomicBool) {
-    while !stop.load(Ordering::Relaxed) {
-        match listener.accept() {
+    loop {
+        let accepted = listener.accept();
+        if stop.load(Ordering::Relaxed) {
+            return;
+        }
+        match accepted {
             Ok((stream, _)) => answer_one(stream, ask),
-            Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => {
-                std::thread::sleep(Duration::from_millis(5));
-            }
             Err(_) => std::thread::sleep(Duration::from_millis(50)),
         }
     }
@@ -68,7 +75,6 @@ fn serve(listener: &UnixListener, ask: &Sender<Ask>, stop: &AtomicBool) {
 
 /// Reads one request, asks the run, writes its answer.
 fn answer_one(stream: UnixStream, ask: &Sender<Ask>) {
-    let _ = stream.set_nonblocking(false);
     let _ = stream.set_read_timeout(Some(Duration::from_secs(5)));
     let answer = match peer(&stream) {
         Err(why) => Answer::refused(why),
