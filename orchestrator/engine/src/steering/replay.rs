@@ -120,3 +120,69 @@ fn end_at(out: &mut Scenario, scenario: &Scenario, last: u64) {
         (jam.at_s / dt).round() < (jam.until_s / dt).round()
     });
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::from_toml_str;
+
+    fn steered(tick: u64, what: &str) -> Intervention {
+        Intervention {
+            tick,
+            what: what.into(),
+            by: "test".into(),
+            destroyed: None,
+            center_km: None,
+        }
+    }
+
+    #[test]
+    fn kills_and_jams_follow_the_scenarios_own_at_their_ticks() {
+        let s = from_toml_str("dt_s = 0.5\n[[failure]]\nat_s = 3.0\nkill = 2\n").unwrap();
+        let mut around = steered(8, "kill area robot 4 2.5");
+        around.center_km = Some([1.0, 2.0, 3.0]);
+        let r = replay(
+            &s,
+            &[
+                steered(4, "pause"),
+                steered(4, "step 2"),
+                steered(6, "kill cut-vertex"),
+                steered(6, "jam 10,10,10 5"),
+                around,
+                steered(9, "unjam 1"),
+                steered(9, "rate 20"),
+            ],
+        );
+        assert_eq!(r.failure.len(), 3);
+        assert_eq!(r.failure[0], s.failure[0]);
+        assert_eq!(
+            (r.failure[1].at_s, r.failure[1].kill),
+            (3.0, Kill::CutVertex)
+        );
+        assert_eq!(r.failure[2].center_km, Some([1.0, 2.0, 3.0]));
+        assert_eq!((r.jam[0].at_s, r.jam[0].until_s), (3.0, 4.5));
+        assert_eq!(r.max_time_s, s.max_time_s);
+        // The world's schedule and the replay's agree tick for tick.
+        let ticks: Vec<u64> = wire::failure_specs(&r).iter().map(|f| f.tick).collect();
+        assert_eq!(ticks, [6, 6, 8, 6]);
+    }
+
+    #[test]
+    fn a_stop_is_the_horizon_and_what_came_after_it_goes() {
+        let s = from_toml_str(
+            "dt_s = 1.0\nmax_time_s = 300.0\n[[failure]]\nat_s = 10.0\nuntil_s = 20.0\nkill = \"random\"\n[[failure]]\nat_s = 200.0\nkill = 3\n[[jam]]\nat_s = 5.0\nuntil_s = 250.0\ncenter_km = [1.0, 1.0, 1.0]\nradius_km = 2.0\n",
+        )
+        .unwrap();
+        let drawn = wire::failure_specs(&s)[0].tick;
+        let r = replay(&s, &[steered(40, "jam 3,3,3 1"), steered(50, "stop")]);
+        assert_eq!(r.max_time_s, 50.0);
+        assert_eq!(r.failure.len(), 1, "the kill at 200 s never came");
+        assert_eq!(
+            (r.failure[0].at_s, r.failure[0].until_s),
+            (drawn as f64, None)
+        );
+        assert_eq!(r.jam.len(), 2);
+        assert!(r.jam.iter().all(|j| j.until_s == 50.0));
+        assert!(crate::scenario::from_toml_str(&r.to_resolved_toml()).is_ok());
+    }
+}
