@@ -25,3 +25,4 @@ mod plots;
 mod recordings;
 mod records;
 mod scenarios;
+mod steering;
