@@ -85,8 +85,8 @@ impl Steering {
         failures: &mut Vec<FailureSpec>,
         driver: &mut dyn TickDriver,
     ) -> Result<(), WorldError> {
-        let held_from = monotonic_ns();
-        let mut held = false;
+        // Read the clock only when holding: this runs every tick.
+        let mut held_from = None;
         loop {
             while let Some(sample) = ports
                 .requests
@@ -113,11 +113,11 @@ impl Steering {
             if !self.paused {
                 break;
             }
-            held = true;
+            held_from.get_or_insert_with(monotonic_ns);
             let _ = wait(control, POLL, |_| {});
         }
-        if held {
-            driver.shift(monotonic_ns() - held_from);
+        if let Some(from) = held_from {
+            driver.shift(monotonic_ns() - from);
         }
         if self.pace_ns > 0 {
             sleep_until(self.next_ns);
