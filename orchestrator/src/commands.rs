@@ -168,7 +168,8 @@ fn run_command(args: &RunArgs) -> Result<(), CliError> {
             let names: Vec<String> = scenario
                 .agent
                 .iter()
-                .map(|a| format!("{}.log", a.id))
+                .flat_map(|a| a.robot_ids())
+                .map(|id| format!("{id}.log"))
                 .collect();
             check_outputs(&logs, &names.iter().map(String::as_str).collect::<Vec<_>>())
                 .map_err(option)?;

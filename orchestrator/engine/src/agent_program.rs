@@ -14,7 +14,7 @@ use crate::scenario::Agent;
 /// its program's file name, then its first argument's when that is not an
 /// option (an interpreter's script), then the id: `python3 agent.py 3`,
 /// `hang-agent 3`, `sh 3` for `sh -c ...`.
-pub fn label(agent: &Agent) -> String {
+pub fn label(agent: &Agent, id: u32) -> String {
     let file_name = |word: &Path| {
         word.file_name().map_or_else(
             || word.display().to_string(),
@@ -25,11 +25,11 @@ pub fn label(agent: &Agent) -> String {
     if let Some(script) = agent.own_args().first().filter(|a| !a.starts_with('-')) {
         words.push(file_name(Path::new(script)));
     }
-    words.push(agent.id.to_string());
+    words.push(id.to_string());
     words.join(" ")
 }
 
-/// The environment the protocol gives every `[[agent]]` (PROTOCOL.md
+/// The environment the protocol gives robot `id`'s `[[agent]]` (PROTOCOL.md
 /// "Environment"), over the orchestrator's own; `swarm_bin` is the binary
 /// running the run, for an agent to ask `swarm protocol --json`.
 pub fn environment(
@@ -37,6 +37,7 @@ pub fn environment(
     robots: u32,
     id: u32,
     swarm_bin: &Path,
+    agent: &Agent,
 ) -> Vec<(String, String)> {
     [
         ("SWARM_DOMAIN", domain.prefix().to_owned()),
@@ -48,6 +49,7 @@ pub fn environment(
             swarm_protocol::PROTOCOL_VERSION.to_string(),
         ),
         ("SWARM_BIN", swarm_bin.display().to_string()),
+        ("SWARM_PARAMS", agent.params_json()),
     ]
     .into_iter()
     .map(|(name, value)| (name.to_owned(), value))
@@ -163,11 +165,13 @@ mod tests {
 
     fn agent(command: &[&str]) -> Agent {
         Agent {
-            id: 3,
+            id: Some(3),
+            robots: None,
             command: Some(command.iter().map(|w| w.to_string()).collect()),
             program: None,
             args: Vec::new(),
             folder: None,
+            params: toml::Table::new(),
             dir: PathBuf::new(),
         }
     }
@@ -175,18 +179,18 @@ mod tests {
     #[test]
     fn an_agent_is_labelled_by_its_program_its_script_and_its_id() {
         assert_eq!(
-            label(&agent(&["python3", "agent.py", "--gain", "2"])),
+            label(&agent(&["python3", "agent.py", "--gain", "2"]), 3),
             "python3 agent.py 3"
         );
         assert_eq!(
-            label(&agent(&[".venv/bin/python3", "bots/p.py"])),
+            label(&agent(&[".venv/bin/python3", "bots/p.py"]), 3),
             "python3 p.py 3"
         );
         assert_eq!(
-            label(&agent(&["./hang-agent", "--forever"])),
+            label(&agent(&["./hang-agent", "--forever"]), 3),
             "hang-agent 3"
         );
-        assert_eq!(label(&agent(&["sh", "-c", "exec ./a", "a"])), "sh 3");
+        assert_eq!(label(&agent(&["sh", "-c", "exec ./a", "a"]), 3), "sh 3");
     }
 
     #[test]

@@ -25,7 +25,7 @@ pub enum Place<'a> {
 pub fn place_of(hosts: &[Host], id: u32) -> Place<'_> {
     hosts
         .iter()
-        .find(|h| h.robot_ids().contains(&id))
+        .find(|h| h.runs(id))
         .map_or(Place::Here, Place::On)
 }
 

@@ -13,7 +13,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::thread::JoinHandle;
 use std::time::Duration;
 
-use swarm_engine::scenario::Agent;
+use swarm_engine::scenario::{Agent, check_params};
 use zenoh::Wait;
 
 use crate::host_run::{self, Accepted};
@@ -213,12 +213,22 @@ fn accept(
                 agent.command.join(" ")
             ));
         }
+        let params = serde_json::from_str::<toml::Table>(&agent.params)
+            .map_err(|e| e.to_string())
+            .and_then(|params| {
+                check_params(&format!("robot {}'s params", agent.id), &params)
+                    .map(|()| params)
+                    .map_err(|e| e.to_string())
+            })
+            .map_err(|why| format!("robot {}'s parameters are not valid: {why}", agent.id))?;
         agents.push(Agent {
-            id: agent.id,
+            id: Some(agent.id),
+            robots: None,
             command: Some(agent.command.clone()),
             program: None,
             args: Vec::new(),
             folder: None,
+            params,
             dir: folder.to_path_buf(),
         });
     }

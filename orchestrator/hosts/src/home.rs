@@ -17,7 +17,7 @@ use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::prelude::EventId;
 use swarm_engine::remote::{HostError, HostEvent, RemoteHosts, RemotePlan, Transport};
-use swarm_engine::scenario::Host;
+use swarm_engine::scenario::{Host, agent_of};
 use swarm_protocol::services::{CommandPublisher, ConfigSubscriber, DetectionSubscriber, Ipc};
 use swarm_protocol::wait::wait_any;
 use swarm_protocol::{Command, DetectionHeader, Domain, SenseControl, ServiceError, Services};
@@ -117,15 +117,15 @@ impl HostLink {
             )
         })?;
         let robots = host.robot_ids();
-        let agents = plan
-            .agents
+        let agents = robots
             .iter()
-            .filter(|a| robots.contains(&a.id))
-            .map(|a| AgentCommand {
-                id: a.id,
+            .filter_map(|&id| agent_of(&plan.agents, id).map(|a| (id, a)))
+            .map(|(id, a)| AgentCommand {
+                id,
                 command: std::iter::once(a.program_name().display().to_string())
                     .chain(a.own_args().iter().cloned())
                     .collect(),
+                params: a.params_json(),
             })
             .collect();
         let open = Open {

@@ -15,7 +15,7 @@ use crossbeam::channel::{Receiver, Sender};
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use swarm_engine::RunOptions;
-use swarm_engine::scenario::Agent;
+use swarm_engine::scenario::{Agent, agent_of};
 use swarm_engine::supervisor::{Role, Supervisor, describe};
 use swarm_protocol::services::{CommandSubscriber, ConfigPublisher, DetectionPublisher, Ipc};
 use swarm_protocol::wait::wait_any;
@@ -191,7 +191,7 @@ impl Robots {
         for id in open
             .robots
             .iter()
-            .filter(|id| !run.agents.iter().any(|a| a.id == **id))
+            .filter(|id| agent_of(&run.agents, **id).is_none())
         {
             let args: Vec<String> = [
                 "--domain",
@@ -245,7 +245,7 @@ impl Robots {
         self.supervisor.open_gate();
         let exe = std::env::current_exe().map_err(|e| format!("cannot find swarm itself: {e}"))?;
         let options = RunOptions::new(exe);
-        for id in run.agents.iter().map(|a| a.id) {
+        for id in run.agents.iter().flat_map(Agent::robot_ids) {
             swarm_engine::pool::spawn_robot(
                 &mut self.supervisor,
                 id,

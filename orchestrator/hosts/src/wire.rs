@@ -39,13 +39,18 @@ pub fn type_details() -> Vec<TypeDetail> {
     ]
 }
 
-/// One `[[agent]]` of a host's robots, as the scenario names its program.
+/// The `[[agent]]` of one of a host's robots, as the scenario names its
+/// program (a declaration of many robots is sent once per robot of the
+/// host's it runs).
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct AgentCommand {
     pub id: u32,
     /// Its command line as the scenario gives it; the host runs the entry
     /// of its own `--allow` list that is the same, never this itself.
     pub command: Vec<String>,
+    /// Its parameters as the program gets them, `SWARM_PARAMS`'s JSON
+    /// object (checked again by the host).
+    pub params: String,
 }
 
 /// home → host, as a query: serve robots `robots` of a run of N.

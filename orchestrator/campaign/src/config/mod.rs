@@ -230,10 +230,12 @@ pub fn from_toml_str(
     let axes = grid::axes(&file.grid, &base, &invalid, &scenario_error)?;
     let mut cells = grid::cells(&axes, &base, &base_origin, &invalid, &scenario_error)?;
     // `[[agent]]`s run in the folder of the file that names them: the base
-    // scenario file's, unless the grid gives `agent` (or the base is
-    // inline), the campaign file's.
+    // scenario file's, unless the grid gives `agent` or one of its
+    // elements (or the base is inline), the campaign file's.
     let agent_dir = match &base_file {
-        Some(file) if !axes.iter().any(|(key, _)| key == "agent") => scenario::folder_of(file),
+        Some(file) if !axes.iter().any(|(key, _)| scenario::gives_agents(key)) => {
+            scenario::folder_of(file)
+        }
         _ => scenario::folder_of(source),
     };
     for cell in &mut cells {
@@ -699,6 +701,16 @@ mod tests {
             "scenario = \"../scenarios/base.toml\"\n[grid]\nagent = [[], [{ id = 3, command = [\"./other\"] }]]\n",
         );
         assert_eq!(grid, vec![root.join("campaigns")]);
+        // An axis of one of the file's agents' params leaves them the
+        // file's; one giving a whole element, the campaign file's.
+        let param = agent_dirs(
+            "scenario = \"../scenarios/base.toml\"\n[grid]\n\"agent.0.params.k\" = [1, 3]\n",
+        );
+        assert_eq!(param, vec![root.join("scenarios"); 2]);
+        let element = agent_dirs(
+            "scenario = \"../scenarios/base.toml\"\n[grid]\n\"agent.0\" = [{ id = 3, command = [\"./other\"] }]\n",
+        );
+        assert_eq!(element, vec![root.join("campaigns")]);
         // The resolved campaign does not name the folder.
         let campaign = from_toml_str(
             "scenario = \"../scenarios/base.toml\"",

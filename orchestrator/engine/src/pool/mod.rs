@@ -29,7 +29,7 @@ pub use spawn::spawn_robot;
 use crate::progress::StartupProgress;
 use crate::readiness::Readiness;
 use crate::remote::{HostEvent, Place, RemoteHosts, RemotePlan, SharedTransport, place_of};
-use crate::scenario::{Agent, Host, Scenario};
+use crate::scenario::{Agent, Host, Scenario, agent_of};
 use crate::score::Scorer;
 use crate::steering::{Control, ControlSocket, Request, RunView, SteerPorts, Steerer};
 use crate::supervisor::{Role, Supervisor, describe};
@@ -254,13 +254,14 @@ impl Pool {
         if let Some(remote) = &mut resources.remote {
             remote.start(&domain)?;
         }
-        let here = |id: u32| place_of(hosts, id) == Place::Here;
-        let local_agents: Vec<&Agent> = agents.iter().filter(|a| here(a.id)).collect();
+        let local_agents: Vec<u32> = (1..=robots)
+            .filter(|&id| agent_of(agents, id).is_some() && place_of(hosts, id) == Place::Here)
+            .collect();
         let own = robots + 2 - local_agents.len() as u32;
-        for (n, agent) in (1..).zip(local_agents) {
+        for (n, id) in (1..).zip(local_agents) {
             let supervisor = &mut resources.supervisor;
-            let log = agent_log(options, agent.id, true)?;
-            spawn_robot(supervisor, agent.id, robots, agents, options, &domain, log)?;
+            let log = agent_log(options, id, true)?;
+            spawn_robot(supervisor, id, robots, agents, options, &domain, log)?;
             report_startup(options, robots, own + n);
         }
         let died_at_start = wait_until_ready(
@@ -583,7 +584,7 @@ impl Pool {
         let domain = self.resources.domain.clone();
         for &id in &lost {
             // A replaced agent's output goes on in the same file.
-            let log = match self.agents.iter().any(|a| a.id == id) {
+            let log = match agent_of(&self.agents, id).is_some() {
                 true => agent_log(options, id, false)?,
                 false => None,
             };

@@ -15,7 +15,7 @@ use super::{OUTPUT_GRACE, RunError, RunOptions};
 use crate::progress::Startup;
 use crate::readiness::Readiness;
 use crate::remote::{HostEvent, Place, RemoteHosts, place_of};
-use crate::scenario::{Agent, Host};
+use crate::scenario::{Agent, Host, agent_of};
 use crate::supervisor::{LogFile, Program, Role, Supervisor, describe};
 
 fn domain_args(domain: &Domain, robots: u32) -> Vec<String> {
@@ -62,7 +62,7 @@ pub(super) fn spawn_own(
         .map_err(spawn_err(Role::Radar, exe))?;
     report_startup(options, robots, 2);
     let own_robots = (1..=robots)
-        .filter(|id| !agents.iter().any(|a| a.id == *id) && place_of(hosts, *id) == Place::Here);
+        .filter(|id| agent_of(agents, *id).is_none() && place_of(hosts, *id) == Place::Here);
     for (started, id) in (3..).zip(own_robots) {
         let mut args = common.clone();
         args.extend(["--id".into(), id.to_string()]);
@@ -134,7 +134,7 @@ pub fn spawn_robot(
     args.extend(["--id".into(), id.to_string()]);
     let role = Role::Robot(id);
     let exe = &options.executable;
-    let Some(agent) = agents.iter().find(|a| a.id == id) else {
+    let Some(agent) = agent_of(agents, id) else {
         supervisor
             .spawn(role, exe, &args)
             .map_err(spawn_err(role, exe))?;
@@ -149,8 +149,8 @@ pub fn spawn_robot(
     let name = agent.program_name();
     let arg0 = executable.display().to_string();
     let program = Program {
-        label: crate::agent_program::label(agent),
-        env: crate::agent_program::environment(domain, robots, id, exe),
+        label: crate::agent_program::label(agent, id),
+        env: crate::agent_program::environment(domain, robots, id, exe, agent),
         arg0,
         args: agent.own_args().iter().cloned().chain(args).collect(),
         dir: dir.clone(),
@@ -220,7 +220,7 @@ pub(super) fn wait_until_ready(
                     readiness.died(id);
                 }
                 Role::Robot(id) => {
-                    let agent = agents.iter().find(|a| a.id == id);
+                    let agent = agent_of(agents, id);
                     let command = agent.map(|a| {
                         format!(
                             "{}, run in {}",

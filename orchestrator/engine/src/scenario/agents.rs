@@ -1,25 +1,46 @@
-//! Hand-picked robot programs (`[[agent]]`): their typed form, where they
-//! run and what they start, and their validation.
+//! Hand-picked robot programs (`[[agent]]`): their typed form, the robots
+//! each runs and the one lookup of a robot's, where they run and what they
+//! start, their parameters, and their validation.
 
 use std::os::unix::ffi::OsStrExt;
 use std::path::{Component, Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
+use toml::{Table, Value};
 
 use super::ScenarioError;
 use super::error::invalid;
+use super::robot_ids::{self, Claims, RobotIds};
 
-/// A robot run by another program than `robot-agent` (`[[agent]]`):
-/// `command = ["python3", "agent.py", "--flag"]` (the program, then its
-/// arguments), or `program` and `args`, which mean `command = [program,
-/// args...]`. The protocol's arguments (`--domain D --root R --robots N
-/// --id I`) are appended after them, and given in `SWARM_*` environment
-/// variables too. The program runs in [`Agent::dir`]; a relative path to it
-/// (one with a '/') is taken from there, a bare name is looked up in PATH.
+/// Most parameters of one `[[agent]]`.
+pub const MAX_PARAMS: usize = 64;
+/// The longest parameter name, in bytes.
+pub const MAX_PARAM_NAME: usize = 64;
+/// The longest string parameter, in bytes: with [`MAX_PARAMS`] and
+/// [`MAX_PARAM_NAME`], `SWARM_PARAMS` stays far below the 128 KiB Linux
+/// allows one environment variable.
+pub const MAX_PARAM_STRING: usize = 1024;
+
+/// A program run instead of `robot-agent` (`[[agent]]`) by one robot (`id =
+/// 3`) or many (`robots = ["2-30", 35]`, ids and ranges as `[[host]]`
+/// takes them; each robot its own process): `command = ["python3",
+/// "agent.py", "--flag"]` (the program, then its arguments), or `program`
+/// and `args`, which mean `command = [program, args...]`. The protocol's
+/// arguments (`--domain D --root R --robots N --id I`) are appended after
+/// them, and given in `SWARM_*` environment variables too, with `params`
+/// as the JSON object `SWARM_PARAMS`. The program runs in [`Agent::dir`];
+/// a relative path to it (one with a '/') is taken from there, a bare name
+/// is looked up in PATH.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Agent {
-    pub id: u32,
+    /// The one robot it runs; or `robots`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub id: Option<u32>,
+    /// The robots it runs, ids and ranges; or `id`. Kept as written, so a
+    /// run's `scenario.toml` says it as the file did.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robots: Option<Vec<RobotIds>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub command: Option<Vec<String>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -32,6 +53,11 @@ pub struct Agent {
     /// `scenario.toml` gives it absolute, so the agent runs where it ran.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub folder: Option<PathBuf>,
+    /// The controller's parameters (`params = { gain = 2.0, k = 3 }`):
+    /// numbers, strings and booleans (checked in validation), in the order
+    /// written; the program gets them as one JSON object, `SWARM_PARAMS`.
+    #[serde(default, skip_serializing_if = "Table::is_empty")]
+    pub params: Table,
     /// The folder the agent runs in: its `folder`, or the folder of the
     /// scenario file that names it (for a scenario given without a file,
     /// or an `agent` set by `--set`, the orchestrator's working directory):
@@ -45,7 +71,38 @@ pub struct Agent {
     pub dir: PathBuf,
 }
 
+/// The `[[agent]]` that runs robot `id`, if any: the one lookup every
+/// part of a run goes through (spawning and replacing, logs, labels,
+/// hosts). Robots none names run robot-agent.
+pub fn agent_of(agents: &[Agent], id: u32) -> Option<&Agent> {
+    agents.iter().find(|a| a.runs(id))
+}
+
 impl Agent {
+    /// Whether this declaration runs robot `id`.
+    pub fn runs(&self, id: u32) -> bool {
+        match (self.id, &self.robots) {
+            (Some(one), _) => one == id,
+            (None, Some(list)) => robot_ids::names(list, id),
+            (None, None) => false,
+        }
+    }
+
+    /// The robots this declaration runs, in id order (valid once validated).
+    pub fn robot_ids(&self) -> Vec<u32> {
+        match (self.id, &self.robots) {
+            (Some(one), _) => vec![one],
+            (None, Some(list)) => robot_ids::ids_of(list),
+            (None, None) => Vec::new(),
+        }
+    }
+
+    /// The parameters as the program gets them in `SWARM_PARAMS`: one JSON
+    /// object, in the order written (`{}` when none).
+    pub fn params_json(&self) -> String {
+        serde_json::to_string(&self.params).expect("a table of plain values serializes to JSON")
+    }
+
     /// The program as the scenario names it: `command`'s first element, or
     /// `program`.
     pub fn program_name(&self) -> &Path {
@@ -115,22 +172,50 @@ fn has_slash(program: &Path) -> bool {
 
 /// Checks `[[agent]]` in a run of `n` robots.
 pub(super) fn validate_agents(agents: &[Agent], n: u32) -> Result<(), ScenarioError> {
+    let mut claims = Claims::new(n);
+    // The key a declaration names its robots by, for messages.
+    let robots_key = |a: &Agent, i: usize| match a.id {
+        Some(_) => format!("agent[{i}].id"),
+        None => format!("agent[{i}].robots"),
+    };
     for (i, a) in agents.iter().enumerate() {
-        if !(1..=n).contains(&a.id) {
-            return Err(invalid(
-                &format!("agent[{i}].id"),
-                a.id,
-                format!("no such robot: ids are 1..={n}"),
-            ));
-        }
-        if agents[..i].iter().any(|b| b.id == a.id) {
-            return Err(invalid(
-                &format!("agent[{i}].id"),
-                a.id,
-                "duplicate: another [[agent]] runs this robot",
-            ));
-        }
         let key = |field: &str| format!("agent[{i}].{field}");
+        let entries = match (a.id, &a.robots) {
+            (Some(id), Some(list)) => {
+                return Err(invalid(
+                    &key("robots"),
+                    shown_list(list),
+                    format!(
+                        "give `id` (one robot) or `robots` (ids and ranges), not both: `id = {id}` names its robot already"
+                    ),
+                ));
+            }
+            (None, None) => {
+                return Err(invalid(
+                    &key("id"),
+                    "(missing)",
+                    "an [[agent]] names its robots: `id = 3`, or `robots = [\"2-30\", 35]`",
+                ));
+            }
+            (Some(id), None) => vec![RobotIds::One(id)],
+            (None, Some(list)) if list.is_empty() => {
+                return Err(invalid(
+                    &key("robots"),
+                    "[]",
+                    "names no robot: name its robots or leave the [[agent]] out",
+                ));
+            }
+            (None, Some(list)) => list.clone(),
+        };
+        let this = robots_key(a, i);
+        for entry in &entries {
+            claims.claim(&this, entry, i, "", |id, j| {
+                format!(
+                    "robot {id} is also in {}: one [[agent]] per robot",
+                    robots_key(&agents[j], j)
+                )
+            })?;
+        }
         match (&a.command, &a.program) {
             (Some(command), Some(program)) => {
                 return Err(invalid(
@@ -170,6 +255,68 @@ pub(super) fn validate_agents(agents: &[Agent], n: u32) -> Result<(), ScenarioEr
                 }
             }
         }
+        check_params(&key("params"), &a.params)?;
+    }
+    Ok(())
+}
+
+/// A list of robots as written in TOML, for messages.
+fn shown_list(list: &[RobotIds]) -> String {
+    let items: Vec<String> = list.iter().map(ToString::to_string).collect();
+    format!("[{}]", items.join(", "))
+}
+
+/// Checks an agent's parameters (at `key`, e.g. `agent[0].params`): at
+/// most [`MAX_PARAMS`], each named by 1 to [`MAX_PARAM_NAME`] letters,
+/// digits, '_' or '-' (a bare TOML key, so `--set agent.0.params.NAME=V`
+/// reaches every one), each a finite number, a string of at most
+/// [`MAX_PARAM_STRING`] bytes, or a boolean. A host checks what it is sent
+/// with it too.
+pub fn check_params(key: &str, params: &Table) -> Result<(), ScenarioError> {
+    if params.len() > MAX_PARAMS {
+        return Err(invalid(
+            key,
+            format!("({} parameters)", params.len()),
+            format!("at most {MAX_PARAMS} parameters"),
+        ));
+    }
+    for (name, value) in params {
+        let key = format!("{key}.{name}");
+        let named = !name.is_empty()
+            && name.len() <= MAX_PARAM_NAME
+            && name
+                .bytes()
+                .all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'-');
+        if !named {
+            return Err(invalid(
+                &key,
+                value,
+                format!(
+                    "a parameter's name is 1 to {MAX_PARAM_NAME} letters, digits, '_' or '-' (a bare TOML key)"
+                ),
+            ));
+        }
+        let refusal = match value {
+            Value::Integer(_) | Value::Boolean(_) => None,
+            Value::Float(f) if f.is_finite() => None,
+            Value::Float(_) => Some("must be finite: JSON has no NaN or infinity".to_string()),
+            Value::String(s) if s.len() <= MAX_PARAM_STRING => None,
+            Value::String(s) => Some(format!(
+                "a string parameter has at most {MAX_PARAM_STRING} bytes (this one {})",
+                s.len()
+            )),
+            Value::Array(_) | Value::Table(_) | Value::Datetime(_) => Some(format!(
+                "a parameter is a number, a string or a boolean, not {}",
+                match value {
+                    Value::Array(_) => "an array",
+                    Value::Table(_) => "a table",
+                    _ => "a date or time",
+                }
+            )),
+        };
+        if let Some(reason) = refusal {
+            return Err(invalid(&key, value, reason));
+        }
     }
     Ok(())
 }
@@ -178,7 +325,7 @@ pub(super) fn validate_agents(agents: &[Agent], n: u32) -> Result<(), ScenarioEr
 mod tests {
     use std::path::{Path, PathBuf};
 
-    use super::Agent;
+    use super::{Agent, MAX_PARAM_NAME, MAX_PARAM_STRING, MAX_PARAMS};
     use crate::scenario::{folder_of, from_toml_str, load};
 
     fn strings(items: &[&str]) -> Vec<String> {
@@ -213,6 +360,7 @@ mod tests {
             "[[agent]]\nid = 3\ncommand = [\"./agent\", \"-v\"]\n",
             "[[agent]]\nid = 3\nprogram = \"agent\"\nargs = [\"-v\"]\n",
             "[[agent]]\nid = 3\nprogram = \"agent\"\n",
+            "[[agent]]\nrobots = [\"2-4\", 7]\ncommand = [\"a\"]\n",
         ] {
             let scenario = from_toml_str(text).expect(text);
             let written = toml::to_string(&scenario.agent[0]).unwrap();
@@ -221,6 +369,12 @@ mod tests {
             let again = from_toml_str(&toml::to_string(&scenario).unwrap()).unwrap();
             assert_eq!(again, scenario);
         }
+        // Parameters, in a scenario's own table, in the order written.
+        let text = "[[agent]]\nid = 3\ncommand = [\"a\"]\n\n[agent.params]\ngain = 2.0\nk = 3\nmode = \"x\"\non = true\n";
+        let scenario = from_toml_str(text).expect(text);
+        let written = toml::to_string(&scenario).unwrap();
+        assert!(written.contains(text), "{written}");
+        assert_eq!(from_toml_str(&written).unwrap(), scenario);
         // Not a key: the folder never reaches a written scenario.
         let mut scenario = from_toml_str("[[agent]]\nid = 3\ncommand = [\"a\"]\n").unwrap();
         scenario.set_agent_dir(Path::new("/somewhere/else"));
@@ -231,11 +385,13 @@ mod tests {
     #[test]
     fn a_program_is_resolved_against_the_agents_folder() {
         let agent = |program: &str| Agent {
-            id: 1,
+            id: Some(1),
+            robots: None,
             command: Some(vec![program.to_owned()]),
             program: None,
             args: Vec::new(),
             folder: None,
+            params: toml::Table::new(),
             dir: PathBuf::from("/scenarios/mine"),
         };
         let cases = [
@@ -285,7 +441,7 @@ mod tests {
         let cwd = std::env::current_dir().unwrap();
         let sets = strings(&["agent=[{id = 2, command = [\"./other\"]}]"]);
         let scenario = load(Some(&file), &sets, None).unwrap();
-        assert_eq!(scenario.agent[0].id, 2);
+        assert_eq!(scenario.agent[0].id, Some(2));
         assert_eq!(scenario.agent[0].dir, cwd);
         let scenario = load(None, &sets, None).unwrap();
         assert_eq!(scenario.agent[0].dir, cwd);
@@ -293,6 +449,41 @@ mod tests {
         let sets = strings(&["agent=[{id = 2}]"]);
         let err = load(Some(&file), &sets, None).unwrap_err().to_string();
         assert!(err.contains("agent[0].command"), "{err}");
+    }
+
+    #[test]
+    fn one_declaration_runs_many_robots_and_one_lookup_finds_each_robots() {
+        let scenario = from_toml_str(
+            "robots = 40\n[[agent]]\nrobots = [\"2-30\", 35]\ncommand = [\"a\"]\n\
+             [[agent]]\nid = 31\ncommand = [\"b\"]\n",
+        )
+        .expect("valid");
+        let wide = &scenario.agent[0];
+        assert_eq!(wide.robot_ids().len(), 30);
+        assert_eq!(wide.robot_ids()[..3], [2, 3, 4]);
+        assert_eq!(wide.robot_ids().last(), Some(&35));
+        let program = |id| scenario.agent_of(id).map(|a| a.shown_command());
+        assert_eq!(program(2).as_deref(), Some("a"));
+        assert_eq!(program(30).as_deref(), Some("a"));
+        assert_eq!(program(35).as_deref(), Some("a"));
+        assert_eq!(program(31).as_deref(), Some("b"));
+        for robot_agent in [1, 32, 34, 36, 40] {
+            assert_eq!(program(robot_agent), None, "{robot_agent}");
+        }
+    }
+
+    #[test]
+    fn params_reach_the_program_as_one_json_object_in_order() {
+        let scenario = from_toml_str(
+            "[[agent]]\nid = 2\ncommand = [\"a\"]\nparams = { gain = 2.0, k = 3, name = \"flock \\\"x\\\"\", on = false, big = 1e300 }\n",
+        )
+        .expect("valid");
+        assert_eq!(
+            scenario.agent[0].params_json(),
+            r#"{"gain":2.0,"k":3,"name":"flock \"x\"","on":false,"big":1e+300}"#
+        );
+        let none = from_toml_str("[[agent]]\nid = 2\ncommand = [\"a\"]\n").unwrap();
+        assert_eq!(none.agent[0].params_json(), "{}");
     }
 
     #[test]
@@ -322,10 +513,107 @@ mod tests {
                 "agent[1].command",
             ),
             ("[[agent]]\nid = 2\ncommand = \"a b\"\n", "command"),
+            // Robots: both forms, neither, none, out of range, overlaps
+            // (naming both declarations), bad ranges.
+            (
+                "[[agent]]\nid = 2\nrobots = [3]\ncommand = [\"a\"]\n",
+                "agent[0].robots = [3]: give `id` (one robot) or `robots`",
+            ),
+            ("[[agent]]\ncommand = [\"a\"]\n", "agent[0].id = (missing)"),
+            (
+                "[[agent]]\nrobots = []\ncommand = [\"a\"]\n",
+                "agent[0].robots = []: names no robot",
+            ),
+            (
+                "[[agent]]\nrobots = [\"8-11\"]\ncommand = [\"a\"]\n",
+                "agent[0].robots = \"8-11\": no such robot: ids are 1..=10",
+            ),
+            (
+                "[[agent]]\nrobots = [0]\ncommand = [\"a\"]\n",
+                "agent[0].robots = 0: no such robot",
+            ),
+            (
+                "[[agent]]\nrobots = [\"5-3\"]\ncommand = [\"a\"]\n",
+                "agent[0].robots = \"5-3\": the range runs backwards",
+            ),
+            (
+                "[[agent]]\nrobots = [\"2-9\"]\ncommand = [\"a\"]\n[[agent]]\nrobots = [10, \"6-7\"]\ncommand = [\"b\"]\n",
+                "agent[1].robots = \"6-7\": robot 6 is also in agent[0].robots",
+            ),
+            (
+                "[[agent]]\nrobots = [\"2-9\"]\ncommand = [\"a\"]\n[[agent]]\nid = 7\ncommand = [\"b\"]\n",
+                "agent[1].id = 7: robot 7 is also in agent[0].robots",
+            ),
+            (
+                "[[agent]]\nid = 7\ncommand = [\"a\"]\n[[agent]]\nrobots = [\"2-9\"]\ncommand = [\"b\"]\n",
+                "agent[1].robots = \"2-9\": robot 7 is also in agent[0].id",
+            ),
+            (
+                "[[agent]]\nrobots = [\"x\"]\ncommand = [\"a\"]\n",
+                "agent[0].robots = \"x\"",
+            ),
+            ("[[agent]]\nrobots = [1.5]\ncommand = [\"a\"]\n", "robots"),
+            // Params: only numbers, strings and booleans, bounded.
+            (
+                "[[agent]]\nid = 2\ncommand = [\"a\"]\nparams = { k = [1, 2] }\n",
+                "agent[0].params.k = [1, 2]: a parameter is a number, a string or a boolean, not an array",
+            ),
+            (
+                "[[agent]]\nid = 2\ncommand = [\"a\"]\nparams = { k = { a = 1 } }\n",
+                "agent[0].params.k",
+            ),
+            (
+                "[[agent]]\nid = 2\ncommand = [\"a\"]\nparams = { when = 1979-05-27 }\n",
+                "agent[0].params.when = 1979-05-27: a parameter is a number, a string or a boolean, not a date",
+            ),
+            (
+                "[[agent]]\nid = 2\ncommand = [\"a\"]\nparams = { g = nan }\n",
+                "agent[0].params.g = nan: must be finite",
+            ),
+            (
+                "[[agent]]\nid = 2\ncommand = [\"a\"]\nparams = { g = -inf }\n",
+                "agent[0].params.g",
+            ),
+            (
+                "[[agent]]\nid = 2\ncommand = [\"a\"]\nparams = { \"a.b\" = 1 }\n",
+                "agent[0].params.a.b = 1: a parameter's name is 1 to 64",
+            ),
+            (
+                "[[agent]]\nid = 2\ncommand = [\"a\"]\nparams = { \"\" = 1 }\n",
+                "agent[0].params. = 1",
+            ),
+            (
+                "[[agent]]\nid = 2\ncommand = [\"a\"]\nparams = 3\n",
+                "params",
+            ),
         ];
         for (text, needle) in cases {
             let err = from_toml_str(text).expect_err(text).to_string();
             assert!(err.contains(needle), "{text:?}: {err}");
         }
+        // The bounds, at and past them.
+        let with = |params: String| {
+            from_toml_str(&format!(
+                "[[agent]]\nid = 2\ncommand = [\"a\"]\n[agent.params]\n{params}"
+            ))
+        };
+        let many = |n: usize| (0..n).map(|i| format!("p{i} = {i}\n")).collect::<String>();
+        with(many(MAX_PARAMS)).expect("the most parameters");
+        let err = with(many(MAX_PARAMS + 1)).unwrap_err().to_string();
+        assert!(
+            err.contains("agent[0].params = (65 parameters): at most 64"),
+            "{err}"
+        );
+        let name = "n".repeat(MAX_PARAM_NAME);
+        with(format!("{name} = 1\n")).expect("the longest name");
+        let err = with(format!("{name}x = 1\n")).unwrap_err().to_string();
+        assert!(err.contains(&format!("agent[0].params.{name}x")), "{err}");
+        let long = "s".repeat(MAX_PARAM_STRING);
+        with(format!("s = \"{long}\"\n")).expect("the longest string");
+        let err = with(format!("s = \"{long}s\"\n")).unwrap_err().to_string();
+        assert!(
+            err.contains("agent[0].params.s") && err.contains("1025"),
+            "{err}"
+        );
     }
 }

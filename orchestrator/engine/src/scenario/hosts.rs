@@ -1,13 +1,11 @@
 //! Robots lent by other machines (`[[host]]`): a host's name, the address
 //! of its `swarm host`, the robots it runs, and their validation.
 
-use std::collections::BTreeSet;
-use std::fmt;
-
 use serde::{Deserialize, Serialize};
 use swarm_model::network::NetworkFault;
 
 use super::error::{ensure, invalid};
+use super::robot_ids::{self, Claims, RobotIds};
 use super::{DelayConfig, ScenarioError};
 
 /// Most hosts a run may use.
@@ -90,57 +88,15 @@ impl NetworkConfig {
     }
 }
 
-/// One entry of a host's `robots`: an id, or a range `"A-B"` (both ends in).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(untagged)]
-pub enum RobotIds {
-    One(u32),
-    Range(String),
-}
-
-impl fmt::Display for RobotIds {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::One(id) => write!(f, "{id}"),
-            Self::Range(text) => write!(f, "{text:?}"),
-        }
-    }
-}
-
-impl RobotIds {
-    /// The ids this entry names, or why it names none.
-    fn ids(&self) -> Result<std::ops::RangeInclusive<u32>, String> {
-        match self {
-            Self::One(id) => Ok(*id..=*id),
-            Self::Range(text) => {
-                let (a, b) = text
-                    .split_once('-')
-                    .ok_or("a range is written \"FIRST-LAST\", such as \"11-20\"")?;
-                let parse = |s: &str| {
-                    s.trim()
-                        .parse::<u32>()
-                        .map_err(|_| format!("{:?} is not a robot id", s.trim()))
-                };
-                let (a, b) = (parse(a)?, parse(b)?);
-                if a > b {
-                    return Err(format!("the range runs backwards ({a} > {b})"));
-                }
-                Ok(a..=b)
-            }
-        }
-    }
-}
-
 impl Host {
     /// The robots this host runs, in id order (valid once validated).
     pub fn robot_ids(&self) -> Vec<u32> {
-        let ids: BTreeSet<u32> = self
-            .robots
-            .iter()
-            .filter_map(|r| r.ids().ok())
-            .flatten()
-            .collect();
-        ids.into_iter().collect()
+        robot_ids::ids_of(&self.robots)
+    }
+
+    /// Whether this host runs robot `id`.
+    pub fn runs(&self, id: u32) -> bool {
+        robot_ids::names(&self.robots, id)
     }
 }
 
@@ -176,7 +132,7 @@ pub(super) fn validate_hosts(hosts: &[Host], n: u32, max_time_s: f64) -> Result<
             format!("at most {MAX_HOSTS} hosts"),
         ));
     }
-    let mut owner: Vec<Option<usize>> = vec![None; n as usize];
+    let mut claims = Claims::new(n);
     for (i, host) in hosts.iter().enumerate() {
         let key = |field: &str| format!("host[{i}].{field}");
         if !is_host_name(&host.name) {
@@ -213,33 +169,15 @@ pub(super) fn validate_hosts(hosts: &[Host], n: u32, max_time_s: f64) -> Result<
                 ),
             ));
         }
+        let who = format!("host {:?}", host.name);
         for (r, entry) in host.robots.iter().enumerate() {
             let key = format!("host[{i}].robots[{r}]");
-            let ids = entry.ids().map_err(|reason| {
-                invalid(&key, entry, format!("host {:?}: {reason}", host.name))
+            claims.claim(&key, entry, i, &who, |id, j| {
+                format!(
+                    "robot {id} is on two hosts: {:?} and {:?}",
+                    hosts[j].name, host.name
+                )
             })?;
-            if *ids.start() < 1 || *ids.end() > n {
-                return Err(invalid(
-                    &key,
-                    entry,
-                    format!("host {:?}: no such robot: ids are 1..={n}", host.name),
-                ));
-            }
-            for id in ids {
-                match owner[id as usize - 1].replace(i) {
-                    Some(j) if j != i => {
-                        return Err(invalid(
-                            &key,
-                            entry,
-                            format!(
-                                "robot {id} is on two hosts: {:?} and {:?}",
-                                hosts[j].name, host.name
-                            ),
-                        ));
-                    }
-                    _ => {}
-                }
-            }
         }
     }
     Ok(())

@@ -43,7 +43,10 @@ pub fn load(
     }
     // The agents run in the folder of the file that named them; an
     // override names them from the command line.
-    let agents_set = sets.iter().any(|arg| sets_agents(arg));
+    let agents_set = sets.iter().any(|arg| {
+        arg.split_once('=')
+            .is_some_and(|(key, _)| gives_agents(key))
+    });
     let agent_dir = match path {
         Some(path) if !agents_set => folder_of(path),
         _ => working_dir(),
@@ -58,10 +61,14 @@ pub fn load(
     Ok(scenario)
 }
 
-/// Whether a `--set` argument sets `agent` (the `[[agent]]` list).
-fn sets_agents(arg: &str) -> bool {
-    arg.split_once('=')
-        .is_some_and(|(key, _)| key.split('.').next().is_some_and(|k| k.trim() == "agent"))
+/// Whether setting dotted `key` (a `--set`, a campaign axis) gives
+/// `[[agent]]`s of its own: the list (`agent`) or one of its elements
+/// (`agent.0`), which then run in the working directory (or the campaign
+/// file's folder). A key inside one (`agent.0.params.k`) changes an agent
+/// the file gave, which still runs in the file's folder.
+pub fn gives_agents(key: &str) -> bool {
+    let parts: Vec<&str> = key.split('.').map(str::trim).collect();
+    parts[0] == "agent" && parts.len() <= 2
 }
 
 /// The folder of `file`, absolute (symbolic links resolved when it
@@ -138,43 +145,85 @@ fn apply_set(table: &mut Table, arg: &str) -> Result<(), ScenarioError> {
     })
 }
 
-/// Sets the dotted key `a.b.c` to `value`, creating the tables on the way.
-/// Refuses (as [`ScenarioError::Set`] with `arg` = the key) an empty part
-/// and a path through a key that is a value, in the table or in the
-/// defaults; whether the key exists is left to deserialization.
+/// Sets the dotted key `a.b.c` to `value`, creating the tables on the way;
+/// a number after a list indexes it from 0 (`agent.0.params.k`: the first
+/// `[[agent]]`'s parameter `k`). Refuses (as [`ScenarioError::Set`] with
+/// `arg` = the key) an empty part, a path through a key that is a value, in
+/// the table or in the defaults, and an index that is not one or is past
+/// the list's end; whether the key exists is left to deserialization.
 pub fn set_key(table: &mut Table, key: &str, value: Value) -> Result<(), ScenarioError> {
     let parts: Vec<&str> = key.trim().split('.').map(str::trim).collect();
     if parts.iter().any(|part| part.is_empty()) {
         return Err(ScenarioError::set(key, "empty key"));
     }
-    let (last, parents) = parts.split_last().expect("split yields at least one part");
-    // The defaults know which keys are values, for keys the file leaves out.
+    let refuse = |reason: String| ScenarioError::set(key, reason);
+    let not_a_table = |path: &str| {
+        refuse(format!(
+            "`{path}` is not a table, so `{}` cannot be set",
+            key.trim()
+        ))
+    };
+    // The defaults know which keys are values (and lists), for keys the file
+    // leaves out.
     let defaults = Table::try_from(Scenario::default()).expect("defaults serialize to a table");
     let mut default_at = Some(&defaults);
     let mut current = table;
-    for (depth, part) in parents.iter().enumerate() {
-        let default_value = default_at.and_then(|t| t.get(*part));
+    let mut at = 0;
+    while at + 1 < parts.len() {
+        let part = parts[at];
+        let path = parts[..=at].join(".");
+        let default_value = default_at.and_then(|t| t.get(part));
         default_at = default_value.and_then(Value::as_table);
-        let is_value = match current.get(*part) {
-            Some(value) => !value.is_table(),
-            None => default_value.is_some_and(|value| !value.is_table()),
+        let list_len = match current.get(part).or(default_value) {
+            None | Some(Value::Table(_)) => None,
+            Some(Value::Array(_)) => Some(
+                current
+                    .get(part)
+                    .and_then(Value::as_array)
+                    .map_or(0, Vec::len),
+            ),
+            Some(_) => return Err(not_a_table(&path)),
         };
-        if is_value {
-            return Err(ScenarioError::set(
-                key,
-                format!(
-                    "`{}` is not a table, so `{}` cannot be set",
-                    parts[..=depth].join("."),
-                    key.trim()
-                ),
-            ));
+        let Some(len) = list_len else {
+            current = current
+                .entry(part.to_string())
+                .or_insert_with(|| Value::Table(Table::new()))
+                .as_table_mut()
+                .expect("checked above to be a table");
+            at += 1;
+            continue;
+        };
+        let index_part = parts[at + 1];
+        let index: usize = index_part.parse().map_err(|_| {
+            refuse(format!(
+                "`{path}` is a list: name one of its elements by its index from 0, as in `{path}.0`"
+            ))
+        })?;
+        if index >= len {
+            let has = match len {
+                0 => "none".to_string(),
+                1 => "1 (index 0)".to_string(),
+                n => format!("{n} (indices 0 to {})", n - 1),
+            };
+            return Err(refuse(format!(
+                "`{path}` has no element {index}: it has {has}"
+            )));
         }
-        current = current
-            .entry(part.to_string())
-            .or_insert_with(|| Value::Table(Table::new()))
-            .as_table_mut()
-            .expect("checked above to be a table");
+        let element = &mut current
+            .get_mut(part)
+            .and_then(Value::as_array_mut)
+            .expect("checked above to be a list")[index];
+        if at + 2 == parts.len() {
+            *element = value;
+            return Ok(());
+        }
+        current = match element {
+            Value::Table(t) => t,
+            _ => return Err(not_a_table(&format!("{path}.{index}"))),
+        };
+        default_at = None;
+        at += 2;
     }
-    current.insert(last.to_string(), value);
+    current.insert(parts[at].to_string(), value);
     Ok(())
 }

@@ -14,14 +14,18 @@ mod error;
 mod failures;
 mod hosts;
 mod load;
+mod robot_ids;
 mod validate;
 
-pub use agents::Agent;
+pub use agents::{Agent, MAX_PARAM_NAME, MAX_PARAM_STRING, MAX_PARAMS, agent_of, check_params};
 pub use deployment::DeploymentConfig;
 pub use error::ScenarioError;
 pub use failures::{Failure, Jam, Kill};
-pub use hosts::{Host, MAX_HOSTS, NetworkConfig, RobotIds, check_address};
-pub use load::{folder_of, from_table, from_toml_str, load, read_table, set_key, working_dir};
+pub use hosts::{Host, MAX_HOSTS, NetworkConfig, check_address};
+pub use load::{
+    folder_of, from_table, from_toml_str, gives_agents, load, read_table, set_key, working_dir,
+};
+pub use robot_ids::RobotIds;
 pub use swarm_model::{ClockMode, ControllerKind, LatePolicy};
 use swarm_model::{Delay, RandomDelay, Spend};
 
@@ -310,7 +314,12 @@ impl Scenario {
 
     /// The host robot `id` runs on (none: this machine).
     pub fn host_of(&self, id: u32) -> Option<&Host> {
-        self.host.iter().find(|h| h.robot_ids().contains(&id))
+        self.host.iter().find(|h| h.runs(id))
+    }
+
+    /// The `[[agent]]` robot `id` runs (none: robot-agent).
+    pub fn agent_of(&self, id: u32) -> Option<&Agent> {
+        agent_of(&self.agent, id)
     }
 
     /// Points host `name` at `address` instead (`--host NAME=ADDR`).
@@ -902,6 +911,80 @@ mod tests {
         let missing = Path::new("/no/such/dir/x.toml");
         let error = read_table(missing).expect_err("missing");
         assert!(error.to_string().contains("/no/such/dir/x.toml"), "{error}");
+    }
+
+    #[test]
+    fn a_number_after_a_list_indexes_it() {
+        let text = "robots = 5\n[[agent]]\nid = 2\ncommand = [\"a\"]\nparams = { k = 1 }\n\
+                    [[agent]]\nrobots = [\"3-4\"]\ncommand = [\"b\"]\n\
+                    [[robot]]\nid = 1\nposition_km = [1.0, 2.0, 3.0]\n";
+        let mut table: Table = toml::from_str(text).unwrap();
+        set_key(&mut table, "agent.0.params.k", Value::from(3)).expect("sets");
+        set_key(&mut table, "agent.1.params.gain", Value::from(0.5)).expect("sets");
+        set_key(&mut table, "robot.0.position_km.2", Value::from(9.0)).expect("sets");
+        let scenario = from_table(table.clone(), "cell").expect("valid");
+        assert_eq!(scenario.agent[0].params["k"], Value::from(3));
+        assert_eq!(scenario.agent[1].params_json(), r#"{"gain":0.5}"#);
+        assert_eq!(scenario.robot[0].position_km, [1.0, 2.0, 9.0]);
+        // A whole element, too.
+        set_key(
+            &mut table,
+            "agent.1",
+            toml::from_str::<Value>("x = { id = 5, command = [\"c\"] }").unwrap()["x"].clone(),
+        )
+        .expect("sets");
+        assert_eq!(
+            from_table(table.clone(), "cell").unwrap().agent[1].id,
+            Some(5)
+        );
+
+        let refused: &[(&str, &str)] = &[
+            (
+                "agent.2.params.k",
+                "`agent` has no element 2: it has 2 (indices 0 to 1)",
+            ),
+            (
+                "agent.x.params.k",
+                "`agent` is a list: name one of its elements by its index from 0, as in `agent.0`",
+            ),
+            ("agent.-1.params.k", "is a list"),
+            (
+                "robot.0.position_km.3",
+                "`robot.0.position_km` has no element 3: it has 3",
+            ),
+            ("robot.0.id.x", "`robot.0.id` is not a table"),
+            (
+                "robot.0.position_km.0.x",
+                "`robot.0.position_km.0` is not a table",
+            ),
+            // The defaults know the lists a file leaves out.
+            ("failure.0.at_s", "`failure` has no element 0: it has none"),
+        ];
+        for (key, reason) in refused {
+            let error = set_key(&mut table.clone(), key, Value::from(1)).expect_err(key);
+            let text = error.to_string();
+            assert!(text.starts_with(&format!("--set `{key}`: ")), "{text}");
+            assert!(text.contains(reason), "{key}: {text}");
+        }
+        // --set: the file's agents keep their folder when a key inside one
+        // is set, and not when the list or an element is given.
+        let dir = tempfile::tempdir().unwrap();
+        let file = dir.path().join("s.toml");
+        std::fs::write(&file, text).unwrap();
+        let folder = file.parent().unwrap().canonicalize().unwrap();
+        let sets = |s: &[&str]| load(Some(&file), &strings(s), None);
+        let scenario = sets(&["agent.0.params.k=7"]).expect("valid");
+        assert_eq!(scenario.agent[0].params["k"], Value::from(7));
+        assert_eq!(scenario.agent[0].dir, folder);
+        let element = sets(&["agent.0={id = 2, command = [\"a\"]}"]).expect("valid");
+        assert_eq!(element.agent[0].dir, working_dir());
+        let err = sets(&["agent.5.params.k=7"]).unwrap_err().to_string();
+        assert!(
+            err.contains("--set `agent.5.params.k=7`: `agent` has no element 5: it has 2"),
+            "{err}"
+        );
+        let err = sets(&["agent.0.params.k=[1]"]).unwrap_err().to_string();
+        assert!(err.contains("agent[0].params.k = [1]"), "{err}");
     }
 
     /// A file under the system temp dir, unique to this process and test.
