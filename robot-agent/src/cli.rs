@@ -20,21 +20,12 @@ pub struct Args {
     pub id: u32,
 }
 
-/// Robots run under SCHED_BATCH: a woken robot then no longer preempts the
-/// radar in the middle of its fan-out, which made a lockstep tick markedly
-/// cheaper on 2 cores (TICK-FLOOR.md, BENCHMARKS.md). It needs no privilege;
-/// if it fails the robot runs as it is.
-fn prefer_batch_scheduling() {
-    let param = libc::sched_param { sched_priority: 0 };
-    // SAFETY: plain system call on this process with a valid parameter.
-    let _ = unsafe { libc::sched_setscheduler(0, libc::SCHED_BATCH, &param) };
-}
-
 pub fn main(args: impl IntoIterator<Item = OsString>) -> ExitCode {
     let _ = rustix::thread::set_name(c"robot-agent");
     // Before any iceoryx2 call: its warnings are not for the user.
     swarm_protocol::iceoryx_log::init();
-    prefer_batch_scheduling();
+    // Under SCHED_BATCH, as every agent of the library (BENCHMARKS.md).
+    swarm_agent::prefer_batch_scheduling();
     let args = Args::parse_from(args);
     let domain = match args.process.domain() {
         Ok(d) => d,
@@ -50,10 +41,7 @@ pub fn main(args: impl IntoIterator<Item = OsString>) -> ExitCode {
         );
         return ExitCode::from(2);
     }
-    let config = AgentConfig {
-        id: args.id,
-        robots: args.process.robots,
-    };
+    let config = AgentConfig::new(args.id, args.process.robots);
     args.process.wait_for_gate();
     match run(&domain, &config) {
         Ok(_) => ExitCode::SUCCESS,

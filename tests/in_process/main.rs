@@ -72,7 +72,7 @@ fn threads_over_shared_memory_give_the_frames_of_the_pure_model() {
             for id in 1..=n {
                 let d = domain.clone();
                 threads.push(std::thread::spawn(move || {
-                    let config = robot_agent::agent::AgentConfig { id, robots: n };
+                    let config = robot_agent::agent::AgentConfig::new(id, n);
                     robot_agent::agent::run(&d, &config)
                         .map(|_| ())
                         .map_err(|e| e.to_string())

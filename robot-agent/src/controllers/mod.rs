@@ -9,6 +9,7 @@ pub mod adaptive_range;
 pub mod parallel_circumcenter;
 
 pub use glam::DVec3;
+pub use swarm_agent::Decision;
 pub use swarm_model::ControllerKind;
 
 /// Everything a controller needs besides its detections (MODEL.md symbols:
@@ -30,13 +31,6 @@ pub struct ControllerParams {
     pub range_step_km: f64,
     /// S_u.
     pub max_range_km: f64,
-}
-
-/// What a robot sends for step k: v_i(k) and S_i(k+1).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Decision {
-    pub velocity_km_s: DVec3,
-    pub next_range_km: f64,
 }
 
 /// One robot's step-k decision from its own detections (relative positions,
