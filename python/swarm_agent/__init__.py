@@ -9,17 +9,29 @@ A controller is one function::
 
     run_agent(decide)
 
+`context.params` holds the [[agent]]'s `params`; `run_agent(decide,
+on_run=reset)` calls `reset(context)` at the start of every run.
+
 See PROTOCOL.md for the wire protocol underneath, and `examples/python/`.
 """
 
 from . import controllers, protocol
-from .agent import ConnectError, Connection, Context, run_agent, serve
+from .agent import (
+    AgentParamsError,
+    ConnectError,
+    Connection,
+    Context,
+    read_params,
+    run_agent,
+    serve,
+)
 from .domain import AgentArgs, AgentArgumentError, parse_args
 from .protocol import PROTOCOL_VERSION
 
 __all__ = [
     "AgentArgs",
     "AgentArgumentError",
+    "AgentParamsError",
     "ConnectError",
     "Connection",
     "Context",
@@ -27,6 +39,7 @@ __all__ = [
     "controllers",
     "parse_args",
     "protocol",
+    "read_params",
     "run_agent",
     "serve",
 ]

@@ -3,6 +3,7 @@ serve ticks until the radar says stop. `run_agent(decide)` is all most
 controllers need; `Connection` is the same thing in parts."""
 
 import ctypes
+import json
 import os
 import re
 import sys
@@ -36,7 +37,8 @@ class Context:
 
     id: int
     tick: int
-    #: The run's settings (a copy of the RunConfig header).
+    #: The run's settings (a copy of the RunConfig header), with `.params`,
+    #: the [[agent]]'s parameters (a dict).
     config: RunConfig
     #: This robot's setup (its start, its injected delay).
     setup: RobotSetup
@@ -44,6 +46,38 @@ class Context:
     @property
     def is_anchor(self):
         return self.id == self.config.anchor
+
+    @property
+    def params(self):
+        """The [[agent]]'s `params` (a dict: name -> int, float, str or
+        bool), the same for every run of the process."""
+        return self.config.params
+
+
+class AgentParamsError(Exception):
+    """SWARM_PARAMS is not the JSON object of an [[agent]]'s parameters."""
+
+
+def read_params(environ=None):
+    """The [[agent]]'s `params`, from the SWARM_PARAMS JSON object the
+    orchestrator gives its program (PROTOCOL.md): {} when it is unset. A
+    number with a fraction or an exponent is a float, one without an int."""
+    environ = os.environ if environ is None else environ
+    text = environ.get("SWARM_PARAMS")
+    if text is None:
+        return {}
+    try:
+        params = json.loads(text)
+    except ValueError as e:
+        raise AgentParamsError(f"SWARM_PARAMS is not JSON: {e}") from None
+    if not isinstance(params, dict):
+        raise AgentParamsError(f"SWARM_PARAMS is not a JSON object: {text!r}")
+    for name, value in params.items():
+        if not isinstance(value, (bool, int, float, str)):
+            raise AgentParamsError(
+                f"SWARM_PARAMS: parameter {name!r} is {type(value).__name__}, not a number, a string or a boolean"
+            )
+    return params
 
 
 def _verifier():
@@ -321,7 +355,7 @@ class _WakeTimes:
                 f.writelines(f"{ns}\n" for ns in self.ns)
 
 
-def serve(connection, decide):
+def serve(connection, decide, on_run=None, params=None):
     """Serves ticks until the radar says stop; returns the ticks answered.
 
     `decide(detections, range_km, context)` gets this robot's detections
@@ -329,7 +363,11 @@ def serve(connection, decide):
     its current radar range S_i(k), and returns (velocity (vx, vy, vz) in
     km/s, next range S_i(k+1) in km). The anchor (`context.is_anchor`) runs
     no controller: it keeps still and keeps its range, as robot-agent's
-    does, without calling `decide`."""
+    does, without calling `decide`. `on_run(context)`, if given, is called
+    at the start of every run the process serves, the first included,
+    before that run's first `decide` (the anchor's too). `params` (a dict)
+    becomes `context.config.params`."""
+    params = {} if params is None else params
     answered = 0
     times = _WakeTimes(connection.id)
     run = 0
@@ -354,8 +392,11 @@ def serve(connection, decide):
                     f"robot {connection.id}: detections of run {header.run} came without that run's config"
                 )
             config, setup = found
+            config.params = params
             run = header.run
             patience.for_run(config)
+            if on_run is not None:
+                on_run(Context(id=connection.id, tick=header.tick, config=config, setup=setup))
         context = Context(id=connection.id, tick=header.tick, config=config, setup=setup)
         if context.is_anchor:
             velocity, next_range = (0.0, 0.0, 0.0), header.range_km
@@ -377,20 +418,26 @@ def prefer_batch_scheduling():
         pass
 
 
-def run_agent(decide, argv=None):
+def run_agent(decide, argv=None, *, on_run=None):
     """The whole agent: reads the protocol's arguments (`sys.argv`, or the
-    SWARM_* environment), connects, says ready, serves every run of the
-    processes' life and leaves cleanly. A connection the run refuses is
-    printed and exits with status 2, as are missing protocol arguments."""
+    SWARM_* environment) and the [[agent]]'s params (SWARM_PARAMS),
+    connects, says ready, serves every run of the processes' life and
+    leaves cleanly. `on_run(context)` is called at the start of every run,
+    before its first `decide`: reset a controller's state there (campaigns
+    reuse the process across runs). Missing protocol arguments, bad params
+    and a connection the run refuses are printed and exit with status 2."""
+    if callable(argv):
+        raise TypeError("run_agent(decide, on_run=...): give the new-run hook by its name")
     prefer_batch_scheduling()
     try:
         args, _rest = parse_args(sys.argv[1:] if argv is None else argv)
+        params = read_params()
         connection = Connection(args)
         connection.ready()
-    except (AgentArgumentError, ConnectError) as e:
+    except (AgentArgumentError, AgentParamsError, ConnectError) as e:
         print(f"swarm_agent: {e}", file=sys.stderr, flush=True)
         sys.exit(2)
     try:
-        return serve(connection, decide)
+        return serve(connection, decide, on_run=on_run, params=params)
     finally:
         connection.close()
