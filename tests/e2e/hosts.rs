@@ -284,7 +284,9 @@ fn python_path() -> std::ffi::OsString {
 #[test]
 fn python_agents_on_a_remote_host_give_the_same_run() {
     let dir = TempDir::new("hostspy");
-    let examples = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/python");
+    // One [[agent]] for the host's robots, with params that change what
+    // they do: the host must start each with them.
+    let examples = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/fixtures/python");
     let token = token();
     // The host runs its own copy of the program, from its folder, found
     // through its own PATH: the run names the command, never a path.
@@ -297,7 +299,7 @@ fn python_agents_on_a_remote_host_give_the_same_run() {
         "--domain-tag",
         &tag,
         "--allow",
-        "python3 paper_p.py",
+        "python3 params.py",
     ])
     .env("SWARM_HOST_TOKEN", &token)
     .env("PATH", python_path())
@@ -320,9 +322,10 @@ fn python_agents_on_a_remote_host_give_the_same_run() {
         tag,
         log: Arc::default(),
     };
-    let agents: String = (11..=20)
-        .map(|id| format!("\n[[agent]]\nid = {id}\ncommand = [\"python3\", \"paper_p.py\"]\nfolder = \"{}\"\n", examples.display()))
-        .collect();
+    let agents = format!(
+        "\n[[agent]]\nrobots = [\"11-20\"]\ncommand = [\"python3\", \"params.py\"]\nfolder = \"{}\"\nparams = {{ gain = 0.75 }}\n",
+        examples.display()
+    );
     let body = format!("{TWENTY}{agents}");
     let reference = {
         let file = scenario(dir.path(), "one.toml", &body, &[]);

@@ -137,6 +137,8 @@ fn protocol_md_environment_table_is_what_an_agent_gets() {
             swarm_protocol::PROTOCOL_VERSION.to_string(),
         ),
         ("IOX2_LOG_LEVEL", "fatal".to_owned()),
+        // The [[agent]] gives no params.
+        ("SWARM_PARAMS", "{}".to_owned()),
     ];
     for (name, value) in &expected {
         assert_eq!(&env[*name], value, "{name}");
