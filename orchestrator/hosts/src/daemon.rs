@@ -216,7 +216,7 @@ fn accept(
         let params = serde_json::from_str::<toml::Table>(&agent.params)
             .map_err(|e| e.to_string())
             .and_then(|params| {
-                check_params(&format!("robot {}'s params", agent.id), &params)
+                check_params("params", &params)
                     .map(|()| params)
                     .map_err(|e| e.to_string())
             })
@@ -239,4 +239,49 @@ fn accept(
         domain_tag: tag.to_string(),
         pin: pinned,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::wire::{AgentCommand, type_details};
+
+    fn open(params: &str) -> Open {
+        Open {
+            protocol_version: swarm_protocol::PROTOCOL_VERSION,
+            types: type_details(),
+            run_key: "ab12".into(),
+            host: "b".into(),
+            n: 4,
+            robots: vec![3, 4],
+            agents: vec![AgentCommand {
+                id: 3,
+                command: vec!["python3".into(), "a.py".into()],
+                params: params.into(),
+            }],
+            iceoryx_log: "Fatal".into(),
+            lockstep: true,
+        }
+    }
+
+    #[test]
+    fn an_allowed_agent_gets_its_params_and_bad_ones_are_refused_naming_the_robot() {
+        let allowed = [vec!["python3".to_string(), "a.py".to_string()]];
+        let here = std::path::Path::new("/srv");
+        let accepted = accept(open(r#"{"gain":0.5,"k":3}"#), &allowed, here, "t").unwrap();
+        let agent = &accepted.agents[0];
+        assert_eq!(agent.robot_ids(), vec![3]);
+        assert_eq!(agent.params_json(), r#"{"gain":0.5,"k":3}"#);
+        assert_eq!(agent.dir, here);
+        for (params, why) in [
+            (r#"{"k":[1]}"#, "params.k = [1]: a parameter is a number"),
+            ("[1]", "robot 3's parameters are not valid"),
+            ("{", "robot 3's parameters are not valid"),
+        ] {
+            let refused = accept(open(params), &allowed, here, "t").err().unwrap();
+            assert!(refused.contains(why), "{params}: {refused}");
+        }
+        let refused = accept(open("{}"), &[], here, "t").err().unwrap();
+        assert!(refused.contains("robot 3's program `python3 a.py`"), "{refused}");
+    }
 }
