@@ -18,6 +18,12 @@
 //! uniform cube's): a small jitter that keeps the property, and the cluster
 //! members' places in their balls. Chains and cluster rows lie along the
 //! workspace's space diagonal, rings and grids in its middle plane.
+//!
+//! Planar (`[dynamics] planar`): every robot starts in the plane z = 0,
+//! with the x and y of the same draws; chains and cluster rows lie along
+//! the plane's diagonal instead (the space diagonal seen from above would
+//! shorten every spacing by √(2/3) and break the kind's property), so each
+//! kind keeps its property in the plane.
 
 use rand::RngExt;
 
@@ -82,20 +88,25 @@ fn jitter(range_km: f64, near: f64, far: f64) -> f64 {
     0.25 * (range_km - near).min(far - range_km)
 }
 
-/// The unit space diagonal.
-fn diagonal() -> DVec3 {
-    DVec3::ONE / 3f64.sqrt()
+/// The unit diagonal the rows lie along: the space's, or the plane's.
+fn diagonal(planar: bool) -> DVec3 {
+    if planar {
+        DVec3::new(1.0, 1.0, 0.0) / 2f64.sqrt()
+    } else {
+        DVec3::ONE / 3f64.sqrt()
+    }
 }
 
 impl Deployment {
     /// Every robot's start, index = id − 1, or `None` for the uniform cube
-    /// (the world draws it, as it always has).
+    /// (the world draws it, as it always has); `planar`: in the plane z = 0.
     pub fn positions(
         &self,
         robots: u32,
         seed: u64,
         workspace_km: f64,
         range_km: f64,
+        planar: bool,
     ) -> Result<Option<Vec<[f64; 3]>>, DeploymentError> {
         let n = robots as usize;
         let centre = DVec3::splat(workspace_km / 2.0);
@@ -116,9 +127,10 @@ impl Deployment {
                 }
                 let j = jitter(range_km, s, 2.0 * s) / 2.0;
                 let length = (n.saturating_sub(1)) as f64 * s;
-                let start = centre - diagonal() * (length / 2.0);
+                let dir = diagonal(planar);
+                let start = centre - dir * (length / 2.0);
                 (0..n)
-                    .map(|k| start + diagonal() * (k as f64 * s) + in_ball(&mut rng(k), j))
+                    .map(|k| start + dir * (k as f64 * s) + in_ball(&mut rng(k), j))
                     .collect()
             }
             Deployment::Ring { spacing_km: s } => {
@@ -183,7 +195,16 @@ impl Deployment {
                 clusters,
                 radius_km: r,
                 bridges,
-            } => self.clusters(n, clusters, r, bridges, range_km, centre, rng)?,
+            } => {
+                let row = (centre, diagonal(planar));
+                self.clusters(n, clusters, r, bridges, range_km, row, rng)?
+            }
+        };
+        // In the plane: the same draws, seen from above (a jitter or a place
+        // in a ball stays within its radius there).
+        let points: Vec<DVec3> = match planar {
+            true => points.into_iter().map(crate::in_plane).collect(),
+            false => points,
         };
         let fits = points
             .iter()
@@ -209,7 +230,7 @@ impl Deployment {
         r: f64,
         bridges: u32,
         range_km: f64,
-        centre: DVec3,
+        (centre, dir): (DVec3, DVec3),
         rng: impl Fn(usize) -> rand_pcg::Pcg64Mcg,
     ) -> Result<Vec<DVec3>, DeploymentError> {
         let c = clusters as usize;
@@ -264,7 +285,6 @@ impl Deployment {
         let gap = 0.75 * range_km;
         let distance = 2.0 * r + (b + 1) as f64 * gap;
         let length = (c - 1) as f64 * distance;
-        let dir = diagonal();
         let first = centre - dir * (length / 2.0);
         let members = n - bridge_robots;
         let j = jitter(range_km, gap, 2.0 * gap) / 2.0;
@@ -318,8 +338,11 @@ mod tests {
 
     const RANGE: f64 = 5.0;
 
-    fn bodies(d: &Deployment, n: u32, seed: u64) -> Vec<Body> {
-        d.positions(n, seed, 100.0, RANGE)
+    /// Each property is checked in 3D and in the plane.
+    const PLANAR: [bool; 2] = [false, true];
+
+    fn bodies(d: &Deployment, n: u32, seed: u64, planar: bool) -> Vec<Body> {
+        d.positions(n, seed, 100.0, RANGE, planar)
             .unwrap()
             .unwrap()
             .into_iter()
@@ -333,13 +356,19 @@ mod tests {
 
     #[test]
     fn uniform_is_left_to_the_world() {
-        assert_eq!(Deployment::Uniform.positions(20, 1, 20.0, RANGE), Ok(None));
+        for planar in PLANAR {
+            let positions = Deployment::Uniform.positions(20, 1, 20.0, RANGE, planar);
+            assert_eq!(positions, Ok(None));
+        }
     }
 
     #[test]
     fn a_chain_is_a_path_whose_inner_robots_are_all_cut_vertices() {
-        for seed in 1..20 {
-            let b = bodies(&Deployment::Chain { spacing_km: 4.5 }, 20, seed);
+        for (seed, planar) in (1..20).flat_map(|seed| PLANAR.map(|p| (seed, p))) {
+            // 2.6 km: the space diagonal seen from above would put the
+            // second neighbours (4.2 km) in range.
+            let spacing_km = if seed % 2 == 0 { 4.5 } else { 2.6 };
+            let b = bodies(&Deployment::Chain { spacing_km }, 20, seed, planar);
             let adj = adjacency(&b);
             let alive = vec![true; b.len()];
             for (i, seen) in adj.iter().enumerate() {
@@ -347,7 +376,7 @@ mod tests {
                     .into_iter()
                     .filter(|&j| j < 20)
                     .collect();
-                assert_eq!(*seen, expected, "seed {seed}, robot {}", i + 1);
+                assert_eq!(*seen, expected, "seed {seed} {planar}, robot {}", i + 1);
             }
             assert_eq!(
                 articulation_points(&adj, &alive),
@@ -364,8 +393,8 @@ mod tests {
                 radius_km: 1.5,
                 bridges,
             };
-            for seed in 1..10 {
-                let b = bodies(&d, 20, seed);
+            for (seed, planar) in (1..10).flat_map(|seed| PLANAR.map(|p| (seed, p))) {
+                let b = bodies(&d, 20, seed, planar);
                 let adj = adjacency(&b);
                 let alive = vec![true; b.len()];
                 assert_eq!(weak_components(&adj, &alive), 1);
@@ -386,7 +415,7 @@ mod tests {
                 assert_eq!(
                     weak_components(&adj, &without),
                     clusters as usize,
-                    "seed {seed}: clusters linked other than by their bridges"
+                    "seed {seed} {planar}: clusters linked other than by their bridges"
                 );
             }
         }
@@ -410,8 +439,8 @@ mod tests {
 
     #[test]
     fn a_ring_has_no_cut_vertex_until_two_robots_die() {
-        for seed in 1..20 {
-            let b = bodies(&Deployment::Ring { spacing_km: 4.5 }, 20, seed);
+        for (seed, planar) in (1..20).flat_map(|seed| PLANAR.map(|p| (seed, p))) {
+            let b = bodies(&Deployment::Ring { spacing_km: 4.5 }, 20, seed, planar);
             let adj = adjacency(&b);
             let alive = vec![true; 20];
             assert!(articulation_points(&adj, &alive).is_empty());
@@ -425,8 +454,11 @@ mod tests {
 
     #[test]
     fn a_grids_degrees_are_its_grid_neighbours() {
-        for n in [9u32, 20, 25] {
-            let b = bodies(&Deployment::Grid { spacing_km: 4.5 }, n, 3);
+        for (n, planar) in [9u32, 20, 25]
+            .into_iter()
+            .flat_map(|n| PLANAR.map(|p| (n, p)))
+        {
+            let b = bodies(&Deployment::Grid { spacing_km: 4.5 }, n, 3, planar);
             let adj = adjacency(&b);
             let cols = (f64::from(n)).sqrt().ceil() as usize;
             for i in 0..n as usize {
@@ -452,9 +484,35 @@ mod tests {
             radius_km: 1.5,
             bridges: 1,
         };
-        let a = d.positions(20, 5, 100.0, RANGE).unwrap();
-        assert_eq!(a, d.positions(20, 5, 100.0, RANGE).unwrap());
-        assert_ne!(a, d.positions(20, 6, 100.0, RANGE).unwrap());
+        let a = d.positions(20, 5, 100.0, RANGE, false).unwrap();
+        assert_eq!(a, d.positions(20, 5, 100.0, RANGE, false).unwrap());
+        assert_ne!(a, d.positions(20, 6, 100.0, RANGE, false).unwrap());
+    }
+
+    #[test]
+    fn a_planar_deployment_lies_in_z_0_and_a_ring_or_grid_keeps_its_x_and_y() {
+        let kinds = [
+            Deployment::Chain { spacing_km: 4.5 },
+            Deployment::Ring { spacing_km: 4.5 },
+            Deployment::Grid { spacing_km: 4.5 },
+            Deployment::Clusters {
+                clusters: 3,
+                radius_km: 1.5,
+                bridges: 1,
+            },
+        ];
+        for d in kinds {
+            let flat = d.positions(20, 5, 100.0, RANGE, true).unwrap().unwrap();
+            assert!(flat.iter().all(|p| p[2] == 0.0), "{d:?}: {flat:?}");
+            // A ring and a grid lie in a plane of the cube already: seen from
+            // above, the same places.
+            if matches!(d, Deployment::Ring { .. } | Deployment::Grid { .. }) {
+                let solid = d.positions(20, 5, 100.0, RANGE, false).unwrap().unwrap();
+                for (a, b) in flat.iter().zip(&solid) {
+                    assert_eq!((a[0], a[1]), (b[0], b[1]), "{d:?}");
+                }
+            }
+        }
     }
 
     #[test]
@@ -517,7 +575,7 @@ mod tests {
             ),
         ];
         for (d, n, w, key) in cases {
-            let e = d.positions(n, 1, w, RANGE).unwrap_err();
+            let e = d.positions(n, 1, w, RANGE, false).unwrap_err();
             assert_eq!(e.key, key, "{d:?}: {e}");
         }
     }

@@ -8,6 +8,7 @@
 //! - [`area`]: the spheres of area kills and jams;
 //! - [`rendezvous_reached`] and [`horizon_ticks`]: when a run ends;
 //! - [`radar_energy`]: what a radar range costs;
+//! - [`in_plane`]: what planar mode keeps of a motion or a noise;
 //! - [`ControllerKind`]: which controller a robot runs, and [`delay`]: how
 //!   long its controller is made to take;
 //! - [`streams`]: the keyed random streams that keep a lockstep run
@@ -52,6 +53,15 @@ pub fn rendezvous_reached(points: impl Iterator<Item = DVec3> + Clone, delta_km:
         .clone()
         .enumerate()
         .all(|(k, a)| points.clone().skip(k + 1).all(|b| a.distance(b) < delta_km))
+}
+
+/// Planar mode (`[dynamics] planar`, MODEL.md): `v` with its z dropped.
+/// The world moves robots by `in_plane` of their velocity and process
+/// noise, the radar adds `in_plane` of its noise, and generated
+/// deployments start at `in_plane` of their places: the same draws as in
+/// 3D, so a seed gives the same x and y.
+pub fn in_plane(v: DVec3) -> DVec3 {
+    DVec3::new(v.x, v.y, 0.0)
 }
 
 /// Radar energy of one step at range S: (S/S_u)^4, the radar equation's

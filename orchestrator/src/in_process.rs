@@ -79,6 +79,7 @@ impl Simulation {
             radar: RadarParams {
                 seed: config.seed,
                 noise_km: config.radar_noise_km,
+                planar: config.is_planar(),
             },
             controllers: (1..=config.robots)
                 .map(|id| controller_of(id, config))

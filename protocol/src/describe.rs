@@ -164,7 +164,7 @@ pub fn types() -> Vec<TypeLayout> {
             robot_timeout_ms,
             clock_mode,
             late_policy,
-            _reserved,
+            planar,
             time_scale,
         }),
         layout!(RobotSetup {

@@ -48,7 +48,10 @@ pub struct RunConfig {
     pub clock_mode: u32,
     /// A [`LatePolicy`] code (realtime).
     pub late_policy: u32,
-    pub _reserved: u32,
+    /// 1: planar mode (MODEL.md): the world keeps every robot's z, the
+    /// radar's noise has no z. Was padding (`_reserved`, always 0), so a
+    /// 3D run's sample is byte for byte as before.
+    pub planar: u32,
     /// Simulated seconds per wall-clock second (realtime).
     pub time_scale: f64,
 }
@@ -64,6 +67,11 @@ impl RunConfig {
 
     pub fn late_policy(&self) -> Option<LatePolicy> {
         LatePolicy::from_code(self.late_policy)
+    }
+
+    /// Whether the run is planar (any value but 0).
+    pub fn is_planar(&self) -> bool {
+        self.planar != 0
     }
 
     /// The wall-clock period of a tick in realtime mode (ns).

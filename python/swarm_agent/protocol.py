@@ -105,7 +105,8 @@ class RunConfig(_Payload):
         ("robot_timeout_ms", u32),
         ("clock_mode", u32),
         ("late_policy", u32),
-        ("_reserved", u32),
+        # 1: planar mode (MODEL.md): every robot keeps its z.
+        ("planar", u32),
         ("time_scale", f64),
     ]
 

@@ -8,9 +8,9 @@
 
 use glam::DVec3;
 use rand::seq::SliceRandom;
-use swarm_model::Body;
 use swarm_model::sensing::sees;
 use swarm_model::streams::{Purpose, gaussian3, stream};
+use swarm_model::{Body, in_plane};
 
 /// What the radar model needs besides the true states.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -18,11 +18,13 @@ pub struct RadarParams {
     pub seed: u64,
     /// D_R, measurement noise std per axis.
     pub noise_km: f64,
+    /// Planar mode: no noise in z, so a detection's z is the true dz.
+    pub planar: bool,
 }
 
 /// Observer `id`'s detections at `tick` from the true states (index =
 /// id − 1): every robot j it sees, as u_j − u_i plus noise from
-/// stream(seed, RadarNoise, i, j, tick). The list is then shuffled with
+/// stream(seed, RadarNoise, i, j, tick) (planar: its x and y only). The list is then shuffled with
 /// stream(seed, DetectionOrder, i, 0, tick) so that its order does not leak
 /// ids. `out` is cleared first and reused, so a warm buffer never
 /// allocates. A dead or unknown observer detects nothing.
@@ -54,6 +56,11 @@ pub fn detect_among(
         let other = index as u32 + 1;
         let mut rng = stream(params.seed, Purpose::RadarNoise, id, other, tick);
         let noise = DVec3::from_array(gaussian3(&mut rng, params.noise_km));
+        let noise = if params.planar {
+            in_plane(noise)
+        } else {
+            noise
+        };
         out.push((relative + noise).to_array());
     }
     out.shuffle(&mut stream(
@@ -73,6 +80,7 @@ mod tests {
     const QUIET: RadarParams = RadarParams {
         seed: 7,
         noise_km: 0.0,
+        planar: false,
     };
 
     fn body(position: [f64; 3], range_km: f64) -> Body {
@@ -169,6 +177,7 @@ mod tests {
             let params = RadarParams {
                 seed,
                 noise_km: 0.0,
+                planar: false,
             };
             let a = detections(&params, 1, 3, &bodies);
             assert_eq!(a, detections(&params, 1, 3, &bodies));
@@ -192,6 +201,7 @@ mod tests {
         let params = RadarParams {
             seed: 3,
             noise_km: 0.5,
+            planar: false,
         };
         let bodies = [body([0.0; 3], 50.0), body([10.0, -2.0, 4.0], 50.0)];
         let n = 20_000;
@@ -213,10 +223,47 @@ mod tests {
     }
 
     #[test]
+    fn a_planar_radar_gives_the_true_dz_and_the_same_x_and_y_noise() {
+        let solid = RadarParams {
+            seed: 5,
+            noise_km: 0.2,
+            planar: false,
+        };
+        let flat = RadarParams {
+            planar: true,
+            ..solid
+        };
+        // Robots at different heights: the range is still a 3D distance.
+        let bodies = [
+            body([0.0, 0.0, 1.5], 6.0),
+            body([3.0, 1.0, 1.5], 6.0),
+            body([-2.0, 2.0, -1.25], 6.0),
+            body([0.0, 0.0, 7.0], 6.0),
+            body([1.0, 1.0, 0.0], 6.0),
+        ];
+        for tick in 0..50 {
+            let (a, b) = (
+                detections(&solid, 1, tick, &bodies),
+                detections(&flat, 1, tick, &bodies),
+            );
+            assert_eq!(a.len(), 4, "robot 4 is 5.5 km above: in range");
+            assert_eq!(b.len(), a.len());
+            for (a, b) in a.iter().zip(&b) {
+                assert_eq!((a[0], a[1]), (b[0], b[1]), "tick {tick}");
+                assert!([0.0, -2.75, 5.5, -1.5].contains(&b[2]), "{b:?}");
+            }
+            let mut dz: Vec<f64> = b.iter().map(|d| d[2]).collect();
+            dz.sort_by(f64::total_cmp);
+            assert_eq!(dz, [-2.75, -1.5, 0.0, 5.5]);
+        }
+    }
+
+    #[test]
     fn noise_is_fresh_per_ordered_pair_and_tick() {
         let params = RadarParams {
             seed: 3,
             noise_km: 0.1,
+            planar: false,
         };
         let bodies = [body([0.0; 3], 50.0), body([0.0; 3], 50.0)];
         let at = |id, tick| detections(&params, id, tick, &bodies)[0];
@@ -233,6 +280,7 @@ mod tests {
         let params = RadarParams {
             seed: 11,
             noise_km: 0.3,
+            planar: false,
         };
         let mut bodies = vec![
             body([0.0; 3], 5.0),
@@ -293,7 +341,11 @@ mod tests {
             seed in any::<u64>(),
             tick in any::<u64>(),
         ) {
-            let params = RadarParams { seed, noise_km: 0.0 };
+            let params = RadarParams {
+                seed,
+                noise_km: 0.0,
+                planar: false,
+            };
             let mut out = Vec::new();
             for id in 1..=bodies.len() as u32 {
                 detect(&params, id, tick, &bodies, &mut out);

@@ -137,6 +137,7 @@ pub fn run(domain: &Domain, robots: u32, threads: usize) -> Result<u64, RadarErr
         params: RadarParams {
             seed: 0,
             noise_km: 0.0,
+            planar: false,
         },
         robot_timeout: Duration::from_secs(1),
         poll: GATHER_POLL,
@@ -226,6 +227,7 @@ impl Radar {
         self.params = RadarParams {
             seed: config.seed,
             noise_km: config.radar_noise_km,
+            planar: config.is_planar(),
         };
         self.robot_timeout = Duration::from_millis(u64::from(config.robot_timeout_ms.max(1)));
         self.poll = match config.clock_mode() {

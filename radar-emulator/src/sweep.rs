@@ -274,7 +274,11 @@ mod tests {
             seed in 0u64..1000,
             tick in 0u64..50,
         ) {
-            let params = RadarParams { seed, noise_km: 0.05 };
+            let params = RadarParams {
+                seed,
+                noise_km: 0.05,
+                planar: false,
+            };
             let want = everyone(&params, tick, &bodies);
             prop_assert_eq!(&swept(1, &params, tick, &bodies), &want);
             prop_assert_eq!(&swept(3, &params, tick, &bodies), &want);
@@ -291,6 +295,7 @@ mod tests {
         let params = RadarParams {
             seed: 3,
             noise_km: 0.0,
+            planar: false,
         };
         let got = swept(2, &params, 0, &bodies);
         assert_eq!(got, everyone(&params, 0, &bodies));
@@ -306,6 +311,7 @@ mod tests {
         let params = RadarParams {
             seed: 1,
             noise_km: 0.0,
+            planar: false,
         };
         sweep.run(&params, 0, &bodies, &[true; 5]);
         assert_eq!(sweep.list(2).len(), 4);

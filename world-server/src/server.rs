@@ -264,6 +264,7 @@ pub fn params_of(config: &RunConfig, setups: &[RobotSetup]) -> WorldParams {
             .map(|s| (s.id, s.position_km))
             .collect(),
         late_policy: config.late_policy().unwrap_or(LatePolicy::Zero),
+        planar: config.is_planar(),
     }
 }
 

@@ -13,7 +13,8 @@ use rand::RngExt;
 use swarm_model::area;
 use swarm_model::streams::{Purpose, gaussian3, stream};
 use swarm_model::{
-    Body, Corrections, DeathCause, LatePolicy, Lateness, graph, horizon_ticks, rendezvous_reached,
+    Body, Corrections, DeathCause, LatePolicy, Lateness, graph, horizon_ticks, in_plane,
+    rendezvous_reached,
 };
 use swarm_protocol::{
     AreaCenter, BodyState, CommandStatus, FailureKind, FailureSpec, ForwardedCommand, Latency,
@@ -52,12 +53,14 @@ pub struct WorldParams {
     pub placements: Vec<(u32, [f64; 3])>,
     /// What a robot whose command missed its tick gets (realtime).
     pub late_policy: LatePolicy,
+    /// Planar mode: every robot keeps its z (MODEL.md).
+    pub planar: bool,
 }
 
 /// Initial positions, index = id − 1: placed robots at their placement,
 /// others uniform in [0, workspace_km]^3 drawn from stream(seed,
-/// InitialPosition, id, 0, 0). One stream per robot, so placing robot 3 by
-/// hand does not move robot 4.
+/// InitialPosition, id, 0, 0) (planar: the same draw's x and y, z = 0).
+/// One stream per robot, so placing robot 3 by hand does not move robot 4.
 pub fn initial_positions(params: &WorldParams) -> Vec<DVec3> {
     (1..=params.robots)
         .map(|id| {
@@ -66,22 +69,30 @@ pub fn initial_positions(params: &WorldParams) -> Vec<DVec3> {
             }
             let mut rng = stream(params.seed, Purpose::InitialPosition, id, 0, 0);
             let unit: [f64; 3] = [rng.random(), rng.random(), rng.random()];
-            DVec3::from_array(unit) * params.workspace_km
+            let drawn = DVec3::from_array(unit) * params.workspace_km;
+            if params.planar {
+                in_plane(drawn)
+            } else {
+                drawn
+            }
         })
         .collect()
 }
 
 /// The velocity the world applies for `command`: zero when missing or
-/// non-finite, scaled down to `max_speed` when too fast.
+/// non-finite, scaled down to `max_speed` when too fast; `planar`: its z
+/// dropped first, so only the x-y part is checked and applied.
 fn accept_velocity(
     command: &ForwardedCommand,
     max_speed: f64,
+    planar: bool,
     corrections: &mut Corrections,
 ) -> DVec3 {
     if !command.is_received() {
         return DVec3::ZERO;
     }
     let v = DVec3::from_array(command.velocity_km_s);
+    let v = if planar { in_plane(v) } else { v };
     if !v.is_finite() {
         corrections.nonfinite += 1;
         return DVec3::ZERO;
@@ -271,14 +282,19 @@ impl World {
                     LatePolicy::Hold => self.last_velocity[index],
                 }
             } else {
-                let v = accept_velocity(&command, p.max_speed_km_s, corrections);
+                let v = accept_velocity(&command, p.max_speed_km_s, p.planar, corrections);
                 accept_range(&command, p.max_range_km, body, corrections);
                 v
             };
             self.last_velocity[index] = velocity;
             let mut rng = stream(p.seed, Purpose::ProcessNoise, id, 0, self.tick);
             let noise = DVec3::from_array(gaussian3(&mut rng, p.noise_km));
-            body.position += velocity * p.dt_s + noise;
+            let mut position = body.position + velocity * p.dt_s + noise;
+            if p.planar {
+                // Exactly the z it had: no noise in z (and no -0 from +0).
+                position.z = body.position.z;
+            }
+            body.position = position;
         }
         self.tick += 1;
     }
@@ -426,6 +442,7 @@ mod tests {
             workspace_km: 20.0,
             placements: Vec::new(),
             late_policy: LatePolicy::Zero,
+            planar: false,
         }
     }
 
@@ -920,6 +937,66 @@ mod tests {
             w.bodies().to_vec()
         };
         assert_eq!(run(), run());
+    }
+
+    #[test]
+    fn a_planar_world_keeps_every_z_and_moves_x_and_y_as_in_3d() {
+        let solid = WorldParams {
+            noise_km: 0.05,
+            anchor: 1,
+            placements: vec![(3, [4.0, 5.0, 7.25])],
+            ..params(5)
+        };
+        let flat = WorldParams {
+            planar: true,
+            ..solid.clone()
+        };
+        // The same draw's x and y; drawn robots at z = 0, the placed one at its z.
+        let (a, b) = (initial_positions(&solid), initial_positions(&flat));
+        for (i, (a, b)) in a.iter().zip(&b).enumerate() {
+            assert_eq!((a.x, a.y), (b.x, b.y), "robot {}", i + 1);
+            assert_eq!(b.z, if i == 2 { 7.25 } else { 0.0 }, "robot {}", i + 1);
+        }
+        let (mut w3, mut w2) = (World::new(solid), World::new(flat));
+        let start: Vec<f64> = w2.bodies().iter().map(|b| b.position.z).collect();
+        for k in 0..30 {
+            // Within Ms in x-y either way; z asked for, and a NaN z too.
+            let vz = if k % 7 == 3 { f64::NAN } else { 0.15 };
+            let planar: Vec<_> = (0..5)
+                .map(|i| go([0.1, -0.02 * i as f64, vz], 5.0))
+                .collect();
+            let level: Vec<_> = (0..5)
+                .map(|i| go([0.1, -0.02 * i as f64, 0.0], 5.0))
+                .collect();
+            w2.step(&planar);
+            w3.step(&level);
+            for (i, (b2, b3)) in w2.bodies().iter().zip(w3.bodies()).enumerate() {
+                assert_eq!(b2.position.z, start[i], "tick {k}, robot {}", i + 1);
+                assert_eq!(
+                    (b2.position.x, b2.position.y),
+                    (b3.position.x, b3.position.y),
+                    "tick {k}, robot {}",
+                    i + 1
+                );
+            }
+        }
+        // A z the robot may not use is no correction of its command.
+        assert!((0..5).all(|i| fixed(&w2, i).is_zero()));
+    }
+
+    #[test]
+    fn a_planar_command_is_held_to_ms_in_x_and_y_alone() {
+        let mut w = World::new(WorldParams {
+            planar: true,
+            placements: vec![(1, [1.0, 1.0, 1.0])],
+            ..params(1)
+        });
+        w.step(&[go([0.2, 0.0, 3.0], 5.0)]);
+        assert_eq!(w.bodies()[0].position, v(1.2, 1.0, 1.0));
+        assert_eq!(fixed(&w, 0).overspeed, 0);
+        w.step(&[go([0.0, 0.4, 3.0], 5.0)]);
+        assert!((w.bodies()[0].position - v(1.2, 1.2, 1.0)).length() < 1e-12);
+        assert_eq!(fixed(&w, 0).overspeed, 1);
     }
 
     fn component() -> impl Strategy<Value = f64> {

@@ -33,7 +33,7 @@ pub fn run_config(s: &Scenario, run: u64) -> RunConfig {
         robot_timeout_ms: s.clock.robot_timeout_ms,
         clock_mode: s.clock.mode.code(),
         late_policy: s.clock.late.code(),
-        _reserved: 0,
+        planar: u32::from(s.dynamics.planar),
         time_scale: s.clock.time_scale,
     }
 }

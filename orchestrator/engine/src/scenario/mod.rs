@@ -115,6 +115,12 @@ pub struct Dynamics {
     pub noise_km: f64,
     /// Id of the static robot (no controller, still noisy); 0 = none.
     pub anchor: u32,
+    /// Planar mode (MODEL.md): every robot keeps the z it starts at
+    /// (commands and noise move it in x and y only, detections carry the
+    /// true dz), and generated deployments start in the plane z = 0. Not
+    /// written out when false, so a 3D scenario writes as before.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub planar: bool,
 }
 
 /// The radar emulator.
@@ -308,6 +314,11 @@ impl Scenario {
         toml::to_string(&resolved).expect("a validated scenario serialises to TOML")
     }
 
+    /// The `[[agent]]` that runs robot `id` (none: robot-agent runs it).
+    pub fn agent_of(&self, id: u32) -> Option<&Agent> {
+        self.agent.iter().find(|a| a.id == id)
+    }
+
     /// The host robot `id` runs on (none: this machine).
     pub fn host_of(&self, id: u32) -> Option<&Host> {
         self.host.iter().find(|h| h.robot_ids().contains(&id))
@@ -387,6 +398,7 @@ impl Default for Dynamics {
             max_speed_km_s: 0.2,
             noise_km: 0.05,
             anchor: 1,
+            planar: false,
         }
     }
 }
@@ -470,6 +482,9 @@ mod tests {
             ("no anchor", "[dynamics]\nanchor = 0", |s| {
                 s.dynamics.anchor = 0
             }),
+            ("planar", "[dynamics]\nplanar = true", |s| {
+                s.dynamics.planar = true
+            }),
             (
                 "placements, integer and edge coordinates",
                 "[[robot]]\nid = 3\nposition_km = [1.0, 2.0, 3.0]\n\
@@ -519,6 +534,14 @@ mod tests {
                 &["dynamics.max_speed_km_s = 0"],
             ),
             ("[dynamics]\nnoise_km = -0.1", &["dynamics.noise_km = -0.1"]),
+            (
+                "[dynamics]\nplanar = 1",
+                &["planar", "invalid type", "a boolean"],
+            ),
+            (
+                "[dynamics]\nplanar = \"yes\"",
+                &["planar", "yes", "a boolean"],
+            ),
             ("[radar]\nnoise_km = -1", &["radar.noise_km = -1"]),
             (
                 "[radar]\ninitial_range_km = 60",
