@@ -44,6 +44,12 @@ impl ControllerKind {
         }
     }
 
+    /// What robot-agent runs on robot `id` when the run's kind is `self`:
+    /// the anchor (`anchor`, 0 for none) is static whatever the kind.
+    pub fn of_robot(self, id: u32, anchor: u32) -> ControllerKind {
+        if id == anchor { Self::Static } else { self }
+    }
+
     /// The code a run config carries (never renumber).
     pub fn code(self) -> u32 {
         match self {

@@ -19,8 +19,19 @@ pub fn readable(s: &Summary) -> String {
         ),
     };
     let energy: f64 = s.radar_energy.values().sum();
+    // A run whose robots all ran robot-agent names its controller in the
+    // first line, as it always has; programs get a line of their own.
+    let controllers = match s.controllers.is_empty() {
+        true => format!(", controller {}", s.controllers_in_words()),
+        false => String::new(),
+    };
+    let programs = match s.controllers.is_empty() {
+        true => String::new(),
+        false => format!("  controllers    {}\n", s.controllers_in_words()),
+    };
     let mut text = format!(
-        "swarm run: {} robots, controller [{}], seed {}\n\
+        "swarm run: {} robots{controllers}, seed {}{}\n\
+         {programs}\
          \x20 success        {}\n\
          \x20 result         {result}\n\
          \x20 wall time      {:.3} s ticking{}, {:.3} s starting {} processes\n\
@@ -29,8 +40,8 @@ pub fn readable(s: &Summary) -> String {
          \x20 final ranges   {}\n\
          \x20 radar energy   {energy:.4} in all (sum of (S/S_u)^4 over ticks)\n",
         s.robots,
-        s.controller,
         s.seed,
+        if s.planar { ", planar" } else { "" },
         if s.success { "yes" } else { "no" },
         s.wall_s,
         s.timing
@@ -249,7 +260,8 @@ fn deaths_in_short(deaths: &[DeathEvent]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use swarm_results::{JamEvent, Resilience};
+    use swarm_engine::scenario::ControllerKind;
+    use swarm_results::{JamEvent, RanBy, Resilience};
 
     /// A lockstep run of `robots` robots that met, robot i ending at range i.
     fn summary(robots: u32) -> Summary {
@@ -260,6 +272,8 @@ mod tests {
             robots,
             alive: robots,
             controller: "P".into(),
+            controllers: Vec::new(),
+            planar: false,
             seed: 1,
             wall_s: 0.016,
             startup_s: 0.066,
@@ -354,6 +368,29 @@ mod tests {
             "  wall time      0.016 s ticking in lockstep, 0.066 s starting 12 processes"
         );
         assert!(!text.contains("time scale"), "{text}");
+    }
+
+    #[test]
+    fn a_run_of_programs_names_them_on_a_line_of_their_own() {
+        let text = readable(&summary(10));
+        assert!(
+            text.starts_with("swarm run: 10 robots, controller [P], seed 1\n  success"),
+            "{text}"
+        );
+        let mut s = summary(30);
+        s.planar = true;
+        s.controllers = swarm_results::controllers::group(30, |id| match id {
+            1 => RanBy::RobotAgent(ControllerKind::Static),
+            _ => RanBy::Program("python3 flock.py".into()),
+        });
+        let text = readable(&s);
+        assert!(
+            text.starts_with(
+                "swarm run: 30 robots, seed 1, planar\n  \
+                 controllers    [static] robot 1 (anchor); python3 flock.py robots 2-30\n  success"
+            ),
+            "{text}"
+        );
     }
 
     #[test]

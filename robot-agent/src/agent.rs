@@ -171,12 +171,11 @@ pub struct AgentConfig {
 /// Robot `id`'s controller for a run, from the run's config alone (the
 /// anchor runs none).
 pub fn controller_of(id: RobotId, config: &RunConfig) -> ControllerParams {
-    let kind = match config.controller() {
-        _ if id == config.anchor => ControllerKind::Static,
-        Some(kind) => kind,
-        // An unknown code is not ours to guess: stay put.
-        None => ControllerKind::Static,
-    };
+    // An unknown code is not ours to guess: stay put.
+    let kind = config
+        .controller()
+        .unwrap_or(ControllerKind::Static)
+        .of_robot(id, config.anchor);
     ControllerParams {
         kind,
         max_speed_km_s: config.max_speed_km_s,

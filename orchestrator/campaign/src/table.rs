@@ -68,6 +68,10 @@ pub fn cell_rows(campaign: &Campaign, records: &[RunRecord]) -> Vec<CellRow> {
                     .zip(&cell.shown)
                     .map(|((key, _), shown)| (key.clone(), shown.clone()))
                     .collect(),
+                controllers: completed
+                    .iter()
+                    .find(|s| !s.controllers.is_empty())
+                    .map(|s| s.controllers_in_words()),
                 runs: n,
                 failed: runs.len() - n,
                 success: (n > 0).then(|| successes as f64 / n as f64),
@@ -165,7 +169,12 @@ pub fn table_markdown(campaign: &Campaign, rows: &[CellRow]) -> String {
     let with_paper = rows.iter().any(has_paper);
     let with_failures = rows.iter().any(has_failures);
     let with_lateness = rows.iter().any(has_lateness);
+    // Only a campaign whose robots ran programs names what ran them.
+    let with_programs = rows.iter().any(|r| r.controllers.is_some());
     let mut header: Vec<String> = campaign.axes.iter().map(|(key, _)| key.clone()).collect();
+    if with_programs {
+        header.push("controllers".to_owned());
+    }
     header.extend(
         [
             "runs",
@@ -210,6 +219,15 @@ pub fn table_markdown(campaign: &Campaign, rows: &[CellRow]) -> String {
             .iter()
             .map(|(_, v)| v.replace('|', "\\|"))
             .collect();
+        if with_programs {
+            // A cell whose completed runs name no program ran robot-agent.
+            let shown = match (&row.controllers, row.runs) {
+                (Some(words), _) => words.as_str(),
+                (None, 0) => "—",
+                (None, _) => "robot-agent",
+            };
+            cells.push(shown.replace('|', "\\|"));
+        }
         cells.push(row.runs.to_string());
         cells.push(row.failed.to_string());
         cells.push(match (row.success, row.success_lo, row.success_hi) {
@@ -283,6 +301,8 @@ pub(crate) mod tests {
             robots: 5,
             alive: 5,
             controller: "P".into(),
+            controllers: Vec::new(),
+            planar: false,
             seed: 1,
             wall_s,
             startup_s: 0.0,
@@ -408,6 +428,28 @@ pub(crate) mod tests {
             md,
             table_markdown(&campaign, &cell_rows(&campaign, &records()))
         );
+
+        // A cell whose robots ran a program names it; only then the column.
+        let mut with_agents = records();
+        for r in &mut with_agents {
+            if let RunOutcome::Completed(s) = &mut r.outcome {
+                s.controllers = swarm_results::controllers::group(s.robots, |id| match id {
+                    1 => swarm_results::RanBy::RobotAgent(swarm_model::ControllerKind::Static),
+                    _ => swarm_results::RanBy::Program("python3 flock.py".into()),
+                });
+            }
+        }
+        let md = table_markdown(&campaign, &cell_rows(&campaign, &with_agents));
+        assert!(
+            md.contains("| controller.kind | robots | controllers | runs |"),
+            "{md}"
+        );
+        assert!(
+            md.contains("| P | 5 | [static] robot 1 (anchor); python3 flock.py robots 2-5 | 4 |"),
+            "{md}"
+        );
+        // A cell with no completed run cannot say what ran it.
+        assert!(md.contains("| R | 5 | — | 0 |"), "{md}");
 
         // No paper values: no paper columns.
         let plain = config::from_toml_str("[grid]\nrobots = [5]", Path::new("p.toml"), None)

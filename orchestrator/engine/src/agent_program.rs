@@ -7,14 +7,21 @@ use std::os::unix::fs::PermissionsExt;
 use std::path::{Path, PathBuf};
 
 use swarm_protocol::Domain;
+use swarm_results::{ControllerGroup, RanBy};
 
-use crate::scenario::Agent;
+use crate::scenario::{Agent, Scenario};
 
 /// The label of robot `id` run by `agent`, on the terminal and in errors:
-/// its program's file name, then its first argument's when that is not an
-/// option (an interpreter's script), then the id: `python3 agent.py 3`,
+/// its [`program_label`], then the id: `python3 agent.py 3`,
 /// `hang-agent 3`, `sh 3` for `sh -c ...`.
 pub fn label(agent: &Agent) -> String {
+    format!("{} {}", program_label(agent), agent.id)
+}
+
+/// What `agent` runs, as its robots' labels and the summary name it: its
+/// program's file name, then its first argument's when that is not an
+/// option (an interpreter's script): `python3 agent.py`, `hang-agent`.
+pub fn program_label(agent: &Agent) -> String {
     let file_name = |word: &Path| {
         word.file_name().map_or_else(
             || word.display().to_string(),
@@ -25,8 +32,21 @@ pub fn label(agent: &Agent) -> String {
     if let Some(script) = agent.own_args().first().filter(|a| !a.starts_with('-')) {
         words.push(file_name(Path::new(script)));
     }
-    words.push(agent.id.to_string());
     words.join(" ")
+}
+
+/// What ran each robot of `scenario`, for its summary: its `[[agent]]`'s
+/// program, else robot-agent's controller (the anchor's static). Empty
+/// without `[[agent]]`, where the summary's `controller` says it all.
+pub fn controllers(scenario: &Scenario) -> Vec<ControllerGroup> {
+    if scenario.agent.is_empty() {
+        return Vec::new();
+    }
+    let (kind, anchor) = (scenario.controller.kind, scenario.dynamics.anchor);
+    swarm_results::controllers::group(scenario.robots, |id| match scenario.agent_of(id) {
+        Some(agent) => RanBy::Program(program_label(agent)),
+        None => RanBy::RobotAgent(kind.of_robot(id, anchor)),
+    })
 }
 
 /// The environment the protocol gives every `[[agent]]` (PROTOCOL.md
@@ -187,6 +207,37 @@ mod tests {
             "hang-agent 3"
         );
         assert_eq!(label(&agent(&["sh", "-c", "exec ./a", "a"])), "sh 3");
+    }
+
+    #[test]
+    fn a_summary_names_each_robots_program_or_robot_agents_kind() {
+        let plain = crate::scenario::from_toml_str("robots = 4\n").unwrap();
+        assert!(controllers(&plain).is_empty());
+        let s = crate::scenario::from_toml_str(
+            "robots = 6\n[controller]\nkind = \"R\"\n\
+             [[agent]]\nid = 2\ncommand = [\"python3\", \"flock.py\", \"--k\", \"3\"]\n\
+             [[agent]]\nid = 5\ncommand = [\".venv/bin/python3\", \"bots/flock.py\"]\n\
+             [[agent]]\nid = 6\nprogram = \"./hang-agent\"\n",
+        )
+        .unwrap();
+        let groups = controllers(&s);
+        let shown: Vec<(RanBy, &[u32])> = groups
+            .iter()
+            .map(|g| (g.ran_by.clone(), &g.robots[..]))
+            .collect();
+        let program = |label: &str| RanBy::Program(label.into());
+        assert_eq!(
+            shown,
+            [
+                (
+                    RanBy::RobotAgent(swarm_model::ControllerKind::Static),
+                    &[1][..]
+                ),
+                (program("python3 flock.py"), &[2, 5]),
+                (RanBy::RobotAgent(swarm_model::ControllerKind::R), &[3, 4]),
+                (program("hang-agent"), &[6]),
+            ]
+        );
     }
 
     #[test]

@@ -269,6 +269,8 @@ impl Scorer {
             robots: scenario.robots,
             alive: last.bodies.iter().filter(|b| b.is_alive()).count() as u32,
             controller: scenario.controller.kind.as_str().to_string(),
+            controllers: crate::agent_program::controllers(scenario),
+            planar: scenario.dynamics.planar,
             seed: scenario.seed,
             wall_s,
             startup_s,

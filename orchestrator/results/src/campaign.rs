@@ -106,6 +106,11 @@ pub struct CellRow {
     /// columns between `cell` and `runs`.
     #[serde(skip)]
     pub settings: Vec<(String, String)>,
+    /// What ran the cell's robots, in words (`Summary::controllers_in_words`),
+    /// when an `[[agent]]` ran some: `table.md`'s `controllers` column. Not
+    /// in `table.csv`, whose columns stay the axes' and the scores'.
+    #[serde(skip)]
+    pub controllers: Option<String>,
     /// Runs that completed.
     pub runs: usize,
     /// Runs that could not complete (0 when a table has no such column).
@@ -333,6 +338,7 @@ mod tests {
                 ("controller.kind".into(), kind.into()),
                 ("grid".into(), "[1, 2]".into()),
             ],
+            controllers: None,
             runs: 4,
             failed: 1,
             success,

@@ -16,6 +16,7 @@
 pub mod atomic;
 pub mod campaign;
 pub mod connectivity;
+pub mod controllers;
 pub mod run_folder;
 pub mod shown;
 pub mod summary;
@@ -29,6 +30,7 @@ mod error;
 pub use atomic::{AtomicFile, check_outputs, commit_all, output_target, prepare_dir, write_atomic};
 pub use campaign::{CellRow, Fault, RunOutcome, RunRecord};
 pub use connectivity::{ConnectivityRow, ConnectivityWriter};
+pub use controllers::{ControllerGroup, RanBy};
 pub use csv_io::{CsvRow, RowWriter};
 pub use error::ResultsError;
 pub use run_folder::RunFolder;

@@ -11,6 +11,7 @@ use swarm_model::DVec3;
 use swarm_model::area::{Jam, Sphere};
 
 use crate::ResultsError;
+use crate::controllers::{self, ControllerGroup};
 
 /// A robot destroyed during the run.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
@@ -104,13 +105,24 @@ pub struct Summary {
     pub robots: u32,
     /// Robots alive at the end.
     pub alive: u32,
+    /// robot-agent's controller: what every robot no `[[agent]]` names
+    /// runs (the anchor `static`).
     pub controller: String,
+    /// What ran which robots (robot-agent's kind, or an `[[agent]]`'s
+    /// program), when an `[[agent]]` ran some; absent otherwise, since
+    /// `controller` then says it all.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub controllers: Vec<ControllerGroup>,
     pub seed: u64,
     /// Tc: wall-clock seconds from the start signal to the final frame.
     pub wall_s: f64,
     /// Wall-clock seconds to start the run's processes until all were ready.
     pub startup_s: f64,
     pub horizon_s: f64,
+    /// A planar run (`[dynamics] planar`): every z stayed as it started.
+    /// Absent from a 3D run's.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub planar: bool,
     /// δ: the rendezvous threshold the run was tested against.
     #[serde(default = "paper_rendezvous_km")]
     pub rendezvous_km: f64,
@@ -236,6 +248,13 @@ impl Summary {
         Self::from_json(path, &text)
     }
 
+    /// What ran the robots, in words: `[P]`, or `[static] robot 1
+    /// (anchor); python3 flock.py robots 2-30` (the text's and the
+    /// figures' one way to say it).
+    pub fn controllers_in_words(&self) -> String {
+        controllers::in_words(&self.controller, &self.controllers, self.anchor)
+    }
+
     /// The final ranges by robot id, in id order.
     pub fn final_ranges(&self) -> Vec<(u32, f64)> {
         by_id(&self.final_ranges_km)
@@ -267,10 +286,12 @@ pub(crate) mod tests {
             robots: 3,
             alive: 2,
             controller: "P".into(),
+            controllers: Vec::new(),
             seed: 7,
             wall_s: 0.25,
             startup_s: 0.5,
             horizon_s: 300.0,
+            planar: false,
             rendezvous_km: 3.0,
             anchor: 2,
             final_ranges_km: BTreeMap::from([
@@ -343,6 +364,33 @@ pub(crate) mod tests {
         assert!(text.contains("\"interrupted\": true"), "{text}");
         let read = Summary::from_json(Path::new("s.json"), &text).unwrap();
         assert_eq!(read, interrupted);
+    }
+
+    #[test]
+    fn controllers_and_planar_are_written_only_when_they_say_something() {
+        let plain = example().to_json_pretty();
+        assert!(
+            !plain.contains("controllers") && !plain.contains("planar"),
+            "{plain}"
+        );
+        let s = Summary {
+            planar: true,
+            controllers: controllers::group(3, |id| match id {
+                1 => crate::RanBy::RobotAgent(swarm_model::ControllerKind::Static),
+                _ => crate::RanBy::Program("python3 a.py".into()),
+            }),
+            ..example()
+        };
+        let text = s.to_json_pretty();
+        assert!(text.contains("\"planar\": true"), "{text}");
+        assert!(text.contains("\"program\": \"python3 a.py\""), "{text}");
+        assert_eq!(Summary::from_json(Path::new("s.json"), &text).unwrap(), s);
+        // The anchor is robot 2 here: robot 1 is not marked.
+        assert_eq!(
+            s.controllers_in_words(),
+            "[static] robot 1; python3 a.py robots 2, 3"
+        );
+        assert_eq!(example().controllers_in_words(), "[P]");
     }
 
     #[test]

@@ -47,6 +47,8 @@ fn summary() -> Summary {
         robots: 3,
         alive: 2,
         controller: "P".into(),
+        controllers: Vec::new(),
+        planar: false,
         seed: 1,
         wall_s: 0.0,
         startup_s: 0.0,
