@@ -1,11 +1,11 @@
-//! Figure 2: the robots' 3D trajectories, a dot per tick, final positions
-//! highlighted.
+//! Figure 2: the robots' trajectories (3D, or a planar run's in x-y), a
+//! dot per tick, final positions highlighted.
 
-use plotters::coord::Shift;
+use plotters::coord::{CoordTranslate, Shift};
 use plotters::prelude::*;
 use swarm_results::TrajectoryRow;
 
-use super::{Cube, Run, chart_3d, to_chart};
+use super::{Cube, Run, chart_2d, chart_3d, to_chart, to_plane};
 use crate::plot::{DrawResult, LEGEND_WIDTH, Mark, draw_legend};
 
 /// Above this many samples a trajectory plot draws lines only: a marker
@@ -20,44 +20,19 @@ where
     DB::ErrorType: 'static,
 {
     let (plot, side) = area.split_horizontally(area.dim_in_pixel().0 - LEGEND_WIDTH);
-    let live = |track: &[TrajectoryRow]| -> Vec<[f64; 3]> {
-        track
-            .iter()
-            .filter(|s| s.alive)
-            .map(TrajectoryRow::position_km)
-            .collect()
-    };
     let cube = Cube::around(run.tracks.values().flat_map(|t| live(t)), 1.0);
     let s = &run.summary;
     let title = format!(
-        "Figure 2: trajectories, N = {}, [{}], {}",
+        "Figure 2: trajectories, N = {}, {}, {}",
         s.robots,
-        s.controller,
+        s.controllers_in_words(),
         run.outcome()
     );
-    let mut chart = chart_3d(&plot, &title, &cube)?;
     let samples: usize = run.tracks.values().map(Vec::len).sum();
-    for (&robot, track) in &run.tracks {
-        let colour = run.colour(robot);
-        let points: Vec<_> = live(track).into_iter().map(to_chart).collect();
-        chart.draw_series(LineSeries::new(
-            points.clone(),
-            colour.mix(0.6).stroke_width(1),
-        ))?;
-        if samples <= MAX_TICK_MARKERS {
-            chart.draw_series(points.iter().map(|&p| Circle::new(p, 2, colour.filled())))?;
-        }
-        let Some(&last) = points.last() else { continue };
-        let survived = track.last().is_some_and(|s| s.alive);
-        if !survived {
-            chart.draw_series([Cross::new(last, 6, colour.stroke_width(2))])?;
-        } else if run.is_anchor(robot) {
-            chart.draw_series([
-                EmptyElement::at(last) + Rectangle::new([(-6, -6), (6, 6)], colour.filled())
-            ])?;
-        } else {
-            chart.draw_series([Circle::new(last, 6, colour.filled())])?;
-        }
+    if run.planar() {
+        draw_tracks(&mut chart_2d(&plot, &title, &cube)?, run, to_plane)?;
+    } else {
+        draw_tracks(&mut chart_3d(&plot, &title, &cube)?, run, to_chart)?;
     }
 
     let mut legend: Vec<(Mark, String)> = Vec::new();
@@ -85,4 +60,58 @@ where
         ));
     }
     draw_legend(&side, 60, &legend)
+}
+
+/// A track's live positions.
+fn live(track: &[TrajectoryRow]) -> Vec<[f64; 3]> {
+    track
+        .iter()
+        .filter(|s| s.alive)
+        .map(TrajectoryRow::position_km)
+        .collect()
+}
+
+/// Every robot's track on `chart` (3D, or a planar run's x-y), a point
+/// of the run placed on it by `to`.
+fn draw_tracks<DB, CT, P>(
+    chart: &mut ChartContext<'_, DB, CT>,
+    run: &Run,
+    to: impl Fn([f64; 3]) -> P,
+) -> DrawResult
+where
+    DB: DrawingBackend,
+    DB::ErrorType: 'static,
+    CT: CoordTranslate<From = P>,
+    P: Clone + 'static,
+{
+    let samples: usize = run.tracks.values().map(Vec::len).sum();
+    for (&robot, track) in &run.tracks {
+        let colour = run.colour(robot);
+        let points: Vec<P> = live(track).into_iter().map(&to).collect();
+        chart.draw_series(LineSeries::new(
+            points.clone(),
+            colour.mix(0.6).stroke_width(1),
+        ))?;
+        if samples <= MAX_TICK_MARKERS {
+            chart.draw_series(
+                points
+                    .iter()
+                    .map(|p| Circle::new(p.clone(), 2, colour.filled())),
+            )?;
+        }
+        let Some(last) = points.last().cloned() else {
+            continue;
+        };
+        let survived = track.last().is_some_and(|s| s.alive);
+        if !survived {
+            chart.draw_series([Cross::new(last, 6, colour.stroke_width(2))])?;
+        } else if run.is_anchor(robot) {
+            chart.draw_series([
+                EmptyElement::at(last) + Rectangle::new([(-6, -6), (6, 6)], colour.filled())
+            ])?;
+        } else {
+            chart.draw_series([Circle::new(last, 6, colour.filled())])?;
+        }
+    }
+    Ok(())
 }

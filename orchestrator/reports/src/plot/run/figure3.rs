@@ -1,10 +1,10 @@
-//! Figure 3: the live robots' final positions, labelled by id, with the
-//! rendezvous ball of diameter δ.
+//! Figure 3: the live robots' final positions (a planar run's in x-y),
+//! labelled by id, with the rendezvous ball of diameter δ.
 
-use plotters::coord::Shift;
+use plotters::coord::{CoordTranslate, Shift};
 use plotters::prelude::*;
 
-use super::{Cube, Run, chart_3d, to_chart};
+use super::{Cube, Run, chart_2d, chart_3d, to_chart, to_plane};
 use crate::plot::{DrawResult, LEGEND_WIDTH, Mark, draw_legend, font};
 
 pub(crate) fn draw_final_positions<DB: DrawingBackend>(
@@ -36,70 +36,23 @@ where
         run.summary.robots,
         run.outcome()
     );
-    let mut chart = chart_3d(&plot, &title, &cube)?;
-    if let Some(delta) = ball {
-        let r = delta / 2.0;
-        let circle = |plane: usize| {
-            (0..=72).map(move |k| {
-                let (sin, cos) = (f64::from(k) * 5.0).to_radians().sin_cos();
-                let mut p = centre;
-                p[plane] += r * cos;
-                p[(plane + 1) % 3] += r * sin;
-                to_chart(p)
-            })
-        };
-        for plane in 0..3 {
-            chart.draw_series(LineSeries::new(circle(plane), BLACK.mix(0.35)))?;
-        }
-    }
-    // Labels go where they cover no marker and no other label; the lines
-    // to labels set apart first, then the markers over them, then the
-    // labels over everything.
-    let label_style = font(12);
-    let points: Vec<(i32, i32)> = live
-        .iter()
-        .map(|(_, p)| chart.plotting_area().map_coordinate(&to_chart(*p)))
-        .collect();
-    let texts: Vec<String> = live.iter().map(|(robot, _)| robot.to_string()).collect();
-    let sizes = texts
-        .iter()
-        .map(|t| plot.estimate_text_size(t, &label_style))
-        .collect::<Result<Vec<_>, _>>()?;
-    let (xs, ys) = chart.plotting_area().get_pixel_range();
-    let placed = place_labels(&points, &sizes, (xs.start, ys.start, xs.end, ys.end));
-    for ((_, p), place) in live.iter().zip(&placed) {
-        if let Some(end) = place.and_then(|place| place.leader) {
-            chart
-                .draw_series([EmptyElement::at(to_chart(*p))
-                    + PathElement::new([(0, 0), end], BLACK.mix(0.45))])?;
-        }
-    }
-    for &(robot, p) in &live {
-        let colour = run.colour(robot);
-        let at = to_chart(p);
-        // A white rim tells apart markers that touch.
-        let rim = WHITE.stroke_width(1);
-        let corners = [(-MARKER, -MARKER), (MARKER, MARKER)];
-        if run.is_anchor(robot) {
-            chart.draw_series([EmptyElement::at(at)
-                + Rectangle::new(corners, colour.filled())
-                + Rectangle::new(corners, rim)])?;
-        } else {
-            chart.draw_series([EmptyElement::at(at)
-                + Circle::new((0, 0), MARKER, colour.filled())
-                + Circle::new((0, 0), MARKER, rim)])?;
-        }
-    }
-    let mut unlabelled = Vec::new();
-    for (((robot, p), text), place) in live.iter().zip(&texts).zip(&placed) {
-        match place {
-            Some(place) => {
-                chart.draw_series([EmptyElement::at(to_chart(*p))
-                    + Text::new(text.clone(), place.offset, label_style.clone())])?;
-            }
-            None => unlabelled.push(robot.to_string()),
-        }
-    }
+    // A planar run's ball is its circle in the plane.
+    let unlabelled = if run.planar() {
+        let mut chart = chart_2d(&plot, &title, &cube)?;
+        draw_robots(&plot, &mut chart, run, &live, ball, centre, &[0], to_plane)?
+    } else {
+        let mut chart = chart_3d(&plot, &title, &cube)?;
+        draw_robots(
+            &plot,
+            &mut chart,
+            run,
+            &live,
+            ball,
+            centre,
+            &[0, 1, 2],
+            to_chart,
+        )?
+    };
 
     let mut legend = vec![(
         Mark::Dot(BLACK, 6),
@@ -124,6 +77,95 @@ where
         ));
     }
     draw_legend(&side, 60, &legend)
+}
+
+/// The live robots' final positions on `chart` (3D, or a planar run's
+/// x-y: a point of the run placed on it by `to`), the ball of diameter
+/// δ around `centre` as its circles in `planes`, and their labels where
+/// they fit; returns the robots left unlabelled.
+#[allow(clippy::too_many_arguments)]
+fn draw_robots<DB, CT, P>(
+    plot: &DrawingArea<DB, Shift>,
+    chart: &mut ChartContext<'_, DB, CT>,
+    run: &Run,
+    live: &[(u32, [f64; 3])],
+    ball: Option<f64>,
+    centre: [f64; 3],
+    planes: &[usize],
+    to: impl Fn([f64; 3]) -> P,
+) -> Result<Vec<String>, Box<dyn std::error::Error>>
+where
+    DB: DrawingBackend,
+    DB::ErrorType: 'static,
+    CT: CoordTranslate<From = P>,
+    P: Clone + 'static,
+{
+    if let Some(delta) = ball {
+        let r = delta / 2.0;
+        let to = &to;
+        let circle = |plane: usize| {
+            (0..=72).map(move |k| {
+                let (sin, cos) = (f64::from(k) * 5.0).to_radians().sin_cos();
+                let mut p = centre;
+                p[plane] += r * cos;
+                p[(plane + 1) % 3] += r * sin;
+                to(p)
+            })
+        };
+        for &plane in planes {
+            chart.draw_series(LineSeries::new(circle(plane), BLACK.mix(0.35)))?;
+        }
+    }
+    // Labels go where they cover no marker and no other label; the lines
+    // to labels set apart first, then the markers over them, then the
+    // labels over everything.
+    let label_style = font(12);
+    let points: Vec<(i32, i32)> = live
+        .iter()
+        .map(|(_, p)| chart.plotting_area().map_coordinate(&to(*p)))
+        .collect();
+    let texts: Vec<String> = live.iter().map(|(robot, _)| robot.to_string()).collect();
+    let sizes = texts
+        .iter()
+        .map(|t| plot.estimate_text_size(t, &label_style))
+        .collect::<Result<Vec<_>, _>>()?;
+    let (xs, ys) = chart.plotting_area().get_pixel_range();
+    let placed = place_labels(&points, &sizes, (xs.start, ys.start, xs.end, ys.end));
+    for ((_, p), place) in live.iter().zip(&placed) {
+        if let Some(end) = place.and_then(|place| place.leader) {
+            chart.draw_series([
+                EmptyElement::at(to(*p)) + PathElement::new([(0, 0), end], BLACK.mix(0.45))
+            ])?;
+        }
+    }
+    for &(robot, p) in live {
+        let colour = run.colour(robot);
+        let at = to(p);
+        // A white rim tells apart markers that touch.
+        let rim = WHITE.stroke_width(1);
+        let corners = [(-MARKER, -MARKER), (MARKER, MARKER)];
+        if run.is_anchor(robot) {
+            chart.draw_series([EmptyElement::at(at)
+                + Rectangle::new(corners, colour.filled())
+                + Rectangle::new(corners, rim)])?;
+        } else {
+            chart.draw_series([EmptyElement::at(at)
+                + Circle::new((0, 0), MARKER, colour.filled())
+                + Circle::new((0, 0), MARKER, rim)])?;
+        }
+    }
+    let mut unlabelled = Vec::new();
+    for (((robot, p), text), place) in live.iter().zip(&texts).zip(&placed) {
+        match place {
+            Some(place) => {
+                chart.draw_series([EmptyElement::at(to(*p))
+                    + Text::new(text.clone(), place.offset, label_style.clone())])?;
+            }
+            None => unlabelled.push(robot.to_string()),
+        }
+    }
+
+    Ok(unlabelled)
 }
 
 /// Half the side of a robot's marker (px).

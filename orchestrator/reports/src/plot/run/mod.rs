@@ -108,6 +108,11 @@ impl Run {
             .collect()
     }
 
+    /// A planar run's figures are drawn in the x-y plane.
+    fn planar(&self) -> bool {
+        self.summary.planar
+    }
+
     fn is_anchor(&self, robot: u32) -> bool {
         self.summary.anchor != 0 && robot == self.summary.anchor
     }
@@ -246,6 +251,74 @@ where
             .iter()
             .map(|(t, p)| Text::new(t.to_string(), to_chart(*p), style.clone())),
     )?;
+    Ok(chart)
+}
+
+/// A planar run's point on its x-y chart.
+pub(super) fn to_plane([x, y, _]: [f64; 3]) -> (f64, f64) {
+    (x, y)
+}
+
+pub(super) type Chart2d<'a, DB> = ChartContext<
+    'a,
+    DB,
+    plotters::coord::cartesian::Cartesian2d<
+        plotters::coord::types::RangedCoordf64,
+        plotters::coord::types::RangedCoordf64,
+    >,
+>;
+
+/// A planar run's chart: `cube`'s x and y seen from above, a km as long
+/// on either axis (the shorter side of the plot gets the room its
+/// pixels leave), with its axes and their titles drawn.
+pub(super) fn chart_2d<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    title: &str,
+    cube: &Cube,
+) -> Result<Chart2d<'a, DB>, Box<dyn Error>>
+where
+    DB::ErrorType: 'static,
+{
+    const MARGIN: u32 = 20;
+    const X_LABELS: u32 = 45;
+    const Y_LABELS: u32 = 60;
+    // The title drawn here, so that the plot's own pixels are known before
+    // its ranges are chosen.
+    let (area, caption) = titled(area, title, &font(18), MARGIN)?;
+    let area = match caption {
+        Some(caption) => {
+            let m = MARGIN as i32;
+            area.margin(m, m, m, m).titled(&caption, font(18))?
+        }
+        None => area,
+    };
+    let (w, h) = area.dim_in_pixel();
+    let (w, h) = (
+        f64::from(w.saturating_sub(Y_LABELS + 2 * MARGIN).max(1)),
+        f64::from(h.saturating_sub(X_LABELS + 2 * MARGIN).max(1)),
+    );
+    let side = cube.x.end - cube.x.start;
+    let km_per_px = side / w.min(h);
+    let widen = |r: &Range<f64>, px: f64| {
+        let mid = (r.start + r.end) / 2.0;
+        mid - km_per_px * px / 2.0..mid + km_per_px * px / 2.0
+    };
+    let mut chart = ChartBuilder::on(&area)
+        .margin(MARGIN)
+        .x_label_area_size(X_LABELS)
+        .y_label_area_size(Y_LABELS)
+        .build_cartesian_2d(widen(&cube.x, w), widen(&cube.y, h))?;
+    chart
+        .configure_mesh()
+        .x_desc("x (km)")
+        .y_desc("y (km)")
+        .x_label_formatter(&number)
+        .y_label_formatter(&number)
+        .label_style(font(12))
+        .axis_desc_style(font(14))
+        .light_line_style(BLACK.mix(0.04))
+        .bold_line_style(BLACK.mix(0.12))
+        .draw()?;
     Ok(chart)
 }
 
@@ -395,6 +468,61 @@ mod tests {
         assert!(!dir.0.join("figure2-trajectories.svg").exists());
         let svg = std::fs::read_to_string(a.0.join("figure3-final-positions.svg")).unwrap();
         assert!(svg.contains("δ = 3 km"), "no ball");
+    }
+
+    #[test]
+    fn a_planar_run_is_drawn_in_x_and_y_and_titled_with_what_ran_it() {
+        let dir = run_dir("planar-run");
+        let mut summary: serde_json::Value = serde_json::from_str(&summary()).unwrap();
+        summary["planar"] = true.into();
+        summary["controllers"] = serde_json::json!([
+            {"robot_agent": "static", "robots": [1]},
+            {"program": "python3 flock.py", "robots": [2, 3]},
+        ]);
+        dir.write("summary.json", &summary.to_string());
+        let flat: String = trajectory()
+            .lines()
+            .map(|line| {
+                // z = 0 for every robot, as a planar run of a drawn start.
+                let mut f: Vec<&str> = line.split(',').collect();
+                if f[0] != "tick" {
+                    f[4] = "0.000000000";
+                }
+                f.join(",") + "\n"
+            })
+            .collect();
+        dir.write("trajectory.csv", &flat);
+        let files = plot_run(&dir.0, None).expect("plots");
+        check_files(
+            &files,
+            &[
+                ("figure2-trajectories", SIZE_3D),
+                ("figure3-final-positions", SIZE_3D),
+                ("figure4-final-ranges", SIZE_2D),
+                ("scene", SIZE_3D),
+                ("connectivity", SIZE_2D),
+            ],
+        );
+        let svg = |stem: &str| std::fs::read_to_string(dir.0.join(format!("{stem}.svg"))).unwrap();
+        for stem in ["figure2-trajectories", "figure3-final-positions", "scene"] {
+            let text = svg(stem);
+            assert!(text.contains("x (km)") && text.contains("y (km)"), "{stem}");
+            assert!(!text.contains("z (km)"), "{stem} has a z axis");
+        }
+        for stem in ["figure2-trajectories", "scene"] {
+            let text = svg(stem);
+            // (A long title wraps after a comma.)
+            assert!(
+                text.contains("python3 flock.py robots 2,"),
+                "{stem}: {text}"
+            );
+            assert!(!text.contains("[P]"), "{stem}");
+        }
+        // The 3D run's figures keep their z axis and the paper's label.
+        let solid = run_dir("solid-run");
+        plot_run(&solid.0, None).expect("plots");
+        let text = std::fs::read_to_string(solid.0.join("figure2-trajectories.svg")).unwrap();
+        assert!(text.contains("z (km)") && text.contains("[P]"));
     }
 
     #[test]
