@@ -16,6 +16,7 @@ mod interrupts;
 mod lifecycle;
 mod live;
 mod messages;
+mod planar;
 mod plots;
 mod protocol;
 mod python;

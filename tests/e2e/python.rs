@@ -139,11 +139,19 @@ fn python_p_agents_give_the_same_trajectory_as_robot_agent() {
         let log = read(&py.join(format!("agents/{id}.log")));
         assert!(!log.contains("Traceback"), "agent {id}:\n{log}");
     }
+    // The summary names what ran: robot-agent the anchor, the script the rest.
+    assert_eq!(
+        a["controllers"],
+        serde_json::json!([
+            {"robot_agent": "static", "robots": [1]},
+            {"program": "python3 paper_p.py", "robots": [2, 3, 4, 5, 6, 7, 8, 9, 10]},
+        ])
+    );
+    assert!(b.get("controllers").is_none(), "{b}");
     let mut a = deterministic_part(&a);
-    let mut b = deterministic_part(&b);
-    // The scenario differs (its agents), nothing else.
-    a.as_object_mut().unwrap().remove("scenario");
-    b.as_object_mut().unwrap().remove("scenario");
+    let b = deterministic_part(&b);
+    // What ran differs (the agents), nothing else.
+    a.as_object_mut().unwrap().remove("controllers");
     assert_eq!(a, b);
 }
 
@@ -184,7 +192,10 @@ fn a_campaign_of_python_agents_gives_the_runs_of_robot_agent() {
         let runs: Vec<serde_json::Value> = read(&out_dir.join("runs.jsonl"))
             .lines()
             .map(|l| {
-                let v: serde_json::Value = serde_json::from_str(l).unwrap();
+                let mut v: serde_json::Value = serde_json::from_str(l).unwrap();
+                // What ran differs (the agents), nothing else.
+                let ran = v.as_object_mut().unwrap().remove("controllers");
+                assert_eq!(ran.is_some(), agents, "{v}");
                 deterministic_part(&v)
             })
             .collect();
@@ -216,6 +227,39 @@ fn one_python_agent(dir: &Path, script: &str, args: &[&str], extra: &str) -> Pat
     )
     .unwrap();
     file
+}
+
+#[test]
+fn a_python_agent_sees_a_planar_run_in_its_config_and_detections_in_the_plane() {
+    let dir = TempDir::new("pyplanar");
+    for planar in [true, false] {
+        let extra = format!("[dynamics]\nplanar = {planar}\n");
+        let file = one_python_agent(dir.path(), "planar.py", &[], &extra);
+        let out_dir = dir.path().join(format!("out-{planar}"));
+        let tag = fresh_tag("pyplanar");
+        let out = swarm(
+            &tag,
+            &[
+                "run",
+                file.to_str().unwrap(),
+                "--json",
+                "--out",
+                out_dir.to_str().unwrap(),
+            ],
+        )
+        .output()
+        .unwrap();
+        assert!(out.status.success(), "{}", stderr(&out));
+        assert_clean(&tag);
+        assert_eq!(json_of(&out)["alive"], 6);
+        let log = read(&out_dir.join("agents/3.log"));
+        assert!(
+            log.contains(&format!("run 1: planar = {}", u8::from(planar))),
+            "{log}"
+        );
+        // Robots of one plane see each other at dz = 0 exactly; in 3D, off it.
+        assert_eq!(!log.contains("off the plane"), planar, "{log}");
+    }
 }
 
 #[test]
