@@ -17,6 +17,7 @@ mod lifecycle;
 mod live;
 mod messages;
 mod own_agents;
+mod planar;
 mod plots;
 mod protocol;
 mod python;
