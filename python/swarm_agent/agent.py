@@ -3,6 +3,7 @@ serve ticks until the radar says stop. `run_agent(decide)` is all most
 controllers need; `Connection` is the same thing in parts."""
 
 import ctypes
+import gc
 import os
 import re
 import sys
@@ -13,6 +14,7 @@ import iceoryx2 as iox2
 
 from . import protocol
 from .domain import AgentArgumentError, parse_args
+from .phases import Phases
 from .protocol import (
     Command,
     Detection,
@@ -382,6 +384,8 @@ def run_agent(decide, argv=None):
     SWARM_* environment), connects, says ready, serves every run of the
     processes' life and leaves cleanly. A connection the run refuses is
     printed and exits with status 2, as are missing protocol arguments."""
+    phases = Phases()
+    phases.mark("imported")
     prefer_batch_scheduling()
     try:
         args, _rest = parse_args(sys.argv[1:] if argv is None else argv)
@@ -390,7 +394,25 @@ def run_agent(decide, argv=None):
     except (AgentArgumentError, ConnectError) as e:
         print(f"swarm_agent: {e}", file=sys.stderr, flush=True)
         sys.exit(2)
+    phases.mark("ready")
     try:
-        return serve(connection, decide)
+        answered = serve(connection, decide)
+        phases.mark("stopped")
+        return answered
     finally:
         connection.close()
+        phases.mark("closed")
+        phases.write(connection.id)
+        leave_lightly()
+
+
+def leave_lightly():
+    """Lets the interpreter's exit skip its garbage collection over every
+    object alive now (the imports' above all): that collection was 20 ms
+    of CPU per agent, which 29 agents leaving at once on a loaded core
+    paid in seconds, past the orchestrator's deadline (BENCHMARKS.md
+    "Python agents"). Everything else of the exit still happens: atexit
+    handlers run, files are flushed, the modules are torn down; only
+    objects in reference cycles are left to the process's end, which
+    Python never promised to finalize at exit anyway."""
+    gc.freeze()

@@ -1,8 +1,8 @@
 """Where a run lives: the arguments an agent is started with, and the
 iceoryx2 configuration of the run's domain built from them."""
 
-import argparse
 import os
+import sys
 from dataclasses import dataclass
 
 import iceoryx2 as iox2
@@ -42,15 +42,10 @@ def parse_args(argv=None, environ=None):
     SWARM_ROBOTS, SWARM_ID). Other arguments are left to the agent.
     Returns (AgentArgs, the other arguments)."""
     environ = os.environ if environ is None else environ
-    parser = argparse.ArgumentParser(add_help=False)
-    parser.add_argument("--domain")
-    parser.add_argument("--root")
-    parser.add_argument("--robots")
-    parser.add_argument("--id")
-    known, rest = parser.parse_known_args(argv)
+    known, rest = _split_protocol_words(sys.argv[1:] if argv is None else argv)
 
     def value(name, env):
-        v = getattr(known, name)
+        v = known.get(name)
         if v is None:
             v = environ.get(env)
         if v is None or v == "":
@@ -79,3 +74,27 @@ def parse_args(argv=None, environ=None):
     if args.id > args.robots:
         raise AgentArgumentError(f"--id {args.id} is outside 1..={args.robots}")
     return args, rest
+
+
+#: The protocol's options (PROTOCOL.md "Arguments").
+_OPTIONS = ("domain", "root", "robots", "id")
+
+
+def _split_protocol_words(argv):
+    """`argv` split into the protocol's options, {name: value} (`--id 3`
+    or `--id=3`; the last one counts), and every other word, in order.
+    By hand, not argparse: building a parser was a tenth of a Python
+    agent's start-up CPU (BENCHMARKS.md "Python agents")."""
+    known, rest = {}, []
+    words = iter(argv)
+    for word in words:
+        name, equals, value = word[2:].partition("=")
+        if not word.startswith("--") or name not in _OPTIONS:
+            rest.append(word)
+            continue
+        if not equals:
+            value = next(words, None)
+            if value is None:
+                raise AgentArgumentError(f"--{name} needs a value")
+        known[name] = value
+    return known, rest

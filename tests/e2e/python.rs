@@ -317,3 +317,115 @@ fn a_python_agent_of_another_protocol_is_refused_at_connect_naming_the_mismatch(
         }
     }
 }
+
+/// The CPUs a line `{what} on 0,1 ...` of an agent's log names.
+fn cpus_in(log: &str, what: &str) -> Vec<usize> {
+    let line = log
+        .lines()
+        .find_map(|l| l.strip_prefix(&format!("{what} on ")))
+        .unwrap_or_else(|| panic!("no {what:?} line in:\n{log}"));
+    let list = line.split_whitespace().next().unwrap_or_default();
+    list.split(',').map(|c| c.parse().unwrap()).collect()
+}
+
+#[test]
+fn a_python_agent_starts_and_leaves_on_every_cpu_and_runs_on_the_runs_one() {
+    let dir = TempDir::new("pycpus");
+    let file = one_python_agent(dir.path(), "affinity.py", &[], "");
+    let out_dir = dir.path().join("out");
+    let tag = fresh_tag("pycpus");
+    let out = swarm(
+        &tag,
+        &[
+            "run",
+            file.to_str().unwrap(),
+            "--cpus",
+            "0",
+            "--out",
+            out_dir.to_str().unwrap(),
+        ],
+    )
+    .output()
+    .unwrap();
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_clean(&tag);
+    let log = read(&out_dir.join("agents/3.log"));
+    // Every CPU the orchestrator may use: this test's own.
+    let set = rustix::thread::sched_getaffinity(None).unwrap();
+    let every: Vec<usize> = (0..rustix::thread::CpuSet::MAX_CPU)
+        .filter(|&c| set.is_set(c))
+        .collect();
+    assert_eq!(cpus_in(&log, "started"), every, "{log}");
+    assert_eq!(cpus_in(&log, "ticked"), vec![0], "{log}");
+    assert_eq!(cpus_in(&log, "left"), every, "{log}");
+    // run_agent froze what the interpreter's exit would otherwise collect.
+    let frozen: u64 = log
+        .split(" with ")
+        .nth(1)
+        .and_then(|rest| rest.split_whitespace().next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no frozen count in:\n{log}"));
+    assert!(frozen > 1000, "{log}");
+}
+
+#[test]
+fn an_agent_that_exits_with_a_failure_as_it_leaves_is_named() {
+    let dir = TempDir::new("pyleft");
+    let file = one_python_agent(dir.path(), "leaves_with.py", &["--status", "3"], "");
+    let tag = fresh_tag("pyleft");
+    let out = swarm(&tag, &["run", file.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let text = stderr(&out);
+    assert!(out.status.success(), "{text}");
+    assert_clean(&tag);
+    assert!(
+        text.contains("leaves_with.py 3 (pid ") && text.contains("exited with status 3 as it left"),
+        "{text}"
+    );
+    assert!(!text.contains("did not leave in time"), "{text}");
+}
+
+#[test]
+fn python_agents_leave_by_themselves_run_after_run() {
+    // Fresh processes for every run: each run's 9 Python agents start and
+    // leave, two pools at a time.
+    let dir = TempDir::new("pyleave");
+    let p = repo().join("examples/python/paper_p.py");
+    let mut text = String::from(
+        "name = \"pyleave\"\nruns = 6\nseed = 3\n[base]\nrobots = 10\n[grid]\n\"controller.kind\" = [\"P\"]\n",
+    );
+    for id in 2..=10 {
+        text += &format!(
+            "[[base.agent]]\nid = {id}\ncommand = [\"python3\", {:?}]\n",
+            p.to_str().unwrap()
+        );
+    }
+    let file = dir.path().join("c.toml");
+    std::fs::write(&file, text).unwrap();
+    let out_dir = dir.path().join("out");
+    let mut c = command(crate::harness::SWARM);
+    c.args([
+        "campaign",
+        file.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+        "--fresh-processes",
+        "--jobs",
+        "2",
+    ]);
+    let out = with_python_on_path(c).output().unwrap();
+    let err = stderr(&out);
+    assert!(out.status.success(), "{err}");
+    assert_clean(&campaign_tag(&err));
+    let runs = read(&out_dir.join("runs.jsonl"));
+    assert_eq!(runs.lines().count(), 6, "{runs}");
+    assert!(
+        runs.lines().all(|l| l.contains("\"status\":\"completed\"")),
+        "{runs}"
+    );
+    // Every process of every run ended by itself, with status 0: none was
+    // ended for not leaving, none exited with a failure as it left.
+    assert!(!err.contains("did not leave in time"), "{err}");
+    assert!(!err.contains("as it left"), "{err}");
+}

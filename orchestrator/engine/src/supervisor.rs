@@ -154,9 +154,22 @@ impl Supervisor {
         self.start(role, role.to_string(), command, stdin, None)
     }
 
-    /// Children started from now on run only on these CPUs (none: on any).
+    /// Children started from now on run only on these CPUs (none: on
+    /// every CPU this process may use).
     pub fn pin_to(&mut self, cpus: &[usize]) {
-        self.cpus = cpu_set(cpus);
+        self.cpus = cpu_set(cpus).or_else(process_cpus);
+    }
+
+    /// Moves every child still running, each of its threads, onto these
+    /// CPUs (none: every CPU this process may use); the threads they start
+    /// from now on follow. Their own child processes stay where they are.
+    pub fn pin_running(&mut self, cpus: &[usize]) {
+        let Some(set) = cpu_set(cpus).or_else(process_cpus) else {
+            return;
+        };
+        for c in self.children.iter().filter(|c| c.status.is_none()) {
+            pin_threads(c.child.id(), &set);
+        }
     }
 
     /// Lets every child started behind the gate go on.
@@ -325,6 +338,26 @@ impl Supervisor {
         }
     }
 
+    /// Waits until every child has ended by itself, for as long as one of
+    /// them ends at least every `patience`: on a busy machine processes
+    /// that are leaving take their turns for a CPU, one after another.
+    /// Returns how those that ended meanwhile ended.
+    pub fn wait_while_ending(&mut self, patience: Duration) -> Vec<Death> {
+        let mut deadline = Instant::now() + patience;
+        let mut deaths = Vec::new();
+        loop {
+            let ended = self.poll();
+            if !ended.is_empty() {
+                deadline = Instant::now() + patience;
+            }
+            deaths.extend(ended);
+            if self.children.iter().all(|c| c.status.is_some()) || Instant::now() >= deadline {
+                return deaths;
+            }
+            std::thread::sleep(Duration::from_millis(2));
+        }
+    }
+
     /// Ends every child still running, and what they started: SIGTERM to
     /// their groups, up to `grace` for them to go, then SIGKILL, and reaps
     /// all. Never leaves an orphan or a zombie.
@@ -378,6 +411,25 @@ pub fn cpu_set(cpus: &[usize]) -> Option<rustix::thread::CpuSet> {
         }
         set
     })
+}
+
+/// Every CPU this process may use: its main thread's, not the calling
+/// thread's (a campaign's job thread is pinned to the job's core).
+fn process_cpus() -> Option<rustix::thread::CpuSet> {
+    rustix::thread::sched_getaffinity(Some(rustix::process::getpid())).ok()
+}
+
+/// Runs every thread of process `pid` on `set`. A thread that ended
+/// meanwhile is no error.
+fn pin_threads(pid: u32, set: &rustix::thread::CpuSet) {
+    let Ok(threads) = std::fs::read_dir(format!("/proc/{pid}/task")) else {
+        return;
+    };
+    for tid in threads.filter_map(|t| t.ok()?.file_name().to_str()?.parse().ok()) {
+        if let Some(tid) = Pid::from_raw(tid) {
+            let _ = rustix::thread::sched_setaffinity(Some(tid), set);
+        }
+    }
 }
 
 /// Whether any child of this process (of any supervisor in it) has ended
@@ -445,6 +497,59 @@ mod tests {
             .filter(|p| p.cmdline.contains(needle))
             .map(|p| p.pid)
             .collect()
+    }
+
+    /// The CPUs thread `pid` may run on.
+    fn cpus_of(pid: u32) -> Vec<usize> {
+        let set = rustix::thread::sched_getaffinity(Pid::from_raw(pid as i32)).unwrap();
+        (0..rustix::thread::CpuSet::MAX_CPU)
+            .filter(|&c| set.is_set(c))
+            .collect()
+    }
+
+    #[test]
+    fn children_start_on_every_cpu_and_running_ones_are_moved() {
+        let every = cpus_of(std::process::id());
+        let first = every[0];
+        let mut s = Supervisor::new().unwrap();
+        // From a thread pinned to one CPU, as a campaign's job thread is:
+        // "every CPU" is the process's, not the thread's.
+        let pid = std::thread::scope(|scope| {
+            scope
+                .spawn(|| {
+                    let one = cpu_set(&[first]).unwrap();
+                    rustix::thread::sched_setaffinity(None, &one).unwrap();
+                    s.pin_to(&[]);
+                    s.spawn(Role::Robot(1), Path::new("/bin/sleep"), &["30".into()])
+                        .unwrap()
+                })
+                .join()
+                .unwrap()
+        });
+        assert_eq!(cpus_of(pid), every);
+        s.pin_running(&[first]);
+        assert_eq!(cpus_of(pid), vec![first]);
+        s.pin_running(&[]);
+        assert_eq!(cpus_of(pid), every);
+    }
+
+    #[test]
+    fn children_leaving_one_after_another_are_waited_for_and_a_stuck_one_is_not() {
+        let mut s = Supervisor::new().unwrap();
+        // Together longer than the patience, each within it of the last.
+        for (id, seconds) in [(1, "0.5"), (2, "1"), (3, "1.5"), (4, "2.5")] {
+            s.spawn(Role::Robot(id), Path::new("/bin/sleep"), &[seconds.into()])
+                .unwrap();
+        }
+        s.spawn(Role::World, Path::new("/bin/sleep"), &["60".into()])
+            .unwrap();
+        let deaths = s.wait_while_ending(Duration::from_secs(2));
+        let mut ended: Vec<Role> = deaths.iter().map(|d| d.role).collect();
+        ended.sort();
+        let robots = (1..=4).map(Role::Robot).collect::<Vec<_>>();
+        assert_eq!(ended, robots);
+        assert!(deaths.iter().all(|d| d.status.success()), "{deaths:?}");
+        assert!(s.is_running(Role::World));
     }
 
     #[test]

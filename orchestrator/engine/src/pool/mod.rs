@@ -99,6 +99,10 @@ impl RunOptions {
     }
 }
 
+/// How long the processes, told to shut down, may go without one of them
+/// ending before those still running are ended (PROTOCOL.md "Stopping").
+const LEAVING_PATIENCE: Duration = Duration::from_secs(2);
+
 /// How long a process that just ended may take to deliver its last output.
 const OUTPUT_GRACE: Duration = Duration::from_millis(300);
 
@@ -257,6 +261,11 @@ impl Pool {
         let here = |id: u32| place_of(hosts, id) == Place::Here;
         let local_agents: Vec<&Agent> = agents.iter().filter(|a| here(a.id)).collect();
         let own = robots + 2 - local_agents.len() as u32;
+        // The agents' programs start on every CPU, and are pinned with the
+        // rest once all are ready: an interpreter's start-up is a burst of
+        // CPU (90 ms a Python agent), which the run's one core served at
+        // half the pace of two (BENCHMARKS.md "Python agents").
+        resources.supervisor.pin_to(&[]);
         for (n, agent) in (1..).zip(local_agents) {
             let supervisor = &mut resources.supervisor;
             let log = agent_log(options, agent.id, true)?;
@@ -273,6 +282,7 @@ impl Pool {
             interrupted,
         )
         .map_err(name_a_full_shm)?;
+        pin_all(&mut resources.supervisor, options);
         Ok(Self {
             frames_in,
             control,
@@ -581,6 +591,8 @@ impl Pool {
             }
         }
         let domain = self.resources.domain.clone();
+        // Started on every CPU, pinned once ready, as at the start.
+        supervisor.pin_to(&[]);
         for &id in &lost {
             // A replaced agent's output goes on in the same file.
             let log = match self.agents.iter().any(|a| a.id == id) {
@@ -605,6 +617,7 @@ impl Pool {
             options,
             interrupted,
         )?;
+        pin_all(supervisor, options);
         self.died_at_start = died;
         Ok(())
     }
@@ -729,20 +742,39 @@ impl Pool {
     }
 
     /// Lets every process leave by itself (the world on SHUTDOWN, the radar
-    /// and the robots after it), then terminates what is left and removes
-    /// the domain.
+    /// and the robots after it) for as long as they keep ending, names
+    /// those that ended with a failure or not at all, then terminates what
+    /// is left and removes the domain.
     pub fn close(mut self) {
         if self.usable {
+            // Leaving is a burst of CPU too (an interpreter's teardown):
+            // on every CPU, not the run's one.
+            self.resources.supervisor.pin_running(&[]);
             let _ = self
                 .control
                 .notify_with_custom_event_id(EventId::new(control::SHUTDOWN));
-            if !self.resources.supervisor.wait_all(Duration::from_secs(2)) {
-                for (label, pid) in self.resources.supervisor.running() {
-                    crate::console::warn(&format!("{label} (pid {pid}) did not leave in time"));
+            let supervisor = &mut self.resources.supervisor;
+            // A robot destroyed in the last run was killed: not leaving.
+            let lost = |role| matches!(role, Role::Robot(id) if self.lost_robots.contains(&id));
+            for death in supervisor.wait_while_ending(LEAVING_PATIENCE) {
+                if !death.status.success() && !lost(death.role) {
+                    crate::console::warn(&format!("{death} as it left"));
                 }
+            }
+            for (label, pid) in supervisor.running() {
+                crate::console::warn(&format!("{label} (pid {pid}) did not leave in time"));
             }
         }
         // Dropping terminates whatever is left and removes the domain.
+    }
+}
+
+/// Pins every process of the pool to the run's CPUs, those that started
+/// on every CPU included, and every process started from now on.
+fn pin_all(supervisor: &mut Supervisor, options: &RunOptions) {
+    supervisor.pin_to(&options.cpus);
+    if !options.cpus.is_empty() {
+        supervisor.pin_running(&options.cpus);
     }
 }
 
