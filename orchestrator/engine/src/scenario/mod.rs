@@ -318,11 +318,6 @@ impl Scenario {
         toml::to_string(&resolved).expect("a validated scenario serialises to TOML")
     }
 
-    /// The `[[agent]]` that runs robot `id` (none: robot-agent runs it).
-    pub fn agent_of(&self, id: u32) -> Option<&Agent> {
-        self.agent.iter().find(|a| a.id == id)
-    }
-
     /// The host robot `id` runs on (none: this machine).
     pub fn host_of(&self, id: u32) -> Option<&Host> {
         self.host.iter().find(|h| h.runs(id))
