@@ -142,6 +142,13 @@ pub struct ReplayArgs {
     /// Write the run's trajectory.csv, rebuilt from the recording alone.
     #[arg(long, value_name = "FILE")]
     pub trajectory: Option<PathBuf>,
+    /// Write the run's velocity.csv, from the recording's /velocity.
+    #[arg(long, value_name = "FILE")]
+    pub velocity: Option<PathBuf>,
+    /// Write the run's agent_values.csv, from the recording's
+    /// /agents/ID/values.
+    #[arg(long, value_name = "FILE")]
+    pub agent_values: Option<PathBuf>,
     /// Print the summary as one JSON object.
     #[arg(long)]
     pub json: bool,
@@ -251,6 +258,10 @@ pub struct CampaignArgs {
     /// MCAP files in DIR/recordings/.
     #[arg(long, value_delimiter = ',', value_name = "CELL")]
     pub record_cells: Vec<usize>,
+    /// Keep what the agents logged (`context.log`) of every run, as
+    /// DIR/agent-values/cellC-runJ.csv (agent_values.csv's columns).
+    #[arg(long)]
+    pub keep_agent_values: bool,
     /// Start fresh processes for every run instead of reusing a job's
     /// processes across its runs of the same N (slower; for comparison).
     #[arg(long)]

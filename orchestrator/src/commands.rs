@@ -14,8 +14,8 @@ use swarm_reports::live::{self, LiveServer};
 use swarm_reports::recording;
 use swarm_results::run_folder::RUN_FILES;
 use swarm_results::{
-    AtomicFile, CAMPAIGN_FILE, RUNS_FILE, RunFolder, Summary, TABLE_CSV_FILE, TABLE_MD_FILE,
-    TickSink, TrajectoryWriter, check_outputs, output_target, prepare_dir,
+    AtomicFile, CAMPAIGN_FILE, CsvRow, RUNS_FILE, RowWriter, RunFolder, Summary, TABLE_CSV_FILE,
+    TABLE_MD_FILE, TickSink, TrajectoryRow, check_outputs, output_target, prepare_dir,
 };
 
 use crate::campaign_progress::CampaignProgress;
@@ -355,6 +355,7 @@ fn campaign_command(args: &CampaignArgs) -> Result<(), CliError> {
         out: args.out.clone(),
         resume: args.resume,
         record_cells: args.record_cells.clone(),
+        keep_agent_values: args.keep_agent_values,
         fresh_processes: args.fresh_processes,
         shard: args.shard,
         // A job on a core of its own is a pinned run: only where this
@@ -436,8 +437,15 @@ fn plot_command(args: &PlotArgs) -> Result<(), CliError> {
 }
 
 fn replay_command(args: &ReplayArgs) -> Result<(), CliError> {
-    if let Some(path) = &args.trajectory {
-        check_output_file("--trajectory", path)?;
+    let files = [
+        ("--trajectory", &args.trajectory),
+        ("--velocity", &args.velocity),
+        ("--agent-values", &args.agent_values),
+    ];
+    for (option, path) in files {
+        if let Some(path) = path {
+            check_output_file(option, path)?;
+        }
     }
     let recording = recording::read(&args.recording)?;
     if let Some(addr) = &args.live {
@@ -475,23 +483,39 @@ fn replay_command(args: &ReplayArgs) -> Result<(), CliError> {
         }
     }
     if let Some(path) = &args.trajectory {
-        let option = |source| CliError::Option {
-            option: "--trajectory",
-            source,
-        };
-        prepare_dir(parent_of(path)).map_err(option)?;
-        let mut out = TrajectoryWriter::new(path, AtomicFile::create(path).map_err(option)?)
-            .map_err(option)?;
-        for frame in &recording.frames {
-            for row in frame.rows() {
-                out.write(&row).map_err(option)?;
-            }
-        }
-        out.into_inner()
-            .and_then(AtomicFile::commit)
-            .map_err(option)?;
+        let rows = recording.frames.iter().flat_map(|f| f.rows());
+        write_rows::<TrajectoryRow>("--trajectory", path, rows)?;
+    }
+    if let Some(path) = &args.velocity {
+        write_rows("--velocity", path, recording.velocities.iter().copied())?;
+    }
+    if let Some(path) = &args.agent_values {
+        write_rows(
+            "--agent-values",
+            path,
+            recording.agent_values.iter().cloned(),
+        )?;
     }
     print_summary(&recording.summary, args.json);
+    Ok(())
+}
+
+/// Writes `rows` as the CSV file `path` that `option` names, atomically.
+fn write_rows<R: CsvRow>(
+    option: &'static str,
+    path: &Path,
+    rows: impl Iterator<Item = R>,
+) -> Result<(), CliError> {
+    let option = |source| CliError::Option { option, source };
+    prepare_dir(parent_of(path)).map_err(option)?;
+    let mut out =
+        RowWriter::<R, _>::new(path, AtomicFile::create(path).map_err(option)?).map_err(option)?;
+    for row in rows {
+        out.write(&row).map_err(option)?;
+    }
+    out.into_inner()
+        .and_then(AtomicFile::commit)
+        .map_err(option)?;
     Ok(())
 }
 

@@ -4,10 +4,48 @@
 
 use std::collections::BTreeMap;
 
-use swarm_results::{DeathEvent, Quantiles, Summary, Timing};
+use swarm_results::{DeathEvent, DroppedValues, Quantiles, Summary, Timing};
 
 /// Lists of at most this many robots are given in full.
 pub const LISTED_ROBOTS: usize = 24;
+
+/// What the orchestrator dropped of the agents' values, in all and by why
+/// (`12 dropped (4 non-finite, 8 bad name)`), and from which robots while
+/// they are few.
+fn dropped_values(dropped: &BTreeMap<String, DroppedValues>) -> String {
+    let mut all = DroppedValues::default();
+    for d in dropped.values() {
+        all.nonfinite += d.nonfinite;
+        all.bad_name += d.bad_name;
+        all.repeated_name += d.repeated_name;
+        all.too_many_names += d.too_many_names;
+        all.late += d.late;
+        all.wrong_tick += d.wrong_tick;
+    }
+    let why: Vec<String> = [
+        (all.nonfinite, "non-finite"),
+        (all.bad_name, "bad name"),
+        (all.repeated_name, "repeated name"),
+        (all.too_many_names, "too many names"),
+        (all.late, "late"),
+        (all.wrong_tick, "wrong tick"),
+    ]
+    .into_iter()
+    .filter(|(n, _)| *n > 0)
+    .map(|(n, what)| format!("{n} {what}"))
+    .collect();
+    let robots = if dropped.len() <= LISTED_ROBOTS {
+        let ids: Vec<&str> = dropped.keys().map(String::as_str).collect();
+        format!(
+            " from robot{} {}",
+            if ids.len() == 1 { "" } else { "s" },
+            ids.join(", ")
+        )
+    } else {
+        format!(" from {} robots", dropped.len())
+    };
+    format!("{} dropped ({}){robots}", all.total(), why.join(", "))
+}
 
 pub fn readable(s: &Summary) -> String {
     let result = match s.rendezvous_time_s {
@@ -69,6 +107,12 @@ pub fn readable(s: &Summary) -> String {
         text.push_str(&format!(
             "  corrected      {} non-finite, {} over-speed, {} bad range, {} wrong-tick, {} flood commands\n",
             c.nonfinite, c.overspeed, c.invalid_range, c.wrong_tick, c.flood
+        ));
+    }
+    if !s.dropped_agent_values.is_empty() {
+        text.push_str(&format!(
+            "  agent values   {} (every one by robot and why in --json)\n",
+            dropped_values(&s.dropped_agent_values)
         ));
     }
     if s.deaths.len() > LISTED_ROBOTS {
@@ -272,6 +316,7 @@ mod tests {
             radar_energy: BTreeMap::new(),
             corrected_commands: Default::default(),
             corrected_commands_by_robot: BTreeMap::new(),
+            dropped_agent_values: BTreeMap::new(),
             deaths: vec![],
             no_cut_vertex_ticks: vec![],
             split: false,
@@ -342,6 +387,21 @@ mod tests {
         assert_eq!(
             line(&text, "steered"),
             "  steered        2 interventions from tick 12 to 12 (every one in --json)"
+        );
+    }
+
+    #[test]
+    fn dropped_agent_values_are_counted_by_why_and_robot() {
+        let mut s = summary(10);
+        let d = |nonfinite, bad_name| swarm_results::DroppedValues {
+            nonfinite,
+            bad_name,
+            ..Default::default()
+        };
+        s.dropped_agent_values = BTreeMap::from([("3".into(), d(2, 1)), ("7".into(), d(0, 4))]);
+        assert_eq!(
+            line(&readable(&s), "agent values"),
+            "  agent values   7 dropped (2 non-finite, 5 bad name) from robots 3, 7 (every one by robot and why in --json)"
         );
     }
 

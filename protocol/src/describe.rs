@@ -12,6 +12,7 @@ use iceoryx2::prelude::{SignalHandlingMode, ZeroCopySend};
 use serde::ser::{Serialize, SerializeMap, Serializer};
 use swarm_model::{ClockMode, ControllerKind, DeathCause, LatePolicy};
 
+use crate::agent_to_orchestrator::{MAX_NAME_BYTES, MAX_NAMES_PER_ROBOT, MAX_VALUES_PER_TICK};
 use crate::domain::PREFIX_STEM;
 use crate::process_args::AGENT_ARGUMENTS;
 use crate::services::{
@@ -19,9 +20,9 @@ use crate::services::{
     radar_ready_id, world_ready_id,
 };
 use crate::{
-    BodyState, Command, CommandStatus, DeathNotice, DelaySpec, Detection, DetectionHeader, Domain,
-    FailureSpec, ForwardedCommand, FrameHeader, PROTOCOL_VERSION, RobotSetup, RunConfig, RunTag,
-    SenseControl, Steer, Steered, TickHeader,
+    AgentValue, AgentValuesHeader, BodyState, Command, CommandStatus, DeathNotice, DelaySpec,
+    Detection, DetectionHeader, Domain, FailureSpec, ForwardedCommand, FrameHeader,
+    PROTOCOL_VERSION, RobotSetup, RunConfig, RunTag, SenseControl, Steer, Steered, TickHeader,
 };
 
 /// Everything `swarm protocol --json` prints, for a run of `robots` robots.
@@ -39,9 +40,19 @@ pub struct Description {
     pub clock_mode_codes: Codes,
     pub late_policy_codes: Codes,
     pub death_cause_codes: Codes,
+    pub agent_values: AgentValueBounds,
     pub domain: DomainDescription,
     pub agent_arguments: Vec<&'static str>,
     pub endianness: &'static str,
+}
+
+/// What the orchestrator keeps of an agent's own values
+/// (`swarm/agents/values`): more is dropped and counted.
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]
+pub struct AgentValueBounds {
+    pub max_values_per_tick: usize,
+    pub max_names_per_robot: usize,
+    pub max_name_bytes: usize,
 }
 
 /// The attribute every service is created with and every opener requires.
@@ -268,6 +279,19 @@ pub fn types() -> Vec<TypeLayout> {
             latency_us,
             late_latency_us,
             jammed,
+            velocity_km_s,
+        }),
+        layout!(AgentValuesHeader {
+            run,
+            tick,
+            robot,
+            unsent
+        }),
+        layout!(AgentValue {
+            value,
+            name_len,
+            _reserved,
+            name
         }),
         TypeLayout::of::<()>(Vec::new()),
     ]
@@ -359,6 +383,7 @@ fn ends(service: Service) -> (&'static str, &'static str) {
         Service::Deaths => ("orchestrator", "radar"),
         Service::Steer => ("orchestrator", "world"),
         Service::Steered => ("world", "orchestrator"),
+        Service::AgentValues => ("every robot that logs", "orchestrator"),
         Service::Command(_) => ("robot {id}", "radar"),
         Service::Detections(_) => ("radar", "robot {id}"),
         Service::DetectionsReady(_) => ("radar", "robot {id}"),
@@ -424,6 +449,7 @@ fn event_ids(service: Service, robots: u32) -> Vec<EventIdMeaning> {
         | Service::Deaths
         | Service::Steer
         | Service::Steered
+        | Service::AgentValues
         | Service::Command(_)
         | Service::Detections(_) => Vec::new(),
     }
@@ -628,6 +654,11 @@ pub fn describe(robots: u32) -> Description {
                 .map(|c| (c.as_str(), c.code()))
                 .collect(),
         ),
+        agent_values: AgentValueBounds {
+            max_values_per_tick: MAX_VALUES_PER_TICK,
+            max_names_per_robot: MAX_NAMES_PER_ROBOT,
+            max_name_bytes: MAX_NAME_BYTES,
+        },
         domain: domain(),
         agent_arguments: AGENT_ARGUMENTS.to_vec(),
         endianness: if cfg!(target_endian = "little") {
@@ -745,6 +776,8 @@ mod tests {
                 "swarm::Steer",
                 "swarm::Steered",
                 "swarm::BodyState",
+                "swarm::AgentValuesHeader",
+                "swarm::AgentValue",
                 "()",
             ]
         );
@@ -769,7 +802,7 @@ mod tests {
             .unwrap();
         assert_eq!(setup.fields[3].type_name, "swarm::DelaySpec");
         assert_eq!(
-            (types[15].size, types[15].align, types[15].fields.len()),
+            (types[17].size, types[17].align, types[17].fields.len()),
             (0, 1, 0)
         );
         // Every type a service carries is described.
@@ -792,7 +825,7 @@ mod tests {
         let mut names: Vec<String> = described.iter().map(|s| s.name().to_string()).collect();
         names.sort();
         assert_eq!(names, expected);
-        assert_eq!(described.len(), 15);
+        assert_eq!(described.len(), 16);
         for s in &described {
             let (per_robot, written_by, read_by) = match s {
                 ServiceDescription::PubSub(p) => (p.per_robot, p.written_by, p.read_by),

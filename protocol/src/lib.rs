@@ -7,6 +7,7 @@
 //! Payload modules are split by direction of flow, one file per
 //! sender → receiver pair, so that a reader sees at a glance who writes what.
 
+pub mod agent_to_orchestrator;
 pub mod agent_to_radar;
 pub mod describe;
 pub mod domain;
@@ -21,6 +22,7 @@ pub mod wait;
 pub mod world_to_all;
 pub mod world_to_orchestrator;
 
+pub use agent_to_orchestrator::{AgentLog, AgentValue, AgentValuesHeader, BadName};
 pub use agent_to_radar::Command;
 pub use domain::{Domain, DomainError};
 pub use orchestrator_to_all::{
@@ -38,7 +40,7 @@ pub use world_to_orchestrator::{SteerOutcome, Steered};
 /// created with this version as an attribute and opened only by processes
 /// that require the same one, so mismatched binaries fail at connect time
 /// instead of misreading shared memory.
-pub const PROTOCOL_VERSION: u32 = 5;
+pub const PROTOCOL_VERSION: u32 = 6;
 
 /// A 3D vector as it travels in shared memory (km or km/s).
 pub type Vec3 = [f64; 3];

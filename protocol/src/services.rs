@@ -26,10 +26,11 @@ use iceoryx2::service::attribute::{AttributeKey, AttributeValue};
 use iceoryx2::service::builder::publish_subscribe as publish_subscribe_builder;
 use iceoryx2::service::port_factory::{event, publish_subscribe};
 
+use crate::agent_to_orchestrator::MAX_VALUES_PER_TICK;
 use crate::{
-    BodyState, Command, DeathNotice, Detection, DetectionHeader, FailureSpec, ForwardedCommand,
-    FrameHeader, PROTOCOL_VERSION, RobotId, RobotSetup, RunConfig, RunTag, Steer, Steered,
-    TickHeader,
+    AgentValue, AgentValuesHeader, BodyState, Command, DeathNotice, Detection, DetectionHeader,
+    FailureSpec, ForwardedCommand, FrameHeader, PROTOCOL_VERSION, RobotId, RobotSetup, RunConfig,
+    RunTag, Steer, Steered, TickHeader,
 };
 
 /// The service type of every port: inter-process, shared memory.
@@ -56,6 +57,8 @@ pub type SteerPublisher<S = Ipc> = Publisher<S, Steer, ()>;
 pub type SteerSubscriber<S = Ipc> = Subscriber<S, Steer, ()>;
 pub type SteeredPublisher<S = Ipc> = Publisher<S, Steered, ()>;
 pub type SteeredSubscriber<S = Ipc> = Subscriber<S, Steered, ()>;
+pub type AgentValuesPublisher<S = Ipc> = Publisher<S, [AgentValue], AgentValuesHeader>;
+pub type AgentValuesSubscriber<S = Ipc> = Subscriber<S, [AgentValue], AgentValuesHeader>;
 
 /// Steering requests (and answers) that may wait unread: far more than a
 /// person or a script sends between two ticks.
@@ -75,6 +78,15 @@ pub mod control {
 /// Frames the orchestrator may lag behind the world before the world waits
 /// for it (it drains them every few milliseconds).
 pub const FRAME_BUFFER: usize = 512;
+
+/// Agent-values samples of one robot that may wait for the orchestrator.
+/// A robot's values of tick k come before its command of tick k, hence
+/// before frame k + 1, and the world cannot run more than
+/// [`FRAME_BUFFER`] frames ahead of the orchestrator, which drains the
+/// values with every frame: a robot that sends one sample a tick never
+/// finds the buffer full. One that sends more waits (the publisher's
+/// backpressure), and loses nothing.
+pub const AGENT_VALUES_BUFFER: usize = FRAME_BUFFER + 2;
 
 /// The name of the attribute that carries [`PROTOCOL_VERSION`].
 pub const VERSION_ATTRIBUTE: &str = "swarm-protocol";
@@ -132,6 +144,8 @@ pub enum Service {
     Steer,
     /// world → orchestrator: what became of a steering request.
     Steered,
+    /// every robot that logs → orchestrator: its own values of a tick.
+    AgentValues,
     /// robot i → radar: its command.
     Command(RobotId),
     /// radar → robot i: its detections (also its tick signal).
@@ -250,6 +264,7 @@ impl Service {
             Self::Deaths,
             Self::Steer,
             Self::Steered,
+            Self::AgentValues,
         ]
         .into_iter()
         .chain((1..=robots).flat_map(|id| {
@@ -277,6 +292,7 @@ impl Service {
             Self::Deaths => "swarm/run/deaths",
             Self::Steer => "swarm/run/steer",
             Self::Steered => "swarm/run/steered",
+            Self::AgentValues => "swarm/agents/values",
             Self::Command(_) => "swarm/robot/{id}/command",
             Self::Detections(_) => "swarm/robot/{id}/detections",
             Self::DetectionsReady(_) => "swarm/robot/{id}/detections-ready",
@@ -310,6 +326,7 @@ impl Service {
             Self::Deaths => Some(Carries::single::<DeathNotice, ()>()),
             Self::Steer => Some(Carries::single::<Steer, ()>()),
             Self::Steered => Some(Carries::single::<Steered, ()>()),
+            Self::AgentValues => Some(Carries::slice::<AgentValue, AgentValuesHeader>()),
             Self::Command(_) => Some(Carries::single::<Command, ()>()),
             Self::Detections(_) => Some(Carries::slice::<Detection, DetectionHeader>()),
             Self::FrameReady
@@ -345,6 +362,19 @@ impl Service {
             Self::Failures => pubsub(2, 2, 2, MAX_FAILURES, true),
             Self::Deaths => pubsub(2, n.max(1), n.max(1), 1, true),
             Self::Steer | Self::Steered => pubsub(1, STEER_BUFFER, STEER_BUFFER, 1, true),
+            // Every robot may publish (each opens its publisher at its first
+            // value; a robot on another host through its bridge, which
+            // takes the place of that robot's own), the orchestrator reads.
+            // Never overflowing: a value is never lost.
+            Self::AgentValues => Spec::PubSub(PubSubSpec {
+                publishers: n.max(1),
+                subscribers: 1,
+                nodes: n + 2,
+                max_buffer: AGENT_VALUES_BUFFER,
+                buffer: AGENT_VALUES_BUFFER,
+                max_slice_len: MAX_VALUES_PER_TICK,
+                safe_overflow: false,
+            }),
             // A robot that floods overwrites its own older commands and
             // nobody else's: the newest few are kept, never blocking it.
             Self::Command(_) => pubsub(2, 4, 4, 1, true),
@@ -603,6 +633,9 @@ impl<S: ServiceType + 'static> Services<S> {
                 Service::Deaths => pubsub.push(Box::new(self.pubsub::<DeathNotice, ()>(service)?)),
                 Service::Steer => pubsub.push(Box::new(self.pubsub::<Steer, ()>(service)?)),
                 Service::Steered => pubsub.push(Box::new(self.pubsub::<Steered, ()>(service)?)),
+                Service::AgentValues => pubsub.push(Box::new(
+                    self.pubsub_slice::<AgentValue, AgentValuesHeader>(service)?,
+                )),
                 Service::Command(_) => pubsub.push(Box::new(self.pubsub::<Command, ()>(service)?)),
                 Service::Detections(_) => pubsub.push(Box::new(
                     self.pubsub_slice::<Detection, DetectionHeader>(service)?,
@@ -774,6 +807,22 @@ impl<S: ServiceType + 'static> Services<S> {
         self.subscriber(Service::Steered, None)
     }
 
+    // --- agent values: robots → orchestrator ------------------------------
+
+    /// A robot's publisher of its own values: it waits while the
+    /// orchestrator's buffer for it is full, rather than lose a value.
+    pub fn agent_values_publisher(&self) -> Result<AgentValuesPublisher<S>, ServiceError> {
+        self.slice_publisher(
+            Service::AgentValues,
+            Some(BackpressureStrategy::RetryUntilDelivered),
+            Some(1),
+        )
+    }
+
+    pub fn agent_values_subscriber(&self) -> Result<AgentValuesSubscriber<S>, ServiceError> {
+        self.slice_subscriber(Service::AgentValues, None)
+    }
+
     // --- run lifecycle: children → orchestrator, orchestrator → world -----
 
     pub fn ready_notifier(&self) -> Result<Notifier<S>, ServiceError> {
@@ -791,6 +840,23 @@ impl<S: ServiceType + 'static> Services<S> {
     pub fn control_listener(&self) -> Result<Listener<S>, ServiceError> {
         self.listener(Service::Control)
     }
+}
+
+/// Sends one tick's values of a robot as one sample (at most
+/// [`MAX_VALUES_PER_TICK`]).
+pub fn send_agent_values<S: ServiceType>(
+    publisher: &AgentValuesPublisher<S>,
+    header: AgentValuesHeader,
+    values: &[AgentValue],
+) -> Result<(), ServiceError> {
+    let service = Service::AgentValues;
+    let sample = publisher
+        .loan_slice_uninit(values.len())
+        .map_err(|e| port_err(service, e))?;
+    let mut sample = sample.write_from_slice(values);
+    *sample.user_header_mut() = header;
+    sample.send().map_err(|e| port_err(service, e))?;
+    Ok(())
 }
 
 fn open_err(service: Service, e: impl Error + Send + Sync + 'static) -> ServiceError {
@@ -850,7 +916,15 @@ mod tests {
             (size_of::<FrameHeader>(), align_of::<FrameHeader>()),
             (64, 8)
         );
-        assert_eq!((size_of::<BodyState>(), align_of::<BodyState>()), (80, 8));
+        assert_eq!((size_of::<BodyState>(), align_of::<BodyState>()), (104, 8));
+        assert_eq!(
+            (
+                size_of::<AgentValuesHeader>(),
+                align_of::<AgentValuesHeader>()
+            ),
+            (24, 8)
+        );
+        assert_eq!((size_of::<AgentValue>(), align_of::<AgentValue>()), (48, 8));
     }
 
     #[test]
@@ -890,7 +964,7 @@ mod tests {
     #[test]
     fn every_service_has_its_own_name_and_a_spec() {
         let services: Vec<Service> = Service::all(12).collect();
-        assert_eq!(services.len(), 12 + 3 * 12);
+        assert_eq!(services.len(), 13 + 3 * 12);
         let mut names: Vec<String> = services.iter().map(|s| s.name()).collect();
         names.sort();
         names.dedup();

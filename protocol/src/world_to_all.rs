@@ -114,16 +114,23 @@ pub struct BodyState {
     /// 1: inside an active jam this tick (it neither detects nor is
     /// detected), 0 otherwise.
     pub jammed: u32,
+    /// The velocity the world moved the robot with over the step that led
+    /// to this tick (k − 1 → k), after its corrections (NaN → 0, over-speed
+    /// scaled, the late policy, the anchor still): u(k) − u(k − 1) − noise
+    /// = velocity·dt. Zero at tick 0 and for a robot that did not move.
+    pub velocity_km_s: Vec3,
 }
 
 impl BodyState {
     /// The frame entry of a robot's true state, its corrected commands,
-    /// how punctual they were and the latencies of the last tick.
+    /// how punctual they were, the latencies of the last tick and the
+    /// velocity it was moved with at the last step.
     pub fn new(
         body: &Body,
         corrections: &Corrections,
         lateness: &Lateness,
         latency: Latency,
+        velocity: DVec3,
     ) -> Self {
         Self {
             position_km: body.position.to_array(),
@@ -140,6 +147,7 @@ impl BodyState {
             latency_us: latency.applied_us,
             late_latency_us: latency.late_us,
             jammed: u32::from(body.jammed),
+            velocity_km_s: velocity.to_array(),
         }
     }
 
@@ -157,6 +165,11 @@ impl BodyState {
                 .then(|| DeathCause::from_code(self.death_cause).unwrap_or(DeathCause::Died)),
             jammed: self.jammed != 0,
         }
+    }
+
+    /// The velocity of the step that led to this tick.
+    pub fn velocity(&self) -> DVec3 {
+        DVec3::from_array(self.velocity_km_s)
     }
 
     pub fn lateness(&self) -> Lateness {

@@ -7,13 +7,16 @@ import os
 import re
 import sys
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import iceoryx2 as iox2
 
 from . import protocol
 from .domain import AgentArgumentError, parse_args
+from .values import AgentLog
 from .protocol import (
+    AgentValue,
+    AgentValuesHeader,
     Command,
     Detection,
     DetectionHeader,
@@ -40,10 +43,22 @@ class Context:
     config: RunConfig
     #: This robot's setup (its start, its injected delay).
     setup: RobotSetup
+    #: What `log` collects this tick.
+    _log: AgentLog = field(default_factory=AgentLog, repr=False)
 
     @property
     def is_anchor(self):
         return self.id == self.config.anchor
+
+    def log(self, name, value):
+        """Logs a value of this tick under `name` (a str; a value is any
+        number): it goes to the run's agent_values.csv, the recording's
+        /agents/ID/values and, when kept, a campaign's agent-values/.
+        Logging a name again in the same tick replaces its value. The
+        orchestrator keeps finite values under names of 1 to 32 bytes of
+        UTF-8, up to 16 names a robot per run, and counts what it drops in
+        the summary (`dropped_agent_values`)."""
+        self._log.log(name, value)
 
 
 def _verifier():
@@ -139,6 +154,9 @@ class Connection:
             .create()
         )
         self.command_ready = self._event(protocol.COMMAND_READY_SERVICE).notifier_builder().create()
+        # Opened at the first tick with values: a robot that never logs
+        # opens nothing.
+        self.values = None
         # It must exist before this robot says it is ready: the config is
         # published once, with no history.
         self.configs = self._pubsub(
@@ -255,12 +273,34 @@ class Connection:
         self.command.send_copy(command)
         self.command_ready.notify_with_custom_event_id(self._own_event)
 
+    def send_values(self, run, tick, log):
+        """Sends the tick's values, if any, as one sample (just before the
+        tick's command: the orchestrator takes a tick's values as complete
+        once the next frame exists). The publisher waits rather than drop a
+        sample when the orchestrator's buffer for this robot is full."""
+        if not len(log):
+            return
+        if self.values is None:
+            self.values = (
+                self._pubsub(protocol.AGENT_VALUES_SERVICE, iox2.Slice[AgentValue], AgentValuesHeader)
+                .publisher_builder()
+                .initial_max_slice_len(protocol.MAX_VALUES_PER_TICK)
+                .backpressure_strategy(iox2.BackpressureStrategy.RetryUntilDelivered)
+                .max_loaned_samples(1)
+                .create()
+            )
+        header, payload, count = log.take(run, tick, self.id)
+        sample = self.values.loan_slice_uninit(count)
+        ctypes.memmove(sample.user_header_ptr, header, len(header))
+        ctypes.memmove(sample.payload_ptr, payload, len(payload))
+        sample.assume_init().send()
+
     def close(self):
         """Releases every port and the node (a process that exits without
         this leaves its node for the orchestrator to remove)."""
         # Ports first, then the node (which the bindings release when the
         # last reference goes: it has no delete()).
-        for port in ("configs", "command_ready", "command", "wake", "detections", "node"):
+        for port in ("values", "configs", "command_ready", "command", "wake", "detections", "node"):
             obj = getattr(self, port, None)
             if obj is not None and hasattr(obj, "delete"):
                 obj.delete()
@@ -361,6 +401,7 @@ def serve(connection, decide):
             velocity, next_range = (0.0, 0.0, 0.0), header.range_km
         else:
             velocity, next_range = decide(detections, header.range_km, context)
+        connection.send_values(run, header.tick, context._log)
         connection.send(run, header.tick, velocity, next_range)
         times.record(woke)
         answered += 1

@@ -9,10 +9,11 @@ alignment, little-endian. `tests/test_layout.py` checks each one against
 import ctypes
 
 #: Bumped on the Rust side whenever a payload's layout or meaning changes.
-PROTOCOL_VERSION = 5
+PROTOCOL_VERSION = 6
 #: Every service carries the version under this attribute; openers require it.
 VERSION_ATTRIBUTE = "swarm-protocol"
 
+u8 = ctypes.c_uint8
 u32 = ctypes.c_uint32
 u64 = ctypes.c_uint64
 f64 = ctypes.c_double
@@ -238,6 +239,36 @@ class BodyState(_Payload):
         ("latency_us", u32),
         ("late_latency_us", u32),
         ("jammed", u32),
+        ("velocity_km_s", Vec3),
+    ]
+
+
+#: The most values one sample carries; more in a tick are counted, not sent.
+MAX_VALUES_PER_TICK = 16
+#: The most names a robot may use in a run (the orchestrator drops the rest).
+MAX_NAMES_PER_ROBOT = 16
+#: The longest name, in bytes of UTF-8.
+MAX_NAME_BYTES = 32
+
+
+class AgentValuesHeader(_Payload):
+    """robot -> orchestrator: the run, tick and robot of a tick's own values,
+    and how many were logged beyond the MAX_VALUES_PER_TICK a sample holds."""
+
+    _type_name = "swarm::AgentValuesHeader"
+    _fields_ = [("run", u64), ("tick", u64), ("robot", u32), ("unsent", u32)]
+
+
+class AgentValue(_Payload):
+    """One named value: `name_len` bytes of UTF-8 in `name` (the first
+    MAX_NAME_BYTES when longer, which the orchestrator drops)."""
+
+    _type_name = "swarm::AgentValue"
+    _fields_ = [
+        ("value", f64),
+        ("name_len", u32),
+        ("_reserved", u32),
+        ("name", u8 * MAX_NAME_BYTES),
     ]
 
 
@@ -258,6 +289,8 @@ PAYLOADS = [
     Steer,
     Steered,
     BodyState,
+    AgentValuesHeader,
+    AgentValue,
 ]
 
 #: `DetectionHeader.control`.
@@ -295,3 +328,6 @@ COMMAND_READY_SERVICE = "swarm/robots/command-ready"
 READY_SERVICE = "swarm/run/ready"
 #: Orchestrator -> everyone: the next run's settings (slice of RobotSetup, RunConfig).
 CONFIG_SERVICE = "swarm/run/config"
+#: Every robot that logs -> orchestrator: a tick's own values (slice of
+#: AgentValue, AgentValuesHeader), just before the tick's command.
+AGENT_VALUES_SERVICE = "swarm/agents/values"

@@ -39,7 +39,7 @@ def ctype_name(t):
         return t.type_name()
     if issubclass(t, ctypes.Array):
         return f"[{ctype_name(t._type_)}; {t._length_}]"
-    return {ctypes.c_uint64: "u64", ctypes.c_uint32: "u32", ctypes.c_double: "f64"}[t]
+    return {ctypes.c_uint64: "u64", ctypes.c_uint32: "u32", ctypes.c_uint8: "u8", ctypes.c_double: "f64"}[t]
 
 
 class LayoutTest(unittest.TestCase):
@@ -76,6 +76,7 @@ class LayoutTest(unittest.TestCase):
             protocol.command_service("{id}"): ("swarm::Command", False, "()"),
             protocol.detections_service("{id}"): ("swarm::Detection", True, "swarm::DetectionHeader"),
             protocol.CONFIG_SERVICE: ("swarm::RobotSetup", True, "swarm::RunConfig"),
+            protocol.AGENT_VALUES_SERVICE: ("swarm::AgentValue", True, "swarm::AgentValuesHeader"),
         }
         for name, (payload, is_slice, header) in expected.items():
             with self.subTest(service=name):
@@ -88,6 +89,16 @@ class LayoutTest(unittest.TestCase):
             protocol.READY_SERVICE,
         ):
             self.assertEqual(services[name]["pattern"], "event", name)
+
+    def test_the_bounds_on_an_agents_values_match(self):
+        self.assertEqual(
+            self.facts["agent_values"],
+            {
+                "max_values_per_tick": protocol.MAX_VALUES_PER_TICK,
+                "max_names_per_robot": protocol.MAX_NAMES_PER_ROBOT,
+                "max_name_bytes": protocol.MAX_NAME_BYTES,
+            },
+        )
 
     def test_codes_match(self):
         self.assertEqual(self.facts["sense_control"], {"sense": protocol.SENSE, "stop": protocol.STOP})

@@ -911,3 +911,49 @@ fn a_host_in_another_network_namespace_gives_the_one_host_run() {
     host.stop();
     drop(ns);
 }
+
+/// Values an agent logs on another host come home with its commands: the
+/// run's agent_values.csv and its summary are the one-host run's.
+#[test]
+fn agent_values_of_robots_on_a_host_reach_home_as_on_one_machine() {
+    let dir = TempDir::new("hostsval");
+    let token = token();
+    let fixture = PathBuf::from(SWARM)
+        .parent()
+        .unwrap()
+        .join("examples/values-agent")
+        .display()
+        .to_string();
+    let allow = format!("{fixture} --from-tick 2");
+    let host = Host::start("hostsval", &token, &["--allow", &allow], dir.path());
+    let agents: String = [5, 12, 17]
+        .iter()
+        .map(|id| {
+            format!("\n[[agent]]\nid = {id}\ncommand = [{fixture:?}, \"--from-tick\", \"2\"]\n")
+        })
+        .collect();
+    let body = format!("{TWENTY}{agents}");
+    let reference = one_host_run(dir.path(), &body);
+    // Robots 12 and 17 log on the host, robot 5 at home.
+    let file = scenario(
+        dir.path(),
+        "two.toml",
+        &body,
+        &[("b", &host.address, "[\"11-20\"]")],
+    );
+    let out = dir.path().join("two");
+    let tag = fresh_tag("hostsval");
+    let o = run_with_token(&tag, &token, &file, &out, &[]);
+    assert!(o.status.success(), "{}\nhost: {}", stderr(&o), host.log());
+    assert_same_run(&reference, &out);
+    let values = read(&out.join("agent_values.csv"));
+    assert_eq!(values, read(&reference.join("agent_values.csv")));
+    for robot in [5, 12, 17] {
+        assert!(
+            values.contains(&format!("\n2,{robot},tick,2")),
+            "robot {robot}: {values}"
+        );
+    }
+    assert_clean(&tag);
+    host.stop();
+}

@@ -2,6 +2,7 @@
 //! signals. Each run has its own iceoryx2 domain, and every test checks
 //! that nothing of its runs survives them.
 
+mod agent_values;
 mod agents;
 mod bench;
 mod bounds;
@@ -29,3 +30,4 @@ mod splits;
 mod steering;
 mod terminal;
 mod tick_zero;
+mod velocities;

@@ -63,7 +63,7 @@ fn swarm_with_python(tag: &str, args: &[&str]) -> Command {
     with_python_on_path(swarm(tag, args))
 }
 
-fn with_python_on_path(mut c: Command) -> Command {
+pub(crate) fn with_python_on_path(mut c: Command) -> Command {
     let path = std::env::var_os("PATH").unwrap_or_default();
     let mut paths = vec![python_env().join("bin")];
     paths.extend(std::env::split_paths(&path));

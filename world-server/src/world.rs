@@ -150,8 +150,9 @@ pub struct World {
     lateness: Vec<Lateness>,
     /// The latencies of the commands gathered for the last step.
     latency: Vec<Latency>,
-    /// The velocity each robot was last moved with (what `hold` applies
-    /// again; its range stays as it was set).
+    /// The velocity each robot was moved with at the last step, zero for
+    /// one that did not move: what `hold` applies again (its range stays as
+    /// it was set), and what the frame reports (`BodyState::velocity_km_s`).
     last_velocity: Vec<DVec3>,
     /// Robots each repeated cut-vertex adversary has destroyed so far, by
     /// the index of its failure in the schedule.
@@ -235,6 +236,8 @@ impl World {
                 applied_us: command.latency_us,
                 late_us: command.late_latency_us,
             };
+            // Whatever does not move below moved with zero velocity.
+            let held = std::mem::replace(&mut self.last_velocity[index], DVec3::ZERO);
             if !body.is_alive() {
                 continue;
             }
@@ -268,7 +271,7 @@ impl World {
                 self.lateness[index].missed += 1;
                 match p.late_policy {
                     LatePolicy::Zero => DVec3::ZERO,
-                    LatePolicy::Hold => self.last_velocity[index],
+                    LatePolicy::Hold => held,
                 }
             } else {
                 let v = accept_velocity(&command, p.max_speed_km_s, corrections);
@@ -397,6 +400,7 @@ impl World {
             &self.corrections[index],
             &self.lateness[index],
             self.latency[index],
+            self.last_velocity[index],
         )
     }
 }
@@ -855,6 +859,53 @@ mod tests {
             (s.late_commands, s.latency_us, s.late_latency_us),
             (2, 150, 1_200_000)
         );
+    }
+
+    #[test]
+    fn the_frame_carries_the_velocity_each_robot_was_moved_with_after_corrections() {
+        let mut w = World::new(WorldParams {
+            anchor: 4,
+            late_policy: LatePolicy::Hold,
+            ..params(5)
+        });
+        let velocity =
+            |w: &World| -> Vec<[f64; 3]> { (0..5).map(|i| w.state(i).velocity_km_s).collect() };
+        assert_eq!(velocity(&w), vec![[0.0; 3]; 5], "tick 0 came by no step");
+        let before: Vec<DVec3> = w.bodies().iter().map(|b| b.position).collect();
+        w.step(&[
+            go([0.1, -0.05, 0.02], 5.0),
+            go([f64::NAN, 0.1, 0.0], 5.0),
+            go([0.4, 0.0, 0.0], 5.0),
+            go([0.1, 0.1, 0.1], 5.0),
+            ForwardedCommand::without_command(CommandStatus::TimedOut),
+        ]);
+        assert_eq!(
+            velocity(&w),
+            vec![
+                [0.1, -0.05, 0.02],
+                [0.0; 3],
+                [0.2, 0.0, 0.0],
+                [0.0; 3],
+                [0.0; 3]
+            ],
+            "as applied: NaN as zero, over-speed scaled, the anchor and the destroyed still"
+        );
+        // Without noise the step is exactly u(k) + v·dt.
+        for (i, b) in w.bodies().iter().enumerate() {
+            assert_eq!(
+                b.position,
+                before[i] + w.state(i).velocity() * 1.0,
+                "robot {}",
+                i + 1
+            );
+        }
+        // Held: the velocity applied again; a dead robot moves no more.
+        w.step(&[late(), late(), late(), late(), late()]);
+        assert_eq!(velocity(&w)[2], [0.2, 0.0, 0.0]);
+        assert_eq!(velocity(&w)[4], [0.0; 3]);
+        w.kill(3, DeathCause::Scheduled);
+        w.step(&[late(), late(), late(), late(), late()]);
+        assert_eq!(velocity(&w)[2], [0.0; 3], "killed before the step");
     }
 
     #[test]

@@ -55,6 +55,13 @@ pub fn campaign_tag(resolved: &str, dir: &Path) -> String {
 
 /// The folder of a campaign's recordings (`--record-cells`).
 pub const RECORDINGS_DIR: &str = "recordings";
+/// The folder of what a campaign's agents logged (`--keep-agent-values`).
+pub const AGENT_VALUES_DIR: &str = "agent-values";
+
+/// A run's file in one of those folders: `cellC-runJ.EXT`.
+pub fn run_file(cell: usize, run: u32, ext: &str) -> String {
+    format!("cell{cell}-run{run}.{ext}")
+}
 
 /// The name of a campaign folder's lock file.
 pub const LOCK_FILE: &str = ".lock";

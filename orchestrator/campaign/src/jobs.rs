@@ -9,9 +9,10 @@ use std::time::Instant;
 use crossbeam::channel;
 use swarm_engine::scenario::Scenario;
 use swarm_engine::{Pool, RunError, RunOptions};
-use swarm_results::{Fault, Summary, TickSink};
+use swarm_results::{AgentValuesFile, Fault, Summary, TickSink};
 
 use crate::config::{Campaign, run_seed};
+use crate::folder;
 use crate::runner::Recorder;
 
 /// One run to do.
@@ -37,6 +38,8 @@ pub(crate) struct Job<'a> {
     pub record: &'a [bool],
     pub recorder: Option<&'a dyn Recorder>,
     pub recordings: PathBuf,
+    /// Where each run's agent values go (none: not kept).
+    pub agent_values: Option<PathBuf>,
 }
 
 /// Each job's run options: with a core for each job, each job's processes
@@ -127,17 +130,23 @@ pub(crate) fn worker(
 }
 
 impl Job<'_> {
-    /// The outputs of one run: its recording, if its cell is recorded.
+    /// The outputs of one run: its recording, if its cell is recorded, and
+    /// its agents' values, if kept.
     fn sinks(&self, task: Task, scenario: &Scenario) -> Result<Vec<Box<dyn TickSink>>, RunError> {
-        match self.recorder {
-            Some(recorder) if self.record[task.cell] => {
-                let file = self
-                    .recordings
-                    .join(format!("cell{}-run{}.mcap", task.cell, task.run));
-                Ok(vec![recorder.recorder(&file, scenario)?])
-            }
-            _ => Ok(Vec::new()),
+        let mut sinks: Vec<Box<dyn TickSink>> = Vec::new();
+        if let Some(recorder) = self.recorder
+            && self.record[task.cell]
+        {
+            let file = self
+                .recordings
+                .join(folder::run_file(task.cell, task.run, "mcap"));
+            sinks.push(recorder.recorder(&file, scenario)?);
         }
+        if let Some(dir) = &self.agent_values {
+            let file = dir.join(folder::run_file(task.cell, task.run, "csv"));
+            sinks.push(Box::new(AgentValuesFile::create(&file)?));
+        }
+        Ok(sinks)
     }
 }
 

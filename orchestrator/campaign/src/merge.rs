@@ -25,6 +25,9 @@ use crate::tables::{partial_part, tables};
 
 /// The folder of a campaign's recordings (`--record-cells`).
 const RECORDINGS: &str = folder::RECORDINGS_DIR;
+/// The folders of a run's own files: its recording, its agents' values
+/// (`--keep-agent-values`), each merged file by file.
+const RUN_FOLDERS: [&str; 2] = [RECORDINGS, folder::AGENT_VALUES_DIR];
 
 /// What a merge is asked to do.
 #[derive(Debug, Clone)]
@@ -93,8 +96,8 @@ struct ShardFolder {
     /// (cell, run, line of runs.jsonl without its newline).
     lines: Vec<(usize, u32, String)>,
     records: Vec<RunRecord>,
-    /// Files in its recordings/ folder.
-    recordings: Vec<PathBuf>,
+    /// The files in its recordings/ and agent-values/ folders, by folder.
+    run_files: Vec<(&'static str, PathBuf)>,
     /// No campaign runs or resumes in it while it is merged.
     _lock: Option<FolderLock>,
 }
@@ -199,7 +202,11 @@ fn open(dir: &Path) -> Result<ShardFolder, MergeError> {
             resume_command(dir, shard)
         )));
     }
-    let recordings = list_recordings(&dir.join(RECORDINGS)).map_err(&refuse)?;
+    let mut run_files = Vec::new();
+    for name in RUN_FOLDERS {
+        let files = list_files(&dir.join(name)).map_err(&refuse)?;
+        run_files.extend(files.into_iter().map(|f| (name, f)));
+    }
     Ok(ShardFolder {
         dir: dir.to_owned(),
         shard,
@@ -207,14 +214,14 @@ fn open(dir: &Path) -> Result<ShardFolder, MergeError> {
         campaign,
         lines,
         records,
-        recordings,
+        run_files,
         _lock: lock,
     })
 }
 
-/// The files of a recordings folder (none if there is no such folder),
-/// leaving out hidden ones (a recording being written).
-fn list_recordings(dir: &Path) -> Result<Vec<PathBuf>, String> {
+/// The files of a run folder (none if there is no such folder), leaving
+/// out hidden ones (a file being written).
+fn list_files(dir: &Path) -> Result<Vec<PathBuf>, String> {
     let entries = match std::fs::read_dir(dir) {
         Ok(entries) => entries,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
@@ -309,7 +316,7 @@ pub fn merge(options: &MergeOptions) -> Result<Merged, MergeError> {
     let count = first.shard.count();
     let mut by_shard: BTreeMap<Shard, &ShardFolder> = BTreeMap::new();
     let mut run_owner: BTreeMap<(usize, u32), &Path> = BTreeMap::new();
-    let mut recording_owner: BTreeMap<std::ffi::OsString, &Path> = BTreeMap::new();
+    let mut file_owner: BTreeMap<PathBuf, &Path> = BTreeMap::new();
     for folder in &folders {
         let refuse = |why: String| MergeError::Folder {
             dir: folder.dir.clone(),
@@ -349,14 +356,12 @@ pub fn merge(options: &MergeOptions) -> Result<Merged, MergeError> {
                 )));
             }
         }
-        for file in &folder.recordings {
-            let file_name = file.file_name().unwrap_or_default().to_owned();
-            if let Some(other) = recording_owner.insert(file_name, &folder.dir) {
+        for (name, file) in &folder.run_files {
+            let inside = Path::new(name).join(file.file_name().unwrap_or_default());
+            if let Some(other) = file_owner.insert(inside.clone(), &folder.dir) {
                 return Err(refuse(format!(
                     "its {} is also in {}",
-                    Path::new(RECORDINGS)
-                        .join(file.file_name().unwrap_or_default())
-                        .display(),
+                    inside.display(),
                     other.display()
                 )));
             }
@@ -400,13 +405,22 @@ pub fn merge(options: &MergeOptions) -> Result<Merged, MergeError> {
     let tables = tables(campaign, &records, part.as_deref()).map_err(MergeError::Write)?;
     write_all_or_none(&tables.files(&tmp)).map_err(MergeError::Write)?;
     let table_md = tables.md;
-    if !recording_owner.is_empty() {
-        let recordings = tmp.join(RECORDINGS);
-        std::fs::create_dir(&recordings).map_err(|e| write_err(&recordings, e))?;
-        for file in folders.iter().flat_map(|f| &f.recordings) {
-            let to = recordings.join(file.file_name().unwrap_or_default());
+    for name in RUN_FOLDERS {
+        let files: Vec<&PathBuf> = folders
+            .iter()
+            .flat_map(|f| &f.run_files)
+            .filter(|(n, _)| *n == name)
+            .map(|(_, file)| file)
+            .collect();
+        if files.is_empty() {
+            continue;
+        }
+        let into = tmp.join(name);
+        std::fs::create_dir(&into).map_err(|e| write_err(&into, e))?;
+        for file in files {
+            let to = into.join(file.file_name().unwrap_or_default());
             // A hard link where OUT shares the shards' file system (a
-            // recording is never changed once written), else a copy.
+            // run's file is never changed once written), else a copy.
             if std::fs::hard_link(file, &to).is_err() {
                 std::fs::copy(file, &to).map_err(|e| write_err(&to, e))?;
                 File::open(&to)
@@ -414,9 +428,9 @@ pub fn merge(options: &MergeOptions) -> Result<Merged, MergeError> {
                     .map_err(|e| write_err(&to, e))?;
             }
         }
-        File::open(&recordings)
+        File::open(&into)
             .and_then(|d| d.sync_all())
-            .map_err(|e| write_err(&recordings, e))?;
+            .map_err(|e| write_err(&into, e))?;
     }
     File::open(&tmp)
         .and_then(|d| d.sync_all())
@@ -558,16 +572,17 @@ mod tests {
         let whole = folder(root, "whole", CAMPAIGN, None, &every);
         for k in [1, 2, 3, 5, 16, 20] {
             let shards: Vec<PathBuf> = (1..=k).map(|i| shard_folder(root, i, k)).collect();
-            // A recording of each run of cell 0.
+            // A recording of each run of cell 0, the agent values of
+            // every run of cell 1.
             for dir in &shards {
                 let runs = Shard::read(dir).unwrap().unwrap().runs(&all);
                 std::fs::create_dir_all(dir.join(RECORDINGS)).unwrap();
-                for (_, run) in runs.iter().filter(|(c, _)| *c == 0) {
-                    std::fs::write(
-                        dir.join(RECORDINGS).join(format!("cell0-run{run}.mcap")),
-                        "x",
-                    )
-                    .unwrap();
+                std::fs::create_dir_all(dir.join(folder::AGENT_VALUES_DIR)).unwrap();
+                for (cell, run) in runs.iter().filter(|(c, _)| *c < 2) {
+                    let (name, ext) =
+                        [(RECORDINGS, "mcap"), (folder::AGENT_VALUES_DIR, "csv")][*cell];
+                    let file = dir.join(name).join(folder::run_file(*cell, *run, ext));
+                    std::fs::write(file, "x").unwrap();
                 }
             }
             let out = root.join(format!("merged{k}"));
@@ -587,9 +602,16 @@ mod tests {
             assert_eq!(merged.table_md, read(&whole.join(TABLE_MD_FILE)));
             let recordings: Vec<String> = (0..4).map(|r| format!("cell0-run{r}.mcap")).collect();
             assert_eq!(names(&out.join(RECORDINGS)), recordings, "K = {k}");
+            let values: Vec<String> = (0..4).map(|r| format!("cell1-run{r}.csv")).collect();
+            assert_eq!(
+                names(&out.join(folder::AGENT_VALUES_DIR)),
+                values,
+                "K = {k}"
+            );
             assert_eq!(
                 names(&out),
                 [
+                    folder::AGENT_VALUES_DIR,
                     CAMPAIGN_FILE,
                     RECORDINGS,
                     RUNS_FILE,

@@ -170,6 +170,9 @@ pub fn prepare(options: &CampaignOptions) -> Result<Prepared, CampaignError> {
     if record.iter().any(|r| *r) {
         prepare_dir(&dir.join(folder::RECORDINGS_DIR)).map_err(CampaignError::Folder)?;
     }
+    if options.keep_agent_values {
+        prepare_dir(&dir.join(folder::AGENT_VALUES_DIR)).map_err(CampaignError::Folder)?;
+    }
     let shard = options.shard;
     let tasks = tasks(&campaign, shard, &records);
     let mut warnings = Vec::new();

@@ -11,7 +11,7 @@ use serde_json::Value;
 use swarm_results::RunRecord;
 
 use crate::config::Campaign;
-use crate::folder::{RECORDINGS_DIR, parse_records};
+use crate::folder::{AGENT_VALUES_DIR, RECORDINGS_DIR, parse_records};
 use crate::outputs::write_all_or_none;
 use swarm_results::shown::cut;
 
@@ -151,7 +151,11 @@ fn differences(a: &str, b: &str) -> Vec<String> {
 /// the folder locked, so no campaign writes in it meanwhile.
 pub fn remove_stale_temporaries(dir: &Path) -> Vec<String> {
     let mut said = Vec::new();
-    for folder in [dir.to_path_buf(), dir.join(RECORDINGS_DIR)] {
+    for folder in [
+        dir.to_path_buf(),
+        dir.join(RECORDINGS_DIR),
+        dir.join(AGENT_VALUES_DIR),
+    ] {
         let Ok(entries) = std::fs::read_dir(&folder) else {
             continue;
         };

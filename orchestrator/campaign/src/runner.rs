@@ -36,6 +36,8 @@ pub struct CampaignOptions {
     pub resume: bool,
     /// Record every run of these cells (indices in table order).
     pub record_cells: Vec<usize>,
+    /// Keep every run's agent values in `agent-values/cellC-runJ.csv`.
+    pub keep_agent_values: bool,
     /// Start fresh processes for every run instead of reusing a job's.
     pub fresh_processes: bool,
     /// Run only this shard of the campaign's runs (`--shard I/K`).
@@ -138,6 +140,9 @@ pub fn run(
                 record: &record,
                 recorder,
                 recordings: dir.join(folder::RECORDINGS_DIR),
+                agent_values: options
+                    .keep_agent_values
+                    .then(|| dir.join(folder::AGENT_VALUES_DIR)),
             };
             scope.spawn(move || worker(&job, &task_rx, &done_tx, interrupted));
         }

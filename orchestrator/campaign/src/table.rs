@@ -293,6 +293,7 @@ pub(crate) mod tests {
             radar_energy: BTreeMap::new(),
             corrected_commands: Corrections::default(),
             corrected_commands_by_robot: BTreeMap::new(),
+            dropped_agent_values: BTreeMap::new(),
             deaths: Vec::new(),
             no_cut_vertex_ticks: Vec::new(),
             split: false,

@@ -1,6 +1,6 @@
 //! One tick of ground truth as the orchestrator receives it from the world.
 
-use swarm_model::{Body, Corrections, Lateness};
+use swarm_model::{Body, Corrections, DVec3, Lateness};
 use swarm_protocol::{BodyState, FrameHeader, Latency, RunStatus};
 
 #[derive(Debug, Clone, PartialEq)]
@@ -30,6 +30,9 @@ pub struct Frame {
     pub lateness: Vec<Lateness>,
     /// The latencies of each robot's commands at the last step.
     pub latency: Vec<Latency>,
+    /// The velocity each robot was moved with at the last step (into this
+    /// tick), after the world's corrections.
+    pub velocities: Vec<DVec3>,
 }
 
 impl Frame {
@@ -48,6 +51,7 @@ impl Frame {
             corrections: Vec::with_capacity(robots),
             lateness: Vec::with_capacity(robots),
             latency: Vec::with_capacity(robots),
+            velocities: Vec::with_capacity(robots),
         }
     }
 
@@ -71,5 +75,8 @@ impl Frame {
         self.lateness.extend(states.iter().map(BodyState::lateness));
         self.latency.clear();
         self.latency.extend(states.iter().map(BodyState::latency));
+        self.velocities.clear();
+        self.velocities
+            .extend(states.iter().map(BodyState::velocity));
     }
 }

@@ -7,6 +7,7 @@
 //! What it writes is `swarm-results`' schema; it knows nothing of plots,
 //! recordings or campaigns, which are built on it.
 
+pub mod agent_values;
 pub mod connectivity;
 pub mod console;
 pub mod domains;
@@ -22,6 +23,7 @@ pub mod signals;
 pub mod steering;
 pub mod supervisor;
 pub mod timing;
+pub mod velocities;
 pub mod wire;
 
 pub mod agent_program;

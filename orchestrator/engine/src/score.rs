@@ -200,6 +200,8 @@ impl Scorer {
             timing,
             missed,
             interventions: &[],
+            velocities: &[],
+            agent_values: &[],
         }
     }
 
@@ -279,6 +281,7 @@ impl Scorer {
             radar_energy,
             corrected_commands,
             corrected_commands_by_robot,
+            dropped_agent_values: BTreeMap::new(),
             deaths: self.deaths,
             no_cut_vertex_ticks: self.no_cut_vertex_ticks,
             split: scores.split,
@@ -330,6 +333,7 @@ mod tests {
             corrections: vec![Corrections::default(); bodies.len()],
             lateness: vec![Default::default(); bodies.len()],
             latency: vec![Default::default(); bodies.len()],
+            velocities: vec![DVec3::ZERO; bodies.len()],
             bodies,
         }
     }

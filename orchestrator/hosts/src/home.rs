@@ -18,15 +18,20 @@ use iceoryx2::port::notifier::Notifier;
 use iceoryx2::prelude::EventId;
 use swarm_engine::remote::{HostError, HostEvent, RemoteHosts, RemotePlan, Transport};
 use swarm_engine::scenario::Host;
-use swarm_protocol::services::{CommandPublisher, ConfigSubscriber, DetectionSubscriber, Ipc};
+use swarm_protocol::services::{
+    AgentValuesPublisher, CommandPublisher, ConfigSubscriber, DetectionSubscriber, Ipc,
+};
 use swarm_protocol::wait::wait_any;
-use swarm_protocol::{Command, DetectionHeader, Domain, SenseControl, ServiceError, Services};
+use swarm_protocol::{
+    AgentValue, AgentValuesHeader, Command, DetectionHeader, Domain, SenseControl, ServiceError,
+    Services,
+};
 use zenoh::Wait;
 
 use crate::faults::{DelayLine, LinkFaults};
 use crate::session::{self, HEARTBEAT, LEASE, RunKeys, STARTUP_LEASE};
 use crate::token;
-use crate::wire::{self, AgentCommand, Down, Open, OpenReply, RobotDetections, Up};
+use crate::wire::{self, AgentCommand, CommandBatch, Down, Open, OpenReply, RobotDetections, Up};
 use swarm_model::network::{Direction, Fate};
 
 /// How long a host may take to answer an open request.
@@ -488,9 +493,12 @@ type UpSubscriber =
 /// The inbound thread's ports: it writes what the host's robots would.
 struct InPorts {
     commands: Vec<CommandPublisher>,
+    /// Each robot's values publisher, opened at its first values (as the
+    /// robot itself would): index as `robots`.
+    values: Vec<std::cell::OnceCell<AgentValuesPublisher>>,
     command_ready: Notifier<Ipc>,
     ready: Notifier<Ipc>,
-    _services: Services,
+    services: Services,
 }
 
 impl Inbound {
@@ -516,9 +524,10 @@ impl Inbound {
             .collect::<Result<_, _>>()?;
         Ok(InPorts {
             commands,
+            values: self.robots.iter().map(|_| Default::default()).collect(),
             command_ready: services.command_ready_notifier()?,
             ready: services.ready_notifier()?,
-            _services: services,
+            services,
         })
     }
 
@@ -526,7 +535,7 @@ impl Inbound {
         let mut last_heard = Instant::now();
         // The short lease once the run ticks (its first commands came).
         let mut lease = STARTUP_LEASE;
-        let mut delayed: DelayLine<Vec<(u32, Vec<u8>)>> = DelayLine::default();
+        let mut delayed: DelayLine<CommandBatch> = DelayLine::default();
         while !self.closing.load(Ordering::Relaxed) {
             for due in delayed.due() {
                 self.publish_commands(ports, due);
@@ -556,6 +565,7 @@ impl Inbound {
                 Ok(Up::Commands(commands)) => {
                     lease = LEASE;
                     let tick = commands
+                        .commands
                         .first()
                         .and_then(|(_, bytes)| wire::value_of::<Command>(bytes))
                         .map_or(0, |c| c.tick);
@@ -602,9 +612,13 @@ impl Inbound {
         }
     }
 
-    /// Publishes commands as their robots' own, and wakes the radar.
-    fn publish_commands(&self, ports: &InPorts, commands: Vec<(u32, Vec<u8>)>) {
-        for (id, bytes) in commands {
+    /// Publishes the robots' values, then their commands, as the robots'
+    /// own, and wakes the radar.
+    fn publish_commands(&self, ports: &InPorts, batch: CommandBatch) {
+        for sample in batch.values {
+            self.publish_values(ports, &sample.header, &sample.values);
+        }
+        for (id, bytes) in batch.commands {
             let (Some(index), Some(command)) = (
                 self.robots.iter().position(|&r| r == id),
                 wire::value_of::<Command>(&bytes),
@@ -616,6 +630,29 @@ impl Inbound {
                 .command_ready
                 .notify_with_custom_event_id(EventId::new(id as usize));
         }
+    }
+
+    /// Publishes one sample of a robot's values as that robot's own (the
+    /// orchestrator judges what it holds, as it would the robot's).
+    fn publish_values(&self, ports: &InPorts, header: &[u8], values: &[u8]) {
+        let (Some(header), Some(values)) = (
+            wire::value_of::<AgentValuesHeader>(header),
+            wire::slice_of::<AgentValue>(values),
+        ) else {
+            return;
+        };
+        let Some(index) = self.robots.iter().position(|&r| r == header.robot) else {
+            return;
+        };
+        let publisher = match ports.values[index].get() {
+            Some(p) => p,
+            None => match ports.services.agent_values_publisher() {
+                Ok(p) => ports.values[index].get_or_init(|| p),
+                Err(_) => return,
+            },
+        };
+        // Only a sample longer than a robot may send fails: nothing to keep.
+        let _ = swarm_protocol::services::send_agent_values(publisher, header, &values);
     }
 
     /// Declares the host lost: its robots are reported, and nothing more is

@@ -17,7 +17,9 @@ use iceoryx2::port::notifier::Notifier;
 use swarm_engine::RunOptions;
 use swarm_engine::scenario::Agent;
 use swarm_engine::supervisor::{Role, Supervisor, describe};
-use swarm_protocol::services::{CommandSubscriber, ConfigPublisher, DetectionPublisher, Ipc};
+use swarm_protocol::services::{
+    AgentValuesSubscriber, CommandSubscriber, ConfigPublisher, DetectionPublisher, Ipc,
+};
 use swarm_protocol::wait::wait_any;
 use swarm_protocol::{
     Detection, DetectionHeader, Domain, RobotSetup, RunConfig, SenseControl, ServiceError, Services,
@@ -25,7 +27,7 @@ use swarm_protocol::{
 use zenoh::Wait;
 
 use crate::session::{self, HEARTBEAT, LEASE, RunKeys, STARTUP_LEASE};
-use crate::wire::{self, Down, Open, Up};
+use crate::wire::{self, CommandBatch, Down, Open, RobotValues, Up};
 
 /// How long an accepted run waits for home to start it.
 const START_WAIT: Duration = Duration::from_secs(30);
@@ -162,6 +164,8 @@ struct Robots {
     ready: Listener<Ipc>,
     command_ready: Listener<Ipc>,
     commands: Vec<CommandSubscriber>,
+    /// The robots' own values, forwarded with their commands.
+    values: AgentValuesSubscriber,
     _all: swarm_protocol::services::AllServices,
     _services: Services,
     supervisor: Supervisor,
@@ -224,6 +228,7 @@ impl Robots {
                 services.ready_listener()?,
                 services.command_ready_listener()?,
                 commands,
+                services.agent_values_subscriber()?,
             ))
         })()
         .map_err(|e| fail(&e))?;
@@ -231,6 +236,7 @@ impl Robots {
             ready: ports.0,
             command_ready: ports.1,
             commands: ports.2,
+            values: ports.3,
             _all: all,
             _services: services,
             supervisor,
@@ -317,7 +323,7 @@ impl Robots {
         stop: &AtomicBool,
     ) -> String {
         let ids = &run.open.robots;
-        let mut batch: Vec<(u32, Vec<u8>)> = Vec::new();
+        let mut batch = CommandBatch::default();
         loop {
             if stop.load(Ordering::Relaxed) {
                 return "the host is stopping".into();
@@ -333,7 +339,7 @@ impl Robots {
             if silent > lease {
                 return format!("nothing heard from home for {:.1} s", silent.as_secs_f64());
             }
-            let timeout = if batch.is_empty() {
+            let timeout = if batch.commands.is_empty() {
                 HEARTBEAT / 2
             } else {
                 BATCH_GAP
@@ -358,7 +364,9 @@ impl Robots {
                     continue;
                 }
                 while let Ok(Some(sample)) = subscriber.receive() {
-                    batch.push((ids[index], wire::bytes_of(sample.payload())));
+                    batch
+                        .commands
+                        .push((ids[index], wire::bytes_of(sample.payload())));
                     shared
                         .owed
                         .lock()
@@ -366,8 +374,16 @@ impl Robots {
                         .remove(&ids[index]);
                 }
             }
+            // After the commands: a robot's values came before its command,
+            // so every command taken has its values in by now.
+            while let Ok(Some(sample)) = self.values.receive() {
+                batch.values.push(RobotValues {
+                    header: wire::bytes_of(sample.user_header()),
+                    values: wire::bytes_of_slice(sample.payload()),
+                });
+            }
             let all_in = shared.owed.lock().expect("not poisoned").is_empty();
-            if !batch.is_empty() && (all_in || quiet) {
+            if !batch.commands.is_empty() && (all_in || quiet) {
                 send(&Up::Commands(std::mem::take(&mut batch)));
             }
             for id in kills.try_iter() {

@@ -1,14 +1,16 @@
 //! What travels between a run's home and a host: the open request and its
 //! answer, and the two streams of a run (home → host, host → home), each
 //! message one postcard-encoded enum. A tick's detections for a host go as
-//! one message, and so do its commands back; samples travel as the bytes of
+//! one message, and so do its commands back (with its robots' own values,
+//! which go before the commands they came before); samples travel as the bytes of
 //! their `#[repr(C)]` payloads, whose names, sizes and alignments the open
 //! request carries and the host checks against its own.
 
 use iceoryx2::prelude::ZeroCopySend;
 use serde::{Deserialize, Serialize};
 use swarm_protocol::{
-    Command, Detection, DetectionHeader, PROTOCOL_VERSION, RobotSetup, RunConfig,
+    AgentValue, AgentValuesHeader, Command, Detection, DetectionHeader, PROTOCOL_VERSION,
+    RobotSetup, RunConfig,
 };
 
 /// A payload type as both sides must see it.
@@ -36,6 +38,8 @@ pub fn type_details() -> Vec<TypeDetail> {
         detail::<DetectionHeader>(),
         detail::<Detection>(),
         detail::<Command>(),
+        detail::<AgentValuesHeader>(),
+        detail::<AgentValue>(),
     ]
 }
 
@@ -125,13 +129,38 @@ pub enum Down {
     End,
 }
 
+/// One sample of a robot's own values (`swarm/agents/values`), as bytes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RobotValues {
+    #[serde(with = "serde_bytes")]
+    pub header: Vec<u8>,
+    #[serde(with = "serde_bytes")]
+    pub values: Vec<u8>,
+}
+
+/// A tick's commands of a host's robots, and the values they sent before
+/// them (a robot's values of a tick come before its command, so home
+/// publishes them first).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct CommandBatch {
+    /// `(id, Command bytes)`.
+    pub commands: Vec<(u32, Vec<u8>)>,
+    pub values: Vec<RobotValues>,
+}
+
+impl CommandBatch {
+    pub fn is_empty(&self) -> bool {
+        self.commands.is_empty() && self.values.is_empty()
+    }
+}
+
 /// host → home.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum Up {
     /// These robots are ready (their ports exist).
     Ready(Vec<u32>),
-    /// Commands of the host's robots, `(id, Command bytes)`.
-    Commands(Vec<(u32, Vec<u8>)>),
+    /// Commands of the host's robots, with their values.
+    Commands(CommandBatch),
     /// A robot's process ended.
     Ended {
         id: u32,
@@ -216,7 +245,13 @@ mod tests {
 
     #[test]
     fn messages_round_trip_and_garbage_is_refused() {
-        let up = Up::Commands(vec![(11, vec![1, 2, 3]), (12, vec![])]);
+        let up = Up::Commands(CommandBatch {
+            commands: vec![(11, vec![1, 2, 3]), (12, vec![])],
+            values: vec![RobotValues {
+                header: vec![4; 24],
+                values: vec![5; 48],
+            }],
+        });
         assert_eq!(decode::<Up>(&encode(&up)).unwrap(), up);
         assert!(decode::<Down>(&[250, 1, 2]).is_err());
     }

@@ -278,8 +278,9 @@ impl TickSink for LiveView {
             // Paced from the schedule, not from the last send: no drift.
             self.next = Some(due.max(now - pace) + pace);
         }
-        self.channels.log_tick(tick);
-        Ok(())
+        self.channels
+            .log_tick(tick)
+            .map_err(|e| ResultsError::bad_file("the live view", e))
     }
 
     fn finish(mut self: Box<Self>, summary: &Summary) -> Result<(), ResultsError> {

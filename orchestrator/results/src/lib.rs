@@ -9,10 +9,13 @@
 //! | `trajectory.csv` | [`TrajectoryRow`] | `swarm run --out`, `swarm replay --trajectory` |
 //! | `connectivity.csv` | [`ConnectivityRow`] | `swarm run --out` |
 //! | `timing.csv` | [`TimingRow`] | `swarm run --out` |
+//! | `velocity.csv` | [`VelocityRow`] | `swarm run --out`, `swarm replay --velocity` |
+//! | `agent_values.csv` | [`AgentValueRow`] | `swarm run --out`, `swarm replay --agent-values`, `swarm campaign --keep-agent-values` |
 //! | `scenario.toml` | the engine's `Scenario`, as TOML | `swarm run --out` |
 //! | `runs.jsonl` | [`RunRecord`] | `swarm campaign` |
 //! | `table.csv` | [`CellRow`] | `swarm campaign` |
 
+pub mod agent_values;
 pub mod atomic;
 pub mod campaign;
 pub mod connectivity;
@@ -22,10 +25,12 @@ pub mod summary;
 pub mod tick;
 pub mod timing;
 pub mod trajectory;
+pub mod velocity;
 
 mod csv_io;
 mod error;
 
+pub use agent_values::{AgentValueRow, AgentValuesFile, AgentValuesWriter, DroppedValues};
 pub use atomic::{AtomicFile, check_outputs, commit_all, output_target, prepare_dir, write_atomic};
 pub use campaign::{CellRow, Fault, RunOutcome, RunRecord};
 pub use connectivity::{ConnectivityRow, ConnectivityWriter};
@@ -37,6 +42,7 @@ pub use swarm_model::Corrections;
 pub use tick::{Tick, TickSink};
 pub use timing::{HostTiming, Quantiles, RobotTiming, Timing, TimingRow, TimingWriter};
 pub use trajectory::{TrajectoryRow, TrajectoryWriter};
+pub use velocity::{VelocityRow, VelocityWriter};
 
 /// The files a run's `--out` folder holds.
 pub const SUMMARY_FILE: &str = "summary.json";
@@ -44,6 +50,8 @@ pub const TRAJECTORY_FILE: &str = "trajectory.csv";
 pub const CONNECTIVITY_FILE: &str = "connectivity.csv";
 pub const TIMING_FILE: &str = "timing.csv";
 pub const SCENARIO_FILE: &str = "scenario.toml";
+pub const VELOCITY_FILE: &str = "velocity.csv";
+pub const AGENT_VALUES_FILE: &str = "agent_values.csv";
 /// The files a campaign's folder holds.
 pub const CAMPAIGN_FILE: &str = "campaign.toml";
 pub const RUNS_FILE: &str = "runs.jsonl";

@@ -1,25 +1,27 @@
 //! A run's `--out DIR`: `scenario.toml` (the run's scenario, resolved)
-//! written at the start, `trajectory.csv`, `connectivity.csv` and
-//! `timing.csv` as the ticks arrive, `summary.json` when the run is
-//! finished (or interrupted), all put in place only then (a run that fails
-//! leaves none of them half written).
+//! written at the start, `trajectory.csv`, `connectivity.csv`,
+//! `timing.csv`, `velocity.csv` and `agent_values.csv` as the ticks arrive,
+//! `summary.json` when the run is finished (or interrupted), all put in
+//! place only then (a run that fails leaves none of them half written).
 
 use std::path::{Path, PathBuf};
 
 use std::io::Write;
 
 use crate::{
-    AtomicFile, CONNECTIVITY_FILE, ConnectivityWriter, ResultsError, SCENARIO_FILE, SUMMARY_FILE,
-    Summary, TIMING_FILE, TRAJECTORY_FILE, Tick, TickSink, TimingWriter, TrajectoryWriter,
-    commit_all,
+    AGENT_VALUES_FILE, AgentValuesWriter, AtomicFile, CONNECTIVITY_FILE, ConnectivityWriter,
+    ResultsError, SCENARIO_FILE, SUMMARY_FILE, Summary, TIMING_FILE, TRAJECTORY_FILE, Tick,
+    TickSink, TimingWriter, TrajectoryWriter, VELOCITY_FILE, VelocityWriter, commit_all,
 };
 
 /// The files a run folder holds when its run completed.
-pub const RUN_FILES: [&str; 5] = [
+pub const RUN_FILES: [&str; 7] = [
     SCENARIO_FILE,
     TRAJECTORY_FILE,
     CONNECTIVITY_FILE,
     TIMING_FILE,
+    VELOCITY_FILE,
+    AGENT_VALUES_FILE,
     SUMMARY_FILE,
 ];
 
@@ -33,6 +35,8 @@ pub struct RunFolder {
     trajectory: TrajectoryWriter<AtomicFile>,
     connectivity: ConnectivityWriter<AtomicFile>,
     timing: TimingWriter<AtomicFile>,
+    velocity: VelocityWriter<AtomicFile>,
+    agent_values: AgentValuesWriter<AtomicFile>,
 }
 
 impl RunFolder {
@@ -42,6 +46,8 @@ impl RunFolder {
         let trajectory = dir.join(TRAJECTORY_FILE);
         let connectivity = dir.join(CONNECTIVITY_FILE);
         let timing = dir.join(TIMING_FILE);
+        let velocity = dir.join(VELOCITY_FILE);
+        let agent_values = dir.join(AGENT_VALUES_FILE);
         let scenario_path = dir.join(SCENARIO_FILE);
         let mut scenario = AtomicFile::create(&scenario_path)?;
         scenario
@@ -56,6 +62,11 @@ impl RunFolder {
             connectivity: ConnectivityWriter::new(
                 &connectivity,
                 AtomicFile::create(&connectivity)?,
+            )?,
+            velocity: VelocityWriter::new(&velocity, AtomicFile::create(&velocity)?)?,
+            agent_values: AgentValuesWriter::new(
+                &agent_values,
+                AtomicFile::create(&agent_values)?,
             )?,
         })
     }
@@ -74,11 +85,18 @@ impl TickSink for RunFolder {
     fn tick(&mut self, tick: &Tick) -> Result<(), ResultsError> {
         self.trajectory.write_tick(tick.tick, tick.bodies)?;
         self.connectivity.write(&tick.connectivity)?;
-        self.timing.write(&tick.timing)
+        self.timing.write(&tick.timing)?;
+        for row in tick.velocities {
+            self.velocity.write(row)?;
+        }
+        for row in tick.agent_values {
+            self.agent_values.write(row)?;
+        }
+        Ok(())
     }
 
-    /// Puts all five files in place, or none (a full disk fails before any
-    /// is renamed).
+    /// Puts all seven files in place, or none (a full disk fails before
+    /// any is renamed).
     fn finish(self: Box<Self>, summary: &Summary) -> Result<(), ResultsError> {
         let path = self.dir.join(SUMMARY_FILE);
         let mut summary_file = AtomicFile::create(&path)?;
@@ -101,6 +119,8 @@ impl TickSink for RunFolder {
             self.trajectory.into_inner()?,
             self.connectivity.into_inner()?,
             self.timing.into_inner()?,
+            self.velocity.into_inner()?,
+            self.agent_values.into_inner()?,
             summary_file,
         ])?;
         Ok(())
@@ -136,6 +156,8 @@ mod tests {
             timing: crate::TimingRow::default(),
             missed: &[],
             interventions: &[],
+            velocities: &[],
+            agent_values: &[],
         };
         folder.tick(&tick).unwrap();
         assert!(!dir.path().join(TRAJECTORY_FILE).exists());

@@ -125,6 +125,10 @@ pub struct Summary {
     pub corrected_commands: Corrections,
     /// The same, for each robot that needed any correction.
     pub corrected_commands_by_robot: BTreeMap<String, Corrections>,
+    /// An agent's own values (`context.log`) the orchestrator dropped, by
+    /// robot and why; absent when none was.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub dropped_agent_values: BTreeMap<String, crate::DroppedValues>,
     /// Robots destroyed, in order of tick then id.
     pub deaths: Vec<DeathEvent>,
     /// Ticks at which a scheduled cut-vertex kill found no cut vertex.
@@ -284,6 +288,7 @@ pub(crate) mod tests {
                 ..Corrections::default()
             },
             corrected_commands_by_robot: BTreeMap::new(),
+            dropped_agent_values: BTreeMap::new(),
             deaths: vec![DeathEvent {
                 tick: 5,
                 robot: 3,

@@ -4,7 +4,9 @@
 
 use swarm_model::Body;
 
-use crate::{ConnectivityRow, DeathEvent, ResultsError, Summary, TimingRow};
+use crate::{
+    AgentValueRow, ConnectivityRow, DeathEvent, ResultsError, Summary, TimingRow, VelocityRow,
+};
 
 /// One tick of a run, as the outputs see it.
 #[derive(Debug, Clone, Copy)]
@@ -26,6 +28,13 @@ pub struct Tick<'a> {
     pub missed: &'a [u32],
     /// What steering did at this tick.
     pub interventions: &'a [crate::Intervention],
+    /// The velocities of the step into this tick (k − 1 → k), as
+    /// `velocity.csv`'s rows of tick k − 1 (none at tick 0): a step is
+    /// known once the frame after it has come.
+    pub velocities: &'a [VelocityRow],
+    /// The agents' values this frame completed (those of tick k − 1, which
+    /// the robots sent before their commands), in the file's order.
+    pub agent_values: &'a [AgentValueRow],
 }
 
 /// An output written tick by tick and finished with the run's summary.

@@ -17,8 +17,9 @@ use iceoryx2::port::notifier::Notifier;
 use iceoryx2::prelude::EventId;
 use swarm_protocol::domain::DomainLock;
 use swarm_protocol::services::{
-    AllServices, ConfigPublisher, DeathsPublisher, FRAME_BUFFER, FailuresPublisher,
-    FrameSubscriber, Ipc, control, deaths_event_id, radar_ready_id, world_ready_id,
+    AgentValuesSubscriber, AllServices, ConfigPublisher, DeathsPublisher, FRAME_BUFFER,
+    FailuresPublisher, FrameSubscriber, Ipc, control, deaths_event_id, radar_ready_id,
+    world_ready_id,
 };
 use swarm_protocol::{DeathNotice, Domain, RunTag, Services};
 use swarm_results::{Summary, TickSink};
@@ -26,6 +27,7 @@ use swarm_results::{Summary, TickSink};
 pub use error::RunError;
 pub use spawn::spawn_robot;
 
+use crate::agent_values::ValueBook;
 use crate::progress::StartupProgress;
 use crate::readiness::Readiness;
 use crate::remote::{HostEvent, Place, RemoteHosts, RemotePlan, SharedTransport, place_of};
@@ -33,6 +35,7 @@ use crate::scenario::{Agent, Host, Scenario};
 use crate::score::Scorer;
 use crate::steering::{Control, ControlSocket, Request, RunView, SteerPorts, Steerer};
 use crate::supervisor::{Role, Supervisor, describe};
+use crate::velocities::Velocities;
 use crate::{Frame, wire};
 use error::name_a_full_shm;
 use spawn::{agent_log, report_startup, spawn_own, wait_until_ready};
@@ -148,6 +151,8 @@ pub struct Pool {
     // Fields drop in this order: the orchestrator's ports, then its node,
     // then the children and the domain's files.
     frames_in: FrameSubscriber,
+    /// The agents' own values, drained with every frame.
+    values_in: AgentValuesSubscriber,
     control: Notifier<Ipc>,
     configs: ConfigPublisher,
     failures_out: FailuresPublisher,
@@ -239,6 +244,7 @@ impl Pool {
             return Err(RunError::SharedMemoryFull { tick: 0 });
         }
         let frames_in = services.frame_subscriber(FRAME_BUFFER)?;
+        let values_in = services.agent_values_subscriber()?;
         let ready = services.ready_listener()?;
         let control = services.control_notifier()?;
         let configs = services.config_publisher()?;
@@ -275,6 +281,7 @@ impl Pool {
         .map_err(name_a_full_shm)?;
         Ok(Self {
             frames_in,
+            values_in,
             control,
             configs,
             failures_out,
@@ -342,6 +349,8 @@ impl Pool {
         let ticking = Instant::now();
         let mut scorer = Scorer::new(scenario);
         let mut frame = Frame::new(self.robots as usize);
+        let mut velocities = Velocities::new();
+        let mut values = ValueBook::new(self.robots, run);
         let mut last_tick = None;
         // What the world has destroyed so far, and how robots died that the
         // world had not destroyed (reported to the radar).
@@ -387,6 +396,11 @@ impl Pool {
                 }
                 frame.fill(&header, sample.payload());
                 drop(sample);
+                // A robot sends a tick's values before its command: with
+                // frame k in, every value of tick k − 1 is waiting.
+                while let Ok(Some(sample)) = self.values_in.receive() {
+                    values.take(sample.user_header(), sample.payload(), frame.tick);
+                }
                 // The world decided these deaths (a schedule, a deadline):
                 // the processes die for real now.
                 for (index, body) in frame.bodies.iter().enumerate() {
@@ -404,6 +418,8 @@ impl Pool {
                 steered_jams(&mut scorer, scenario, steered);
                 let mut tick = scorer.observe(&frame, &how_died);
                 tick.interventions = steered;
+                tick.velocities = velocities.observe(&frame);
+                tick.agent_values = values.complete(frame.tick);
                 for sink in sinks.iter_mut() {
                     sink.tick(&tick)?;
                 }
@@ -489,12 +505,14 @@ impl Pool {
             scored_as.to_mut().max_time_s = stop.tick as f64 * scenario.dt_s;
         }
         let scenario = scored_as.as_ref();
+        let dropped_values = values.finish(!stopped);
         let steered = |mut summary: Summary| {
             if let Some(timing) = &mut summary.timing {
                 timing.paused_s = steering.paused_s();
                 timing.pauses = steering.pauses.len() as u32;
             }
             summary.interventions = steering.interventions.clone();
+            summary.dropped_agent_values = dropped_values.clone();
             summary
         };
         // Start-up is this run's if it started the pool or replaced robots.

@@ -17,10 +17,13 @@ use std::path::PathBuf;
 use mcap::McapError;
 use serde::{Deserialize, Serialize};
 
+pub mod agent_values;
+mod cdr;
 mod read;
 pub mod scene;
 mod schemas;
 pub mod state;
+pub mod velocity;
 mod write;
 
 pub use read::read;
@@ -33,6 +36,8 @@ pub const EVENTS_TOPIC: &str = "/events";
 pub const TIMING_TOPIC: &str = "/timing";
 /// The true graph's component counts per tick (as `connectivity.csv`).
 pub const CONNECTIVITY_TOPIC: &str = "/connectivity";
+/// The velocities of each step (as `velocity.csv`).
+pub const VELOCITY_TOPIC: &str = "/velocity";
 
 pub const SCENE_SCHEMA: &str = "foxglove.SceneUpdate";
 pub const LOG_SCHEMA: &str = "foxglove.Log";
@@ -73,6 +78,11 @@ pub struct Recording {
     /// From `/connectivity`, as `connectivity.csv` has it (empty in files
     /// written before the topic).
     pub connectivity: Vec<swarm_results::ConnectivityRow>,
+    /// From `/velocity`, as `velocity.csv` has it (empty in files written
+    /// before the topic).
+    pub velocities: Vec<swarm_results::VelocityRow>,
+    /// From every `/agents/ID/values`, as `agent_values.csv` has it.
+    pub agent_values: Vec<swarm_results::AgentValueRow>,
     /// (topic, schema name, message count), by channel id.
     pub channels: Vec<(String, String, u64)>,
 }

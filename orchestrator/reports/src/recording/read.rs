@@ -4,7 +4,10 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use super::{CONNECTIVITY_TOPIC, Recording, RecordingError, STATE_TOPIC, state};
+use super::{
+    CONNECTIVITY_TOPIC, Recording, RecordingError, STATE_TOPIC, VELOCITY_TOPIC, agent_values,
+    state, velocity,
+};
 
 /// Reads a recording written by a [`Recorder`](super::Recorder); every error names the file.
 pub fn read(path: &Path) -> Result<Recording, RecordingError> {
@@ -47,6 +50,14 @@ pub fn read(path: &Path) -> Result<Recording, RecordingError> {
     let mut counts: BTreeMap<u16, u64> = BTreeMap::new();
     let mut frames = Vec::new();
     let mut connectivity = Vec::new();
+    let mut velocities = Vec::new();
+    let mut values = Vec::new();
+    // An agent's values carry no tick: their time is tick·dt.
+    let dt_ns = serde_json::from_str::<serde_json::Value>(&scenario_json)
+        .ok()
+        .and_then(|s| s["dt_s"].as_f64())
+        .map(|dt| dt * 1e9)
+        .filter(|dt| dt.is_finite() && *dt > 0.0);
     // Each channel's topic and encoding, as its record comes (before its
     // messages, as MCAP requires).
     let mut topics: BTreeMap<u16, (String, String)> = BTreeMap::new();
@@ -83,8 +94,21 @@ pub fn read(path: &Path) -> Result<Recording, RecordingError> {
                 )
             })?;
             connectivity.push(row);
+        } else if topic == VELOCITY_TOPIC {
+            let rows = velocity::decode(&data)
+                .map_err(|e| invalid(format!("{VELOCITY_TOPIC} message {}", header.sequence), e))?;
+            velocities.extend(rows);
+        } else if let Some(robot) = agent_values::robot_of(topic) {
+            let what = || format!("{topic} message {}", header.sequence);
+            let dt_ns = dt_ns.ok_or_else(|| invalid(what(), "the scenario has no dt_s".into()))?;
+            let tick = (header.log_time as f64 / dt_ns).round() as u64;
+            let rows = agent_values::rows(robot, tick, &data).map_err(|e| invalid(what(), e))?;
+            values.extend(rows);
         }
     }
+    // In the file's order already; by tick and robot whatever it was, the
+    // order logged kept.
+    values.sort_by_key(|r: &swarm_results::AgentValueRow| (r.tick, r.robot));
     if frames.is_empty() {
         return Err(invalid(
             format!("{STATE_TOPIC} topic"),
@@ -110,6 +134,8 @@ pub fn read(path: &Path) -> Result<Recording, RecordingError> {
         summary,
         frames,
         connectivity,
+        velocities,
+        agent_values: values,
         channels,
     })
 }

@@ -3,6 +3,7 @@
 //! with its OMG IDL schema in the file. 40 bytes per robot, against
 //! some 150 as JSON; [`decode`] gives back every bit.
 
+use super::cdr::{Reader, Writer};
 use super::{RecordedFrame, RecordedRobot};
 
 pub const ENCODING: &str = "cdr";
@@ -27,35 +28,9 @@ module swarm {
 };
 ";
 
-/// CDR_LE's encapsulation header; alignment counts from after it.
-const HEADER: [u8; 4] = [0, 1, 0, 0];
-
-struct Writer(Vec<u8>);
-
-impl Writer {
-    fn align(&mut self, n: usize) {
-        while !(self.0.len() - HEADER.len()).is_multiple_of(n) {
-            self.0.push(0);
-        }
-    }
-    fn u32(&mut self, v: u32) {
-        self.align(4);
-        self.0.extend_from_slice(&v.to_le_bytes());
-    }
-    fn u64(&mut self, v: u64) {
-        self.align(8);
-        self.0.extend_from_slice(&v.to_le_bytes());
-    }
-    fn f64(&mut self, v: f64) {
-        self.align(8);
-        self.0.extend_from_slice(&v.to_le_bytes());
-    }
-}
-
 /// The CDR bytes of one frame.
 pub fn encode(frame: &RecordedFrame) -> Vec<u8> {
-    let mut w = Writer(Vec::with_capacity(16 + 48 * frame.robots.len()));
-    w.0.extend_from_slice(&HEADER);
+    let mut w = Writer::with_capacity(12 + 48 * frame.robots.len());
     w.u64(frame.tick);
     w.u32(frame.robots.len() as u32);
     for r in &frame.robots {
@@ -64,57 +39,17 @@ pub fn encode(frame: &RecordedFrame) -> Vec<u8> {
         }
         w.f64(r.range_km);
         w.u32(r.id);
-        w.0.push(u8::from(r.alive));
+        w.bool(r.alive);
     }
     w.0
 }
 
-struct Reader<'a> {
-    bytes: &'a [u8],
-    at: usize,
-}
-
-impl Reader<'_> {
-    fn take(&mut self, align: usize, n: usize) -> Result<&[u8], String> {
-        let body = self.at - HEADER.len();
-        self.at += (align - body % align) % align;
-        let end = self.at + n;
-        let slice = self
-            .bytes
-            .get(self.at..end)
-            .ok_or_else(|| format!("truncated at byte {}", self.at))?;
-        self.at = end;
-        Ok(slice)
-    }
-    fn u32(&mut self) -> Result<u32, String> {
-        Ok(u32::from_le_bytes(self.take(4, 4)?.try_into().unwrap()))
-    }
-    fn u64(&mut self) -> Result<u64, String> {
-        Ok(u64::from_le_bytes(self.take(8, 8)?.try_into().unwrap()))
-    }
-    fn f64(&mut self) -> Result<f64, String> {
-        Ok(f64::from_le_bytes(self.take(8, 8)?.try_into().unwrap()))
-    }
-    fn bool(&mut self) -> Result<bool, String> {
-        match self.take(1, 1)?[0] {
-            0 => Ok(false),
-            1 => Ok(true),
-            b => Err(format!("boolean byte {b} at {}", self.at - 1)),
-        }
-    }
-}
-
 /// A frame back from its CDR bytes; the error says what is wrong.
 pub fn decode(bytes: &[u8]) -> Result<RecordedFrame, String> {
-    if bytes.get(..4) != Some(&HEADER[..]) {
-        return Err("not little-endian CDR (bad encapsulation header)".into());
-    }
-    let mut r = Reader { bytes, at: 4 };
+    let mut r = Reader::new(bytes)?;
     let tick = r.u64()?;
-    let n = r.u32()? as usize;
-    if n > bytes.len() / 37 {
-        return Err(format!("{n} robots cannot fit in {} bytes", bytes.len()));
-    }
+    // A robot takes at least 37 bytes.
+    let n = r.len(37)?;
     let mut robots = Vec::with_capacity(n);
     for _ in 0..n {
         let position_km = [r.f64()?, r.f64()?, r.f64()?];
@@ -128,9 +63,7 @@ pub fn decode(bytes: &[u8]) -> Result<RecordedFrame, String> {
             alive,
         });
     }
-    if r.at != bytes.len() {
-        return Err(format!("{} bytes left over", bytes.len() - r.at));
-    }
+    r.end()?;
     Ok(RecordedFrame { tick, robots })
 }
 

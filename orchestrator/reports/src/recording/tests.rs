@@ -4,7 +4,9 @@ use std::path::{Path, PathBuf};
 use foxglove::messages::{Log, SceneUpdate};
 use prost::Message as _;
 use swarm_model::{Body, Corrections, DVec3, DeathCause, graph};
-use swarm_results::{ConnectivityRow, DeathEvent, Summary, Tick, TickSink};
+use swarm_results::{
+    AgentValueRow, ConnectivityRow, DeathEvent, Summary, Tick, TickSink, VelocityRow,
+};
 
 use super::*;
 
@@ -27,6 +29,41 @@ fn ticks() -> Vec<Vec<Body>> {
             ]
         })
         .collect()
+}
+
+/// The velocity rows each tick completes: of the tick before, for the
+/// robots alive then (robot 2 moved into tick 2, where it is dead).
+fn velocities(tick: u64) -> Vec<VelocityRow> {
+    let Some(step) = tick.checked_sub(1) else {
+        return Vec::new();
+    };
+    let robots: &[u32] = if step < 2 { &[1, 2, 3] } else { &[1, 3] };
+    let t = step as f64;
+    robots
+        .iter()
+        .map(|&r| VelocityRow::new(step, r, [0.1 * f64::from(r), -t / 3.0, 0.0]))
+        .collect()
+}
+
+/// The agents' values each tick completes: robot 3 logs two values at
+/// every step, robot 1 one at step 1.
+fn agent_values(tick: u64) -> Vec<AgentValueRow> {
+    let Some(step) = tick.checked_sub(1) else {
+        return Vec::new();
+    };
+    let row = |robot, name: &str, value| AgentValueRow {
+        tick: step,
+        robot,
+        name: name.into(),
+        value,
+    };
+    let mut rows = Vec::new();
+    if step == 1 {
+        rows.push(row(1, "mode", 2.0));
+    }
+    rows.push(row(3, "estimate", 1.0 / (step as f64 + 3.0)));
+    rows.push(row(3, "a \"quoted\" name", -0.0));
+    rows
 }
 
 fn death() -> DeathEvent {
@@ -61,6 +98,7 @@ fn summary() -> Summary {
         radar_energy: BTreeMap::new(),
         corrected_commands: Corrections::default(),
         corrected_commands_by_robot: BTreeMap::new(),
+        dropped_agent_values: BTreeMap::new(),
         deaths: vec![death()],
         no_cut_vertex_ticks: vec![],
         split: false,
@@ -76,7 +114,7 @@ fn summary() -> Summary {
 
 fn info() -> RunInfo {
     RunInfo {
-        scenario_json: "{\"robots\": 3}".into(),
+        scenario_json: "{\"robots\": 3, \"dt_s\": 0.5}".into(),
         dt_s: 0.5,
         anchor: 1,
         jams: Vec::new(),
@@ -96,6 +134,7 @@ fn record(path: &Path) {
     }];
     for (tick, bodies) in (0..).zip(ticks()) {
         let adjacency = graph::adjacency(&bodies);
+        let (velocities, agent_values) = (velocities(tick), agent_values(tick));
         let row = ConnectivityRow {
             tick,
             alive: bodies.iter().filter(|b| b.is_alive()).count() as u32,
@@ -119,6 +158,8 @@ fn record(path: &Path) {
                 },
                 missed: if tick == 1 { &[3] } else { &[] },
                 interventions: if tick == 2 { &steered } else { &[] },
+                velocities: &velocities,
+                agent_values: &agent_values,
             })
             .unwrap();
     }
@@ -178,13 +219,37 @@ fn channels_schemas_and_counts_as_documented() {
     assert_eq!(
         channels,
         [
+            (
+                "/agents/1/values",
+                "swarm.AgentValues",
+                "json",
+                "jsonschema"
+            ),
+            (
+                "/agents/3/values",
+                "swarm.AgentValues",
+                "json",
+                "jsonschema"
+            ),
             ("/connectivity", "swarm.Connectivity", "json", "jsonschema"),
             ("/events", "foxglove.Log", "protobuf", "protobuf"),
             ("/links", "foxglove.SceneUpdate", "protobuf", "protobuf"),
             ("/robots", "foxglove.SceneUpdate", "protobuf", "protobuf"),
             ("/state", "swarm::RobotStates", "cdr", "omgidl"),
             ("/timing", "swarm.TickTiming", "json", "jsonschema"),
+            ("/velocity", "swarm::RobotVelocities", "cdr", "omgidl"),
         ]
+    );
+    // A step's velocities and values at the step's own time, from tick 0
+    // to the last but one.
+    for topic in [VELOCITY_TOPIC, "/agents/3/values"] {
+        let times: Vec<u64> = messages(&bytes, topic).iter().map(|m| m.log_time).collect();
+        assert_eq!(times, [0, 500_000_000, 1_000_000_000], "{topic}");
+    }
+    let mode = messages(&bytes, "/agents/1/values");
+    assert_eq!(
+        (mode.len(), mode[0].log_time, &mode[0].data[..]),
+        (1, 500_000_000, &br#"{"mode":2.0}"#[..])
     );
     for topic in [
         ROBOTS_TOPIC,
@@ -252,6 +317,16 @@ fn state_and_metadata_round_trip_exactly() {
         .map(|c| (c.tick, c.alive))
         .collect();
     assert_eq!(alive, [(0, 3), (1, 3), (2, 2), (3, 2)]);
+    // /velocity and /agents/ID/values come back as their files' rows, bit
+    // for bit and in order.
+    let velocity_rows: Vec<VelocityRow> = (0..4).flat_map(velocities).collect();
+    assert_eq!(recording.velocities, velocity_rows);
+    let value_rows: Vec<AgentValueRow> = (0..4).flat_map(agent_values).collect();
+    assert_eq!(recording.agent_values, value_rows);
+    assert_eq!(
+        recording.agent_values[1].value.to_bits(),
+        (-0.0f64).to_bits()
+    );
     let channels: Vec<(&str, &str, u64)> = recording
         .channels
         .iter()
@@ -266,6 +341,9 @@ fn state_and_metadata_round_trip_exactly() {
             ("/timing", "swarm.TickTiming", 4),
             ("/connectivity", "swarm.Connectivity", 4),
             ("/events", "foxglove.Log", 3),
+            ("/velocity", "swarm::RobotVelocities", 3),
+            ("/agents/3/values", "swarm.AgentValues", 3),
+            ("/agents/1/values", "swarm.AgentValues", 1),
         ]
     );
 }

@@ -19,7 +19,8 @@ use super::scene::{links_scene, log_entry, robots_scene};
 use super::schemas::{connectivity_schema, tick_timing_schema};
 use super::{
     CONNECTIVITY_SCHEMA, CONNECTIVITY_TOPIC, EVENTS_TOPIC, LINKS_TOPIC, ROBOTS_TOPIC,
-    RecordedFrame, RecordedRobot, RecordingError, STATE_TOPIC, TIMING_SCHEMA, TIMING_TOPIC, state,
+    RecordedFrame, RecordedRobot, RecordingError, STATE_TOPIC, TIMING_SCHEMA, TIMING_TOPIC,
+    VELOCITY_TOPIC, agent_values, state, velocity,
 };
 
 /// What a recording needs to know of its run besides the ticks.
@@ -45,6 +46,10 @@ pub struct SceneChannels {
     state: Arc<RawChannel>,
     timing: Arc<RawChannel>,
     connectivity: Arc<RawChannel>,
+    velocity: Arc<RawChannel>,
+    /// Each robot's `/agents/ID/values`, made at its first value.
+    agents: BTreeMap<u32, Arc<RawChannel>>,
+    context: Arc<Context>,
     dt_s: f64,
     anchor: u32,
     jams: Vec<Jam>,
@@ -87,8 +92,21 @@ impl SceneChannels {
             ))
             .build_raw()
             .map_err(sdk_err)?;
+        let velocity = ctx
+            .channel_builder(VELOCITY_TOPIC)
+            .message_encoding(state::ENCODING)
+            .schema(Schema::new(
+                velocity::SCHEMA_NAME,
+                state::SCHEMA_ENCODING,
+                velocity::IDL.as_bytes().to_vec(),
+            ))
+            .build_raw()
+            .map_err(sdk_err)?;
         Ok(Self {
             connectivity,
+            velocity,
+            agents: BTreeMap::new(),
+            context: ctx.clone(),
             robots: ctx.channel_builder(ROBOTS_TOPIC).build(),
             links: ctx.channel_builder(LINKS_TOPIC).build(),
             state,
@@ -105,8 +123,9 @@ impl SceneChannels {
         (tick as f64 * self.dt_s * 1e9).round() as u64
     }
 
-    /// Logs one tick on every topic.
-    pub fn log_tick(&mut self, tick: &Tick) {
+    /// Logs one tick on every topic; fails only if a robot's values topic
+    /// could not be made.
+    pub fn log_tick(&mut self, tick: &Tick) -> Result<(), String> {
         let ns = self.log_time(tick.tick);
         self.last_ns = ns;
         let robots = robots_scene(
@@ -155,6 +174,16 @@ impl SceneChannels {
             &serde_json::to_vec(&connectivity).expect("JSON serialises"),
             PartialMetadata::with_log_time(ns),
         );
+        if let Some(step) = tick.velocities.first().map(|r| r.tick) {
+            self.velocity.log_with_meta(
+                &velocity::encode(step, tick.velocities),
+                PartialMetadata::with_log_time(self.log_time(step)),
+            );
+        }
+        for (at, robot, json) in agent_values::messages(tick.agent_values) {
+            let time = PartialMetadata::with_log_time(self.log_time(at));
+            self.agent_channel(robot)?.log_with_meta(&json, time);
+        }
         for death in tick.deaths {
             let text = format!(
                 "robot {} destroyed at tick {} ({}): {}",
@@ -188,6 +217,24 @@ impl SceneChannels {
             self.events
                 .log_with_time(&log_entry(ns, log::Level::Warning, &text), ns);
         }
+        Ok(())
+    }
+
+    /// Robot `robot`'s values topic, made the first time.
+    fn agent_channel(&mut self, robot: u32) -> Result<&Arc<RawChannel>, String> {
+        if !self.agents.contains_key(&robot) {
+            let schema =
+                serde_json::to_vec_pretty(&agent_values::schema()).expect("JSON serialises");
+            let channel = self
+                .context
+                .channel_builder(agent_values::topic(robot))
+                .message_encoding("json")
+                .schema(Schema::new(agent_values::SCHEMA_NAME, "jsonschema", schema))
+                .build_raw()
+                .map_err(sdk_err)?;
+            self.agents.insert(robot, channel);
+        }
+        Ok(&self.agents[&robot])
     }
 
     /// Logs the run's end on `/events`.
@@ -287,8 +334,9 @@ impl Recorder {
 
 impl TickSink for Recorder {
     fn tick(&mut self, tick: &Tick) -> Result<(), ResultsError> {
-        self.channels.log_tick(tick);
-        Ok(())
+        self.channels
+            .log_tick(tick)
+            .map_err(|e| output_err(write_err(&self.path, std::io::Error::other(e))))
     }
 
     fn finish(self: Box<Self>, summary: &Summary) -> Result<(), ResultsError> {
