@@ -1,6 +1,6 @@
 //! What a controller may know besides its detections and its range.
 
-use swarm_protocol::{RobotId, RobotSetup, RunConfig};
+use swarm_protocol::{AgentLog, RobotId, RobotSetup, RunConfig};
 
 use crate::params::Params;
 
@@ -8,7 +8,6 @@ use crate::params::Params;
 /// its own setup and its `[[agent]]`'s parameters. The agent's loop keeps
 /// one for the process's life and updates it each tick and each run; more
 /// may be added (it is `non_exhaustive`), so build one with [`Context::new`].
-#[derive(Debug, Clone)]
 #[non_exhaustive]
 pub struct Context {
     /// This robot's id, 1..=N.
@@ -24,6 +23,22 @@ pub struct Context {
     pub setup: RobotSetup,
     /// The `[[agent]]`'s `params`, the same for every run of the process.
     pub params: Params,
+    /// What [`Context::log`] collected this tick, sent by the loop with
+    /// the tick's command.
+    pub(crate) values: AgentLog,
+}
+
+impl std::fmt::Debug for Context {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Context")
+            .field("id", &self.id)
+            .field("robots", &self.robots)
+            .field("tick", &self.tick)
+            .field("config", &self.config)
+            .field("setup", &self.setup)
+            .field("params", &self.params)
+            .finish_non_exhaustive()
+    }
 }
 
 impl Context {
@@ -36,7 +51,19 @@ impl Context {
             config: RunConfig::default(),
             setup: RobotSetup::default(),
             params,
+            values: AgentLog::new(),
         }
+    }
+
+    /// Logs `value` under `name` for this tick: it reaches the run's
+    /// `agent_values.csv`, the recording's `/agents/ID/values` and, when
+    /// kept, a campaign's `agent-values/` (README "Your controller's own
+    /// values"). Logging a name again in the same tick replaces its value.
+    /// The orchestrator keeps finite values under names of 1 to 32 bytes,
+    /// up to 16 names a robot per run, and counts what it drops; nothing
+    /// here fails. A robot that never logs sends nothing.
+    pub fn log(&mut self, name: &str, value: f64) {
+        self.values.log(name, value);
     }
 
     /// Whether this robot is the run's anchor (`[dynamics] anchor`): it

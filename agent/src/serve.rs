@@ -160,7 +160,7 @@ impl Connection {
     ) -> Result<u64, AgentError> {
         // The node first, so that it is dropped after its ports.
         let Self {
-            _services: _node,
+            _services: services,
             config,
             detections,
             wake,
@@ -260,6 +260,12 @@ impl Connection {
                 },
                 Act::Raw { commands, wake_ids } => (None, commands, Some(wake_ids)),
             };
+            // The values first: the orchestrator takes a tick's values as
+            // complete when the next frame comes, which this command starts.
+            context
+                .values
+                .publish(&services, id, run, header.tick)
+                .map_err(|e| failed(id, "sending its values", e))?;
             for c in first.into_iter().chain(more) {
                 command
                     .send_copy(c)

@@ -43,6 +43,8 @@ impl Controller for Centroid {
     }
 
     fn decide(&mut self, detections: &[DVec3], range_km: f64, context: &mut Context) -> Decision {
+        // A value of its own, beside the ground truth in agent_values.csv.
+        context.log("seen", detections.len() as f64);
         let config = &context.config;
         if detections.len() < self.want {
             // Alone for two ticks in a row: look further.

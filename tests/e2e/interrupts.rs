@@ -78,15 +78,17 @@ fn interrupted_run_keeps_its_ticks(test: &str, signals: &[&str]) {
     assert_eq!(done.status.code(), Some(130), "{err}");
     assert_clean(&tag);
 
-    // The five files, put in place, and no temporary.
+    // The seven files, put in place, and no temporary.
     assert_eq!(
         names_in(&out),
         [
+            "agent_values.csv",
             "connectivity.csv",
             "scenario.toml",
             "summary.json",
             "timing.csv",
-            "trajectory.csv"
+            "trajectory.csv",
+            "velocity.csv"
         ]
     );
     assert_eq!(names_in(dir.path()), ["out", "run.mcap"]);

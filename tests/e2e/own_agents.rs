@@ -171,6 +171,29 @@ fn params_reach_python_and_rust_agents_typed_and_change_what_they_do() {
             "robot {id}: {rows:?}"
         );
     }
+    // The Rust agent's own values (context.log) reach agent_values.csv:
+    // one `seen` a tick for each of its robots, the count it was given.
+    let values = read(&out.join("agent_values.csv"));
+    for id in [4, 5] {
+        let seen: Vec<&str> = values
+            .lines()
+            .filter(|l| l.split(',').nth(1) == Some(&id.to_string()) && l.contains(",seen,"))
+            .collect();
+        assert_eq!(
+            seen.len() + 1,
+            positions_of(&out, id).len(),
+            "robot {id}: {values}"
+        );
+        let counts = seen
+            .iter()
+            .map(|l| l.rsplit(',').next().unwrap().parse::<f64>());
+        assert!(
+            counts
+                .into_iter()
+                .all(|c| c.is_ok_and(|c| c.fract() == 0.0 && c < 6.0)),
+            "{seen:?}"
+        );
+    }
     // The run's scenario keeps the params as the run had them.
     let kept = read(&out.join("scenario.toml"));
     assert!(kept.contains("[agent.params]\ngain = 0.5\n"), "{kept}");
@@ -241,9 +264,15 @@ fn a_campaign_sweeps_a_param_and_its_cells_differ_as_they_should() {
     // ... as robot-agent's [P] does, run for run.
     let reference = agent_campaign(dir.path(), "ref", None, 2, "\"controller.kind\" = [\"P\"]");
     let p = run_campaign(&reference, &dir.path().join("ref"), &["--jobs", "1"]);
+    // Only the summary's `controllers`, what ran the robots, tells them
+    // apart.
+    assert_eq!(
+        records[0]["controllers"][1],
+        serde_json::json!({"program": "python3 params.py", "robots": [2, 3, 4, 5]})
+    );
     let strip = |r: &serde_json::Value| {
         let mut r = r.clone();
-        for key in ["cell", "cell_index"] {
+        for key in ["cell", "cell_index", "controllers"] {
             r.as_object_mut().unwrap().remove(key);
         }
         r

@@ -108,12 +108,15 @@ pub fn prepare(robots: u32) -> Result<(), LimitError> {
 /// fills every detection sample with N − 1 detections), and tmpfs gives a
 /// page only when it is touched, so a file system too small for this
 /// kills a process with SIGBUS mid-run. Measured as the files' sizes of
-/// real runs (iceoryx2 0.10): 4.68 MB at N = 20, 23.7 MB at 100, 39.1 MB
-/// at 150, 101.5 MB at 300, within 0.1 % of 1.0 MB + 173 kB·N + 540 B·N²;
-/// the root folder adds 4.5 kB a robot. A tenth more for safety.
+/// real runs (iceoryx2 0.10; swarm-protocol 5): 4.68 MB at N = 20, 23.7
+/// MB at 100, 39.1 MB at 300, within 0.1 % of 1.0 MB + 173 kB·N + 540 B·N²;
+/// the root folder adds 4.5 kB a robot. Protocol 6 (the agents' values
+/// service, velocities in the frame) measured 2.02 MB at N = 4, 11.0 MB at
+/// 40 and 29.2 MB at 100, root included: 50 kB more a robot. A tenth more
+/// for safety.
 pub fn shared_memory_bytes(robots: u32) -> u64 {
     let n = u64::from(robots);
-    let files = 1_000_000 + 173_000 * n + 540 * n * n;
+    let files = 1_000_000 + 223_000 * n + 540 * n * n;
     let root = 100_000 + 4_500 * n;
     (files + root) * 11 / 10
 }

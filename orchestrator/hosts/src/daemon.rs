@@ -282,6 +282,9 @@ mod tests {
             assert!(refused.contains(why), "{params}: {refused}");
         }
         let refused = accept(open("{}"), &[], here, "t").err().unwrap();
-        assert!(refused.contains("robot 3's program `python3 a.py`"), "{refused}");
+        assert!(
+            refused.contains("robot 3's program `python3 a.py`"),
+            "{refused}"
+        );
     }
 }

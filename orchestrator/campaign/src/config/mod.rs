@@ -702,15 +702,12 @@ mod tests {
         );
         assert_eq!(grid, vec![root.join("campaigns")]);
         // An axis of one of the file's agents' params leaves them the
-        // file's; one giving a whole element, the campaign file's.
+        // file's. (An axis whose values are tables is an axis of cases,
+        // set from the root: it cannot give a whole element.)
         let param = agent_dirs(
             "scenario = \"../scenarios/base.toml\"\n[grid]\n\"agent.0.params.k\" = [1, 3]\n",
         );
         assert_eq!(param, vec![root.join("scenarios"); 2]);
-        let element = agent_dirs(
-            "scenario = \"../scenarios/base.toml\"\n[grid]\n\"agent.0\" = [{ id = 3, command = [\"./other\"] }]\n",
-        );
-        assert_eq!(element, vec![root.join("campaigns")]);
         // The resolved campaign does not name the folder.
         let campaign = from_toml_str(
             "scenario = \"../scenarios/base.toml\"",
