@@ -4,12 +4,10 @@ controllers need; `Connection` is the same thing in parts."""
 
 import ctypes
 import gc
-import json
 import os
 import re
 import sys
 import time
-from dataclasses import dataclass, field
 
 import iceoryx2 as iox2
 
@@ -36,19 +34,26 @@ class ConnectError(Exception):
     """The run's services refused this agent, or are not there."""
 
 
-@dataclass
 class Context:
-    """What a controller may know besides its detections and its range."""
+    """What a controller may know besides its detections and its range:
+    `id`, `tick`, `config` (the run's settings, a copy of the RunConfig
+    header, with `.params`, the [[agent]]'s parameters: a dict) and
+    `setup` (this robot's start, its injected delay). A plain class, not a
+    dataclass: importing dataclasses (and inspect with it) was a fifth of
+    a Python agent's start-up CPU (BENCHMARKS.md "Python agents")."""
 
-    id: int
-    tick: int
-    #: The run's settings (a copy of the RunConfig header), with `.params`,
-    #: the [[agent]]'s parameters (a dict).
-    config: RunConfig
-    #: This robot's setup (its start, its injected delay).
-    setup: RobotSetup
-    #: What `log` collects this tick.
-    _log: AgentLog = field(default_factory=AgentLog, repr=False)
+    __slots__ = ("id", "tick", "config", "setup", "_log")
+
+    def __init__(self, id, tick, config, setup):
+        self.id = id
+        self.tick = tick
+        self.config = config
+        self.setup = setup
+        #: What `log` collects this tick.
+        self._log = AgentLog()
+
+    def __repr__(self):
+        return f"Context(id={self.id!r}, tick={self.tick!r}, config={self.config!r}, setup={self.setup!r})"
 
     @property
     def is_anchor(self):
@@ -81,8 +86,11 @@ def read_params(environ=None):
     number with a fraction or an exponent is a float, one without an int."""
     environ = os.environ if environ is None else environ
     text = environ.get("SWARM_PARAMS")
-    if text is None:
+    if text is None or text == "{}":
         return {}
+    # Only here: most agents have no params, and each import is start-up.
+    import json
+
     try:
         params = json.loads(text)
     except ValueError as e:

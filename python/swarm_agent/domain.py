@@ -3,7 +3,6 @@ iceoryx2 configuration of the run's domain built from them."""
 
 import os
 import sys
-from dataclasses import dataclass
 
 import iceoryx2 as iox2
 
@@ -12,14 +11,29 @@ class AgentArgumentError(Exception):
     """The agent was started without (or with bad) protocol arguments."""
 
 
-@dataclass(frozen=True)
 class AgentArgs:
-    """The run's domain (iceoryx2 prefix and root path), N and this robot's id."""
+    """The run's domain (iceoryx2 prefix and root path), N and this robot's
+    id. Immutable; a plain class, not a dataclass (see agent.Context)."""
 
-    domain: str
-    root: str
-    robots: int
-    id: int
+    __slots__ = ("domain", "root", "robots", "id")
+
+    def __init__(self, domain, root, robots, id):
+        for name, value in (("domain", domain), ("root", root), ("robots", robots), ("id", id)):
+            object.__setattr__(self, name, value)
+
+    def __setattr__(self, name, value):
+        raise AttributeError(f"AgentArgs is immutable: cannot set {name}")
+
+    def __eq__(self, other):
+        if not isinstance(other, AgentArgs):
+            return NotImplemented
+        return (self.domain, self.root, self.robots, self.id) == (other.domain, other.root, other.robots, other.id)
+
+    def __hash__(self):
+        return hash((self.domain, self.root, self.robots, self.id))
+
+    def __repr__(self):
+        return f"AgentArgs(domain={self.domain!r}, root={self.root!r}, robots={self.robots!r}, id={self.id!r})"
 
     def iceoryx_config(self):
         """The domain's iceoryx2 configuration, as every process of the run
