@@ -155,6 +155,18 @@ fn a_run_in_another_pid_namespace_leaves_a_live_runs_domain_alone() {
         .output()
         .unwrap();
     assert_eq!(inner.status.code(), Some(0), "{}", stderr(&inner));
+    // The outer run was live throughout (it lasts 100,000 ticks); end it now
+    // rather than wait for them, which a loaded machine took over 60 s for.
+    // Exit 3 means it had already ended by itself, which is as good.
+    let stop = command(SWARM)
+        .args(["control", &tag, "stop"])
+        .output()
+        .unwrap();
+    assert!(
+        matches!(stop.status.code(), Some(0 | 3)),
+        "swarm control stop: {}",
+        stderr(&stop)
+    );
     let out = wait_with_deadline(child, Duration::from_secs(60));
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     assert_clean(&tag);
