@@ -109,6 +109,18 @@ fn a_robot_killed_from_outside_is_an_unscheduled_death_and_the_run_goes_on() {
     let pid = robot_pid(&tag, 4);
     std::thread::sleep(Duration::from_millis(300));
     send("KILL", pid);
+    // Let the run go on a while, then end it (its 100,000 ticks took a
+    // loaded machine over a minute): a stop is the run's last tick.
+    std::thread::sleep(Duration::from_millis(500));
+    let stop = command(SWARM)
+        .args(["control", &tag, "stop"])
+        .output()
+        .unwrap();
+    assert!(
+        matches!(stop.status.code(), Some(0 | 3)),
+        "swarm control stop: {}",
+        stderr(&stop)
+    );
     let out = wait_with_deadline(child, Duration::from_secs(120));
     assert!(out.status.success(), "{}", stderr(&out));
     let s = json_of(&out);
@@ -120,9 +132,14 @@ fn a_robot_killed_from_outside_is_an_unscheduled_death_and_the_run_goes_on() {
         deaths[0]["how"].as_str().unwrap().contains("SIGKILL"),
         "{s}"
     );
-    assert!(deaths[0]["tick"].as_u64().unwrap() > 0);
+    let death_tick = deaths[0]["tick"].as_u64().unwrap();
+    assert!(death_tick > 0);
     assert_eq!(s["alive"], 4);
-    assert_eq!(s["ticks"], 100000, "the run went on to its horizon");
+    assert!(
+        s["ticks"].as_u64().unwrap() > death_tick,
+        "the run went on after the death: {s}"
+    );
+    assert_eq!(s["success"], false, "{s}");
     assert_clean(&tag);
 }
 

@@ -298,7 +298,7 @@ fn another_local_user_can_neither_squat_nor_break_a_users_runs() {
         me=$(id -u)
         $other mkdir /dev/shm/swarm-$me && "$b/swarm" run --set robots=2; echo "squatted=$?"
         rmdir /dev/shm/swarm-$me
-        "$b/swarm" run {medium} --json > "$b/out.json" & run=$!
+        "$b/swarm" run {medium} --domain-tag hmedium --json > "$b/out.json" & run=$!
         while ! ls /dev/shm | grep -q global_mgmt; do sleep 0.05; done
         sleep 0.5
         for f in /dev/shm/*global_mgmt; do
@@ -307,6 +307,7 @@ fn another_local_user_can_neither_squat_nor_break_a_users_runs() {
         done
         $other ls /dev/shm/swarm-$me >/dev/null 2>&1; echo "listed=$?"
         $other "$b/swarm" run --set robots=2 >/dev/null; echo "other=$?"
+        "$b/swarm" control hmedium stop >/dev/null 2>&1; echo "stopped=$?"
         wait $run; echo "run=$?"
         ls -A /dev/shm | wc -l | sed 's/^ *//; s/^/left=/'
     "#,
@@ -335,6 +336,12 @@ fn another_local_user_can_neither_squat_nor_break_a_users_runs() {
         "{text}"
     );
     assert!(text.contains("other=0"), "{text}\n{err}");
+    // Stopped by its user (0), or already at its horizon (3): either way
+    // it was never broken by the other user.
+    assert!(
+        text.contains("stopped=0") || text.contains("stopped=3"),
+        "{text}\n{err}"
+    );
     assert!(text.contains("run=0"), "{text}\n{err}");
     assert!(text.contains("left=0"), "{text}\n{err}");
 }
