@@ -36,7 +36,7 @@ without names it is skipped, saying so.
 
 Exit codes: 0 done (check: every cell equal); 1 a check found cells that
 differ (each named with both values); 2 bad input (an unknown block, a bad
-marker, a realtime block to check); 3 a `swarm` command failed; 130 when
+marker, a realtime block to check, a Python older than 3.11); 3 a `swarm` command failed; 130 when
 interrupted.
 """
 
@@ -54,11 +54,16 @@ import subprocess
 import sys
 import tempfile
 import time
-import tomllib
 
-import results_derived
-import results_doc
-from results_doc import DocError, Table
+if sys.version_info < (3, 11):
+    print("results: needs Python 3.11 or newer (tomllib)", file=sys.stderr)
+    sys.exit(2)
+
+import tomllib  # noqa: E402
+
+import results_derived  # noqa: E402
+import results_doc  # noqa: E402
+from results_doc import DocError, Table  # noqa: E402
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 KNOWN_ATTRS = {"campaign", "runs", "jobs", "figures", "derive", "from"}
@@ -102,12 +107,12 @@ def git(*args):
 
 def commit(doc):
     """HEAD, and whether the binary's sources have changes beside it (the
-    document, the figures and the scripts do not make the binary)."""
+    documents, figures, scripts and tests do not make the binary)."""
     head = git("rev-parse", "--short=7", "HEAD") or "unknown"
     changed = (git("status", "--porcelain", "--untracked-files=no") or "").splitlines()
     doc = os.path.relpath(os.path.abspath(doc), REPO)
     sources = [line[3:] for line in changed
-               if line[3:] != doc and not line[3:].startswith(("docs/", "scripts/")) and not line[3:].endswith(".md")]
+               if line[3:] != doc and not line[3:].startswith(("docs/", "scripts/", "tests/")) and not line[3:].endswith(".md")]
     return f"{head} with uncommitted changes" if sources else head
 
 

@@ -22,6 +22,7 @@ mod python;
 mod realtime;
 mod recordings;
 mod reruns;
+mod results;
 mod runs;
 mod scale;
 mod scenarios;
