@@ -25,6 +25,7 @@ mod python;
 mod realtime;
 mod recordings;
 mod reruns;
+mod results;
 mod runs;
 mod scale;
 mod scenarios;
