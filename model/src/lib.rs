@@ -1,4 +1,4 @@
-//! The rendezvous model of `docs/model.md`, with no IPC: what every process
+//! The model of MODEL.md, with no IPC: what every process
 //! of a run and every report agree on about the robots.
 //!
 //! - [`Body`]: a robot's true state (position, radar range, fate);
@@ -6,6 +6,9 @@
 //! - [`graph`]: the true directed graph, its components, its cut vertices,
 //!   and the choice of the robots a scheduled failure destroys;
 //! - [`area`]: the spheres of area kills and jams;
+//! - [`task`]: what the swarm is asked to do (the rendezvous, flocking,
+//!   dispersion), with their metrics and success, over [`hull`] (the
+//!   size of a convex hull) and [`laplacian`] (algebraic connectivity);
 //! - [`rendezvous_reached`] and [`horizon_ticks`]: when a run ends;
 //! - [`radar_energy`]: what a radar range costs;
 //! - [`ControllerKind`]: which controller a robot runs, and [`delay`]: how
@@ -21,9 +24,12 @@ pub mod area;
 pub mod delay;
 pub mod deployment;
 pub mod graph;
+pub mod hull;
+pub mod laplacian;
 pub mod network;
 pub mod sensing;
 pub mod streams;
+pub mod task;
 
 mod body;
 mod clock;
