@@ -2,14 +2,18 @@
 //! current radar range to a velocity and the range for the next step.
 //!
 //! Nothing here knows about processes or shared memory, so every rule of
-//! MODEL.md ("Controllers") is tested directly; the agent loop only calls
-//! [`decide`].
+//! MODEL.md ("Controllers", "Tasks") is tested directly; the agent loop
+//! only calls [`decide`] (the paper's rendezvous) or [`decide_for_task`]
+//! (any task: the one place a task is mapped to its law).
 
 pub mod adaptive_range;
+pub mod dispersion;
+pub mod flocking;
 pub mod parallel_circumcenter;
 
 pub use glam::DVec3;
 pub use swarm_model::ControllerKind;
+use swarm_model::task::Task;
 
 /// Everything a controller needs besides its detections (MODEL.md symbols:
 /// Ms, dt, M, N_min, β, S_u).
@@ -74,9 +78,37 @@ pub fn decide(params: &ControllerParams, detections: &[DVec3], range_km: f64) ->
     }
 }
 
+/// One robot's step-k decision for `task`: the rendezvous runs `params.kind`
+/// ([`decide`]); flocking and dispersion run their own law with
+/// `params`' Ms, dt, M and S_u; a `Static` robot (the anchor) stays still
+/// in every task.
+pub fn decide_for_task(
+    task: &Task,
+    params: &ControllerParams,
+    detections: &[DVec3],
+    range_km: f64,
+) -> Decision {
+    match task {
+        _ if params.kind == ControllerKind::Static => decide(params, detections, range_km),
+        Task::Rendezvous(_) => decide(params, detections, range_km),
+        Task::Flocking(law) => {
+            flocking::decide(law, detections, params.max_speed_km_s, params.max_range_km)
+        }
+        Task::Dispersion(law) => dispersion::decide(
+            law,
+            detections,
+            params.max_speed_km_s,
+            params.dt_s,
+            params.lambda_steps,
+            params.max_range_km,
+        ),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use swarm_model::task::{Dispersion, Flocking};
 
     fn params(kind: ControllerKind) -> ControllerParams {
         ControllerParams {
@@ -134,5 +166,25 @@ mod tests {
         );
         assert_eq!(d.velocity_km_s, DVec3::ZERO);
         assert_eq!(d.next_range_km, 5.0);
+    }
+
+    #[test]
+    fn each_task_runs_its_own_law_and_the_anchor_stays_still() {
+        let dets = [DVec3::new(3.0, 0.0, 0.0)];
+        let p = params(ControllerKind::P);
+        let rendezvous = decide_for_task(&Task::default(), &p, &dets, 5.0);
+        assert_eq!(rendezvous, decide(&p, &dets, 5.0));
+        let f = Flocking::default();
+        let flock = decide_for_task(&Task::Flocking(f.clone()), &p, &dets, 5.0);
+        assert_eq!(flock, flocking::decide(&f, &dets, 0.2, 50.0));
+        assert_ne!(flock, rendezvous);
+        let d = Dispersion::default();
+        let spread = decide_for_task(&Task::Dispersion(d.clone()), &p, &dets, 5.0);
+        assert_eq!(spread, dispersion::decide(&d, &dets, 0.2, 1.0, 10, 50.0));
+        for task in [Task::default(), Task::Flocking(f), Task::Dispersion(d)] {
+            let anchor = decide_for_task(&task, &params(ControllerKind::Static), &dets, 5.0);
+            assert_eq!(anchor.velocity_km_s, DVec3::ZERO, "{}", task.kind());
+            assert_eq!(anchor.next_range_km, 5.0);
+        }
     }
 }
