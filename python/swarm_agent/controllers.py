@@ -93,3 +93,103 @@ def p(detections, range_km, context):
 def r(detections, range_km, context):
     """[R]: parallel circumcenter, the range kept as it is."""
     return _velocity(detections, range_km, context.config), range_km
+
+
+# The tasks' own laws (MODEL.md "Tasks"): `params` is a mapping with the
+# task's `[task]` keys (spacing_km, range_ratio, ... for flocking; k,
+# range_km, ... for dispersion). The same arithmetic, in the same order, as
+# robot-agent's controllers/flocking.rs and controllers/dispersion.rs.
+
+
+def _clamp_speed(w, max_speed_km_s):
+    speed = _length(w)
+    if speed > max_speed_km_s:
+        k = max_speed_km_s / speed
+        return (w[0] * k, w[1] * k, w[2] * k)
+    return w
+
+
+def _sigma_norm(n2, epsilon):
+    return (math.sqrt(1.0 + epsilon * n2) - 1.0) / epsilon
+
+
+def _bump(x, h):
+    if x < h:
+        return 1.0
+    if x <= 1.0:
+        return (1.0 + math.cos(math.pi * ((x - h) / (1.0 - h)))) / 2.0
+    return 0.0
+
+
+def flocking_velocity(detections, params, max_speed_km_s):
+    """Olfati-Saber's gradient term times the gain, plus the migration
+    velocity, clamped to Ms."""
+    eps, a, b, h = params["epsilon"], params["a"], params["b"], params["bump_h"]
+    d = params["spacing_km"]
+    r = params["range_ratio"] * d
+    r_alpha = _sigma_norm(r * r, eps)
+    d_alpha = _sigma_norm(d * d, eps)
+    c = abs(a - b) / math.sqrt(4.0 * a * b)
+    u = [0.0, 0.0, 0.0]
+    for det in detections:
+        s = math.sqrt(1.0 + eps * (det[0] * det[0] + det[1] * det[1] + det[2] * det[2]))
+        z = (s - 1.0) / eps
+        y = z - d_alpha + c
+        phi = ((a + b) * (y / math.sqrt(1.0 + y * y)) + (a - b)) / 2.0
+        action = _bump(z / r_alpha, h) * phi
+        for i in range(3):
+            u[i] = u[i] + (det[i] / s) * action
+    gain, m = params["gain"], params["migration_km_s"]
+    return _clamp_speed(tuple(u[i] * gain + m[i] for i in range(3)), max_speed_km_s)
+
+
+def flocking_decide(detections, params, max_speed_km_s, max_range_km):
+    """(velocity, next range): the interaction range r = kappa * d, at most S_u."""
+    r = params["range_ratio"] * params["spacing_km"]
+    return flocking_velocity(detections, params, max_speed_km_s), min(r, max_range_km)
+
+
+def _within(frm, detections, radius):
+    return sum(
+        1 for det in detections if _length((frm[0] - det[0], frm[1] - det[1], frm[2] - det[2])) <= radius
+    )
+
+
+def dispersion_velocity(detections, params, max_speed_km_s, dt_s, steps):
+    """Springs away from the neighbours while k are within safety * range,
+    the centroid of the detections while fewer; the largest step of the
+    line search that keeps min(k, those close) within it."""
+    if not detections:
+        return (0.0, 0.0, 0.0)
+    rng, k = params["range_km"], params["k"]
+    safe = params["safety"] * rng
+    close = _within((0.0, 0.0, 0.0), detections, safe)
+    u = [0.0, 0.0, 0.0]
+    if close >= k:
+        for det in detections:
+            d = _length(det)
+            if d > 0.0 and d < rng:
+                f = (d - rng) / d
+                for i in range(3):
+                    u[i] = u[i] + det[i] * f
+    else:
+        for det in detections:
+            for i in range(3):
+                u[i] = u[i] + det[i]
+        n = float(len(detections))
+        u = [u[i] / n for i in range(3)]
+    gain = params["gain"]
+    w = _clamp_speed((u[0] * gain, u[1] * gain, u[2] * gain), max_speed_km_s)
+    keep = min(close, k)
+    for i in range(steps, 0, -1):
+        lam = float(i) / float(steps)
+        step = ((w[0] * lam) * dt_s, (w[1] * lam) * dt_s, (w[2] * lam) * dt_s)
+        if _within(step, detections, safe) >= keep:
+            return (w[0] * lam, w[1] * lam, w[2] * lam)
+    return (0.0, 0.0, 0.0)
+
+
+def dispersion_decide(detections, params, max_speed_km_s, dt_s, steps, max_range_km):
+    """(velocity, next range): the law's range, at most S_u."""
+    velocity = dispersion_velocity(detections, params, max_speed_km_s, dt_s, steps)
+    return velocity, min(params["range_km"], max_range_km)

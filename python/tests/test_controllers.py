@@ -50,5 +50,59 @@ class ControllerTest(unittest.TestCase):
         self.assertEqual(c.r(dets, 5.0, context()), (c.p(dets, 5.0, context())[0], 5.0))
 
 
+# The tasks' defaults (model/src/task/): in Python only for these tests; an
+# agent gets its keys from the run.
+FLOCKING = dict(
+    spacing_km=5.0,
+    range_ratio=1.2,
+    epsilon=0.1,
+    bump_h=0.2,
+    a=5.0,
+    b=5.0,
+    gain=0.01,
+    migration_km_s=(0.0, 0.0, 0.0),
+)
+DISPERSION = dict(k=3, range_km=10.0, gain=0.05, safety=0.8)
+
+
+def east(d):
+    return (d, 0.0, 0.0)
+
+
+class FlockingTest(unittest.TestCase):
+    def test_a_neighbour_at_the_spacing_exerts_nothing(self):
+        v = c.flocking_velocity([east(5.0)], FLOCKING, 0.2)
+        self.assertLess(abs(v[0]), 1e-15)
+
+    def test_too_close_repels_too_far_attracts_beyond_r_nothing(self):
+        self.assertLess(c.flocking_velocity([east(3.0)], FLOCKING, 0.2)[0], 0.0)
+        self.assertGreater(c.flocking_velocity([east(5.5)], FLOCKING, 0.2)[0], 0.0)
+        self.assertEqual(c.flocking_velocity([east(6.5)], FLOCKING, 0.2), (0.0, 0.0, 0.0))
+
+    def test_no_neighbour_migrates_and_the_range_is_r(self):
+        p = dict(FLOCKING, migration_km_s=(0.05, 0.0, 0.0))
+        self.assertEqual(c.flocking_decide([], p, 0.2, 50.0), ((0.05, 0.0, 0.0), 6.0))
+        self.assertEqual(c.flocking_decide([], p, 0.2, 4.0)[1], 4.0)
+
+
+class DispersionTest(unittest.TestCase):
+    def test_with_enough_neighbours_it_moves_away(self):
+        v = c.dispersion_velocity([east(2.0)], dict(DISPERSION, k=1), 0.2, 1.0, 10)
+        self.assertEqual(v, (-0.2, 0.0, 0.0))
+
+    def test_it_never_leaves_its_kth_neighbour_beyond_the_safe_radius(self):
+        p = dict(DISPERSION, k=1)
+        v = c.dispersion_velocity([east(7.9)], p, 0.2, 1.0, 10)
+        self.assertAlmostEqual(v[0], -0.105 * 0.9, places=12)
+        self.assertEqual(c.dispersion_velocity([east(8.0)], p, 0.2, 1.0, 10), (0.0, 0.0, 0.0))
+
+    def test_with_too_few_it_gathers_to_their_centroid(self):
+        v = c.dispersion_velocity([east(2.0), east(9.0)], DISPERSION, 0.2, 1.0, 10)
+        self.assertEqual(v, (0.2, 0.0, 0.0))
+
+    def test_nothing_seen_stays_and_the_range_is_its_own(self):
+        self.assertEqual(c.dispersion_decide([], DISPERSION, 0.2, 1.0, 10, 50.0), ((0.0, 0.0, 0.0), 10.0))
+
+
 if __name__ == "__main__":
     unittest.main()
