@@ -38,6 +38,10 @@ pub struct Dispersion {
     pub success_fraction: f64,
     /// ...the plateau being its mean over the run's last this long (s).
     pub plateau_s: f64,
+    /// λ₂ is computed again at most this often (s; 0: at every tick whose
+    /// links changed). Its cost grows as N³ (BENCHMARKS.md): between two
+    /// computations the metric repeats the last one.
+    pub lambda2_every_s: f64,
 }
 
 impl Default for Dispersion {
@@ -49,6 +53,7 @@ impl Default for Dispersion {
             safety: 0.8,
             success_fraction: 0.9,
             plateau_s: 30.0,
+            lambda2_every_s: 0.0,
         }
     }
 }
@@ -109,6 +114,7 @@ impl Dispersion {
             ("safety", self.safety),
             ("success_fraction", self.success_fraction),
             ("plateau_s", self.plateau_s),
+            ("lambda2_every_s", self.lambda2_every_s),
         ])?;
         ensure(
             self.k < context.robots,
@@ -158,7 +164,10 @@ impl Dispersion {
             plateau_ticks: ticks_in(self.plateau_s, context.dt_s).max(1),
             dt_s: context.dt_s,
             planar: context.planar,
-            lambda2: Lambda2Memo::default(),
+            lambda2: Lambda2Memo {
+                every_ticks: ticks_in(self.lambda2_every_s, context.dt_s),
+                ..Lambda2Memo::default()
+            },
             first_tick: None,
             first_failure: None,
             hull: Vec::new(),
@@ -222,11 +231,13 @@ fn min_neighbours(tick: &TickState<'_>, alive: &[bool]) -> u32 {
 
 /// λ₂ depends only on the weak graph's links, not on where the robots are:
 /// a tick with the same links as the last computed one has the same λ₂.
+/// Otherwise it is computed again, at most every `every_ticks` ticks.
 #[derive(Debug, Clone, Default)]
 struct Lambda2Memo {
+    every_ticks: u64,
     links: Vec<(u32, u32)>,
     alive: Vec<bool>,
-    value: Option<f64>,
+    computed: Option<(u64, f64)>,
 }
 
 impl Lambda2Memo {
@@ -241,13 +252,18 @@ impl Lambda2Memo {
         }
         links.sort_unstable();
         links.dedup();
-        if self.value.is_none() || links != self.links || alive != self.alive {
-            self.value =
-                Some(laplacian::algebraic_connectivity(tick.adjacency, &alive).unwrap_or(0.0));
-            self.links = links;
-            self.alive = alive;
+        match self.computed {
+            Some((_, value)) if links == self.links && alive == self.alive => value,
+            Some((at, value)) if tick.tick < at + self.every_ticks => value,
+            _ => {
+                let value =
+                    laplacian::algebraic_connectivity(tick.adjacency, &alive).unwrap_or(0.0);
+                self.computed = Some((tick.tick, value));
+                self.links = links;
+                self.alive = alive;
+                value
+            }
         }
-        self.value.unwrap_or(0.0)
     }
 }
 
@@ -494,6 +510,29 @@ mod tests {
             );
             assert_eq!(got, fresh, "tick {tick}");
         }
+    }
+
+    #[test]
+    fn lambda2_every_s_spaces_out_the_computations() {
+        let task = Dispersion {
+            lambda2_every_s: 2.0,
+            ..Dispersion::default()
+        };
+        let mut scorer = task.scorer(&context());
+        // K4 (λ₂ = 4), a fifth robot out of range (0), in range (K5: 5),
+        // out again twice: computed at ticks 0, 2 and 4, each value
+        // repeated at the tick after it.
+        let k4 = swarm(6.0, &[]);
+        let apart = swarm(6.0, &[v(30.0, 0.0, 0.0)]);
+        let near = swarm(6.0, &[v(15.0, 0.0, 0.0)]);
+        let got: Vec<f64> = [&k4, &apart, &near, &apart, &apart]
+            .iter()
+            .enumerate()
+            .map(|(tick, b)| observe(&mut scorer, tick as u64, b).algebraic_connectivity)
+            .collect();
+        assert!((got[0] - 4.0).abs() < 1e-9 && got[1] == got[0], "{got:?}");
+        assert!((got[2] - 5.0).abs() < 1e-9 && got[3] == got[2], "{got:?}");
+        assert_eq!(got[4], 0.0, "{got:?}");
     }
 
     #[test]
