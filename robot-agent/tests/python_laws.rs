@@ -19,6 +19,28 @@ use swarm_model::task::{Dispersion, Flocking};
 
 const CASES: usize = 400;
 
+/// MODEL.md's lines of the order both languages follow ("Tasks").
+const LINES: [&str; 8] = [
+    "s       = sqrt(1 + eps * |R|^2), |R|^2 = (R.x * R.x + R.y * R.y) + R.z * R.z, for each detection R in turn",
+    "phi     = ((a + b) * (y / sqrt(1 + y * y)) + (a - b)) / 2",
+    "u.c     = u.c + (R.c / s) * (bump * phi), from u.c = 0",
+    "w.c     = u.c * gain + migration.c",
+    "u.c     = u.c + R.c * ((|R| - range_km) / |R|) for each R with 0 < |R| < range_km, if close >= k",
+    "u.c     = (the sum of R.c over the detections, in turn) / f64(count), if close < k",
+    "lam     = f64(i) / f64(M) for i = M, ..., 1: the first with min(close, k) detections R at |D - R| <= t, D.c = (w.c * lam) * dt",
+    "v.c     = w.c * lam, or v = 0 without detections or without such a lam; S(k+1) = min(range_km, S_u)",
+];
+
+#[test]
+fn model_md_states_the_order_both_follow() {
+    let model = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../MODEL.md"))
+        .expect("MODEL.md is readable");
+    let stated: Vec<&str> = model.lines().collect();
+    for line in LINES {
+        assert!(stated.contains(&line), "MODEL.md no longer says: {line}");
+    }
+}
+
 fn bits(x: f64) -> Value {
     json!(x.to_bits())
 }

@@ -116,6 +116,17 @@ impl Dispersion {
             ("plateau_s", self.plateau_s),
             ("lambda2_every_s", self.lambda2_every_s),
         ])?;
+        if context.robots as usize > laplacian::MAX_DENSE_ROBOTS {
+            return Err(TaskError {
+                key: "robots".into(),
+                value: f64::from(context.robots),
+                reason: format!(
+                    "dispersion takes at most {} robots: its λ₂ is a dense eigenvalue problem \
+                     (32 MB and seconds a computation at that size)",
+                    laplacian::MAX_DENSE_ROBOTS
+                ),
+            });
+        }
         ensure(
             self.k < context.robots,
             "k",
