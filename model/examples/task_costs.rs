@@ -9,14 +9,14 @@
 //! random-walk with the model's process noise from tick to tick (D =
 //! 0.05 km, no controller); each tick's true graph is built as the
 //! orchestrator builds it, and the task's scorer observes the tick. It
-//! prints the median time of one tick's metrics for each task (the
+//! prints the median CPU time of one tick's metrics for each task (the
 //! dispersion scorer's λ₂ is reused while the graph's links stay the
 //! same), that of dispersion's λ₂ and hull alone (computed afresh), and,
 //! for scale, what
 //! the orchestrator already spends on a tick's connectivity (the true
 //! graph, its weak and strong components).
 
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
@@ -25,6 +25,25 @@ use swarm_model::task::{Dispersion, Flocking, Task, TaskContext, TickState};
 use swarm_model::{Body, DVec3, graph, hull, laplacian};
 
 const NOISE_KM: f64 = 0.05;
+
+/// This thread's CPU time: what a computation costs whatever else the
+/// machine runs (the shared 2-core machine is rarely idle).
+fn cpu_now() -> Duration {
+    let mut t = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `t` is a valid timespec for the call to fill.
+    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut t) };
+    Duration::new(t.tv_sec as u64, t.tv_nsec as u32)
+}
+
+/// The CPU time `f` takes, and what it returns.
+fn timed<T>(f: impl FnOnce() -> T) -> (Duration, T) {
+    let started = cpu_now();
+    let value = f();
+    (cpu_now() - started, value)
+}
 
 fn median(mut samples: Vec<Duration>) -> Duration {
     samples.sort();
@@ -109,7 +128,7 @@ fn main() {
         ),
     ];
     println!(
-        "median per-tick cost of the metrics alone (one core; ticks: 101 up to N = 100, 11 beyond)"
+        "median CPU time per tick of the metrics alone (one thread; ticks: 101 up to N = 100, 11 beyond)"
     );
     println!(
         "{:>5} {:>10} | {:>12} | {:>11} {:>11} {:>11} | {:>11} {:>11}",
@@ -155,16 +174,18 @@ fn main() {
                             normal.sample(&mut rng),
                         );
                     }
-                    let started = Instant::now();
-                    let adjacency = graph::adjacency(&bodies);
-                    let alive = vec![true; bodies.len()];
-                    let labels = graph::weak_labels(&adjacency, &alive);
-                    std::hint::black_box((
-                        graph::component_count(&labels),
-                        graph::strong_components(&adjacency, &alive),
-                    ));
+                    let (cost, adjacency) = timed(|| {
+                        let adjacency = graph::adjacency(&bodies);
+                        let alive = vec![true; bodies.len()];
+                        let labels = graph::weak_labels(&adjacency, &alive);
+                        std::hint::black_box((
+                            graph::component_count(&labels),
+                            graph::strong_components(&adjacency, &alive),
+                        ));
+                        adjacency
+                    });
                     if *name == "rendezvous" {
-                        connectivity.push(started.elapsed());
+                        connectivity.push(cost);
                     }
                     let state = TickState {
                         tick,
@@ -172,18 +193,19 @@ fn main() {
                         velocities: &velocities,
                         adjacency: &adjacency,
                     };
-                    let started = Instant::now();
-                    std::hint::black_box(scorer.observe(&state));
-                    samples.push(started.elapsed());
+                    let (cost, metrics) = timed(|| scorer.observe(&state));
+                    std::hint::black_box(metrics);
+                    samples.push(cost);
                     if *name == "dispersion" {
-                        let started = Instant::now();
-                        let fresh = laplacian::algebraic_connectivity(&adjacency, &alive);
-                        lambda2.push(started.elapsed());
-                        let positions: Vec<DVec3> = bodies.iter().map(|b| b.position).collect();
-                        let started = Instant::now();
-                        std::hint::black_box(hull::hull_measure(&positions, false));
-                        hull_cost.push(started.elapsed());
+                        let alive = vec![true; bodies.len()];
+                        let (cost, fresh) =
+                            timed(|| laplacian::algebraic_connectivity(&adjacency, &alive));
                         std::hint::black_box(fresh);
+                        lambda2.push(cost);
+                        let positions: Vec<DVec3> = bodies.iter().map(|b| b.position).collect();
+                        let (cost, measure) = timed(|| hull::hull_measure(&positions, false));
+                        std::hint::black_box(measure);
+                        hull_cost.push(cost);
                     }
                 }
                 std::hint::black_box(scorer.finish());
