@@ -18,8 +18,6 @@
 //! pins another glam; chull converts through big integers and unwraps
 //! comparisons of floats.
 
-use std::collections::HashSet;
-
 use glam::DVec3;
 
 /// At most this many grid cells along the longest side of the bounding
@@ -156,7 +154,7 @@ fn six_volume(points: &[Point]) -> i128 {
         })
         .collect();
     let mut visible = Vec::new();
-    let mut edges = HashSet::new();
+    let mut edges: Vec<(u32, u32)> = Vec::new();
     for (index, &p) in points.iter().enumerate() {
         if start.contains(&index) {
             continue;
@@ -175,12 +173,14 @@ fn six_volume(points: &[Point]) -> i128 {
             let [x, y, z] = faces[f];
             edges.extend([(x, y), (y, z), (z, x)]);
         }
+        // Few faces are visible at a time: a sorted list beats hashing.
+        edges.sort_unstable();
         // The horizon: edges of visible faces whose twin is not one.
         let mut new_faces = Vec::new();
         for &f in &visible {
             let [x, y, z] = faces[f];
             for (u, v) in [(x, y), (y, z), (z, x)] {
-                if !edges.contains(&(v, u)) {
+                if edges.binary_search(&(v, u)).is_err() {
                     new_faces.push([u, v, index as u32]);
                 }
             }

@@ -439,6 +439,39 @@ mod tests {
     }
 
     #[test]
+    fn every_tick_gives_one_finite_value_per_name() {
+        let bodies: Vec<Body> = [0.0, 4.0, 9.0, 30.0]
+            .iter()
+            .map(|&x| Body::new(DVec3::new(x, x / 3.0, 0.0), 10.0))
+            .collect();
+        let adjacency = crate::graph::adjacency(&bodies);
+        let velocities = [DVec3::X * 0.1; 4];
+        for task in [
+            Task::default(),
+            Task::Flocking(Flocking::default()),
+            Task::Dispersion(Dispersion::default()),
+        ] {
+            let mut scorer = task.scorer(&context());
+            for (tick, bodies) in [&bodies[..], &bodies[..1], &[]].into_iter().enumerate() {
+                let values = scorer.observe(&TickState {
+                    tick: tick as u64,
+                    bodies,
+                    velocities: &velocities,
+                    adjacency: &adjacency[..bodies.len()],
+                });
+                assert_eq!(values.len(), task.metric_names().len(), "{}", task.kind());
+                assert!(
+                    values.iter().all(|v| v.is_finite()),
+                    "{}: {values:?}",
+                    task.kind()
+                );
+            }
+            let summary = serde_json::to_value(scorer.finish()).unwrap();
+            assert_eq!(summary["kind"], task.kind());
+        }
+    }
+
+    #[test]
     fn refusals_name_the_key_the_value_and_the_bound() {
         let e = TaskError {
             key: "task.gain".into(),
