@@ -142,7 +142,10 @@ fn python() -> PathBuf {
 
 /// Runs the checker on `cases`; its exit status and its output.
 fn check(name: &str, cases: &Value) -> (bool, String) {
-    let file = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    // The process id keeps two runs of this test (two checkouts' cargo
+    // test at once) from sharing a file.
+    let file =
+        Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("{}-{name}", std::process::id()));
     std::fs::write(&file, cases.to_string()).expect("the cases are written");
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../python/tests/rust_cases.py");
     let out = Command::new(python())
@@ -160,6 +163,7 @@ fn check(name: &str, cases: &Value) -> (bool, String) {
         String::from_utf8_lossy(&out.stdout),
         String::from_utf8_lossy(&out.stderr)
     );
+    let _ = std::fs::remove_file(&file);
     (out.status.success(), text)
 }
 
