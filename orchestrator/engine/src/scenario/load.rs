@@ -27,6 +27,7 @@ pub fn load(
     for arg in sets {
         apply_set(&mut table, arg)?;
     }
+    let anchorless = anchorless_task(&table);
     let mut scenario: Scenario = match table.try_into() {
         Ok(scenario) => scenario,
         // Blame the file if it is wrong on its own (its message then has the
@@ -38,6 +39,9 @@ pub fn load(
             });
         }
     };
+    if anchorless {
+        scenario.dynamics.anchor = 0;
+    }
     if let Some(seed) = seed {
         scenario.seed = seed;
     }
@@ -59,6 +63,25 @@ pub fn load(
     };
     scenario.validate().map_err(|e| e.with_origin(origin))?;
     Ok(scenario)
+}
+
+/// Whether the scenario table names a task other than the rendezvous and
+/// no `[dynamics] anchor`: then it has none (`anchor = 0`, written out in
+/// its resolved file). The anchor's default follows the task: the paper's
+/// static robot 1 belongs to its rendezvous, while flocking and dispersion
+/// move every robot. A scenario without `[task]`, every one before tasks,
+/// keeps robot 1.
+pub fn anchorless_task(table: &Table) -> bool {
+    let kind = table
+        .get("task")
+        .and_then(Value::as_table)
+        .and_then(|task| task.get("kind"))
+        .and_then(Value::as_str);
+    let names_anchor = table
+        .get("dynamics")
+        .and_then(Value::as_table)
+        .is_some_and(|dynamics| dynamics.contains_key("anchor"));
+    kind.is_some_and(|kind| kind != swarm_model::task::Task::default().kind()) && !names_anchor
 }
 
 /// Whether setting dotted `key` (a `--set`, a campaign axis) gives
@@ -102,9 +125,13 @@ pub fn read_table(path: &Path) -> Result<Table, ScenarioError> {
 /// Its agents' folder is left unset (the working directory): the caller
 /// knows which file named them ([`Scenario::set_agent_dir`]).
 pub fn from_table(table: Table, origin: &str) -> Result<Scenario, ScenarioError> {
-    let scenario: Scenario = table
+    let anchorless = anchorless_task(&table);
+    let mut scenario: Scenario = table
         .try_into()
         .map_err(|e| ScenarioError::parse(origin, &e))?;
+    if anchorless {
+        scenario.dynamics.anchor = 0;
+    }
     scenario
         .validate()
         .map_err(|e| e.with_origin(origin.to_owned()))?;
@@ -123,6 +150,10 @@ fn read_text(path: &Path) -> Result<String, ScenarioError> {
 pub fn from_toml_str(text: &str) -> Result<Scenario, ScenarioError> {
     let mut scenario: Scenario =
         toml::from_str(text).map_err(|e| ScenarioError::parse("scenario", &e))?;
+    let table: Table = toml::from_str(text).map_err(|e| ScenarioError::parse("scenario", &e))?;
+    if anchorless_task(&table) {
+        scenario.dynamics.anchor = 0;
+    }
     scenario.set_agent_dir(&working_dir());
     scenario.validate()?;
     Ok(scenario)

@@ -26,6 +26,7 @@ pub use load::{
     folder_of, from_table, from_toml_str, gives_agents, load, read_table, set_key, working_dir,
 };
 pub use robot_ids::RobotIds;
+pub use swarm_model::task::Task;
 pub use swarm_model::{ClockMode, ControllerKind, LatePolicy};
 use swarm_model::{Delay, RandomDelay, Spend};
 
@@ -83,6 +84,10 @@ pub struct Scenario {
     /// Where the robots start (`[deployment]`, default the uniform cube).
     #[serde(skip_serializing_if = "DeploymentConfig::is_uniform")]
     pub deployment: DeploymentConfig,
+    /// What the swarm is asked to do (`[task]`, MODEL.md "Tasks"): the
+    /// paper's rendezvous unless another is named, and then written out.
+    #[serde(skip_serializing_if = "Task::is_default")]
+    pub task: Task,
     /// Robots placed by hand (`[[robot]]`), over the deployment's places.
     pub robot: Vec<Placement>,
     /// Scheduled kills (`[[failure]]`).
@@ -118,6 +123,8 @@ pub struct Dynamics {
     /// D: process noise std per axis and step (km).
     pub noise_km: f64,
     /// Id of the static robot (no controller, still noisy); 0 = none.
+    /// Robot 1 for the paper's rendezvous, none for any other task, when
+    /// the scenario does not say (`load::anchorless_task`).
     pub anchor: u32,
     /// Planar mode (MODEL.md): every robot keeps the z it starts at
     /// (commands and noise move it in x and y only, detections carry the
@@ -363,6 +370,34 @@ impl Scenario {
     pub fn tick_period_s(&self) -> f64 {
         self.dt_s / self.clock.time_scale
     }
+
+    /// What the task needs of the rest of the scenario, for its bounds and
+    /// its scores.
+    pub fn task_context(&self) -> swarm_model::task::TaskContext {
+        swarm_model::task::TaskContext {
+            robots: self.robots,
+            dt_s: self.dt_s,
+            max_time_s: self.max_time_s,
+            rendezvous_km: self.rendezvous_km,
+            max_range_km: self.radar.max_range_km,
+            max_speed_km_s: self.dynamics.max_speed_km_s,
+            planar: self.dynamics.planar,
+        }
+    }
+
+    /// Every robot's radar range at tick 0: the range the task's law
+    /// keeps, else (the rendezvous) `radar.initial_range_km`.
+    pub fn initial_range_km(&self) -> f64 {
+        self.task
+            .radar_range_km()
+            .unwrap_or(self.radar.initial_range_km)
+    }
+
+    /// The task as every process gets it in `SWARM_TASK` (PROTOCOL.md
+    /// "Environment"): `[task]` as one JSON object, every key resolved.
+    pub fn task_json(&self) -> String {
+        serde_json::to_string(&self.task).expect("a task serialises to JSON")
+    }
 }
 
 impl Default for Scenario {
@@ -375,6 +410,7 @@ impl Default for Scenario {
             rendezvous_km: 3.0,
             workspace: Workspace::default(),
             deployment: DeploymentConfig::default(),
+            task: Task::default(),
             dynamics: Dynamics::default(),
             radar: Radar::default(),
             controller: Controller::default(),
@@ -783,6 +819,73 @@ mod tests {
             (&["robots=3", "robots.x=1"], &["`robots` is not a table"]),
             (&["robots=0"], &["with --set overrides", "robots = 0"]),
             (&["clock.mode=wallclock"], &["unknown variant", "realtime"]),
+        ];
+        for (sets, needles) in cases {
+            assert_refused(
+                &format!("{sets:?}"),
+                load(None, &strings(sets), None),
+                needles,
+            );
+        }
+    }
+
+    #[test]
+    fn a_task_is_set_validated_and_written_back_only_when_not_the_rendezvous() {
+        // The default writes no [task], so every run's scenario.toml is as before.
+        let default = Scenario::default().to_resolved_toml();
+        assert!(!default.contains("task"), "{default}");
+        let rendezvous = load(None, &strings(&["task.kind=rendezvous"]), None).expect("loads");
+        assert_eq!(rendezvous, Scenario::default());
+        let sets = strings(&["task.kind=flocking", "task.spacing_km=4"]);
+        let flocking = load(None, &sets, None).expect("loads");
+        let Task::Flocking(law) = &flocking.task else {
+            panic!("not flocking: {:?}", flocking.task);
+        };
+        assert_eq!(law.spacing_km, 4.0);
+        // Another task has no anchor unless the scenario names one.
+        assert_eq!(flocking.dynamics.anchor, 0);
+        let anchored = strings(&["task.kind=dispersion", "dynamics.anchor=3"]);
+        assert_eq!(
+            load(None, &anchored, None).expect("loads").dynamics.anchor,
+            3
+        );
+        // The task's range is every robot's first.
+        assert_eq!(flocking.initial_range_km(), law.interaction_range_km());
+        assert_eq!(Scenario::default().initial_range_km(), 5.0);
+        // Written back, it runs again the same.
+        let text = flocking.to_resolved_toml();
+        assert!(
+            text.contains("[task]\nkind = \"flocking\"\nspacing_km = 4.0"),
+            "{text}"
+        );
+        assert_eq!(from_toml_str(&text).expect("reloads"), flocking);
+        assert_eq!(
+            flocking.task_json(),
+            serde_json::to_string(&flocking.task).unwrap()
+        );
+        assert!(flocking.task_json().starts_with("{\"kind\":\"flocking\","));
+    }
+
+    #[test]
+    fn bad_task_keys_are_refused_naming_them() {
+        let cases: &[(&[&str], &[&str])] = &[
+            (
+                &["task.kind=swarming"],
+                &["swarming", "flocking", "dispersion"],
+            ),
+            (
+                &["task.kind=flocking", "task.spacing=4"],
+                &["unknown field `spacing`"],
+            ),
+            (&["task.spacing_km=4"], &["kind"]),
+            (
+                &["task.kind=flocking", "task.spacing_km=-1"],
+                &["with --set overrides", "task.spacing_km = -1"],
+            ),
+            (
+                &["task.kind=dispersion", "task.range_km=1e9"],
+                &["task.range_km = 1e9"],
+            ),
         ];
         for (sets, needles) in cases {
             assert_refused(
