@@ -94,7 +94,7 @@ fn deploy(kind: &str, n: u32, range_km: f64) -> Vec<DVec3> {
         ),
     };
     deployment
-        .positions(n, 1, workspace, range_km)
+        .positions(n, 1, workspace, range_km, false)
         .expect("the deployment fits")
         .expect("not the uniform cube")
         .into_iter()
