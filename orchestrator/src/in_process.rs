@@ -75,7 +75,12 @@ impl Simulation {
             Detector::Radar { threads } => threads,
         };
         Self {
-            world: World::new(params_of(config, placements)),
+            // The in-process run is the paper's rendezvous (`swarm bench`).
+            world: World::new(params_of(
+                config,
+                placements,
+                &swarm_engine::scenario::Task::default(),
+            )),
             radar: RadarParams {
                 seed: config.seed,
                 noise_km: config.radar_noise_km,

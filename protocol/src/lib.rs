@@ -18,6 +18,7 @@ pub mod process_args;
 pub mod radar_to_agent;
 pub mod radar_to_world;
 pub mod services;
+pub mod task_env;
 pub mod wait;
 pub mod world_to_all;
 pub mod world_to_orchestrator;
@@ -33,6 +34,7 @@ pub use process_args::ProcessArgs;
 pub use radar_to_agent::{Detection, DetectionHeader, SenseControl};
 pub use radar_to_world::{CommandStatus, ForwardedCommand, TickHeader};
 pub use services::{ServiceError, Services};
+pub use task_env::{TASK_VARIABLE, TaskEnvError, task_from_env};
 pub use world_to_all::{BodyState, FrameHeader, Latency, RunStatus};
 pub use world_to_orchestrator::{SteerOutcome, Steered};
 

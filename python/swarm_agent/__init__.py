@@ -9,7 +9,8 @@ A controller is one function::
 
     run_agent(decide)
 
-`context.params` holds the [[agent]]'s `params`; `run_agent(decide,
+`context.params` holds the [[agent]]'s `params`, `context.task` the run's
+task (a dict with `kind`); `run_agent(decide,
 on_run=reset)` calls `reset(context)` at the start of every run.
 
 See PROTOCOL.md for the wire protocol underneath, and `examples/python/`.
@@ -22,6 +23,7 @@ from .agent import (
     Connection,
     Context,
     read_params,
+    read_task,
     run_agent,
     serve,
 )
@@ -40,6 +42,7 @@ __all__ = [
     "parse_args",
     "protocol",
     "read_params",
+    "read_task",
     "run_agent",
     "serve",
 ]

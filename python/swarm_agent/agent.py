@@ -37,7 +37,8 @@ class ConnectError(Exception):
 class Context:
     """What a controller may know besides its detections and its range:
     `id`, `tick`, `config` (the run's settings, a copy of the RunConfig
-    header, with `.params`, the [[agent]]'s parameters: a dict) and
+    header, with `.params`, the [[agent]]'s parameters: a dict, and
+    `.task`, the run's task: a dict with `kind` and its `[task]` keys) and
     `setup` (this robot's start, its injected delay). A plain class, not a
     dataclass: importing dataclasses (and inspect with it) was a fifth of
     a Python agent's start-up CPU (BENCHMARKS.md "Python agents")."""
@@ -75,6 +76,13 @@ class Context:
         bool), the same for every run of the process."""
         return self.config.params
 
+    @property
+    def task(self):
+        """The run's task (a dict: `kind`, "rendezvous", "flocking" or
+        "dispersion", and every `[task]` key of it, resolved), from
+        SWARM_TASK; the same for every run of the process."""
+        return self.config.task
+
 
 class AgentParamsError(Exception):
     """SWARM_PARAMS is not the JSON object of an [[agent]]'s parameters."""
@@ -103,6 +111,29 @@ def read_params(environ=None):
                 f"SWARM_PARAMS: parameter {name!r} is {type(value).__name__}, not a number, a string or a boolean"
             )
     return params
+
+
+#: SWARM_TASK when the run is the paper's rendezvous.
+_RENDEZVOUS = '{"kind":"rendezvous"}'
+
+
+def read_task(environ=None):
+    """The run's task, from the SWARM_TASK JSON object the orchestrator
+    gives every process (PROTOCOL.md): a dict with `kind` and the task's
+    keys; {"kind": "rendezvous"} when it is unset."""
+    environ = os.environ if environ is None else environ
+    text = environ.get("SWARM_TASK")
+    if text is None or text == _RENDEZVOUS:
+        return {"kind": "rendezvous"}
+    import json
+
+    try:
+        task = json.loads(text)
+    except ValueError as e:
+        raise AgentParamsError(f"SWARM_TASK is not JSON: {e}") from None
+    if not isinstance(task, dict) or not isinstance(task.get("kind"), str):
+        raise AgentParamsError(f"SWARM_TASK is not a task's JSON object with a kind: {text!r}")
+    return task
 
 
 def _verifier():
@@ -405,7 +436,7 @@ class _WakeTimes:
                 f.writelines(f"{ns}\n" for ns in self.ns)
 
 
-def serve(connection, decide, on_run=None, params=None):
+def serve(connection, decide, on_run=None, params=None, task=None):
     """Serves ticks until the radar says stop; returns the ticks answered.
 
     `decide(detections, range_km, context)` gets this robot's detections
@@ -416,8 +447,9 @@ def serve(connection, decide, on_run=None, params=None):
     does, without calling `decide`. `on_run(context)`, if given, is called
     at the start of every run the process serves, the first included,
     before that run's first `decide` (the anchor's too). `params` (a dict)
-    becomes `context.config.params`."""
+    becomes `context.config.params`, `task` (a dict) `context.config.task`."""
     params = {} if params is None else params
+    task = {"kind": "rendezvous"} if task is None else task
     answered = 0
     times = _WakeTimes(connection.id)
     run = 0
@@ -443,6 +475,7 @@ def serve(connection, decide, on_run=None, params=None):
                 )
             config, setup = found
             config.params = params
+            config.task = task
             run = header.run
             patience.for_run(config)
             if on_run is not None:
@@ -471,7 +504,8 @@ def prefer_batch_scheduling():
 
 def run_agent(decide, argv=None, *, on_run=None):
     """The whole agent: reads the protocol's arguments (`sys.argv`, or the
-    SWARM_* environment) and the [[agent]]'s params (SWARM_PARAMS),
+    SWARM_* environment), the [[agent]]'s params (SWARM_PARAMS) and the
+    run's task (SWARM_TASK),
     connects, says ready, serves every run of the processes' life and
     leaves cleanly. `on_run(context)` is called at the start of every run,
     before its first `decide`: reset a controller's state there (campaigns
@@ -485,6 +519,7 @@ def run_agent(decide, argv=None, *, on_run=None):
     try:
         args, _rest = parse_args(sys.argv[1:] if argv is None else argv)
         params = read_params()
+        task = read_task()
         connection = Connection(args)
         connection.ready()
     except (AgentArgumentError, AgentParamsError, ConnectError) as e:
@@ -492,7 +527,7 @@ def run_agent(decide, argv=None, *, on_run=None):
         sys.exit(2)
     phases.mark("ready")
     try:
-        answered = serve(connection, decide, on_run=on_run, params=params)
+        answered = serve(connection, decide, on_run=on_run, params=params, task=task)
         phases.mark("stopped")
         return answered
     finally:

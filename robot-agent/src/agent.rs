@@ -7,7 +7,9 @@ pub use swarm_agent::serve::{Act, AgentConfig, AgentError};
 use swarm_agent::{Context, Controller, DVec3, Decision};
 use swarm_protocol::{Domain, RobotId, RunConfig};
 
-use crate::controllers::{ControllerKind, ControllerParams, decide};
+use swarm_model::task::Task;
+
+use crate::controllers::{ControllerKind, ControllerParams, decide_for_task};
 
 /// Robot `id`'s controller for a run, from the run's config alone (the
 /// anchor runs none).
@@ -30,22 +32,26 @@ pub fn controller_of(id: RobotId, config: &RunConfig) -> ControllerParams {
 }
 
 /// The built-in controllers as the library's [`Controller`]: each run's
-/// kind and settings come from its config.
+/// kind and settings come from its config, the law from the processes'
+/// task (`SWARM_TASK`).
 pub struct Builtin {
     params: ControllerParams,
+    task: Task,
 }
 
 impl Builtin {
-    pub fn new() -> Self {
+    pub fn new(task: Task) -> Self {
         Self {
             params: controller_of(0, &RunConfig::default()),
+            task,
         }
     }
 }
 
 impl Default for Builtin {
+    /// The paper's rendezvous.
     fn default() -> Self {
-        Self::new()
+        Self::new(Task::default())
     }
 }
 
@@ -55,14 +61,14 @@ impl Controller for Builtin {
     }
 
     fn decide(&mut self, detections: &[DVec3], range_km: f64, _: &mut Context) -> Decision {
-        decide(&self.params, detections, range_km)
+        decide_for_task(&self.task, &self.params, detections, range_km)
     }
 }
 
-/// Serves runs until the radar says the processes are shutting down;
-/// returns the ticks answered.
-pub fn run(domain: &Domain, config: &AgentConfig) -> Result<u64, AgentError> {
-    run_with(domain, config, Act::Send)
+/// Serves runs of `task` until the radar says the processes are shutting
+/// down; returns the ticks answered.
+pub fn run(domain: &Domain, config: &AgentConfig, task: Task) -> Result<u64, AgentError> {
+    run_with(domain, config, task, Act::Send)
 }
 
 /// [`run`], with `act` deciding what becomes of each command (the
@@ -70,7 +76,8 @@ pub fn run(domain: &Domain, config: &AgentConfig) -> Result<u64, AgentError> {
 pub fn run_with(
     domain: &Domain,
     config: &AgentConfig,
+    task: Task,
     act: impl FnMut(swarm_protocol::Command) -> Act,
 ) -> Result<u64, AgentError> {
-    serve(domain, config.clone(), &mut Builtin::new(), act)
+    serve(domain, config.clone(), &mut Builtin::new(task), act)
 }

@@ -41,9 +41,16 @@ pub fn main(args: impl IntoIterator<Item = OsString>) -> ExitCode {
         );
         return ExitCode::from(2);
     }
+    let task = match swarm_protocol::task_from_env() {
+        Ok(task) => task,
+        Err(e) => {
+            eprintln!("robot-agent: {e}");
+            return ExitCode::from(2);
+        }
+    };
     let config = AgentConfig::new(args.id, args.process.robots);
     args.process.wait_for_gate();
-    match run(&domain, &config) {
+    match run(&domain, &config, task) {
         Ok(_) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("robot-agent {}: {e}", args.id);

@@ -139,6 +139,8 @@ fn protocol_md_environment_table_is_what_an_agent_gets() {
         ("IOX2_LOG_LEVEL", "fatal".to_owned()),
         // The [[agent]] gives no params.
         ("SWARM_PARAMS", "{}".to_owned()),
+        // The scenario names no task: the paper's rendezvous.
+        ("SWARM_TASK", r#"{"kind":"rendezvous"}"#.to_owned()),
     ];
     for (name, value) in &expected {
         assert_eq!(&env[*name], value, "{name}");

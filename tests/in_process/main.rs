@@ -59,7 +59,7 @@ fn threads_over_shared_memory_give_the_frames_of_the_pure_model() {
         {
             let d = domain.clone();
             threads.push(std::thread::spawn(move || {
-                world_server::server::run(&d, n)
+                world_server::server::run(&d, n, &Default::default())
                     .map(|_| ())
                     .map_err(|e| e.to_string())
             }));
@@ -73,7 +73,7 @@ fn threads_over_shared_memory_give_the_frames_of_the_pure_model() {
                 let d = domain.clone();
                 threads.push(std::thread::spawn(move || {
                     let config = robot_agent::agent::AgentConfig::new(id, n);
-                    robot_agent::agent::run(&d, &config)
+                    robot_agent::agent::run(&d, &config, Default::default())
                         .map(|_| ())
                         .map_err(|e| e.to_string())
                 }));

@@ -22,5 +22,13 @@ pub fn main(args: impl IntoIterator<Item = OsString>) -> ExitCode {
     // Before any iceoryx2 call: its warnings are not for the user.
     swarm_protocol::iceoryx_log::init();
     let args = Args::parse_from(args);
-    args.process.serve("world-server", run)
+    let task = match swarm_protocol::task_from_env() {
+        Ok(task) => task,
+        Err(e) => {
+            eprintln!("world-server: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    args.process
+        .serve("world-server", |domain, robots| run(domain, robots, &task))
 }

@@ -17,6 +17,7 @@ use std::time::Duration;
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::prelude::EventId;
+use swarm_model::task::Task;
 use swarm_model::{ClockMode, LatePolicy};
 use swarm_protocol::services::{
     CommandsSubscriber, ConfigSubscriber, FramePublisher, Ipc, control, world_ready_id,
@@ -244,8 +245,9 @@ impl CommandsIn {
     }
 }
 
-/// The world's parameters for one run, from its config sample alone.
-pub fn params_of(config: &RunConfig, setups: &[RobotSetup]) -> WorldParams {
+/// The world's parameters for one run, from its config sample and the
+/// processes' task (`SWARM_TASK`).
+pub fn params_of(config: &RunConfig, setups: &[RobotSetup], task: &Task) -> WorldParams {
     WorldParams {
         robots: config.robots,
         seed: config.seed,
@@ -265,6 +267,7 @@ pub fn params_of(config: &RunConfig, setups: &[RobotSetup]) -> WorldParams {
             .collect(),
         late_policy: config.late_policy().unwrap_or(LatePolicy::Zero),
         planar: config.is_planar(),
+        ends_on_rendezvous: task.ends_on_success(),
     }
 }
 
@@ -277,8 +280,8 @@ enum Control {
 
 /// The world process: waits for the orchestrator's start, runs the run
 /// its config sample describes, and again, until told to shut down.
-/// Returns the number of runs.
-pub fn run(domain: &Domain, robots: u32) -> Result<u64, WorldError> {
+/// Every run is of `task`, the processes' own. Returns the number of runs.
+pub fn run(domain: &Domain, robots: u32, task: &Task) -> Result<u64, WorldError> {
     let services = Services::new("world", &domain.iceoryx_config(), robots)?;
     let frames = services.frame_publisher()?;
     let frame_ready = services.frame_ready_notifier()?;
@@ -325,7 +328,7 @@ pub fn run(domain: &Domain, robots: u32) -> Result<u64, WorldError> {
             steer: &steer,
             control: &control,
         };
-        let world = World::new(params_of(&config, &setups));
+        let world = World::new(params_of(&config, &setups, task));
         let steering = Steering::new(config.run, mode == ClockMode::Lockstep);
         run_one(
             config.run,

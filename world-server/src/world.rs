@@ -55,6 +55,9 @@ pub struct WorldParams {
     pub late_policy: LatePolicy,
     /// Planar mode: every robot keeps its z (MODEL.md).
     pub planar: bool,
+    /// Whether the rendezvous test ends the run (the task's
+    /// `ends_on_success`: the rendezvous's; other tasks run to the horizon).
+    pub ends_on_rendezvous: bool,
 }
 
 /// Initial positions, index = id − 1: placed robots at their placement,
@@ -215,15 +218,16 @@ impl World {
         &self.corrections
     }
 
-    /// Step 0 at the current tick: Rendezvous if the live robots meet;
-    /// else Horizon if the tick is the horizon's; else Running.
+    /// Step 0 at the current tick: Rendezvous if the live robots meet (in
+    /// a task that ends so); else Horizon if the tick is the horizon's;
+    /// else Running.
     pub fn status(&self) -> RunStatus {
         let live = self
             .bodies
             .iter()
             .filter(|b| b.is_alive())
             .map(|b| b.position);
-        if rendezvous_reached(live, self.params.rendezvous_km) {
+        if self.params.ends_on_rendezvous && rendezvous_reached(live, self.params.rendezvous_km) {
             RunStatus::Rendezvous
         } else if self.tick >= horizon_ticks(self.params.max_time_s, self.params.dt_s) {
             RunStatus::Horizon
@@ -447,6 +451,7 @@ mod tests {
             placements: Vec::new(),
             late_policy: LatePolicy::Zero,
             planar: false,
+            ends_on_rendezvous: true,
         }
     }
 
@@ -517,6 +522,21 @@ mod tests {
         w.step(&idle);
         assert_eq!(w.tick(), 2);
         assert_eq!(w.status(), RunStatus::Horizon);
+    }
+
+    #[test]
+    fn a_task_that_does_not_end_on_success_runs_to_the_horizon() {
+        let mut w = World::new(WorldParams {
+            placements: vec![(1, [0.0; 3]), (2, [1.0, 0.0, 0.0])],
+            ends_on_rendezvous: false,
+            ..params(2)
+        });
+        assert_eq!(w.status(), RunStatus::Running);
+        while w.status() == RunStatus::Running {
+            w.step(&[]);
+        }
+        assert_eq!(w.status(), RunStatus::Horizon);
+        assert_eq!(w.tick(), 300);
     }
 
     #[test]

@@ -42,6 +42,8 @@ pub struct RemotePlan {
     /// A lockstep run: a host may pin a small one's robots to one core
     /// where it measured that faster.
     pub lockstep: bool,
+    /// The run's task, `SWARM_TASK` for the hosts' robots too.
+    pub task: String,
 }
 
 /// Reaches hosts. Shared by every pool of a campaign.

@@ -113,6 +113,8 @@ pub struct Supervisor {
     gate: Option<(OwnedFd, OwnedFd)>,
     /// The CPUs every child started from now on may run on (all if none).
     cpus: Option<rustix::thread::CpuSet>,
+    /// Set in every child's environment (the run's `SWARM_TASK`).
+    env: Vec<(String, String)>,
 }
 
 impl Supervisor {
@@ -122,7 +124,15 @@ impl Supervisor {
             logs: Logs::new()?,
             gate: None,
             cpus: None,
+            env: Vec::new(),
         })
+    }
+
+    /// Every child started from now on gets `name` = `value` in its
+    /// environment (a program's own [`Program::env`] goes over it).
+    pub fn set_env(&mut self, name: &str, value: String) {
+        self.env.retain(|(n, _)| n != name);
+        self.env.push((name.to_owned(), value));
     }
 
     /// Starts `executable` as `role`: argv[0] is the role's program name, so
@@ -215,6 +225,12 @@ impl Supervisor {
         let output = self.logs.watch(role, label.clone(), log)?;
         let parent = rustix::process::getpid();
         let cpus = self.cpus;
+        // Under a program's own variables, which `spawn_program` set already.
+        for (name, value) in &self.env {
+            if command.get_envs().all(|(n, _)| n != name.as_str()) {
+                command.env(name, value);
+            }
+        }
         command
             // Every child logs iceoryx2's text at this process's level.
             .env(

@@ -22,7 +22,7 @@ pub fn run_config(s: &Scenario, run: u64) -> RunConfig {
         workspace_km: s.workspace.size_km,
         max_speed_km_s: s.dynamics.max_speed_km_s,
         process_noise_km: s.dynamics.noise_km,
-        initial_range_km: s.radar.initial_range_km,
+        initial_range_km: s.initial_range_km(),
         max_range_km: s.radar.max_range_km,
         radar_noise_km: s.radar.noise_km,
         range_step_km: s.controller.range_step_km,

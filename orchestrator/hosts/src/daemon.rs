@@ -261,6 +261,7 @@ mod tests {
             }],
             iceoryx_log: "Fatal".into(),
             lockstep: true,
+            task: r#"{"kind":"rendezvous"}"#.into(),
         }
     }
 

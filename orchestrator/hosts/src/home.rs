@@ -143,6 +143,7 @@ impl HostLink {
             agents,
             iceoryx_log: plan.iceoryx_log.clone(),
             lockstep: plan.lockstep,
+            task: plan.task.clone(),
         };
         let keys = RunKeys::new(run_key, &host.name);
         let down = session::publisher(&session, &keys.down)

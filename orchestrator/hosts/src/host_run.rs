@@ -183,6 +183,9 @@ impl Robots {
         let domain = Domain::unique(None, Some(&run.domain_tag)).map_err(|e| fail(&e))?;
         let lock = domain.create_root().map_err(|e| fail(&e))?;
         let mut supervisor = Supervisor::new().map_err(|e| fail(&e))?;
+        // The task as home gives it: its robots parse it, and refuse a
+        // wrong one naming it.
+        supervisor.set_env(swarm_protocol::TASK_VARIABLE, open.task.clone());
         if run.pin {
             // SAFETY: a plain query of the calling thread's CPU.
             let cpu = unsafe { libc::sched_getcpu() };

@@ -72,6 +72,8 @@ pub struct Open {
     pub iceoryx_log: String,
     /// A lockstep run (a host may pin a small one's robots).
     pub lockstep: bool,
+    /// The run's task as its robots get it, `SWARM_TASK`'s JSON object.
+    pub task: String,
 }
 
 impl Open {
@@ -273,6 +275,7 @@ mod tests {
             agents: vec![],
             iceoryx_log: "Fatal".into(),
             lockstep: true,
+            task: r#"{"kind":"rendezvous"}"#.into(),
         };
         assert_eq!(open.incompatibility(), None);
         open.types[0].size += 8;

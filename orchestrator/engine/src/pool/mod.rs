@@ -31,7 +31,7 @@ use crate::agent_values::ValueBook;
 use crate::progress::StartupProgress;
 use crate::readiness::Readiness;
 use crate::remote::{HostEvent, Place, RemoteHosts, RemotePlan, SharedTransport, place_of};
-use crate::scenario::{Agent, Host, Scenario, agent_of};
+use crate::scenario::{Agent, Host, Scenario, Task, agent_of};
 use crate::score::Scorer;
 use crate::steering::{Control, ControlSocket, Request, RunView, SteerPorts, Steerer};
 use crate::supervisor::{Role, Supervisor, describe};
@@ -174,6 +174,8 @@ pub struct Pool {
     robots: u32,
     agents: Vec<Agent>,
     hosts: Vec<Host>,
+    /// Every process's task, `SWARM_TASK` at spawn.
+    task: Task,
     runs: u64,
     startup_s: f64,
     /// The last run completed: the processes can be shut down in order.
@@ -222,6 +224,9 @@ impl Pool {
         }
         let started = Instant::now();
         resources.supervisor.pin_to(&options.cpus);
+        resources
+            .supervisor
+            .set_env(swarm_protocol::TASK_VARIABLE, scenario.task_json());
         // Our own processes start first, waiting behind the gate: forking
         // the orchestrator once it holds the run's services (8 descriptors
         // and 4 maps a robot) made start-up quadratic in N.
@@ -305,6 +310,7 @@ impl Pool {
             robots,
             agents: agents.to_vec(),
             hosts: hosts.to_vec(),
+            task: scenario.task.clone(),
             runs: 0,
             startup_s: started.elapsed().as_secs_f64(),
             usable: true,
@@ -315,12 +321,14 @@ impl Pool {
     }
 
     /// Whether the pool can serve `scenario` next: its last run completed,
-    /// and it has the scenario's N and agents.
+    /// and it has the scenario's N, agents and task (every process got it
+    /// at spawn).
     pub fn serves(&self, scenario: &Scenario) -> bool {
         self.usable
             && self.robots == scenario.robots
             && self.agents == scenario.agent
             && self.hosts == scenario.host
+            && self.task == scenario.task
     }
 
     /// Runs one scenario (of this pool's N) to completion, handing every
@@ -856,6 +864,7 @@ fn connect_hosts(
         agents: scenario.agent.clone(),
         iceoryx_log: swarm_protocol::iceoryx_log::current_name().to_string(),
         lockstep: scenario.clock.mode == crate::scenario::ClockMode::Lockstep,
+        task: scenario.task_json(),
     };
     Ok(Some(transport.connect(&plan)?))
 }

@@ -116,7 +116,7 @@ pub(super) fn positions(s: &super::Scenario) -> Result<Option<Vec<[f64; 3]>>, Sc
             s.robots,
             s.seed,
             s.workspace.size_km,
-            s.radar.initial_range_km,
+            s.initial_range_km(),
             s.dynamics.planar,
         )
         .map_err(|e| invalid(e.key, e.value, e.reason))
