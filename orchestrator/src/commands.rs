@@ -252,11 +252,16 @@ fn run_command(args: &RunArgs) -> Result<(), CliError> {
         let folder = RunFolder::create(dir, &scenario.to_resolved_toml());
         // A steered run keeps the scenario that gives it again.
         let steered = scenario.clone();
-        let folder = folder
+        let mut folder = folder
             .map_err(CliError::Output)?
             .with_replay(Box::new(move |summary| {
                 swarm_engine::steering::replay(&steered, &summary.interventions).to_resolved_toml()
             }));
+        if !scenario.task.is_default() {
+            folder = folder
+                .with_task(scenario.task.metric_names())
+                .map_err(CliError::Output)?;
+        }
         sinks.push(Box::new(folder));
     }
     if let Some(file) = &args.record {

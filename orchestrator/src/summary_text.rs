@@ -47,11 +47,34 @@ fn dropped_values(dropped: &BTreeMap<String, DroppedValues>) -> String {
     format!("{} dropped ({}){robots}", all.total(), why.join(", "))
 }
 
+/// The result line of a task other than the rendezvous: its success (the
+/// criterion MODEL.md "Tasks" states) and the score it names.
+fn task_result(s: &Summary, task: &swarm_results::TaskSummary) -> String {
+    let o = task.outcome();
+    let kind = task.kind();
+    let when = match o.time_to_success_s {
+        _ if s.interrupted => format!("interrupted at tick {}", s.ticks),
+        Some(t) if o.success_at_end => format!("success at t = {t:.1} s, held at the end"),
+        Some(t) => format!("success at t = {t:.1} s, lost by the end"),
+        None => format!("no success within {:.1} s", s.horizon_s),
+    };
+    let recovery = match (o.failure_s, o.time_to_success_after_failure_s) {
+        (Some(f), Some(r)) => format!("; after the failure at {f:.1} s, success again in {r:.1} s"),
+        (Some(f), None) => format!("; not again after the failure at {f:.1} s"),
+        _ => String::new(),
+    };
+    format!("{kind}: {when} ({} ticks){recovery}", s.ticks)
+}
+
 pub fn readable(s: &Summary) -> String {
-    let result = match s.rendezvous_time_s {
-        _ if s.interrupted => format!("interrupted at tick {}, no rendezvous by then", s.ticks),
-        Some(t) => format!("rendezvous at t = {t:.1} s (tick {})", s.ticks),
-        None => format!(
+    // "No rendezvous" only when a rendezvous was asked for.
+    let result = match (&s.task, s.rendezvous_time_s) {
+        (Some(task), _) => task_result(s, task),
+        (None, _) if s.interrupted => {
+            format!("interrupted at tick {}, no rendezvous by then", s.ticks)
+        }
+        (None, Some(t)) => format!("rendezvous at t = {t:.1} s (tick {})", s.ticks),
+        (None, None) => format!(
             "no rendezvous within {:.1} s ({} ticks)",
             s.horizon_s, s.ticks
         ),
@@ -80,7 +103,11 @@ pub fn readable(s: &Summary) -> String {
         s.robots,
         s.seed,
         if s.planar { ", planar" } else { "" },
-        if s.success { "yes" } else { "no" },
+        match &s.task {
+            Some(task) if task.outcome().success => "yes",
+            None if s.success => "yes",
+            _ => "no",
+        },
         s.wall_s,
         s.timing
             .as_ref()
@@ -345,6 +372,7 @@ mod tests {
             }),
             interrupted: false,
             interventions: vec![],
+            task: None,
         }
     }
 

@@ -31,6 +31,7 @@ mod scale;
 mod scenarios;
 mod splits;
 mod steering;
+mod tasks;
 mod terminal;
 mod tick_zero;
 mod velocities;

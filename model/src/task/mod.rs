@@ -261,6 +261,26 @@ pub enum TaskSummary {
     Dispersion(dispersion::Summary),
 }
 
+impl TaskSummary {
+    /// The name `[task] kind` gives the task.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Self::Rendezvous(_) => "rendezvous",
+            Self::Flocking(_) => "flocking",
+            Self::Dispersion(_) => "dispersion",
+        }
+    }
+
+    /// What every task's summary says: its criterion and its score.
+    pub fn outcome(&self) -> &Outcome {
+        match self {
+            Self::Rendezvous(s) => &s.outcome,
+            Self::Flocking(s) => &s.outcome,
+            Self::Dispersion(s) => &s.outcome,
+        }
+    }
+}
+
 /// What every task's summary says of its criterion and its score (the
 /// metric each task names as its own) around the first failure.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -324,6 +324,7 @@ pub(crate) mod tests {
             jams: Vec::new(),
             timing: None,
             interventions: Vec::new(),
+            task: None,
         }
     }
 

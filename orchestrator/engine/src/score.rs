@@ -9,6 +9,8 @@ use swarm_model::{Body, Corrections, DeathCause, graph, radar_energy};
 use swarm_protocol::RunStatus;
 use swarm_results::{DeathEvent, JamEvent, Resilience, Summary, Tick};
 
+use swarm_model::task::{TaskScorer, TickState};
+
 use crate::Frame;
 use crate::connectivity::{SplitTracker, of_tick};
 use crate::scenario::Scenario;
@@ -80,6 +82,9 @@ pub struct Scorer {
     energy_after_failure: Option<f64>,
     /// Each jam, and whom it has silenced so far.
     jams: Vec<JamEvent>,
+    /// The task's own scores, and its metrics at the last tick.
+    task: TaskScorer,
+    task_metrics: Vec<f64>,
 }
 
 impl Scorer {
@@ -106,6 +111,8 @@ impl Scorer {
                 .iter()
                 .map(JamEvent::new)
                 .collect(),
+            task: scenario.task.scorer(&scenario.task_context()),
+            task_metrics: Vec::new(),
         }
     }
 
@@ -189,6 +196,14 @@ impl Scorer {
         // run; a deployment that starts apart and joins never split.
         self.split_ticks += u64::from(frame.status == RunStatus::Running && self.splits.is_open());
         self.adjacency = adjacency;
+        // The velocities of the step into this tick: the world's, as
+        // velocity.csv has them.
+        self.task_metrics = self.task.observe(&TickState {
+            tick: frame.tick,
+            bodies: &frame.bodies,
+            velocities: &frame.velocities,
+            adjacency: &self.adjacency,
+        });
         let (timing, missed) = self.timing.observe(frame);
         Tick {
             tick: frame.tick,
@@ -202,6 +217,7 @@ impl Scorer {
             interventions: &[],
             velocities: &[],
             agent_values: &[],
+            task_metrics: &self.task_metrics,
         }
     }
 
@@ -270,7 +286,11 @@ impl Scorer {
             ticks: last.tick,
             robots: scenario.robots,
             alive: last.bodies.iter().filter(|b| b.is_alive()).count() as u32,
-            controller: scenario.controller.kind.as_str().to_string(),
+            // The law robot-agent ran: the rendezvous's [P] or [R], else the task's.
+            controller: scenario
+                .task
+                .controller_name(scenario.controller.kind)
+                .to_string(),
             controllers: crate::agent_program::controllers(scenario),
             planar: scenario.dynamics.planar,
             seed: scenario.seed,
@@ -304,6 +324,8 @@ impl Scorer {
             jams: self.jams,
             timing: Some(timing),
             interventions: Vec::new(),
+            // The rendezvous's own scores are the summary's fields already.
+            task: (!scenario.task.is_default()).then(|| self.task.finish()),
         }
     }
 }

@@ -10,6 +10,7 @@
 //! | `connectivity.csv` | [`ConnectivityRow`] | `swarm run --out` |
 //! | `timing.csv` | [`TimingRow`] | `swarm run --out` |
 //! | `velocity.csv` | [`VelocityRow`] | `swarm run --out`, `swarm replay --velocity` |
+//! | `task.csv` | [`TaskWriter`]'s rows (a task other than the rendezvous) | `swarm run --out` |
 //! | `agent_values.csv` | [`AgentValueRow`] | `swarm run --out`, `swarm replay --agent-values`, `swarm campaign --keep-agent-values` |
 //! | `scenario.toml` | the engine's `Scenario`, as TOML | `swarm run --out` |
 //! | `runs.jsonl` | [`RunRecord`] | `swarm campaign` |
@@ -23,6 +24,7 @@ pub mod controllers;
 pub mod run_folder;
 pub mod shown;
 pub mod summary;
+pub mod task;
 pub mod tick;
 pub mod timing;
 pub mod trajectory;
@@ -41,6 +43,8 @@ pub use error::ResultsError;
 pub use run_folder::RunFolder;
 pub use summary::{DeathEvent, Intervention, JamEvent, Resilience, Split, Summary};
 pub use swarm_model::Corrections;
+pub use swarm_model::task::TaskSummary;
+pub use task::TaskWriter;
 pub use tick::{Tick, TickSink};
 pub use timing::{HostTiming, Quantiles, RobotTiming, Timing, TimingRow, TimingWriter};
 pub use trajectory::{TrajectoryRow, TrajectoryWriter};
@@ -54,6 +58,8 @@ pub const TIMING_FILE: &str = "timing.csv";
 pub const SCENARIO_FILE: &str = "scenario.toml";
 pub const VELOCITY_FILE: &str = "velocity.csv";
 pub const AGENT_VALUES_FILE: &str = "agent_values.csv";
+/// Only for a task other than the rendezvous.
+pub const TASK_FILE: &str = "task.csv";
 /// The files a campaign's folder holds.
 pub const CAMPAIGN_FILE: &str = "campaign.toml";
 pub const RUNS_FILE: &str = "runs.jsonl";

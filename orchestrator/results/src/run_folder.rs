@@ -1,8 +1,8 @@
 //! A run's `--out DIR`: `scenario.toml` (the run's scenario, resolved)
 //! written at the start, `trajectory.csv`, `connectivity.csv`,
 //! `timing.csv`, `velocity.csv` and `agent_values.csv` as the ticks arrive,
-//! `summary.json` when the run is finished (or interrupted), all put in
-//! place only then (a run that fails leaves none of them half written).
+//! `task.csv` too for a task other than the rendezvous, `summary.json`
+//! when the run is finished (or interrupted), all put in place only then (a run that fails leaves none of them half written).
 
 use std::path::{Path, PathBuf};
 
@@ -10,11 +10,13 @@ use std::io::Write;
 
 use crate::{
     AGENT_VALUES_FILE, AgentValuesWriter, AtomicFile, CONNECTIVITY_FILE, ConnectivityWriter,
-    ResultsError, SCENARIO_FILE, SUMMARY_FILE, Summary, TIMING_FILE, TRAJECTORY_FILE, Tick,
-    TickSink, TimingWriter, TrajectoryWriter, VELOCITY_FILE, VelocityWriter, commit_all,
+    ResultsError, SCENARIO_FILE, SUMMARY_FILE, Summary, TASK_FILE, TIMING_FILE, TRAJECTORY_FILE,
+    TaskWriter, Tick, TickSink, TimingWriter, TrajectoryWriter, VELOCITY_FILE, VelocityWriter,
+    commit_all,
 };
 
-/// The files a run folder holds when its run completed.
+/// The files a run folder holds when its run completed (and `task.csv`
+/// for a task other than the rendezvous).
 pub const RUN_FILES: [&str; 7] = [
     SCENARIO_FILE,
     TRAJECTORY_FILE,
@@ -37,6 +39,7 @@ pub struct RunFolder {
     timing: TimingWriter<AtomicFile>,
     velocity: VelocityWriter<AtomicFile>,
     agent_values: AgentValuesWriter<AtomicFile>,
+    task: Option<TaskWriter<AtomicFile>>,
 }
 
 impl RunFolder {
@@ -68,7 +71,15 @@ impl RunFolder {
                 &agent_values,
                 AtomicFile::create(&agent_values)?,
             )?,
+            task: None,
         })
+    }
+
+    /// Keeps `task.csv` too, under the task's metric names.
+    pub fn with_task(mut self, names: &[&str]) -> Result<Self, ResultsError> {
+        let path = self.dir.join(TASK_FILE);
+        self.task = Some(TaskWriter::new(&path, AtomicFile::create(&path)?, names)?);
+        Ok(self)
     }
 }
 
@@ -92,6 +103,9 @@ impl TickSink for RunFolder {
         for row in tick.agent_values {
             self.agent_values.write(row)?;
         }
+        if let Some(task) = &mut self.task {
+            task.write(tick.tick, tick.task_metrics)?;
+        }
         Ok(())
     }
 
@@ -114,15 +128,19 @@ impl TickSink for RunFolder {
             }
             _ => self.scenario,
         };
-        commit_all(vec![
+        let mut files = vec![
             scenario,
             self.trajectory.into_inner()?,
             self.connectivity.into_inner()?,
             self.timing.into_inner()?,
             self.velocity.into_inner()?,
             self.agent_values.into_inner()?,
-            summary_file,
-        ])?;
+        ];
+        if let Some(task) = self.task {
+            files.push(task.into_inner()?);
+        }
+        files.push(summary_file);
+        commit_all(files)?;
         Ok(())
     }
 }
@@ -158,6 +176,7 @@ mod tests {
             interventions: &[],
             velocities: &[],
             agent_values: &[],
+            task_metrics: &[],
         };
         folder.tick(&tick).unwrap();
         assert!(!dir.path().join(TRAJECTORY_FILE).exists());

@@ -167,6 +167,10 @@ pub struct Summary {
     /// view's `/control`), in order; absent when nothing was.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub interventions: Vec<Intervention>,
+    /// The task's own scores (MODEL.md "Tasks"), only for a task other
+    /// than the paper's rendezvous, whose are the fields above.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub task: Option<swarm_model::task::TaskSummary>,
 }
 
 /// One steering request the world applied.
@@ -343,6 +347,7 @@ pub(crate) mod tests {
             }],
             timing: None,
             interventions: Vec::new(),
+            task: None,
         }
     }
 

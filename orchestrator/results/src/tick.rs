@@ -35,6 +35,9 @@ pub struct Tick<'a> {
     /// The agents' values this frame completed (those of tick k − 1, which
     /// the robots sent before their commands), in the file's order.
     pub agent_values: &'a [AgentValueRow],
+    /// The task's metrics at this tick, in the order the task names them
+    /// (`Task::metric_names`).
+    pub task_metrics: &'a [f64],
 }
 
 /// An output written tick by tick and finished with the run's summary.

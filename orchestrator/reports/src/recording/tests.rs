@@ -111,6 +111,7 @@ fn summary() -> Summary {
         jams: Vec::new(),
         timing: None,
         interventions: Vec::new(),
+        task: None,
     }
 }
 
@@ -162,6 +163,7 @@ fn record(path: &Path) {
                 interventions: if tick == 2 { &steered } else { &[] },
                 velocities: &velocities,
                 agent_values: &agent_values,
+                task_metrics: &[],
             })
             .unwrap();
     }

@@ -351,10 +351,17 @@ fn json_metadata(json: String) -> BTreeMap<String, String> {
 }
 
 fn end_message(summary: &Summary) -> String {
-    let outcome = match summary.rendezvous_time_s {
-        _ if summary.interrupted => "interrupted, no rendezvous by then".to_string(),
-        Some(tr) if summary.success => format!("success, rendezvous at Tr = {tr} s"),
-        _ => format!("failure, no rendezvous by T = {} s", summary.horizon_s),
+    // "No rendezvous" only when a rendezvous was asked for.
+    let task = summary.task.as_ref().map(|t| (t.kind(), t.outcome()));
+    let outcome = match (task, summary.rendezvous_time_s) {
+        (Some(_), _) if summary.interrupted => "interrupted".to_string(),
+        (Some((kind, o)), _) => match o.time_to_success_s {
+            Some(t) => format!("{kind}: success at t = {t} s"),
+            None => format!("{kind}: no success by T = {} s", summary.horizon_s),
+        },
+        (None, _) if summary.interrupted => "interrupted, no rendezvous by then".to_string(),
+        (None, Some(tr)) if summary.success => format!("success, rendezvous at Tr = {tr} s"),
+        (None, _) => format!("failure, no rendezvous by T = {} s", summary.horizon_s),
     };
     format!(
         "run ended at tick {}: {outcome} ({} of {} robots alive)",

@@ -24,7 +24,9 @@ where
     };
     // The ball has diameter δ: when the robots have met, all of them lie
     // within about it.
-    let ball = Some(run.summary.rendezvous_km).filter(|d| *d > 0.0 && !live.is_empty());
+    // Only for a rendezvous: another task's robots never aim for it.
+    let ball = Some(run.summary.rendezvous_km)
+        .filter(|d| *d > 0.0 && !live.is_empty() && run.summary.task.is_none());
     let mut min_side = 1.0;
     if let Some(delta) = ball {
         min_side = f64::max(min_side, delta);

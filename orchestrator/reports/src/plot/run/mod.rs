@@ -133,8 +133,17 @@ impl Run {
         }
     }
 
+    /// The run's result for a title: "no rendezvous" only when a
+    /// rendezvous was asked for.
     fn outcome(&self) -> String {
         let s = &self.summary;
+        if let Some(task) = &s.task {
+            let kind = task.kind();
+            return match task.outcome().time_to_success_s {
+                Some(t) => format!("{kind}: success at t = {t} s"),
+                None => format!("{kind}: no success"),
+            };
+        }
         match (s.success, s.rendezvous_time_s) {
             (true, Some(t)) => format!("rendezvous at t = {t} s"),
             _ => "no rendezvous".to_owned(),
