@@ -106,6 +106,7 @@ fn one_run(
             dt_s: scenario.dt_s,
             anchor: scenario.dynamics.anchor,
             jams: Vec::new(),
+            task_metrics: &[],
         };
         let view = server.view(&info, None).map_err(CliError::Live)?;
         let addr = view.addr();

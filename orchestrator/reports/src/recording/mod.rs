@@ -38,11 +38,15 @@ pub const TIMING_TOPIC: &str = "/timing";
 pub const CONNECTIVITY_TOPIC: &str = "/connectivity";
 /// The velocities of each step (as `velocity.csv`).
 pub const VELOCITY_TOPIC: &str = "/velocity";
+/// A task's metrics at every tick (only for a task other than the
+/// rendezvous): `{"tick": k, "deviation_energy": ..., ...}`, as task.csv.
+pub const TASK_TOPIC: &str = "/task";
 
 pub const SCENE_SCHEMA: &str = "foxglove.SceneUpdate";
 pub const LOG_SCHEMA: &str = "foxglove.Log";
 const TIMING_SCHEMA: &str = "swarm.TickTiming";
 const CONNECTIVITY_SCHEMA: &str = "swarm.Connectivity";
+const TASK_SCHEMA: &str = "swarm.TaskMetrics";
 
 #[derive(Debug, thiserror::Error)]
 pub enum RecordingError {

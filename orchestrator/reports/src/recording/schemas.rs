@@ -5,7 +5,7 @@
 
 use serde_json::{Value, json};
 
-use super::{CONNECTIVITY_SCHEMA, TIMING_SCHEMA};
+use super::{CONNECTIVITY_SCHEMA, TASK_SCHEMA, TIMING_SCHEMA};
 
 fn typed(name: &str) -> Value {
     json!({ "type": name })
@@ -42,6 +42,14 @@ pub(super) fn tick_timing_schema() -> Value {
             ("lost_wakeups", i()),
         ],
     )
+}
+
+/// `/task`: the tick, then each of the task's metrics, a number.
+pub(super) fn task_schema(names: &[&str]) -> Value {
+    let fields = std::iter::once(("tick", typed("integer")))
+        .chain(names.iter().map(|name| (*name, typed("number"))))
+        .collect();
+    object(TASK_SCHEMA, fields)
 }
 
 pub(super) fn connectivity_schema() -> Value {

@@ -121,12 +121,18 @@ fn info() -> RunInfo {
         dt_s: 0.5,
         anchor: 1,
         jams: Vec::new(),
+        task_metrics: &[],
     }
 }
 
 /// Records the run into `path` the way a run does, tick by tick.
 fn record(path: &Path) {
-    let mut recorder: Box<dyn TickSink> = Box::new(Recorder::create(path, info()).unwrap());
+    record_with(path, info(), &[]);
+}
+
+/// [`record`], with `info`, and `task_metrics` at every tick.
+fn record_with(path: &Path, info: RunInfo, task_metrics: &[f64]) {
+    let mut recorder: Box<dyn TickSink> = Box::new(Recorder::create(path, info).unwrap());
     let deaths = [death()];
     let steered = [swarm_results::Intervention {
         tick: 2,
@@ -163,7 +169,7 @@ fn record(path: &Path) {
                 interventions: if tick == 2 { &steered } else { &[] },
                 velocities: &velocities,
                 agent_values: &agent_values,
-                task_metrics: &[],
+                task_metrics,
             })
             .unwrap();
     }
@@ -507,4 +513,34 @@ fn writing_into_a_missing_folder_names_the_file() {
         err.to_string().contains(&path.display().to_string()),
         "{err}"
     );
+}
+
+#[test]
+fn a_tasks_metrics_are_a_topic_of_their_own_and_the_rendezvous_has_none() {
+    let file = TempFile::new("task");
+    let info = RunInfo {
+        task_metrics: &["deviation_energy", "order"],
+        ..info()
+    };
+    record_with(&file.1, info, &[0.25, -0.0]);
+    let bytes = std::fs::read(&file.1).unwrap();
+    let task = messages(&bytes, TASK_TOPIC);
+    assert_eq!(task.len(), 4);
+    for (tick, message) in task.iter().enumerate() {
+        let json: serde_json::Value = serde_json::from_slice(&message.data).unwrap();
+        assert_eq!(
+            json,
+            serde_json::json!({"tick": tick, "deviation_energy": 0.25, "order": -0.0})
+        );
+        // At tick·dt, as every topic.
+        assert_eq!(message.log_time, tick as u64 * 500_000_000);
+    }
+    assert_eq!(
+        task[0].channel.schema.as_ref().unwrap().name,
+        "swarm.TaskMetrics"
+    );
+    // The recording reads back as before: /task is beside the rest.
+    assert_eq!(read(&file.1).unwrap().frames.len(), 4);
+    let plain = written("task-none");
+    assert!(messages(&std::fs::read(&plain.1).unwrap(), TASK_TOPIC).is_empty());
 }

@@ -16,11 +16,11 @@ use swarm_model::area::Jam;
 use swarm_results::{AtomicFile, ResultsError, Summary, Tick, TickSink};
 
 use super::scene::{links_scene, log_entry, robots_scene};
-use super::schemas::{connectivity_schema, tick_timing_schema};
+use super::schemas::{connectivity_schema, task_schema, tick_timing_schema};
 use super::{
     CONNECTIVITY_SCHEMA, CONNECTIVITY_TOPIC, EVENTS_TOPIC, LINKS_TOPIC, ROBOTS_TOPIC,
-    RecordedFrame, RecordedRobot, RecordingError, STATE_TOPIC, TIMING_SCHEMA, TIMING_TOPIC,
-    VELOCITY_TOPIC, agent_values, state, velocity,
+    RecordedFrame, RecordedRobot, RecordingError, STATE_TOPIC, TASK_SCHEMA, TASK_TOPIC,
+    TIMING_SCHEMA, TIMING_TOPIC, VELOCITY_TOPIC, agent_values, state, velocity,
 };
 
 /// What a recording needs to know of its run besides the ticks.
@@ -35,6 +35,9 @@ pub struct RunInfo {
     /// The run's jams, drawn on `/robots` while active and logged on
     /// `/events` when they start and end.
     pub jams: Vec<Jam>,
+    /// The task's metric names, for `/task`: none (no topic) for the
+    /// rendezvous.
+    pub task_metrics: &'static [&'static str],
 }
 
 /// A run's topics on one Foxglove context: what a recording writes and a
@@ -49,6 +52,8 @@ pub struct SceneChannels {
     velocity: Arc<RawChannel>,
     /// Each robot's `/agents/ID/values`, made at its first value.
     agents: BTreeMap<u32, Arc<RawChannel>>,
+    /// `/task` and its metric names, for a task other than the rendezvous.
+    task: Option<(Arc<RawChannel>, &'static [&'static str])>,
     context: Arc<Context>,
     dt_s: f64,
     anchor: u32,
@@ -102,10 +107,25 @@ impl SceneChannels {
             ))
             .build_raw()
             .map_err(sdk_err)?;
+        let task = match info.task_metrics {
+            [] => None,
+            names => {
+                let schema =
+                    serde_json::to_vec_pretty(&task_schema(names)).expect("JSON serialises");
+                let channel = ctx
+                    .channel_builder(TASK_TOPIC)
+                    .message_encoding("json")
+                    .schema(Schema::new(TASK_SCHEMA, "jsonschema", schema))
+                    .build_raw()
+                    .map_err(sdk_err)?;
+                Some((channel, names))
+            }
+        };
         Ok(Self {
             connectivity,
             velocity,
             agents: BTreeMap::new(),
+            task,
             context: ctx.clone(),
             robots: ctx.channel_builder(ROBOTS_TOPIC).build(),
             links: ctx.channel_builder(LINKS_TOPIC).build(),
@@ -174,6 +194,17 @@ impl SceneChannels {
             &serde_json::to_vec(&connectivity).expect("JSON serialises"),
             PartialMetadata::with_log_time(ns),
         );
+        if let Some((channel, names)) = &self.task {
+            let mut metrics = serde_json::Map::new();
+            metrics.insert("tick".into(), tick.tick.into());
+            for (name, value) in names.iter().zip(tick.task_metrics) {
+                metrics.insert((*name).into(), (*value).into());
+            }
+            channel.log_with_meta(
+                &serde_json::to_vec(&metrics).expect("JSON serialises"),
+                PartialMetadata::with_log_time(ns),
+            );
+        }
         if let Some(step) = tick.velocities.first().map(|r| r.tick) {
             self.velocity.log_with_meta(
                 &velocity::encode(step, tick.velocities),
