@@ -131,6 +131,16 @@ fn flocking_and_dispersion_in_python_equal_robot_agent_bit_for_bit() {
         assert_eq!(python["ticks"], rust["ticks"], "{kind}");
         assert_eq!(python["task"], rust["task"], "{kind}");
         assert_eq!(read(&py.join("task.csv")), csv, "{kind}");
+        // swarm plot draws the task's figure beside the others.
+        let plotted = crate::harness::command(crate::harness::SWARM)
+            .args(["plot", rs.to_str().unwrap()])
+            .output()
+            .unwrap();
+        assert!(plotted.status.success(), "{}", stderr(&plotted));
+        for file in ["task.svg", "task.png", "connectivity.svg"] {
+            assert!(rs.join(file).is_file(), "{kind}: no {file}");
+        }
+        assert!(read(&rs.join("task.svg")).contains("deviation_energy") || kind != "flocking");
         assert_eq!(
             read(&py.join("trajectory.csv")),
             trajectory,

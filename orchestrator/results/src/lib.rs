@@ -44,7 +44,7 @@ pub use run_folder::RunFolder;
 pub use summary::{DeathEvent, Intervention, JamEvent, Resilience, Split, Summary};
 pub use swarm_model::Corrections;
 pub use swarm_model::task::TaskSummary;
-pub use task::TaskWriter;
+pub use task::{TaskTable, TaskWriter};
 pub use tick::{Tick, TickSink};
 pub use timing::{HostTiming, Quantiles, RobotTiming, Timing, TimingRow, TimingWriter};
 pub use trajectory::{TrajectoryRow, TrajectoryWriter};

@@ -52,6 +52,59 @@ impl<W: Write> TaskWriter<W> {
     }
 }
 
+/// A `task.csv` read back: its metric names and each tick's values.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TaskTable {
+    pub names: Vec<String>,
+    /// (tick, one value per name), ticks increasing.
+    pub rows: Vec<(u64, Vec<f64>)>,
+}
+
+/// Reads a `task.csv`: a header starting `tick`, then rows of as many
+/// numbers, ticks increasing.
+pub fn read(path: &Path) -> Result<TaskTable, ResultsError> {
+    let text = std::fs::read_to_string(path).map_err(|e| ResultsError::read(path, e))?;
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
+    if header.first() != Some(&"tick") || header.len() < 2 {
+        return Err(ResultsError::bad_file(
+            path,
+            "its header is not tick then the task's metrics",
+        ));
+    }
+    let bad = |row: u64, reason: String| ResultsError::BadRow {
+        path: path.to_path_buf(),
+        row,
+        reason,
+    };
+    let mut rows: Vec<(u64, Vec<f64>)> = Vec::new();
+    for (line, text) in (2u64..).zip(lines) {
+        let fields: Vec<&str> = text.split(',').collect();
+        if fields.len() != header.len() {
+            return Err(bad(
+                line,
+                format!("{} fields, the header has {}", fields.len(), header.len()),
+            ));
+        }
+        let tick: u64 = fields[0]
+            .parse()
+            .map_err(|_| bad(line, format!("tick {:?} is not a tick", fields[0])))?;
+        if rows.last().is_some_and(|(last, _)| *last >= tick) {
+            return Err(bad(line, "ticks must increase".into()));
+        }
+        let values = fields[1..]
+            .iter()
+            .map(|v| v.parse::<f64>().ok().filter(|v| v.is_finite()))
+            .collect::<Option<Vec<f64>>>()
+            .ok_or_else(|| bad(line, "a value is not a finite number".into()))?;
+        rows.push((tick, values));
+    }
+    Ok(TaskTable {
+        names: header[1..].iter().map(|n| (*n).to_owned()).collect(),
+        rows,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -66,10 +119,18 @@ mod tests {
             text,
             "tick,a_km,b\n0,1.5,0.000000000001\n1,0.30000000000000004,3\n"
         );
-        for line in text.lines().skip(1) {
-            for value in line.split(',') {
-                let _: f64 = value.parse().unwrap();
-            }
-        }
+        let path = std::env::temp_dir().join(format!("swarm-task-{}.csv", std::process::id()));
+        std::fs::write(&path, &text).unwrap();
+        let table = read(&path);
+        std::fs::write(&path, "tick,a\n0,1\n0,2\n").unwrap();
+        let repeated = read(&path).unwrap_err().to_string();
+        std::fs::remove_file(&path).unwrap();
+        let table = table.unwrap();
+        assert_eq!(table.names, ["a_km", "b"]);
+        assert_eq!(
+            table.rows,
+            [(0, vec![1.5, 1e-12]), (1, vec![0.1 + 0.2, 3.0])]
+        );
+        assert!(repeated.contains("ticks must increase"), "{repeated}");
     }
 }

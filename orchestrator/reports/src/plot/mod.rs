@@ -27,7 +27,8 @@ mod run;
 use campaign::{Campaign, Metric, draw_campaign_panel};
 use files::render;
 use run::{
-    Run, draw_connectivity, draw_final_positions, draw_final_ranges, draw_scene, draw_trajectories,
+    PANEL_HEIGHT, Run, draw_connectivity, draw_final_positions, draw_final_ranges, draw_scene,
+    draw_task, draw_trajectories,
 };
 
 /// Debian's fonts-dejavu-core: the font PNG text is drawn with.
@@ -67,7 +68,8 @@ pub enum PlotError {
 /// Draws a run's figures into `dir` (the run's --out folder) unless `out`
 /// names another folder; returns the files written, the SVGs first:
 /// `figure2-trajectories`, `figure3-final-positions`, `figure4-final-ranges`,
-/// `scene` and, when `connectivity.csv` exists, `connectivity`, each `.svg`
+/// `scene`, when `connectivity.csv` exists, `connectivity`, and when
+/// `task.csv` exists (a task other than the rendezvous), `task`, each `.svg`
 /// and `.png`. `dir` may instead be a run's recording (`R.mcap`, from
 /// `swarm run --record`): the same figures from it alone, into the folder
 /// `R` beside it unless `out` names another.
@@ -93,6 +95,9 @@ fn run_figures(run: &Run) -> Vec<Figure<'_>> {
     ];
     if let Some(timeline) = &run.connectivity {
         figures.push(Figure::Connectivity(run, timeline));
+    }
+    if let Some(table) = &run.task {
+        figures.push(Figure::Task(run, table));
     }
     figures
 }
@@ -129,6 +134,7 @@ enum Figure<'a> {
     FinalPositions(&'a Run),
     FinalRanges(&'a Run),
     Connectivity(&'a Run, &'a [swarm_results::ConnectivityRow]),
+    Task(&'a Run, &'a swarm_results::TaskTable),
     Scene(&'a Run),
     Campaign(&'a Campaign, Metric),
     Resilience(&'a Campaign),
@@ -141,6 +147,7 @@ impl Figure<'_> {
             Figure::FinalPositions(_) => "figure3-final-positions",
             Figure::FinalRanges(_) => "figure4-final-ranges",
             Figure::Connectivity(..) => "connectivity",
+            Figure::Task(..) => "task",
             Figure::Scene(_) => "scene",
             Figure::Campaign(_, metric) => metric.stem(),
             Figure::Resilience(_) => Metric::Split.stem(),
@@ -151,6 +158,7 @@ impl Figure<'_> {
         match self {
             Figure::Trajectories(_) | Figure::FinalPositions(_) | Figure::Scene(_) => SIZE_3D,
             Figure::FinalRanges(_) | Figure::Connectivity(..) => SIZE_2D,
+            Figure::Task(_, table) => (SIZE_2D.0, PANEL_HEIGHT * table.names.len().max(1) as u32),
             Figure::Campaign(campaign, _) => {
                 let panels = campaign.panels().len() as u32;
                 (SIZE_2D.0, SIZE_2D.1 * panels.max(1))
@@ -169,6 +177,7 @@ impl Figure<'_> {
             Figure::FinalPositions(run) => draw_final_positions(area, run),
             Figure::FinalRanges(run) => draw_final_ranges(area, run),
             Figure::Connectivity(run, timeline) => draw_connectivity(area, run, timeline),
+            Figure::Task(run, table) => draw_task(area, run, table),
             Figure::Scene(run) => draw_scene(area, run),
             Figure::Campaign(campaign, metric) => {
                 let panels = campaign.panels();

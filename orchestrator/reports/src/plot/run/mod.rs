@@ -12,8 +12,8 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use swarm_results::{
-    CONNECTIVITY_FILE, ConnectivityRow, ResultsError, SUMMARY_FILE, Summary, TRAJECTORY_FILE,
-    TrajectoryRow,
+    CONNECTIVITY_FILE, ConnectivityRow, ResultsError, SUMMARY_FILE, Summary, TASK_FILE,
+    TRAJECTORY_FILE, TaskTable, TrajectoryRow,
 };
 
 use super::{PlotError, font, number, titled};
@@ -23,12 +23,14 @@ mod figure2;
 mod figure3;
 mod figure4;
 mod scene;
+mod task;
 
 pub(super) use connectivity::draw_connectivity;
 pub(super) use figure2::draw_trajectories;
 pub(super) use figure3::draw_final_positions;
 pub(super) use figure4::draw_final_ranges;
 pub(super) use scene::draw_scene;
+pub(super) use task::{PANEL_HEIGHT, draw_task};
 
 pub(super) struct Run {
     summary: Summary,
@@ -36,6 +38,8 @@ pub(super) struct Run {
     tracks: BTreeMap<u32, Vec<TrajectoryRow>>,
     last_tick: u64,
     pub(super) connectivity: Option<Vec<ConnectivityRow>>,
+    /// `task.csv`, when the run's task was not the rendezvous.
+    pub(super) task: Option<TaskTable>,
 }
 
 impl Run {
@@ -69,11 +73,17 @@ impl Run {
             Err(e) if e.is_not_found() => None,
             Err(e) => return Err(e.into()),
         };
+        let task = match swarm_results::task::read(&dir.join(TASK_FILE)) {
+            Ok(table) => Some(table),
+            Err(e) if e.is_not_found() => None,
+            Err(e) => return Err(e.into()),
+        };
         Ok(Self {
             summary,
             tracks,
             last_tick,
             connectivity,
+            task,
         })
     }
 
@@ -94,6 +104,8 @@ impl Run {
             tracks,
             last_tick,
             connectivity,
+            // A recording's /task is not read back (yet): plot the folder.
+            task: None,
         }
     }
 
