@@ -342,10 +342,10 @@ fn state_and_metadata_round_trip_exactly() {
             ("/state", "swarm::RobotStates", 4),
             ("/timing", "swarm.TickTiming", 4),
             ("/connectivity", "swarm.Connectivity", 4),
-            ("/events", "foxglove.Log", 3),
             ("/velocity", "swarm::RobotVelocities", 3),
             ("/agents/3/values", "swarm.AgentValues", 3),
             ("/agents/1/values", "swarm.AgentValues", 1),
+            ("/events", "foxglove.Log", 3),
         ]
     );
 }
