@@ -1152,3 +1152,91 @@ fn a_resume_names_a_garbled_campaign_toml_and_a_line_of_runs_jsonl_that_is_not_t
     );
     assert_eq!(std::fs::read(&jsonl).unwrap(), bytes, "nothing changed");
 }
+
+/// The mean of `values` and its 95 % interval, as the table gives it.
+fn mean_and_interval(values: &[f64]) -> String {
+    let n = values.len() as f64;
+    let mean = values.iter().sum::<f64>() / n;
+    let sd = (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+    let half = 1.959963984540054 * sd / n.sqrt();
+    format!("{mean:.3} [{:.3}, {:.3}]", mean - half, mean + half)
+}
+
+#[test]
+fn a_campaigns_own_metrics_are_tabulated_from_its_runs_and_come_back_on_resume() {
+    let out = TempDir::new("metrics");
+    let result = campaign("metrics-campaign.toml", out.path(), &["--jobs", "1"])
+        .output()
+        .unwrap();
+    assert!(result.status.success(), "{}", stderr(&result));
+    let records = lines(&out.path().join("runs.jsonl"));
+    let md = std::fs::read_to_string(out.path().join("table.md")).unwrap();
+    assert!(
+        md.contains(
+            "| alive [95 % CI] | split [95 % CI] | resilience.largest_share_mean [95 % CI] \
+             | task.nothing [95 % CI] |"
+        ),
+        "{md}"
+    );
+    for kind in ["P", "R"] {
+        let of_cell: Vec<&serde_json::Value> = records
+            .iter()
+            .filter(|r| r["cell"]["controller.kind"] == kind)
+            .collect();
+        assert_eq!(of_cell.len(), 3);
+        let column = |f: &dyn Fn(&serde_json::Value) -> f64| {
+            mean_and_interval(&of_cell.iter().map(|r| f(r)).collect::<Vec<_>>())
+        };
+        let alive = column(&|r| r["alive"].as_f64().unwrap());
+        let split = column(&|r| f64::from(u8::from(r["split"].as_bool().unwrap())));
+        let share = column(&|r| r["resilience"]["largest_share_mean"].as_f64().unwrap());
+        let row = format!("| {alive} | {split} | {share} | missing |");
+        assert!(
+            md.lines()
+                .any(|l| l.starts_with(&format!("| {kind} |")) && l.ends_with(&row)),
+            "{kind}: no row ending {row}:\n{md}"
+        );
+    }
+    let csv = std::fs::read_to_string(out.path().join("table.csv")).unwrap();
+    assert!(
+        csv.lines().next().unwrap().ends_with(
+            ",alive mean,alive lo,alive hi,split mean,split lo,split hi,\
+             resilience.largest_share_mean mean,resilience.largest_share_mean lo,\
+             resilience.largest_share_mean hi,task.nothing mean,task.nothing lo,task.nothing hi"
+        ),
+        "{csv}"
+    );
+    // The tables are the records': a resume makes them again.
+    let (md_before, csv_before) = (
+        markdown_without_wall_time(out.path()),
+        table_without_wall_time(out.path()),
+    );
+    std::fs::remove_file(out.path().join("table.md")).unwrap();
+    std::fs::remove_file(out.path().join("table.csv")).unwrap();
+    let again = resume("metrics-campaign.toml", out.path());
+    assert!(again.status.success(), "{}", stderr(&again));
+    assert_eq!(markdown_without_wall_time(out.path()), md_before);
+    assert_eq!(table_without_wall_time(out.path()), csv_before);
+
+    // A name that cannot be a summary field's path is refused before
+    // anything runs, naming it.
+    let dir = TempDir::new("metrics-bad");
+    let file = dir.path().join("bad.toml");
+    std::fs::write(
+        &file,
+        "runs = 1\nmetrics = [\"alive\", \"task..score\"]\n[base]\nrobots = 3\n",
+    )
+    .unwrap();
+    let bad = command(SWARM)
+        .args(["campaign", file.to_str().unwrap(), "--out"])
+        .arg(dir.path().join("out"))
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2), "{}", stderr(&bad));
+    let err = stderr(&bad);
+    assert!(
+        err.contains("metrics[1]") && err.contains("task..score"),
+        "{err}"
+    );
+    assert!(!dir.path().join("out").exists());
+}

@@ -13,6 +13,7 @@ mod error;
 pub mod folder;
 mod jobs;
 pub mod merge;
+pub mod metrics;
 mod outputs;
 pub mod prepare;
 mod records_log;

@@ -140,6 +140,7 @@ pub fn cell_rows(campaign: &Campaign, records: &[RunRecord]) -> Vec<CellRow> {
                 paper_success: paper.success,
                 paper_tr: paper.rendezvous_time_s,
                 paper_tc: paper.wall_s,
+                metrics: crate::metrics::cell_metrics(&campaign.metrics, &completed),
             }
         })
         .collect()
@@ -203,6 +204,7 @@ pub fn table_markdown(campaign: &Campaign, rows: &[CellRow]) -> String {
     if with_lateness {
         header.extend(["late", "missed"].map(String::from));
     }
+    header.extend(campaign.metrics.iter().map(|m| format!("{m} [95 % CI]")));
     if with_paper {
         header.extend(["paper m(S)", "paper m(Tr) s", "paper m(Tc) s"].map(String::from));
     }
@@ -253,6 +255,14 @@ pub fn table_markdown(campaign: &Campaign, rows: &[CellRow]) -> String {
             cells.push(fixed(row.late_mean, 1));
             cells.push(fixed(row.missed_mean, 1));
         }
+        for metric in &row.metrics {
+            cells.push(match (metric.mean, metric.lo, metric.hi) {
+                (Some(mean), Some(lo), Some(hi)) => format!("{mean:.3} [{lo:.3}, {hi:.3}]"),
+                // Runs completed, but none has the field.
+                _ if row.runs > 0 => "missing".to_owned(),
+                _ => "—".to_owned(),
+            });
+        }
         if with_paper {
             for value in [row.paper_success, row.paper_tr, row.paper_tc] {
                 cells.push(value.map_or_else(|| "—".to_owned(), |v| v.to_string()));
@@ -275,6 +285,11 @@ pub fn table_markdown(campaign: &Campaign, rows: &[CellRow]) -> String {
                  mean. Stranded: robots \
                  alive at the end outside the anchor's component, mean. Energy after failure: the \
                  radar energy spent from the first death or jam on, mean over the runs that had one.\n";
+    }
+    if !campaign.metrics.is_empty() {
+        text += "The campaign's own metrics (its `metrics`): each the mean of a summary field \
+                 over the completed runs that have it (a boolean counts 0 or 1), with its 95 % \
+                 interval mean ± 1.96·sd/√n; missing: no completed run of the cell has it.\n";
     }
     if with_lateness {
         text += "late: mean commands per run that arrived after their tick had been applied \
@@ -487,6 +502,73 @@ pub(crate) mod tests {
             lines[2],
             "controller.kind=R robots=5,R,5,0,0,,0,1,,,,,,,,,,,,,,,,,,"
         );
+    }
+
+    #[test]
+    fn a_campaigns_own_metrics_are_tabulated_beside_the_scores() {
+        let text =
+            "runs = 5\nmetrics = [\"ticks\", \"split\", \"task.score\"]\n[grid]\nrobots = [5, 6]\n";
+        let campaign = config::from_toml_str(text, Path::new("m.toml"), None).expect("valid");
+        let with = |ticks, split| Summary {
+            ticks,
+            split,
+            ..summary(true, Some(10.0), 0.1)
+        };
+        let records = vec![
+            record(0, 0, Ok(with(10, true))),
+            record(0, 1, Ok(with(20, false))),
+            record(0, 2, Err("robot 3 died")),
+        ];
+        let rows = cell_rows(&campaign, &records);
+        let ticks = &rows[0].metrics[0];
+        // Mean 15, sd √50, half-width 1.959964·√50/√2 = 9.799820.
+        assert_eq!(
+            (ticks.name.as_str(), ticks.runs, ticks.mean),
+            ("ticks", 2, Some(15.0))
+        );
+        assert!(close(ticks.lo, 15.0 - 9.799820, 1e-5), "{ticks:?}");
+        assert_eq!(rows[0].metrics[1].mean, Some(0.5));
+        // No summary has task.score: missing where runs completed, and
+        // nothing where none did.
+        assert_eq!(
+            (rows[0].metrics[2].runs, rows[0].metrics[2].mean),
+            (0, None)
+        );
+        let md = table_markdown(&campaign, &rows);
+        assert!(
+            md.contains("| energy after failure | ticks [95 % CI] | split [95 % CI] | task.score [95 % CI] |"),
+            "{md}"
+        );
+        assert!(
+            md.contains("| 15.000 [5.200, 24.800] | 0.500 [-0.480, 1.480] | missing |"),
+            "{md}"
+        );
+        assert!(md.contains("| 6 | 0 | 0 | — | — | — | — | — | — |"), "{md}");
+        let mut csv = Vec::new();
+        swarm_results::campaign::write_table(
+            Path::new("t.csv"),
+            &mut csv,
+            &["robots".into()],
+            &rows,
+        )
+        .unwrap();
+        let csv = String::from_utf8(csv).unwrap();
+        let header = csv.lines().next().unwrap();
+        assert!(
+            header.ends_with(",ticks mean,ticks lo,ticks hi,split mean,split lo,split hi,task.score mean,task.score lo,task.score hi"),
+            "{header}"
+        );
+        // table.csv reads back with its axes only.
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("table.csv");
+        std::fs::write(&path, &csv).unwrap();
+        let (axes, read) = swarm_results::campaign::read_table(&path).unwrap();
+        assert_eq!((axes, read.len()), (vec!["robots".to_string()], 2));
+        // Bad names are refused before anything runs, naming the entry.
+        let bad = config::from_toml_str("metrics = [\"a..b\"]\n", Path::new("b.toml"), None)
+            .unwrap_err()
+            .to_string();
+        assert!(bad.contains("metrics[0]") && bad.contains("a..b"), "{bad}");
     }
 
     #[test]

@@ -96,6 +96,20 @@ impl RunRecord {
     }
 }
 
+/// One of a campaign's own metrics (`metrics = [...]`) over one cell: the
+/// mean of the completed runs whose summary has the field, with its 95 %
+/// interval; none when no run has it.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct MetricCell {
+    /// The summary field's dotted path, as the campaign file names it.
+    pub name: String,
+    /// The completed runs that have it.
+    pub runs: usize,
+    pub mean: Option<f64>,
+    pub lo: Option<f64>,
+    pub hi: Option<f64>,
+}
+
 /// One cell of a campaign's table: its settings and its scores. A missing
 /// score (no completed run, or no paper value) is `None`, an empty field.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -156,6 +170,11 @@ pub struct CellRow {
     pub paper_success: Option<f64>,
     pub paper_tr: Option<f64>,
     pub paper_tc: Option<f64>,
+    /// The campaign's own metrics, in its file's order: in `table.csv`
+    /// three columns each after the scores (`NAME mean`, `NAME lo`, `NAME
+    /// hi`), not read back.
+    #[serde(skip)]
+    pub metrics: Vec<MetricCell>,
 }
 
 impl CellRow {
@@ -221,12 +240,17 @@ impl CellRow {
             ]
             .map(number),
         );
+        for m in &self.metrics {
+            fields.extend([m.mean, m.lo, m.hi].map(number));
+        }
         fields
     }
 }
 
-/// `table.csv`: a header (`cell`, the grid keys, [`CellRow::SCORES`]) and a
-/// row per cell, numbers at full precision.
+/// `table.csv`: a header (`cell`, the grid keys, [`CellRow::SCORES`], then
+/// `NAME mean`, `NAME lo` and `NAME hi` for each of the campaign's own
+/// metrics, in the rows' order) and a row per cell, numbers at full
+/// precision.
 pub fn write_table(
     path: &Path,
     out: impl Write,
@@ -235,9 +259,17 @@ pub fn write_table(
 ) -> Result<(), ResultsError> {
     let err = |e| ResultsError::write(path, csv_io::io_error(e));
     let mut csv = csv_io::writer(out);
+    let metrics: Vec<String> = rows
+        .first()
+        .map(|r| r.metrics.as_slice())
+        .unwrap_or_default()
+        .iter()
+        .flat_map(|m| ["mean", "lo", "hi"].map(|what| format!("{} {what}", m.name)))
+        .collect();
     let header = std::iter::once("cell")
         .chain(axes.iter().map(String::as_str))
-        .chain(CellRow::SCORES);
+        .chain(CellRow::SCORES)
+        .chain(metrics.iter().map(String::as_str));
     csv.write_record(header).map_err(err)?;
     for row in rows {
         csv.write_record(row.fields()).map_err(err)?;
@@ -245,14 +277,16 @@ pub fn write_table(
     csv.flush().map_err(|e| ResultsError::write(path, e))
 }
 
-/// Reads `table.csv`: the grid keys (every column that is neither `cell`
-/// nor a score, in file order) and the rows.
+/// Reads `table.csv`: the grid keys (the columns between `cell` and the
+/// first score, in file order) and the rows; the campaign's own metrics,
+/// after the scores, are not read back.
 pub fn read_table(path: &Path) -> Result<(Vec<String>, Vec<CellRow>), ResultsError> {
     let (header, mut rows): (Vec<String>, Vec<CellRow>) = csv_io::read_rows_with_header(path)?;
     let axes: Vec<(usize, String)> = header
         .iter()
         .enumerate()
-        .filter(|(_, name)| *name != "cell" && !CellRow::SCORES.contains(&name.as_str()))
+        .take_while(|(_, name)| !CellRow::SCORES.contains(&name.as_str()))
+        .filter(|(_, name)| *name != "cell")
         .map(|(i, name)| (i, name.clone()))
         .collect();
     if !axes.is_empty() {
@@ -362,6 +396,7 @@ mod tests {
             paper_success: Some(1.0),
             paper_tr: Some(70.0),
             paper_tc: None,
+            metrics: Vec::new(),
         }
     }
 

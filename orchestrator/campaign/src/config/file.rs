@@ -22,6 +22,10 @@ pub(super) struct CampaignFile {
     pub(super) labels: BTreeMap<String, Vec<String>>,
     #[serde(default)]
     pub(super) paper: Vec<PaperRow>,
+    /// Summary fields to tabulate beside the built-in columns
+    /// (`crate::metrics`).
+    #[serde(default)]
+    pub(super) metrics: Vec<String>,
 }
 
 #[derive(Debug, Deserialize)]

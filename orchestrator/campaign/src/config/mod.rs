@@ -79,6 +79,9 @@ pub struct Campaign {
     /// The base scenario table (the file's or the inline one) before any
     /// grid value.
     pub base: Table,
+    /// Summary fields tabulated beside the built-in columns
+    /// (`metrics = [...]`, [`crate::metrics`]).
+    pub metrics: Vec<String>,
 }
 
 /// One combination of grid values.
@@ -275,6 +278,8 @@ pub fn from_toml_str(
             .collect();
     }
 
+    crate::metrics::check(&file.metrics)
+        .map_err(|(key, value, reason)| invalid(&key, &value, reason))?;
     Ok(Campaign {
         name,
         source: source.to_owned(),
@@ -284,6 +289,7 @@ pub fn from_toml_str(
         labels: file.labels,
         cells,
         base,
+        metrics: file.metrics,
     })
 }
 

@@ -65,6 +65,10 @@ impl Campaign {
         if !paper.is_empty() {
             root.insert("paper".into(), Value::Array(paper));
         }
+        if !self.metrics.is_empty() {
+            let names = self.metrics.iter().map(|m| Value::from(m.as_str()));
+            root.insert("metrics".into(), Value::Array(names.collect()));
+        }
         let mut text = toml::to_string(&root).expect("a campaign always serialises");
         // The grid last, each axis one inline line in axis order: TOML
         // would move an axis of cases (a list of tables) after the others
