@@ -31,7 +31,7 @@ def decide(detections, range_km, context):
     range_km: the radar range this tick was sensed with.
     context: .id, .tick, .config (the run's settings: dt_s, max_speed_km_s,
     max_range_km, ...), .params (the [[agent]]'s params, a dict), .setup
-    (this robot's start).
+    (this robot's start), .log(name, number) (a value of your own).
     Returns ((vx, vy, vz) in km/s, the next range in km)."""
     config = context.config
     gain = context.params.get("gain", 1.0)
@@ -42,6 +42,9 @@ def decide(detections, range_km, context):
             return (0.0, 0.0, 0.0), min(range_km * 2, config.max_range_km)
         return (0.0, 0.0, 0.0), range_km
     state["alone"] = 0
+    # A value of your own, per tick, beside the ground truth: it reaches
+    # agent_values.csv, the recording's /agents/ID/values and the live view.
+    context.log("seen", len(detections))
     # Head for the mean of what we see (gain = 1: all the way in one tick),
     # at most max_speed_km_s (the world clamps to it anyway and counts an
     # over-speed command).
