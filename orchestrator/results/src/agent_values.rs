@@ -85,16 +85,8 @@ impl DroppedValues {
 
 /// Reads an agent-values file; (tick, robot) must not go back.
 pub fn read(path: &Path) -> Result<Vec<AgentValueRow>, ResultsError> {
-    let rows: Vec<AgentValueRow> = csv_io::read_rows(path)?;
     let key = |r: &AgentValueRow| (r.tick, r.robot);
-    if let Some(k) = (1..rows.len()).find(|&k| key(&rows[k]) < key(&rows[k - 1])) {
-        return Err(ResultsError::BadRow {
-            path: path.to_path_buf(),
-            row: k as u64 + 2,
-            reason: "rows must go by tick, then robot".into(),
-        });
-    }
-    Ok(rows)
+    csv_io::read_rows_in_order(path, key, false, "rows must go by tick, then robot")
 }
 
 #[cfg(test)]

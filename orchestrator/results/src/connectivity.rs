@@ -40,15 +40,12 @@ pub type ConnectivityWriter<W> = RowWriter<ConnectivityRow, W>;
 
 /// Reads a connectivity timeline; ticks must increase.
 pub fn read(path: &Path) -> Result<Vec<ConnectivityRow>, ResultsError> {
-    let rows: Vec<ConnectivityRow> = csv_io::read_rows(path)?;
-    if let Some(k) = (1..rows.len()).find(|&k| rows[k].tick <= rows[k - 1].tick) {
-        return Err(ResultsError::BadRow {
-            path: path.to_path_buf(),
-            row: k as u64 + 2,
-            reason: "ticks must increase".into(),
-        });
-    }
-    Ok(rows)
+    csv_io::read_rows_in_order(
+        path,
+        |r: &ConnectivityRow| r.tick,
+        true,
+        "ticks must increase",
+    )
 }
 
 #[cfg(test)]

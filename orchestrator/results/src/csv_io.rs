@@ -17,6 +17,30 @@ pub(crate) fn read_rows<T: DeserializeOwned>(path: &Path) -> Result<Vec<T>, Resu
     Ok(rows)
 }
 
+/// [`read_rows`], refused at the first row whose `key` is not in order:
+/// below the previous row's, or equal to it too when `strictly`; `reason`
+/// says what the order is.
+pub(crate) fn read_rows_in_order<T: DeserializeOwned, K: PartialOrd>(
+    path: &Path,
+    key: impl Fn(&T) -> K,
+    strictly: bool,
+    reason: &str,
+) -> Result<Vec<T>, ResultsError> {
+    let rows: Vec<T> = read_rows(path)?;
+    let out_of_order = |k: usize| {
+        let (before, now) = (key(&rows[k - 1]), key(&rows[k]));
+        now < before || (strictly && now == before)
+    };
+    if let Some(k) = (1..rows.len()).find(|&k| out_of_order(k)) {
+        return Err(ResultsError::BadRow {
+            path: path.to_path_buf(),
+            row: k as u64 + 2,
+            reason: reason.into(),
+        });
+    }
+    Ok(rows)
+}
+
 /// [`read_rows`], and the header.
 pub(crate) fn read_rows_with_header<T: DeserializeOwned>(
     path: &Path,

@@ -49,16 +49,8 @@ pub type VelocityWriter<W> = RowWriter<VelocityRow, W>;
 
 /// Reads a velocity file; (tick, robot) must increase.
 pub fn read(path: &Path) -> Result<Vec<VelocityRow>, ResultsError> {
-    let rows: Vec<VelocityRow> = csv_io::read_rows(path)?;
     let key = |r: &VelocityRow| (r.tick, r.robot);
-    if let Some(k) = (1..rows.len()).find(|&k| key(&rows[k]) <= key(&rows[k - 1])) {
-        return Err(ResultsError::BadRow {
-            path: path.to_path_buf(),
-            row: k as u64 + 2,
-            reason: "rows must go by tick, then robot".into(),
-        });
-    }
-    Ok(rows)
+    csv_io::read_rows_in_order(path, key, true, "rows must go by tick, then robot")
 }
 
 #[cfg(test)]
