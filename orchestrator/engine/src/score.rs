@@ -82,8 +82,10 @@ pub struct Scorer {
     energy_after_failure: Option<f64>,
     /// Each jam, and whom it has silenced so far.
     jams: Vec<JamEvent>,
-    /// The task's own scores, and its metrics at the last tick.
-    task: TaskScorer,
+    /// The task's own scores, and its metrics at the last tick; none for
+    /// the rendezvous, whose scores are the summary's own fields (nothing
+    /// would read its metrics, so no tick computes them).
+    task: Option<TaskScorer>,
     task_metrics: Vec<f64>,
 }
 
@@ -111,7 +113,8 @@ impl Scorer {
                 .iter()
                 .map(JamEvent::new)
                 .collect(),
-            task: scenario.task.scorer(&scenario.task_context()),
+            task: (!scenario.task.is_default())
+                .then(|| scenario.task.scorer(&scenario.task_context())),
             task_metrics: Vec::new(),
         }
     }
@@ -198,12 +201,14 @@ impl Scorer {
         self.adjacency = adjacency;
         // The velocities of the step into this tick: the world's, as
         // velocity.csv has them.
-        self.task_metrics = self.task.observe(&TickState {
-            tick: frame.tick,
-            bodies: &frame.bodies,
-            velocities: &frame.velocities,
-            adjacency: &self.adjacency,
-        });
+        if let Some(task) = &mut self.task {
+            self.task_metrics = task.observe(&TickState {
+                tick: frame.tick,
+                bodies: &frame.bodies,
+                velocities: &frame.velocities,
+                adjacency: &self.adjacency,
+            });
+        }
         let (timing, missed) = self.timing.observe(frame);
         Tick {
             tick: frame.tick,
@@ -324,8 +329,7 @@ impl Scorer {
             jams: self.jams,
             timing: Some(timing),
             interventions: Vec::new(),
-            // The rendezvous's own scores are the summary's fields already.
-            task: (!scenario.task.is_default()).then(|| self.task.finish()),
+            task: self.task.map(TaskScorer::finish),
         }
     }
 }
