@@ -18,6 +18,7 @@ pub mod progress;
 pub mod remote;
 pub mod scenario;
 pub mod score;
+pub mod score_command;
 pub mod shm_fault;
 pub mod signals;
 pub mod steering;
