@@ -257,9 +257,9 @@ fn run_command(args: &RunArgs) -> Result<(), CliError> {
             .with_replay(Box::new(move |summary| {
                 swarm_engine::steering::replay(&steered, &summary.interventions).to_resolved_toml()
             }));
-        if !scenario.task.is_default() {
+        if !scenario.task().is_default() {
             folder = folder
-                .with_task(scenario.task.metric_names())
+                .with_task(scenario.task().metric_names())
                 .map_err(CliError::Output)?;
         }
         sinks.push(Box::new(folder));

@@ -17,9 +17,9 @@ pub fn run_info(scenario: &Scenario) -> RunInfo {
         dt_s: scenario.dt_s,
         anchor: scenario.dynamics.anchor,
         jams: swarm_engine::wire::jams(scenario),
-        task_metrics: match scenario.task.is_default() {
+        task_metrics: match scenario.task().is_default() {
             true => &[],
-            false => scenario.task.metric_names(),
+            false => scenario.task().metric_names(),
         },
     }
 }

@@ -113,8 +113,8 @@ impl Scorer {
                 .iter()
                 .map(JamEvent::new)
                 .collect(),
-            task: (!scenario.task.is_default())
-                .then(|| scenario.task.scorer(&scenario.task_context())),
+            task: (!scenario.task().is_default())
+                .then(|| scenario.task().scorer(&scenario.task_context())),
             task_metrics: Vec::new(),
         }
     }
@@ -293,7 +293,7 @@ impl Scorer {
             alive: last.bodies.iter().filter(|b| b.is_alive()).count() as u32,
             // The law robot-agent ran: the rendezvous's [P] or [R], else the task's.
             controller: scenario
-                .task
+                .task()
                 .controller_name(scenario.controller.kind)
                 .to_string(),
             controllers: crate::agent_program::controllers(scenario),

@@ -310,7 +310,7 @@ impl Pool {
             robots,
             agents: agents.to_vec(),
             hosts: hosts.to_vec(),
-            task: scenario.task.clone(),
+            task: scenario.task().clone(),
             runs: 0,
             startup_s: started.elapsed().as_secs_f64(),
             usable: true,
@@ -328,7 +328,7 @@ impl Pool {
             && self.robots == scenario.robots
             && self.agents == scenario.agent
             && self.hosts == scenario.host
-            && self.task == scenario.task
+            && self.task == *scenario.task()
     }
 
     /// Runs one scenario (of this pool's N) to completion, handing every

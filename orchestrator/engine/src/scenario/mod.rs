@@ -15,6 +15,7 @@ mod failures;
 mod hosts;
 mod load;
 mod robot_ids;
+mod task_section;
 mod validate;
 
 pub use agents::{Agent, MAX_PARAM_NAME, MAX_PARAM_STRING, MAX_PARAMS, agent_of, check_params};
@@ -29,6 +30,7 @@ pub use robot_ids::RobotIds;
 pub use swarm_model::task::Task;
 pub use swarm_model::{ClockMode, ControllerKind, LatePolicy};
 use swarm_model::{Delay, RandomDelay, Spend};
+pub use task_section::{DEFAULT_SCORE_TIMEOUT_S, MAX_SCORE_TIMEOUT_S, TaskSection};
 
 /// Most robots in one run: every robot is a process, and the radar's
 /// memory grows with N² (56 GB at this bound). Below it, the machine's own
@@ -85,9 +87,10 @@ pub struct Scenario {
     #[serde(skip_serializing_if = "DeploymentConfig::is_uniform")]
     pub deployment: DeploymentConfig,
     /// What the swarm is asked to do (`[task]`, MODEL.md "Tasks"): the
-    /// paper's rendezvous unless another is named, and then written out.
-    #[serde(skip_serializing_if = "Task::is_default")]
-    pub task: Task,
+    /// paper's rendezvous unless another is named, and then written out;
+    /// with a score command of the user's own, if any.
+    #[serde(rename = "task", skip_serializing_if = "TaskSection::is_default")]
+    pub task_section: TaskSection,
     /// Robots placed by hand (`[[robot]]`), over the deployment's places.
     pub robot: Vec<Placement>,
     /// Scheduled kills (`[[failure]]`).
@@ -388,15 +391,20 @@ impl Scenario {
     /// Every robot's radar range at tick 0: the range the task's law
     /// keeps, else (the rendezvous) `radar.initial_range_km`.
     pub fn initial_range_km(&self) -> f64 {
-        self.task
+        self.task()
             .radar_range_km()
             .unwrap_or(self.radar.initial_range_km)
+    }
+
+    /// What the swarm is asked to do (`[task]` without its score command).
+    pub fn task(&self) -> &Task {
+        &self.task_section.task
     }
 
     /// The task as every process gets it in `SWARM_TASK` (PROTOCOL.md
     /// "Environment"): `[task]` as one JSON object, every key resolved.
     pub fn task_json(&self) -> String {
-        serde_json::to_string(&self.task).expect("a task serialises to JSON")
+        serde_json::to_string(self.task()).expect("a task serialises to JSON")
     }
 }
 
@@ -410,7 +418,7 @@ impl Default for Scenario {
             rendezvous_km: 3.0,
             workspace: Workspace::default(),
             deployment: DeploymentConfig::default(),
-            task: Task::default(),
+            task_section: TaskSection::default(),
             dynamics: Dynamics::default(),
             radar: Radar::default(),
             controller: Controller::default(),
@@ -468,6 +476,7 @@ impl Default for Controller {
 #[cfg(test)]
 mod tests {
     use std::path::{Path, PathBuf};
+    use std::time::Duration;
 
     use toml::{Table, Value};
 
@@ -838,8 +847,8 @@ mod tests {
         assert_eq!(rendezvous, Scenario::default());
         let sets = strings(&["task.kind=flocking", "task.spacing_km=4"]);
         let flocking = load(None, &sets, None).expect("loads");
-        let Task::Flocking(law) = &flocking.task else {
-            panic!("not flocking: {:?}", flocking.task);
+        let Task::Flocking(law) = flocking.task() else {
+            panic!("not flocking: {:?}", flocking.task());
         };
         assert_eq!(law.spacing_km, 4.0);
         // Another task has no anchor unless the scenario names one.
@@ -861,9 +870,89 @@ mod tests {
         assert_eq!(from_toml_str(&text).expect("reloads"), flocking);
         assert_eq!(
             flocking.task_json(),
-            serde_json::to_string(&flocking.task).unwrap()
+            serde_json::to_string(flocking.task()).unwrap()
         );
         assert!(flocking.task_json().starts_with("{\"kind\":\"flocking\","));
+    }
+
+    #[test]
+    fn a_score_command_is_kept_beside_the_task_and_out_of_its_environment() {
+        let sets = strings(&[
+            "task.kind=flocking",
+            r#"task.score=["python3", "my_score.py"]"#,
+            "task.score_timeout_s=5",
+        ]);
+        let scored = load(None, &sets, None).expect("loads");
+        assert_eq!(scored.task_section.score, ["python3", "my_score.py"]);
+        assert_eq!(scored.task_section.score_timeout(), Duration::from_secs(5));
+        assert!(matches!(scored.task(), Task::Flocking(_)));
+        // The processes get the task alone: a score changes no law.
+        assert!(
+            !scored.task_json().contains("score\""),
+            "{}",
+            scored.task_json()
+        );
+        let text = scored.to_resolved_toml();
+        assert!(
+            text.contains("score = [\"python3\", \"my_score.py\"]"),
+            "{text}"
+        );
+        assert_eq!(from_toml_str(&text).expect("reloads"), scored);
+        // The rendezvous with a score is written back (`kind` is needed, as
+        // for any task key).
+        let sets = strings(&["task.kind=rendezvous", r#"task.score=["./s"]"#]);
+        let rendezvous = load(None, &sets, None).expect("loads");
+        assert!(rendezvous.task().is_default());
+        assert_eq!(
+            rendezvous.task_section.score_timeout(),
+            Duration::from_secs_f64(DEFAULT_SCORE_TIMEOUT_S)
+        );
+        let text = rendezvous.to_resolved_toml();
+        assert!(
+            text.contains("[task]\nkind = \"rendezvous\"\nscore = [\"./s\"]"),
+            "{text}"
+        );
+        assert_eq!(from_toml_str(&text).expect("reloads"), rendezvous);
+    }
+
+    #[test]
+    fn bad_score_keys_are_refused_naming_them() {
+        let cases: &[(&[&str], &[&str])] = &[
+            (
+                &["task.kind=rendezvous", r#"task.score=[""]"#],
+                &["task.score[0]", "named"],
+            ),
+            (
+                &[
+                    "task.kind=flocking",
+                    r#"task.score=["./s"]"#,
+                    "task.score_timeout_s=0",
+                ],
+                &["task.score_timeout_s = 0", "(0, 3600]"],
+            ),
+            (
+                &[
+                    "task.kind=rendezvous",
+                    r#"task.score=["./s"]"#,
+                    "task.score_timeout_s=nan",
+                ],
+                &["task.score_timeout_s = NaN"],
+            ),
+            (
+                &["task.kind=rendezvous", "task.score_timeout_s=5"],
+                &["task.score_timeout_s = 5", "names none"],
+            ),
+            (&["task.kind=rendezvous", "task.score=\"./s\""], &["score"]),
+            (&["task.kind=rendezvous", "task.score=[1]"], &["score"]),
+            (&[r#"task.score=["./s"]"#], &["kind"]),
+        ];
+        for (sets, needles) in cases {
+            assert_refused(
+                &format!("{sets:?}"),
+                load(None, &strings(sets), None),
+                needles,
+            );
+        }
     }
 
     #[test]

@@ -180,7 +180,8 @@ impl Scenario {
         super::failures::validate_jams(&self.jam, self.failure.len(), &bounds)?;
         super::agents::validate_agents(&self.agent, self.robots)?;
         super::hosts::validate_hosts(&self.host, self.robots, self.max_time_s)?;
-        self.task
+        self.task_section.validate_score()?;
+        self.task()
             .validate(&self.task_context())
             .map_err(|e| super::error::invalid(&e.key, shown(e.value), e.reason))?;
         super::deployment::positions(self).map(|_| ())

@@ -1,0 +1,73 @@
+//! `[task]` as a scenario holds it: the task itself (its `kind` and keys,
+//! which every process gets in `SWARM_TASK`) and, for the orchestrator
+//! alone, a score of the user's own (`score`, `score_timeout_s`).
+
+use serde::{Deserialize, Serialize};
+use swarm_model::task::Task;
+
+use super::ScenarioError;
+use super::error::ensure;
+
+/// A score command's time limit when `score_timeout_s` is not given (s).
+pub const DEFAULT_SCORE_TIMEOUT_S: f64 = 60.0;
+/// The longest limit a scenario may give (s): an hour.
+pub const MAX_SCORE_TIMEOUT_S: f64 = 3600.0;
+
+/// `[task]`: the task, then the score command run on each finished run's
+/// folder (`score_command`), if any.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct TaskSection {
+    /// `kind` and the task's own keys (an unknown one is refused by the
+    /// task's own struct, naming it).
+    #[serde(flatten)]
+    pub task: Task,
+    /// The program and its arguments; the run folder is appended. Empty:
+    /// no score of one's own.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub score: Vec<String>,
+    /// Wall time the score command may take (s); default
+    /// [`DEFAULT_SCORE_TIMEOUT_S`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub score_timeout_s: Option<f64>,
+}
+
+impl TaskSection {
+    /// The paper's rendezvous with no score of its own: every scenario
+    /// before tasks, written back without `[task]`.
+    pub fn is_default(&self) -> bool {
+        self.task.is_default() && self.score.is_empty() && self.score_timeout_s.is_none()
+    }
+
+    /// The score command's limit.
+    pub fn score_timeout(&self) -> std::time::Duration {
+        std::time::Duration::from_secs_f64(self.score_timeout_s.unwrap_or(DEFAULT_SCORE_TIMEOUT_S))
+    }
+
+    /// Refuses a score command that cannot run and a limit out of bounds,
+    /// naming the key (the task's own keys are the task's to check).
+    pub(super) fn validate_score(&self) -> Result<(), ScenarioError> {
+        if let Some(program) = self.score.first() {
+            ensure(
+                !program.trim().is_empty(),
+                "task.score[0]",
+                format!("{program:?}"),
+                "the score command's program must be named",
+            )?;
+        }
+        if let Some(limit) = self.score_timeout_s {
+            ensure(
+                limit.is_finite() && limit > 0.0 && limit <= MAX_SCORE_TIMEOUT_S,
+                "task.score_timeout_s",
+                limit,
+                format!("must be in (0, {MAX_SCORE_TIMEOUT_S}] s"),
+            )?;
+            ensure(
+                !self.score.is_empty(),
+                "task.score_timeout_s",
+                limit,
+                "limits the score command, but task.score names none",
+            )?;
+        }
+        Ok(())
+    }
+}
