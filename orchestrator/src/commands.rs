@@ -16,6 +16,7 @@ use swarm_results::run_folder::RUN_FILES;
 use swarm_results::{
     AtomicFile, CAMPAIGN_FILE, CsvRow, RUNS_FILE, RowWriter, RunFolder, Summary, TABLE_CSV_FILE,
     TABLE_MD_FILE, TickSink, TrajectoryRow, check_outputs, output_target, prepare_dir,
+    write_atomic,
 };
 
 use crate::campaign_progress::CampaignProgress;
@@ -247,8 +248,19 @@ fn run_command(args: &RunArgs) -> Result<(), CliError> {
     swarm_protocol::domain::remove_stale(None);
     let interrupted = interrupt_flag();
 
+    // A score command reads the run's folder: without --out, one made for
+    // it and removed after.
+    let scored = !scenario.task_section.score.is_empty();
+    let scratch = match (scored, &args.out) {
+        (true, None) => Some(scratch_run_folder()?),
+        _ => None,
+    };
+    let run_dir = args
+        .out
+        .clone()
+        .or_else(|| scratch.as_ref().map(|d| d.path().to_path_buf()));
     let mut sinks: Vec<Box<dyn TickSink>> = Vec::new();
-    if let Some(dir) = &args.out {
+    if let Some(dir) = &run_dir {
         let folder = RunFolder::create(dir, &scenario.to_resolved_toml());
         // A steered run keeps the scenario that gives it again.
         let steered = scenario.clone();
@@ -309,11 +321,36 @@ fn run_command(args: &RunArgs) -> Result<(), CliError> {
         }) => return Err(keep_interrupted(sinks, tick, &summary, args)),
         Err(e) => return Err(e.into()),
     };
-    for sink in sinks {
-        sink.finish(&outcome.summary).map_err(CliError::Output)?;
+    let mut summary = outcome.summary;
+    let mut sinks = sinks.into_iter();
+    let mut score_error = None;
+    if let Some(dir) = run_dir.as_deref().filter(|_| scored) {
+        // The run's files first, then its score, which every other output
+        // and summary.json then hold.
+        let folder = sinks.next().expect("the run folder is the first output");
+        folder.finish(&summary).map_err(CliError::Output)?;
+        let section = &scenario.task_section;
+        score_error = swarm_engine::score_command::score_into(section, dir, &mut summary).err();
+        let path = dir.join(swarm_results::SUMMARY_FILE);
+        write_atomic(&path, summary.to_json_pretty().as_bytes()).map_err(CliError::Output)?;
     }
-    print_summary(&outcome.summary, args.json);
-    Ok(())
+    for sink in sinks {
+        sink.finish(&summary).map_err(CliError::Output)?;
+    }
+    print_summary(&summary, args.json);
+    match score_error {
+        Some(error) => Err(CliError::Score(error)),
+        None => Ok(()),
+    }
+}
+
+/// A private folder for the files a score command reads, when the run
+/// keeps none (no `--out`): removed when dropped.
+fn scratch_run_folder() -> Result<tempfile::TempDir, CliError> {
+    tempfile::Builder::new()
+        .prefix("swarm-score-")
+        .tempdir()
+        .map_err(|e| CliError::Output(swarm_results::ResultsError::write(std::env::temp_dir(), e)))
 }
 
 /// Finishes an interrupted run's outputs with the summary of the ticks it

@@ -20,6 +20,9 @@ pub mod exit_codes {
     /// The run could not complete: a process of the run died, a start
     /// failed, it stalled, or its outputs could not be written.
     pub const RUN_FAILED: u8 = 3;
+    /// The run completed and its files are kept, but its score command
+    /// (`[task] score`) gave no score: the summary says why.
+    pub const SCORE_FAILED: u8 = 4;
     /// Interrupted by SIGINT, SIGTERM, SIGHUP or SIGQUIT; stopped and
     /// cleaned up (`swarm run` keeps the ticks it had in its outputs).
     pub const INTERRUPTED: u8 = 130;
@@ -56,6 +59,10 @@ pub enum CliError {
         /// The run's `--out` folder and `--record` file, if any.
         kept: Vec<std::path::PathBuf>,
     },
+    /// The run completed and its outputs are written (its summary says
+    /// `task.score_error`), but its score command gave no score.
+    #[error("the run completed and its files are kept, but {0}")]
+    Score(swarm_engine::score_command::ScoreError),
     /// The run completed, but its outputs could not be written.
     #[error(transparent)]
     Output(ResultsError),
@@ -101,6 +108,13 @@ fn kept_clause(tick: u64, kept: &[std::path::PathBuf]) -> String {
 }
 
 impl CliError {
+    /// Whether stdout already has the command's answer (a scored run's
+    /// summary, its `task.score_error` saying what failed), so `--json`
+    /// adds no error object after it.
+    pub fn answered(&self) -> bool {
+        matches!(self, Self::Score(_))
+    }
+
     pub fn exit_code(&self) -> u8 {
         use exit_codes::*;
         match self {
@@ -124,6 +138,7 @@ impl CliError {
             // OUT could not be written.
             Self::Merge(_) => RUN_FAILED,
             Self::Executable(_) => INTERNAL,
+            Self::Score(_) => SCORE_FAILED,
             Self::Floor(crate::bench::floor::FloorError::Interrupted) => INTERRUPTED,
             Self::Floor(_) => RUN_FAILED,
         }

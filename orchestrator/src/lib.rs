@@ -43,7 +43,7 @@ pub fn main() -> std::process::ExitCode {
         Ok(()) => std::process::ExitCode::from(exit_codes::OK),
         Err(error) => {
             eprintln!("{command}: {error}");
-            if json {
+            if json && !error.answered() {
                 // A script that parses stdout gets an answer either way.
                 let answer = serde_json::json!({
                     "error": format!("{command}: {error}"),

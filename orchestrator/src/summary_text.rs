@@ -66,9 +66,28 @@ fn task_result(s: &Summary, task: &swarm_results::TaskSummary) -> String {
     format!("{kind}: {when} ({} ticks){recovery}", s.ticks)
 }
 
+/// A score command's numbers, or why it gave none (none without one).
+fn own_scores(scores: &swarm_results::TaskScores) -> String {
+    if let Some(error) = &scores.score_error {
+        return format!("  score          failed: {error}\n");
+    }
+    if scores.own.is_empty() {
+        return String::new();
+    }
+    let listed: Vec<String> = scores
+        .own
+        .iter()
+        .map(|(name, value)| format!("{name} {value}"))
+        .collect();
+    format!(
+        "  score          {} (task.NAME in --json)\n",
+        listed.join(", ")
+    )
+}
+
 pub fn readable(s: &Summary) -> String {
     // "No rendezvous" only when a rendezvous was asked for.
-    let result = match (&s.task, s.rendezvous_time_s) {
+    let result = match (s.task_summary(), s.rendezvous_time_s) {
         (Some(task), _) => task_result(s, task),
         (None, _) if s.interrupted => {
             format!("interrupted at tick {}, no rendezvous by then", s.ticks)
@@ -103,7 +122,7 @@ pub fn readable(s: &Summary) -> String {
         s.robots,
         s.seed,
         if s.planar { ", planar" } else { "" },
-        match &s.task {
+        match s.task_summary() {
             Some(task) if task.outcome().success => "yes",
             None if s.success => "yes",
             _ => "no",
@@ -124,6 +143,9 @@ pub fn readable(s: &Summary) -> String {
         s.robots,
         final_ranges(&s.final_ranges()),
     );
+    if let Some(scores) = &s.task {
+        text.push_str(&own_scores(scores));
+    }
     if let Some(t) = s.timing.as_ref().filter(|t| t.stalled_ticks > 0) {
         text.push_str(&format!(
             "  stalls         {} ticks the emulator itself published after their cutoff: \

@@ -58,6 +58,11 @@ pub const RECORDINGS_DIR: &str = "recordings";
 /// The folder of what a campaign's agents logged (`--keep-agent-values`).
 pub const AGENT_VALUES_DIR: &str = "agent-values";
 
+/// The folder of a run's files while a score command (`[task] score`)
+/// reads them (`runs/cellC-runJ`): removed once it gave a score, kept
+/// when it failed, to see why.
+pub const SCORED_RUNS_DIR: &str = "runs";
+
 /// A run's file in one of those folders: `cellC-runJ.EXT`.
 pub fn run_file(cell: usize, run: u32, ext: &str) -> String {
     format!("cell{cell}-run{run}.{ext}")

@@ -9,7 +9,7 @@ use std::time::Instant;
 use crossbeam::channel;
 use swarm_engine::scenario::Scenario;
 use swarm_engine::{Pool, RunError, RunOptions};
-use swarm_results::{AgentValuesFile, Fault, Summary, TickSink};
+use swarm_results::{AgentValuesFile, Fault, ResultsError, RunFolder, Summary, TickSink};
 
 use crate::config::{Campaign, run_seed};
 use crate::folder;
@@ -40,6 +40,8 @@ pub(crate) struct Job<'a> {
     pub recordings: PathBuf,
     /// Where each run's agent values go (none: not kept).
     pub agent_values: Option<PathBuf>,
+    /// Where a run's files go while its score command reads them.
+    pub scored_runs: PathBuf,
 }
 
 /// Each job's run options: with a core for each job, each job's processes
@@ -98,20 +100,38 @@ pub(crate) fn worker(
         {
             old.close();
         }
-        let result = job.sinks(task, &scenario).and_then(|mut sinks| {
-            let outcome = match pool.as_mut() {
-                Some(p) => p.run(&scenario, options, interrupted, &mut sinks),
-                None => Pool::start(&scenario, options, interrupted).and_then(|mut p| {
-                    let r = p.run(&scenario, options, interrupted, &mut sinks);
-                    pool = Some(p);
-                    r
-                }),
-            }?;
-            for sink in sinks {
-                sink.finish(&outcome.summary)?;
-            }
-            Ok(outcome.summary)
-        });
+        let scoring = job.scoring_dir(task, &scenario);
+        let result = job
+            .sinks(task, &scenario, scoring.as_deref())
+            .and_then(|mut sinks| {
+                let outcome = match pool.as_mut() {
+                    Some(p) => p.run(&scenario, options, interrupted, &mut sinks),
+                    None => Pool::start(&scenario, options, interrupted).and_then(|mut p| {
+                        let r = p.run(&scenario, options, interrupted, &mut sinks);
+                        pool = Some(p);
+                        r
+                    }),
+                }?;
+                let mut summary = outcome.summary;
+                let mut sinks = sinks.into_iter();
+                if let Some(dir) = &scoring {
+                    // The run's files, then its score, which the other outputs hold.
+                    let folder = sinks.next().expect("the run folder is the first output");
+                    folder.finish(&summary)?;
+                    let section = &scenario.task_section;
+                    if swarm_engine::score_command::score_into(section, dir, &mut summary).is_ok() {
+                        let _ = std::fs::remove_dir_all(dir);
+                    }
+                }
+                for sink in sinks {
+                    sink.finish(&summary)?;
+                }
+                Ok(summary)
+            });
+        if let (Err(_), Some(dir)) = (&result, &scoring) {
+            // A run that failed wrote no file: its folder is empty.
+            let _ = std::fs::remove_dir(dir);
+        }
         if matches!(result, Err(RunError::Interrupted { .. })) {
             break;
         }
@@ -130,10 +150,30 @@ pub(crate) fn worker(
 }
 
 impl Job<'_> {
-    /// The outputs of one run: its recording, if its cell is recorded, and
-    /// its agents' values, if kept.
-    fn sinks(&self, task: Task, scenario: &Scenario) -> Result<Vec<Box<dyn TickSink>>, RunError> {
+    /// Where a run's files go for its score command, if it has one.
+    fn scoring_dir(&self, task: Task, scenario: &Scenario) -> Option<PathBuf> {
+        let name = format!("cell{}-run{}", task.cell, task.run);
+        (!scenario.task_section.score.is_empty()).then(|| self.scored_runs.join(name))
+    }
+
+    /// The outputs of one run: its files in `scoring` for its score command
+    /// (first), its recording, if its cell is recorded, and its agents'
+    /// values, if kept.
+    fn sinks(
+        &self,
+        task: Task,
+        scenario: &Scenario,
+        scoring: Option<&std::path::Path>,
+    ) -> Result<Vec<Box<dyn TickSink>>, RunError> {
         let mut sinks: Vec<Box<dyn TickSink>> = Vec::new();
+        if let Some(dir) = scoring {
+            std::fs::create_dir_all(dir).map_err(|e| ResultsError::write(dir, e))?;
+            let mut folder = RunFolder::create(dir, &scenario.to_resolved_toml())?;
+            if !scenario.task().is_default() {
+                folder = folder.with_task(scenario.task().metric_names())?;
+            }
+            sinks.push(Box::new(folder));
+        }
         if let Some(recorder) = self.recorder
             && self.record[task.cell]
         {

@@ -143,6 +143,7 @@ pub fn run(
                 agent_values: options
                     .keep_agent_values
                     .then(|| dir.join(folder::AGENT_VALUES_DIR)),
+                scored_runs: dir.join(folder::SCORED_RUNS_DIR),
             };
             scope.spawn(move || worker(&job, &task_rx, &done_tx, interrupted));
         }
@@ -210,6 +211,8 @@ pub fn run(
         files.insert(0, (jsonl_path.clone(), text.as_bytes()));
     }
     write_all_or_none(&files).map_err(CampaignError::Tables)?;
+    // Left only if a score failed.
+    let _ = std::fs::remove_dir(dir.join(folder::SCORED_RUNS_DIR));
     Ok(Finished {
         dir,
         table_md: tables.md,

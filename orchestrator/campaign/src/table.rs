@@ -37,15 +37,13 @@ pub fn cell_rows(campaign: &Campaign, records: &[RunRecord]) -> Vec<CellRow> {
                 .collect();
             let completed: Vec<_> = runs.iter().filter_map(|r| r.completed()).collect();
             let n = completed.len();
-            let successes = completed.iter().filter(|s| s.success).count();
+            // The task's criterion: the rendezvous's, or another task's own.
+            let successes = completed.iter().filter(|s| s.task_success()).count();
             let (success_lo, success_hi) = wilson_interval(successes as u64, n as u64, Z95);
             // A run that did not meet counts as its horizon T.
             let tr: Vec<f64> = completed
                 .iter()
-                .map(|s| match (s.success, s.rendezvous_time_s) {
-                    (true, Some(t)) => t,
-                    _ => s.horizon_s,
-                })
+                .map(|s| s.time_to_success_s().unwrap_or(s.horizon_s))
                 .collect();
             // The mean lies in [0, T]: its interval cut to [0, T] covers it
             // as often, and shows no impossible time.
@@ -141,6 +139,12 @@ pub fn cell_rows(campaign: &Campaign, records: &[RunRecord]) -> Vec<CellRow> {
                 paper_tr: paper.rendezvous_time_s,
                 paper_tc: paper.wall_s,
                 metrics: crate::metrics::cell_metrics(&campaign.metrics, &completed),
+                failed_scores: (!cell.scenario.task_section.score.is_empty()).then(|| {
+                    completed
+                        .iter()
+                        .filter(|s| s.task.as_ref().is_some_and(|t| t.score_error.is_some()))
+                        .count()
+                }),
             }
         })
         .collect()
@@ -176,16 +180,12 @@ pub fn table_markdown(campaign: &Campaign, rows: &[CellRow]) -> String {
     if with_programs {
         header.push("controllers".to_owned());
     }
-    header.extend(
-        [
-            "runs",
-            "failed",
-            "m(S) [95 % CI]",
-            "m(Tr) s [95 % CI]",
-            "m(Tc) s",
-        ]
-        .map(String::from),
-    );
+    let with_scores = rows.iter().any(|r| r.failed_scores.is_some());
+    header.extend(["runs", "failed"].map(String::from));
+    if with_scores {
+        header.push("failed scores".to_owned());
+    }
+    header.extend(["m(S) [95 % CI]", "m(Tr) s [95 % CI]", "m(Tc) s"].map(String::from));
     if with_failures {
         header.extend(
             [
@@ -232,6 +232,12 @@ pub fn table_markdown(campaign: &Campaign, rows: &[CellRow]) -> String {
         }
         cells.push(row.runs.to_string());
         cells.push(row.failed.to_string());
+        if with_scores {
+            cells.push(
+                row.failed_scores
+                    .map_or_else(|| "—".to_owned(), |n| n.to_string()),
+            );
+        }
         cells.push(match (row.success, row.success_lo, row.success_hi) {
             (Some(s), Some(lo), Some(hi)) => format!("{s:.3} [{lo:.3}, {hi:.3}]"),
             _ => "—".to_owned(),
@@ -275,6 +281,15 @@ pub fn table_markdown(campaign: &Campaign, rows: &[CellRow]) -> String {
              with its 95 % interval mean ± 1.96·sd/√n cut to [0, T] (the mean lies in [0, T], so \
              the cut interval covers it as often). m(Tc): mean wall-clock time of the ticking. \
              Runs that could not complete are counted under `failed` and left out of the means.\n";
+    if campaign
+        .cells
+        .iter()
+        .any(|c| !c.scenario.task().is_default())
+    {
+        text += "For a task other than the rendezvous (`[task] kind`), m(S) is the share of runs \
+                 that met the task's own criterion at some tick and m(Tr) the mean time until \
+                 they first did (MODEL.md \"Tasks\").\n";
+    }
     if with_failures {
         text += "deaths: mean robots destroyed per run. m(split): share of runs whose true graph's \
                  weak components grew at some tick. m(recovered): share of the runs that split \
@@ -285,6 +300,11 @@ pub fn table_markdown(campaign: &Campaign, rows: &[CellRow]) -> String {
                  mean. Stranded: robots \
                  alive at the end outside the anchor's component, mean. Energy after failure: the \
                  radar energy spent from the first death or jam on, mean over the runs that had one.\n";
+    }
+    if with_scores {
+        text += "failed scores: completed runs whose score command (`[task] score`) gave no \
+                 score (each run's `task.score_error` in runs.jsonl says why; its files are kept \
+                 in runs/cellC-runJ/), left out of the means of its metrics.\n";
     }
     if !campaign.metrics.is_empty() {
         text += "The campaign's own metrics (its `metrics`): each the mean of a summary field \

@@ -329,7 +329,10 @@ impl Scorer {
             jams: self.jams,
             timing: Some(timing),
             interventions: Vec::new(),
-            task: self.task.map(TaskScorer::finish),
+            task: self.task.map(|scorer| swarm_results::TaskScores {
+                builtin: Some(scorer.finish()),
+                ..Default::default()
+            }),
         }
     }
 }

@@ -14,7 +14,9 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-use swarm_results::shown;
+use swarm_results::{Summary, shown};
+
+use crate::scenario::TaskSection;
 
 /// A score prints at most this much: one object of numbers needs far less,
 /// and the orchestrator keeps it in memory.
@@ -25,7 +27,7 @@ pub const MAX_OUTPUT_BYTES: usize = 1 << 20;
 pub enum ScoreError {
     #[error("the score command `{command}` could not start: {reason}")]
     Start { command: String, reason: String },
-    #[error("the score command `{command}` exited with {status}; it printed: {stderr}")]
+    #[error("the score command `{command}` exited with {status}; it said: {stderr}")]
     Failed {
         command: String,
         status: String,
@@ -61,7 +63,8 @@ pub fn run_score(
     })?;
     let mut child = Command::new(program)
         .args(args)
-        .arg(run_dir)
+        // It runs elsewhere: a relative `--out` would name another folder.
+        .arg(std::path::absolute(run_dir).unwrap_or_else(|_| run_dir.to_path_buf()))
         .current_dir(folder)
         .stdin(Stdio::null())
         .stdout(Stdio::piped())
@@ -130,16 +133,20 @@ pub fn run_score(
     kill_group();
     let out = stdout.join().unwrap_or_default();
     let err = stderr.join().unwrap_or_default();
+    // First: a writer past the bound may have died of the pipe closed on it.
+    if out.len() > MAX_OUTPUT_BYTES || err.len() > MAX_OUTPUT_BYTES {
+        return Err(ScoreError::TooLong {
+            command: shown_command,
+        });
+    }
     if !status.success() {
         return Err(ScoreError::Failed {
             command: shown_command,
             status: status.to_string(),
-            stderr: shown::cut(String::from_utf8_lossy(&err).trim()),
-        });
-    }
-    if out.len() > MAX_OUTPUT_BYTES || err.len() > MAX_OUTPUT_BYTES {
-        return Err(ScoreError::TooLong {
-            command: shown_command,
+            stderr: match String::from_utf8_lossy(&err).trim() {
+                "" => "nothing on stderr".to_owned(),
+                said => shown::cut(said),
+            },
         });
     }
     parse_score(&out).map_err(|reason| ScoreError::NotAScore {
@@ -158,13 +165,61 @@ pub fn parse_score(out: &[u8]) -> Result<BTreeMap<String, f64>, String> {
     };
     fields
         .into_iter()
-        .map(
-            |(name, value)| match value.as_f64().filter(|v| v.is_finite()) {
+        .map(|(name, value)| {
+            // A campaign's `metrics` names it `task.NAME`, a dotted path.
+            if name.is_empty() || name.contains('.') {
+                return Err(format!(
+                    "{name:?} cannot be a score's name: it must be non-empty, with no '.'"
+                ));
+            }
+            match value.as_f64().filter(|v| v.is_finite()) {
                 Some(v) => Ok((name, v)),
                 None => Err(format!("{name:?} is {value}, not a finite number")),
-            },
-        )
+            }
+        })
         .collect()
+}
+
+/// Runs the scenario's score command (`[task] score`) on the finished
+/// run's folder `run_dir` and keeps what it gave in `summary.task`: its
+/// numbers beside the task's own scores, or its error, which is also
+/// returned. A name the task's own scores already have is an error too.
+pub fn score_into(
+    section: &TaskSection,
+    run_dir: &Path,
+    summary: &mut Summary,
+) -> Result<(), ScoreError> {
+    let scores = summary.task.get_or_insert_default();
+    let result = run_score(
+        &section.score,
+        &section.working_dir(),
+        run_dir,
+        section.score_timeout(),
+    )
+    .and_then(|own| {
+        let taken = scores.taken_names();
+        match own.keys().find(|name| taken.contains(name)) {
+            Some(name) => Err(ScoreError::NotAScore {
+                command: shown::cut(&section.score.join(" ")),
+                printed: format!("{name:?}"),
+                reason: format!(
+                    "the task's own scores have that name (its own are {})",
+                    taken.join(", ")
+                ),
+            }),
+            None => Ok(own),
+        }
+    });
+    match result {
+        Ok(own) => {
+            scores.own = own;
+            Ok(())
+        }
+        Err(error) => {
+            scores.score_error = Some(error.to_string());
+            Err(error)
+        }
+    }
 }
 
 #[cfg(test)]
@@ -222,6 +277,7 @@ mod tests {
             ),
             ("echo '[1, 2]'", "not a JSON object"),
             ("echo", "not JSON"),
+            (r#"echo '{"a.b": 1}'"#, "no '.'"),
         ] {
             let e = sh(script, 5_000).unwrap_err();
             assert!(

@@ -175,6 +175,12 @@ pub struct CellRow {
     /// hi`), not read back.
     #[serde(skip)]
     pub metrics: Vec<MetricCell>,
+    /// With a score command (`[task] score`): the completed runs whose
+    /// score failed (their summary says `task.score_error`), counted apart
+    /// from the runs that failed. In `table.csv` the last column,
+    /// `failed_scores`, not read back.
+    #[serde(skip)]
+    pub failed_scores: Option<usize>,
 }
 
 impl CellRow {
@@ -243,14 +249,15 @@ impl CellRow {
         for m in &self.metrics {
             fields.extend([m.mean, m.lo, m.hi].map(number));
         }
+        fields.extend(self.failed_scores.map(|n| n.to_string()));
         fields
     }
 }
 
 /// `table.csv`: a header (`cell`, the grid keys, [`CellRow::SCORES`], then
 /// `NAME mean`, `NAME lo` and `NAME hi` for each of the campaign's own
-/// metrics, in the rows' order) and a row per cell, numbers at full
-/// precision.
+/// metrics, in the rows' order, and `failed_scores` with a score command)
+/// and a row per cell, numbers at full precision.
 pub fn write_table(
     path: &Path,
     out: impl Write,
@@ -266,10 +273,12 @@ pub fn write_table(
         .iter()
         .flat_map(|m| ["mean", "lo", "hi"].map(|what| format!("{} {what}", m.name)))
         .collect();
+    let scored = rows.first().is_some_and(|r| r.failed_scores.is_some());
     let header = std::iter::once("cell")
         .chain(axes.iter().map(String::as_str))
         .chain(CellRow::SCORES)
-        .chain(metrics.iter().map(String::as_str));
+        .chain(metrics.iter().map(String::as_str))
+        .chain(scored.then_some("failed_scores"));
     csv.write_record(header).map_err(err)?;
     for row in rows {
         csv.write_record(row.fields()).map_err(err)?;
@@ -397,6 +406,7 @@ mod tests {
             paper_tr: Some(70.0),
             paper_tc: None,
             metrics: Vec::new(),
+            failed_scores: None,
         }
     }
 

@@ -25,6 +25,7 @@ pub mod run_folder;
 pub mod shown;
 pub mod summary;
 pub mod task;
+pub mod task_scores;
 pub mod tick;
 pub mod timing;
 pub mod trajectory;
@@ -45,6 +46,7 @@ pub use summary::{DeathEvent, Intervention, JamEvent, Resilience, Split, Summary
 pub use swarm_model::Corrections;
 pub use swarm_model::task::TaskSummary;
 pub use task::{TaskTable, TaskWriter};
+pub use task_scores::{SCORE_ERROR_KEY, TaskScores};
 pub use tick::{Tick, TickSink};
 pub use timing::{HostTiming, Quantiles, RobotTiming, Timing, TimingRow, TimingWriter};
 pub use trajectory::{TrajectoryRow, TrajectoryWriter};

@@ -167,10 +167,11 @@ pub struct Summary {
     /// view's `/control`), in order; absent when nothing was.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub interventions: Vec<Intervention>,
-    /// The task's own scores (MODEL.md "Tasks"), only for a task other
-    /// than the paper's rendezvous, whose are the fields above.
+    /// The task's own scores (MODEL.md "Tasks"), for a task other than
+    /// the paper's rendezvous, whose are the fields above; and a score
+    /// command's (`[task] score`) beside them, or its error.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub task: Option<swarm_model::task::TaskSummary>,
+    pub task: Option<crate::TaskScores>,
 }
 
 /// One steering request the world applied.
@@ -221,6 +222,27 @@ impl Default for Resilience {
 }
 
 impl Summary {
+    /// The task's own scores (none for the rendezvous).
+    pub fn task_summary(&self) -> Option<&swarm_model::task::TaskSummary> {
+        self.task.as_ref().and_then(|t| t.builtin.as_ref())
+    }
+
+    /// Whether the run met its task's criterion at some tick: the
+    /// rendezvous's `success`, or another task's own.
+    pub fn task_success(&self) -> bool {
+        self.task_summary()
+            .map_or(self.success, |task| task.outcome().success)
+    }
+
+    /// When it first met it (s): the rendezvous time, or another task's
+    /// time to success; none if it never did.
+    pub fn time_to_success_s(&self) -> Option<f64> {
+        match self.task_summary() {
+            Some(task) => task.outcome().time_to_success_s,
+            None => self.rendezvous_time_s.filter(|_| self.success),
+        }
+    }
+
     /// `summary.json`'s text: pretty JSON and a final newline.
     pub fn to_json_pretty(&self) -> String {
         let mut text = serde_json::to_string_pretty(self).expect("a summary always serialises");

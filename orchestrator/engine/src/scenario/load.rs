@@ -56,6 +56,14 @@ pub fn load(
         _ => working_dir(),
     };
     scenario.set_agent_dir(&agent_dir);
+    // Likewise a score command given on the command line.
+    let score_set = sets.iter().any(|arg| {
+        arg.split_once('=')
+            .is_some_and(|(key, _)| key.trim().starts_with("task.score"))
+    });
+    if score_set {
+        scenario.task_section.set_dir(&working_dir());
+    }
     let origin = if sets.is_empty() {
         file_origin
     } else {

@@ -307,8 +307,9 @@ impl Scenario {
     /// Sets the folder every `[[agent]]` runs in and takes a relative
     /// program path from ([`Agent::dir`]): its `folder`, taken from `dir`
     /// (the folder of the file that named the agents) when relative, or
-    /// `dir` itself.
+    /// `dir` itself. The score command's likewise ([`TaskSection::dir`]).
     pub fn set_agent_dir(&mut self, dir: &std::path::Path) {
+        self.task_section.set_dir(dir);
         for agent in &mut self.agent {
             agent.dir = match &agent.folder {
                 Some(folder) => dir.join(folder),
@@ -324,6 +325,9 @@ impl Scenario {
         let mut resolved = self.clone();
         for agent in &mut resolved.agent {
             agent.folder = Some(agent.working_dir());
+        }
+        if !resolved.task_section.score.is_empty() {
+            resolved.task_section.score_folder = Some(resolved.task_section.working_dir());
         }
         toml::to_string(&resolved).expect("a validated scenario serialises to TOML")
     }
@@ -897,7 +901,10 @@ mod tests {
             text.contains("score = [\"python3\", \"my_score.py\"]"),
             "{text}"
         );
-        assert_eq!(from_toml_str(&text).expect("reloads"), scored);
+        // Written back with the folder it ran in, so it runs there again.
+        let mut expected = scored.clone();
+        expected.task_section.score_folder = Some(expected.task_section.dir.clone());
+        assert_eq!(from_toml_str(&text).expect("reloads"), expected);
         // The rendezvous with a score is written back (`kind` is needed, as
         // for any task key).
         let sets = strings(&["task.kind=rendezvous", r#"task.score=["./s"]"#]);
@@ -912,7 +919,9 @@ mod tests {
             text.contains("[task]\nkind = \"rendezvous\"\nscore = [\"./s\"]"),
             "{text}"
         );
-        assert_eq!(from_toml_str(&text).expect("reloads"), rendezvous);
+        let mut expected = rendezvous.clone();
+        expected.task_section.score_folder = Some(expected.task_section.dir.clone());
+        assert_eq!(from_toml_str(&text).expect("reloads"), expected);
     }
 
     #[test]

@@ -2,6 +2,8 @@
 //! which every process gets in `SWARM_TASK`) and, for the orchestrator
 //! alone, a score of the user's own (`score`, `score_timeout_s`).
 
+use std::path::PathBuf;
+
 use serde::{Deserialize, Serialize};
 use swarm_model::task::Task;
 
@@ -29,13 +31,49 @@ pub struct TaskSection {
     /// [`DEFAULT_SCORE_TIMEOUT_S`].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub score_timeout_s: Option<f64>,
+    /// The key `score_folder`: the folder to run the score command in
+    /// instead of the scenario file's, relative to that one unless
+    /// absolute. A run's `scenario.toml` gives it absolute.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub score_folder: Option<PathBuf>,
+    /// The folder the score command runs in and finds a relative program
+    /// or script from: `score_folder`, or the folder of the scenario file
+    /// (without a file, the working directory). Not a key.
+    #[serde(skip)]
+    pub dir: PathBuf,
 }
 
 impl TaskSection {
     /// The paper's rendezvous with no score of its own: every scenario
     /// before tasks, written back without `[task]`.
     pub fn is_default(&self) -> bool {
-        self.task.is_default() && self.score.is_empty() && self.score_timeout_s.is_none()
+        self.task.is_default()
+            && self.score.is_empty()
+            && self.score_timeout_s.is_none()
+            && self.score_folder.is_none()
+    }
+
+    /// Sets [`dir`](Self::dir) from the folder of the file that names the
+    /// score command (as [`super::Agent::dir`] is set).
+    /// Without a score command there is nothing to run, and no folder.
+    pub(super) fn set_dir(&mut self, file_dir: &std::path::Path) {
+        if self.score.is_empty() {
+            return;
+        }
+        self.dir = match &self.score_folder {
+            Some(folder) => file_dir.join(folder),
+            None => file_dir.to_path_buf(),
+        };
+    }
+
+    /// The folder the score command runs in: [`dir`](Self::dir), or the
+    /// working directory if it is empty.
+    pub fn working_dir(&self) -> PathBuf {
+        if self.dir.as_os_str().is_empty() {
+            std::env::current_dir().unwrap_or_default()
+        } else {
+            self.dir.clone()
+        }
     }
 
     /// The score command's limit.
@@ -66,6 +104,14 @@ impl TaskSection {
                 "task.score_timeout_s",
                 limit,
                 "limits the score command, but task.score names none",
+            )?;
+        }
+        if let Some(folder) = &self.score_folder {
+            ensure(
+                !self.score.is_empty(),
+                "task.score_folder",
+                folder.display(),
+                "is where the score command runs, but task.score names none",
             )?;
         }
         Ok(())

@@ -383,7 +383,7 @@ fn json_metadata(json: String) -> BTreeMap<String, String> {
 
 fn end_message(summary: &Summary) -> String {
     // "No rendezvous" only when a rendezvous was asked for.
-    let task = summary.task.as_ref().map(|t| (t.kind(), t.outcome()));
+    let task = summary.task_summary().map(|t| (t.kind(), t.outcome()));
     let outcome = match (task, summary.rendezvous_time_s) {
         (Some(_), _) if summary.interrupted => "interrupted".to_string(),
         (Some((kind, o)), _) => match o.time_to_success_s {

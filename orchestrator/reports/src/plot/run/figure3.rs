@@ -26,7 +26,7 @@ where
     // within about it.
     // Only for a rendezvous: another task's robots never aim for it.
     let ball = Some(run.summary.rendezvous_km)
-        .filter(|d| *d > 0.0 && !live.is_empty() && run.summary.task.is_none());
+        .filter(|d| *d > 0.0 && !live.is_empty() && run.summary.task_summary().is_none());
     let mut min_side = 1.0;
     if let Some(delta) = ball {
         min_side = f64::max(min_side, delta);

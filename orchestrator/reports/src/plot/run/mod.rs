@@ -149,7 +149,7 @@ impl Run {
     /// rendezvous was asked for.
     fn outcome(&self) -> String {
         let s = &self.summary;
-        if let Some(task) = &s.task {
+        if let Some(task) = s.task_summary() {
             let kind = task.kind();
             return match task.outcome().time_to_success_s {
                 Some(t) => format!("{kind}: success at t = {t} s"),

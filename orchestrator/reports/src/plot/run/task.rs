@@ -24,7 +24,7 @@ where
     let panels = plot.split_evenly((table.names.len().max(1), 1));
     let first = table.rows.first().map_or(0, |r| r.0) as f64;
     let last = table.rows.last().map_or(1, |r| r.0).max(1) as f64;
-    let task = run.summary.task.as_ref();
+    let task = run.summary.task_summary();
     let success = task.and_then(|t| t.outcome().time_to_success_s);
     let dt = run.summary.horizon_s / (run.summary.ticks.max(1) as f64);
     let success_tick = success.map(|s| s / dt.max(f64::MIN_POSITIVE));
