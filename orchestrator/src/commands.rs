@@ -339,7 +339,10 @@ fn run_command(args: &RunArgs) -> Result<(), CliError> {
     }
     print_summary(&summary, args.json);
     match score_error {
-        Some(error) => Err(CliError::Score(error)),
+        Some(error) => Err(CliError::Score {
+            error,
+            kept: args.out.clone(),
+        }),
         None => Ok(()),
     }
 }

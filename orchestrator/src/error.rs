@@ -61,8 +61,13 @@ pub enum CliError {
     },
     /// The run completed and its outputs are written (its summary says
     /// `task.score_error`), but its score command gave no score.
-    #[error("the run completed and its files are kept, but {0}")]
-    Score(swarm_engine::score_command::ScoreError),
+    #[error("the run completed{}, but {error}", score_kept_clause(.kept.as_deref()))]
+    Score {
+        error: swarm_engine::score_command::ScoreError,
+        /// The run's `--out` folder; none when it had no --out (its
+        /// scratch folder is gone).
+        kept: Option<std::path::PathBuf>,
+    },
     /// The run completed, but its outputs could not be written.
     #[error(transparent)]
     Output(ResultsError),
@@ -95,6 +100,14 @@ pub enum CliError {
     ControlUnreachable(String),
 }
 
+/// Where a run whose score failed keeps its files.
+fn score_kept_clause(kept: Option<&std::path::Path>) -> String {
+    match kept {
+        Some(dir) => format!(" and its files are kept in {}", dir.display()),
+        None => " (with --out DIR its files would be kept for another try)".to_owned(),
+    }
+}
+
 /// Where an interrupted run's ticks were kept, as the end of its message.
 fn kept_clause(tick: u64, kept: &[std::path::PathBuf]) -> String {
     if kept.is_empty() {
@@ -112,7 +125,7 @@ impl CliError {
     /// summary, its `task.score_error` saying what failed), so `--json`
     /// adds no error object after it.
     pub fn answered(&self) -> bool {
-        matches!(self, Self::Score(_))
+        matches!(self, Self::Score { .. })
     }
 
     pub fn exit_code(&self) -> u8 {
@@ -138,7 +151,7 @@ impl CliError {
             // OUT could not be written.
             Self::Merge(_) => RUN_FAILED,
             Self::Executable(_) => INTERNAL,
-            Self::Score(_) => SCORE_FAILED,
+            Self::Score { .. } => SCORE_FAILED,
             Self::Floor(crate::bench::floor::FloorError::Interrupted) => INTERRUPTED,
             Self::Floor(_) => RUN_FAILED,
         }

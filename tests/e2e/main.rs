@@ -29,6 +29,7 @@ mod results;
 mod runs;
 mod scale;
 mod scenarios;
+mod scores;
 mod splits;
 mod steering;
 mod tasks;

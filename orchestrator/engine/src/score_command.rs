@@ -61,7 +61,21 @@ pub fn run_score(
         command: String::new(),
         reason: "the command is empty".into(),
     })?;
-    let mut child = Command::new(program)
+    let mut command = Command::new(program);
+    let parent = rustix::process::getpid();
+    // SAFETY: the closure makes only async-signal-safe system calls and
+    // allocates nothing.
+    unsafe {
+        command.pre_exec(move || {
+            // An orchestrator SIGKILLed mid-score takes its score along.
+            rustix::process::set_parent_process_death_signal(Some(rustix::process::Signal::KILL))?;
+            if rustix::process::getppid() != Some(parent) {
+                return Err(std::io::Error::from_raw_os_error(libc::ESRCH));
+            }
+            Ok(())
+        });
+    }
+    let mut child = command
         .args(args)
         // It runs elsewhere: a relative `--out` would name another folder.
         .arg(std::path::absolute(run_dir).unwrap_or_else(|_| run_dir.to_path_buf()))

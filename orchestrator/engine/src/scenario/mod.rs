@@ -905,9 +905,8 @@ mod tests {
         let mut expected = scored.clone();
         expected.task_section.score_folder = Some(expected.task_section.dir.clone());
         assert_eq!(from_toml_str(&text).expect("reloads"), expected);
-        // The rendezvous with a score is written back (`kind` is needed, as
-        // for any task key).
-        let sets = strings(&["task.kind=rendezvous", r#"task.score=["./s"]"#]);
+        // A score alone is the rendezvous's, written back with its kind.
+        let sets = strings(&[r#"task.score=["./s"]"#]);
         let rendezvous = load(None, &sets, None).expect("loads");
         assert!(rendezvous.task().is_default());
         assert_eq!(
@@ -953,7 +952,7 @@ mod tests {
             ),
             (&["task.kind=rendezvous", "task.score=\"./s\""], &["score"]),
             (&["task.kind=rendezvous", "task.score=[1]"], &["score"]),
-            (&[r#"task.score=["./s"]"#], &["kind"]),
+            (&["task.spacing_km=4", r#"task.score=["./s"]"#], &["kind"]),
         ];
         for (sets, needles) in cases {
             assert_refused(

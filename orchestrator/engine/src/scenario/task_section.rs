@@ -4,7 +4,8 @@
 
 use std::path::PathBuf;
 
-use serde::{Deserialize, Serialize};
+use serde::de::Error as _;
+use serde::{Deserialize, Deserializer, Serialize};
 use swarm_model::task::Task;
 
 use super::ScenarioError;
@@ -16,8 +17,9 @@ pub const DEFAULT_SCORE_TIMEOUT_S: f64 = 60.0;
 pub const MAX_SCORE_TIMEOUT_S: f64 = 3600.0;
 
 /// `[task]`: the task, then the score command run on each finished run's
-/// folder (`score_command`), if any.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+/// folder (`score_command`), if any. A `[task]` with only score keys is
+/// the rendezvous's: a score of one's own needs no `kind`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
 pub struct TaskSection {
     /// `kind` and the task's own keys (an unknown one is refused by the
     /// task's own struct, naming it).
@@ -41,6 +43,38 @@ pub struct TaskSection {
     /// (without a file, the working directory). Not a key.
     #[serde(skip)]
     pub dir: PathBuf,
+}
+
+impl<'de> Deserialize<'de> for TaskSection {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        struct Keys {
+            /// The task's: `kind` and its own keys.
+            #[serde(flatten)]
+            task: serde_json::Map<String, serde_json::Value>,
+            #[serde(default)]
+            score: Vec<String>,
+            #[serde(default)]
+            score_timeout_s: Option<f64>,
+            #[serde(default)]
+            score_folder: Option<PathBuf>,
+        }
+        let keys = Keys::deserialize(deserializer)?;
+        let task = match keys.task.is_empty() {
+            true => Task::default(),
+            // Task keys without `kind` are refused as before, naming it.
+            false => {
+                Task::deserialize(serde_json::Value::Object(keys.task)).map_err(D::Error::custom)?
+            }
+        };
+        Ok(Self {
+            task,
+            score: keys.score,
+            score_timeout_s: keys.score_timeout_s,
+            score_folder: keys.score_folder,
+            dir: PathBuf::new(),
+        })
+    }
 }
 
 impl TaskSection {
