@@ -346,3 +346,58 @@ fn a_scored_campaign_sigkilled_mid_way_resumes_to_the_tables_of_a_whole_one() {
         file_names(&cut.join("runs"))
     );
 }
+
+/// README "Your own task", as a newcomer runs it: examples/own-task's
+/// Python controller and score, one run, then its campaign tabulating the
+/// score (one run per cell here).
+#[test]
+fn the_own_task_recipe_runs_scores_and_tabulates() {
+    let repo = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let dir = TempDir::new("own-task");
+    let out = dir.path().join("run");
+    let tag = fresh_tag("owntask");
+    let scenario = repo.join("examples/own-task/spacing.toml");
+    let r = crate::python::with_python_on_path(swarm(
+        &tag,
+        &[
+            "run",
+            scenario.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--json",
+        ],
+    ))
+    .output()
+    .unwrap();
+    assert!(r.status.success(), "{}", stderr(&r));
+    assert_clean(&tag);
+    let summary = json_of(&r);
+    assert_eq!(summary["alive"], 12, "{summary}");
+    let error = summary["task"]["spacing_error_km"].as_f64().unwrap();
+    let nearest = summary["task"]["nearest_mean_km"].as_f64().unwrap();
+    // The controller did its job: nearest neighbours end near 3 km.
+    assert!(error < 1.0 && (nearest - 3.0).abs() < 1.0, "{summary}");
+    let values = std::fs::read_to_string(out.join("agent_values.csv")).unwrap();
+    assert!(
+        values.contains(",nearest_km,"),
+        "the controller's own values"
+    );
+
+    let table = dir.path().join("own");
+    let r = crate::python::with_python_on_path(command(SWARM))
+        .args(["campaign"])
+        .arg(repo.join("examples/own-task/campaign.toml"))
+        .args(["--runs", "1", "--out"])
+        .arg(&table)
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", stderr(&r));
+    assert_clean(&campaign_tag(&stderr(&r)));
+    let md = std::fs::read_to_string(table.join("table.md")).unwrap();
+    assert!(md.contains("| task.spacing_error_km [95 % CI] |"), "{md}");
+    let rows: Vec<&str> = md.lines().filter(|l| l.starts_with("| 0.")).collect();
+    assert_eq!(rows.len(), 2, "{md}");
+    for row in rows {
+        assert!(!row.contains("missing"), "every score given: {row}");
+    }
+}

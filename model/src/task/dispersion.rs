@@ -40,9 +40,18 @@ pub struct Dispersion {
     pub plateau_s: f64,
     /// λ₂ is computed again at most this often (s; 0: at every tick whose
     /// links changed). Its cost grows as N³ (BENCHMARKS.md): between two
-    /// computations the metric repeats the last one.
-    pub lambda2_every_s: f64,
+    /// computations the metric repeats the last one. Unset: every tick up
+    /// to [`LAMBDA2_EVERY_TICK_UP_TO`] robots, every (N/100)² ticks beyond
+    /// ([`Dispersion::lambda2_every_ticks`]), so that λ₂ stays a small part
+    /// of a tick at any N.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lambda2_every_s: Option<f64>,
 }
+
+/// Up to this many robots λ₂ is computed at every tick by default: it costs
+/// 0.3 ms at N = 100 against a 2 ms tick, and 240 ms at N = 1,000 against
+/// a 37 ms one (BENCHMARKS.md "Tasks").
+pub const LAMBDA2_EVERY_TICK_UP_TO: u32 = 100;
 
 impl Default for Dispersion {
     fn default() -> Self {
@@ -53,7 +62,7 @@ impl Default for Dispersion {
             safety: 0.8,
             success_fraction: 0.9,
             plateau_s: 30.0,
-            lambda2_every_s: 0.0,
+            lambda2_every_s: None,
         }
     }
 }
@@ -114,8 +123,19 @@ impl Dispersion {
             ("safety", self.safety),
             ("success_fraction", self.success_fraction),
             ("plateau_s", self.plateau_s),
-            ("lambda2_every_s", self.lambda2_every_s),
+            ("lambda2_every_s", self.lambda2_every_s.unwrap_or(0.0)),
         ])?;
+        if let Some(every) = self.lambda2_every_s {
+            ensure(
+                (0.0..=context.max_time_s).contains(&every),
+                "lambda2_every_s",
+                every,
+                format!(
+                    "must be >= 0 and at most max_time_s = {} s",
+                    context.max_time_s
+                ),
+            )?;
+        }
         if context.robots as usize > laplacian::MAX_DENSE_ROBOTS {
             return Err(TaskError {
                 key: "robots".into(),
@@ -169,6 +189,23 @@ impl Dispersion {
         )
     }
 
+    /// The ticks between two computations of λ₂ (0: every tick whose links
+    /// changed): `lambda2_every_s`, or unset ⌈(N/100)²⌉ for N above
+    /// [`LAMBDA2_EVERY_TICK_UP_TO`] (100 ticks at N = 1,000: 2.4 ms a tick
+    /// on average), a rule of N alone so that a run's metrics do not
+    /// depend on the machine.
+    pub fn lambda2_every_ticks(&self, robots: u32, dt_s: f64) -> u64 {
+        match self.lambda2_every_s {
+            Some(every) => ticks_in(every, dt_s),
+            None if robots <= LAMBDA2_EVERY_TICK_UP_TO => 0,
+            None => {
+                let n = u64::from(robots);
+                let per = u64::from(LAMBDA2_EVERY_TICK_UP_TO);
+                (n * n).div_ceil(per * per)
+            }
+        }
+    }
+
     pub fn scorer(&self, context: &TaskContext) -> Scorer {
         Scorer {
             success_fraction: self.success_fraction,
@@ -176,7 +213,7 @@ impl Dispersion {
             dt_s: context.dt_s,
             planar: context.planar,
             lambda2: Lambda2Memo {
-                every_ticks: ticks_in(self.lambda2_every_s, context.dt_s),
+                every_ticks: self.lambda2_every_ticks(context.robots, context.dt_s),
                 ..Lambda2Memo::default()
             },
             first_tick: None,
@@ -253,6 +290,13 @@ struct Lambda2Memo {
 
 impl Lambda2Memo {
     fn get(&mut self, tick: &TickState<'_>, alive: Vec<bool>) -> f64 {
+        // Within the spacing the links need not even be listed (at N =
+        // 1,000 listing and sorting them costs more than the rest).
+        if let Some((at, value)) = self.computed
+            && tick.tick < at + self.every_ticks
+        {
+            return value;
+        }
         let mut links: Vec<(u32, u32)> = Vec::new();
         for (i, out) in tick.adjacency.iter().enumerate() {
             for &j in out {
@@ -265,7 +309,6 @@ impl Lambda2Memo {
         links.dedup();
         match self.computed {
             Some((_, value)) if links == self.links && alive == self.alive => value,
-            Some((at, value)) if tick.tick < at + self.every_ticks => value,
             _ => {
                 let value =
                     laplacian::algebraic_connectivity(tick.adjacency, &alive).unwrap_or(0.0);
@@ -524,9 +567,38 @@ mod tests {
     }
 
     #[test]
+    fn unset_lambda2_is_computed_every_tick_up_to_100_robots_and_spaced_beyond() {
+        let unset = Dispersion::default();
+        assert_eq!(unset.lambda2_every_ticks(20, 1.0), 0);
+        assert_eq!(unset.lambda2_every_ticks(100, 1.0), 0);
+        assert_eq!(unset.lambda2_every_ticks(101, 1.0), 2);
+        assert_eq!(unset.lambda2_every_ticks(200, 1.0), 4);
+        assert_eq!(unset.lambda2_every_ticks(1000, 0.5), 100);
+        let given = Dispersion {
+            lambda2_every_s: Some(0.0),
+            ..Dispersion::default()
+        };
+        assert_eq!(
+            given.lambda2_every_ticks(1000, 1.0),
+            0,
+            "0 means every tick"
+        );
+        // Unset is not written back: a resolved scenario stays unset.
+        let text = serde_json::to_string(&unset).unwrap();
+        assert!(!text.contains("lambda2"), "{text}");
+        let refused = Dispersion {
+            lambda2_every_s: Some(-1.0),
+            ..Dispersion::default()
+        }
+        .validate(&context())
+        .unwrap_err();
+        assert_eq!(refused.key, "task.lambda2_every_s", "{refused}");
+    }
+
+    #[test]
     fn lambda2_every_s_spaces_out_the_computations() {
         let task = Dispersion {
-            lambda2_every_s: 2.0,
+            lambda2_every_s: Some(2.0),
             ..Dispersion::default()
         };
         let mut scorer = task.scorer(&context());
