@@ -14,6 +14,8 @@
 //! - [`in_plane`]: what planar mode keeps of a motion or a noise;
 //! - [`ControllerKind`]: which controller a robot runs, and [`delay`]: how
 //!   long its controller is made to take;
+//! - [`radio`]: the radio medium, who hears whom and what gets through
+//!   (not yet wired to the processes);
 //! - [`streams`]: the keyed random streams that keep a lockstep run
 //!   deterministic.
 //!
@@ -28,6 +30,7 @@ pub mod graph;
 pub mod hull;
 pub mod laplacian;
 pub mod network;
+pub mod radio;
 pub mod sensing;
 pub mod streams;
 pub mod task;

@@ -34,6 +34,12 @@ pub enum Purpose {
     ControllerDelay = 7,
     /// Host `a`'s injected network fault, direction `b`, at tick `tick`.
     NetworkFault = 8,
+    /// Whether sender `a`'s message reaches receiver `b` at tick `tick`
+    /// (the radio's loss and shadowing draws).
+    RadioLoss = 9,
+    /// The noise of sender `b`'s position as receiver `a` hears it at
+    /// tick `tick`.
+    RadioPosition = 10,
 }
 
 /// SplitMix64's finaliser: a bijective 64-bit mix.
