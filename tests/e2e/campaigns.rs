@@ -1162,6 +1162,18 @@ fn mean_and_interval(values: &[f64]) -> String {
     format!("{mean:.3} [{:.3}, {:.3}]", mean - half, mean + half)
 }
 
+/// The share of ones among `values` (each 0 or 1) and its 95 % Wilson
+/// interval, as the table gives a share.
+fn share_and_interval(values: &[f64]) -> String {
+    let (n, z) = (values.len() as f64, 1.959963984540054_f64);
+    let p = values.iter().sum::<f64>() / n;
+    let centre = (p + z * z / (2.0 * n)) / (1.0 + z * z / n);
+    let half = z * (p * (1.0 - p) / n + z * z / (4.0 * n * n)).sqrt() / (1.0 + z * z / n);
+    let lo = if p == 0.0 { 0.0 } else { centre - half };
+    let hi = if p == 1.0 { 1.0 } else { centre + half };
+    format!("{p:.3} [{:.3}, {:.3}]", lo.max(0.0), hi.min(1.0))
+}
+
 #[test]
 fn a_campaigns_own_metrics_are_tabulated_from_its_runs_and_come_back_on_resume() {
     let out = TempDir::new("metrics");
@@ -1188,7 +1200,13 @@ fn a_campaigns_own_metrics_are_tabulated_from_its_runs_and_come_back_on_resume()
             mean_and_interval(&of_cell.iter().map(|r| f(r)).collect::<Vec<_>>())
         };
         let alive = column(&|r| r["alive"].as_f64().unwrap());
-        let split = column(&|r| f64::from(u8::from(r["split"].as_bool().unwrap())));
+        // A boolean is a share: its Wilson interval.
+        let split = share_and_interval(
+            &of_cell
+                .iter()
+                .map(|r| f64::from(u8::from(r["split"].as_bool().unwrap())))
+                .collect::<Vec<_>>(),
+        );
         let share = column(&|r| r["resilience"]["largest_share_mean"].as_f64().unwrap());
         let row = format!("| {alive} | {split} | {share} | missing |");
         assert!(

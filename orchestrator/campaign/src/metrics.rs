@@ -8,7 +8,7 @@
 
 use swarm_results::{MetricCell, Summary};
 
-use crate::stats::{Z95, mean_interval};
+use crate::stats::{Z95, mean_interval, wilson_interval};
 
 /// At most this many metrics: each is a column in table.md and three in
 /// table.csv.
@@ -67,28 +67,59 @@ pub fn value_at(summary: &serde_json::Value, path: &str) -> Option<f64> {
     }
 }
 
-/// Each metric over a cell's completed runs: the mean of the runs that
-/// have it, with its 95 % interval (mean ± 1.96·sd/√n, n those runs).
-pub fn cell_metrics(names: &[String], completed: &[&Summary]) -> Vec<MetricCell> {
-    if names.is_empty() {
-        return Vec::new();
-    }
-    let summaries: Vec<serde_json::Value> = completed
-        .iter()
-        .map(|s| serde_json::to_value(s).expect("a summary serializes"))
-        .collect();
+/// Which metrics are shares: every value of every completed run of the
+/// campaign is 0 or 1 (a boolean, or a score's own 0-or-1). Decided over
+/// the whole campaign, so that a fraction that happens to be 1 in every
+/// run of one cell is not taken for a share there.
+pub fn shares(names: &[String], completed: &[&Summary]) -> Vec<bool> {
+    let summaries = as_json(completed);
     names
         .iter()
         .map(|name| {
+            summaries
+                .iter()
+                .filter_map(|s| value_at(s, name))
+                .all(|v| v == 0.0 || v == 1.0)
+        })
+        .collect()
+}
+
+fn as_json(completed: &[&Summary]) -> Vec<serde_json::Value> {
+    completed
+        .iter()
+        .map(|s| serde_json::to_value(s).expect("a summary serializes"))
+        .collect()
+}
+
+/// Each metric over a cell's completed runs: the mean of the runs that
+/// have it, with its 95 % interval: for a share ([`shares`]) the Wilson
+/// interval, as m(S) has, within [0, 1]; else mean ± 1.96·sd/√n, n those
+/// runs.
+pub fn cell_metrics(names: &[String], shares: &[bool], completed: &[&Summary]) -> Vec<MetricCell> {
+    if names.is_empty() {
+        return Vec::new();
+    }
+    let summaries = as_json(completed);
+    names
+        .iter()
+        .zip(shares)
+        .map(|(name, &share)| {
             let values: Vec<f64> = summaries.iter().filter_map(|s| value_at(s, name)).collect();
             let m = mean_interval(&values, Z95);
             let known = (!values.is_empty()).then_some(m.mean);
+            let (lo, hi) = match share {
+                true => {
+                    let ones = values.iter().filter(|v| **v == 1.0).count();
+                    wilson_interval(ones as u64, values.len() as u64, Z95)
+                }
+                false => (m.mean - m.half_width, m.mean + m.half_width),
+            };
             MetricCell {
                 name: name.clone(),
                 runs: values.len(),
                 mean: known,
-                lo: known.map(|mean| mean - m.half_width),
-                hi: known.map(|mean| mean + m.half_width),
+                lo: known.map(|_| lo),
+                hi: known.map(|_| hi),
             }
         })
         .collect()
@@ -114,6 +145,25 @@ mod tests {
         }
         let many: Vec<String> = (0..=MAX_METRICS).map(|i| format!("m{i}")).collect();
         assert!(check(&many).unwrap_err().2.contains("at most 32"));
+    }
+
+    #[test]
+    fn a_metric_is_a_share_when_every_value_of_the_campaign_is_0_or_1() {
+        let with = |split: bool, ticks: u64| Summary {
+            split,
+            ticks,
+            ..crate::table::tests::summary(true, None, 0.1)
+        };
+        let runs = [with(true, 1), with(false, 1), with(true, 1), with(false, 7)];
+        let all: Vec<&Summary> = runs.iter().collect();
+        let names = vec!["split".to_owned(), "ticks".to_owned()];
+        assert_eq!(shares(&names, &all), [true, false]);
+        // In the cell of the first three, ticks is 1 in every run, yet not
+        // a share: the campaign decides.
+        let cells = cell_metrics(&names, &shares(&names, &all), &all[..3]);
+        let (lo, hi) = wilson_interval(2, 3, Z95);
+        assert_eq!((cells[0].lo, cells[0].hi), (Some(lo), Some(hi)));
+        assert_eq!((cells[1].lo, cells[1].hi), (Some(1.0), Some(1.0)));
     }
 
     #[test]

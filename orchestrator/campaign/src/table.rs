@@ -26,6 +26,8 @@ pub fn cell_rows(campaign: &Campaign, records: &[RunRecord]) -> Vec<CellRow> {
             latest.insert((record.cell_index, record.run), record);
         }
     }
+    let every_completed: Vec<_> = latest.values().filter_map(|r| r.completed()).collect();
+    let shares = crate::metrics::shares(&campaign.metrics, &every_completed);
     campaign
         .cells
         .iter()
@@ -138,7 +140,7 @@ pub fn cell_rows(campaign: &Campaign, records: &[RunRecord]) -> Vec<CellRow> {
                 paper_success: paper.success,
                 paper_tr: paper.rendezvous_time_s,
                 paper_tc: paper.wall_s,
-                metrics: crate::metrics::cell_metrics(&campaign.metrics, &completed),
+                metrics: crate::metrics::cell_metrics(&campaign.metrics, &shares, &completed),
                 failed_scores: (!cell.scenario.task_section.score.is_empty()).then(|| {
                     completed
                         .iter()
@@ -309,7 +311,8 @@ pub fn table_markdown(campaign: &Campaign, rows: &[CellRow]) -> String {
     if !campaign.metrics.is_empty() {
         text += "The campaign's own metrics (its `metrics`): each the mean of a summary field \
                  over the completed runs that have it (a boolean counts 0 or 1), with its 95 % \
-                 interval mean ± 1.96·sd/√n; missing: no completed run of the cell has it.\n";
+                 interval: Wilson's for a share (every value in the campaign 0 or 1), as for \
+                 m(S), else mean ± 1.96·sd/√n; missing: no completed run of the cell has it.\n";
     }
     if with_lateness {
         text += "late: mean commands per run that arrived after their tick had been applied \
@@ -561,7 +564,9 @@ pub(crate) mod tests {
             "{md}"
         );
         assert!(
-            md.contains("| 15.000 [5.200, 24.800] | 0.500 [-0.480, 1.480] | missing |"),
+            // A boolean is a share: Wilson's interval for 1 of 2, within [0, 1]
+            // (mean ± 1.96·sd/√n would say [-0.480, 1.480]).
+            md.contains("| 15.000 [5.200, 24.800] | 0.500 [0.095, 0.905] | missing |"),
             "{md}"
         );
         assert!(md.contains("| 6 | 0 | 0 | — | — | — | — | — | — |"), "{md}");
