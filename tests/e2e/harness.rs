@@ -191,6 +191,16 @@ pub fn json_of(o: &Output) -> serde_json::Value {
     })
 }
 
+/// The files of a folder (which must exist), by name, sorted.
+pub fn names_in(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
 /// Live processes of the tagged runs (their command lines name the domain).
 pub fn processes_with(tag: &str) -> Vec<(u32, String)> {
     swarm_engine::procs::in_domains(tag)

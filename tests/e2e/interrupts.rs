@@ -21,16 +21,6 @@ fn ticks_of(file: &Path) -> Vec<u64> {
         .collect()
 }
 
-/// The files of a folder, by name.
-fn names_in(dir: &Path) -> Vec<String> {
-    let mut names: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
-    names
-}
-
 /// Waits until `file` (a run's temporary) exists and holds at least
 /// `bytes`.
 fn wait_until_written(file: &Path, bytes: u64) {

@@ -20,36 +20,15 @@ fn toml_list(words: &[&str]) -> String {
     format!("[{}]", quoted.join(", "))
 }
 
-fn file_names(dir: &Path) -> Vec<String> {
-    let mut names: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
-    names
-}
-
 /// No live process's command line holds `needle` (a zombie aside), within
 /// a moment for the kernel to finish a kill.
 fn assert_none_running(needle: &str) {
-    let running = || -> Vec<String> {
-        let Ok(entries) = std::fs::read_dir("/proc") else {
-            return Vec::new();
-        };
-        entries
-            .filter_map(Result::ok)
-            .filter(|e| e.file_name().to_string_lossy().parse::<u32>().is_ok())
-            .filter(|e| {
-                let stat = std::fs::read_to_string(e.path().join("stat")).unwrap_or_default();
-                !stat.rsplit(") ").next().unwrap_or("").starts_with('Z')
-            })
-            .filter_map(|e| std::fs::read(e.path().join("cmdline")).ok())
-            .map(|c| String::from_utf8_lossy(&c).replace('\0', " "))
-            .filter(|c| c.contains(needle))
-            .collect()
-    };
     let left = wait_for(Duration::from_secs(5), || {
-        let found = running();
+        let found: Vec<String> = swarm_engine::procs::processes()
+            .into_iter()
+            .map(|p| p.cmdline)
+            .filter(|c| c.contains(needle))
+            .collect();
         found.is_empty().then_some(()).ok_or(found)
     });
     assert!(left.is_ok(), "still running: {left:?}");
@@ -72,7 +51,7 @@ fn a_score_that_fails_keeps_the_runs_files_and_says_what_it_printed() {
         ],
     );
     assert!(r.status.success(), "{}", stderr(&r));
-    let expected_files = file_names(&plain);
+    let expected_files = names_in(&plain);
     assert!(expected_files.contains(&"trajectory.csv".to_owned()));
 
     // (the shell's script, the score's time limit, what stderr must name)
@@ -131,7 +110,7 @@ fn a_score_that_fails_keeps_the_runs_files_and_says_what_it_printed() {
             "{script}: {err}"
         );
         // Every file of the run is there, its ticks those of the unscored run.
-        assert_eq!(file_names(&out), expected_files, "{script}");
+        assert_eq!(names_in(&out), expected_files, "{script}");
         assert_eq!(
             std::fs::read(out.join("trajectory.csv")).unwrap(),
             std::fs::read(plain.join("trajectory.csv")).unwrap(),
@@ -253,7 +232,7 @@ fn a_python_score_is_tabulated_by_a_campaign_and_a_failing_one_is_a_failed_score
         "seed 11 must give runs of both parities: {good} good, {refused} refused"
     );
     // A run's folder is kept until its score is good: only the refused stay.
-    let kept = file_names(&out.join("runs"));
+    let kept = names_in(&out.join("runs"));
     assert_eq!(kept.len(), refused, "{kept:?}");
 
     let csv = std::fs::read_to_string(out.join("table.csv")).unwrap();
@@ -341,10 +320,7 @@ fn a_scored_campaign_sigkilled_mid_way_resumes_to_the_tables_of_a_whole_one() {
         table_without_wall_time(&whole),
         table_without_wall_time(&cut)
     );
-    assert_eq!(
-        file_names(&whole.join("runs")),
-        file_names(&cut.join("runs"))
-    );
+    assert_eq!(names_in(&whole.join("runs")), names_in(&cut.join("runs")));
 }
 
 /// README "Your own task", as a newcomer runs it: examples/own-task's

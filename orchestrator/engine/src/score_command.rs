@@ -66,14 +66,8 @@ pub fn run_score(
     // SAFETY: the closure makes only async-signal-safe system calls and
     // allocates nothing.
     unsafe {
-        command.pre_exec(move || {
-            // An orchestrator SIGKILLed mid-score takes its score along.
-            rustix::process::set_parent_process_death_signal(Some(rustix::process::Signal::KILL))?;
-            if rustix::process::getppid() != Some(parent) {
-                return Err(std::io::Error::from_raw_os_error(libc::ESRCH));
-            }
-            Ok(())
-        });
+        // An orchestrator SIGKILLed mid-score takes its score along.
+        command.pre_exec(move || crate::supervisor::die_with_parent(parent));
     }
     let mut child = command
         .args(args)

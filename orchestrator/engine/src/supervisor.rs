@@ -245,12 +245,7 @@ impl Supervisor {
         // allocates nothing.
         unsafe {
             command.pre_exec(move || {
-                rustix::process::set_parent_process_death_signal(Some(Signal::KILL))?;
-                // A parent that died before the signal was set would leave
-                // this child an orphan: it had better not start at all.
-                if rustix::process::getppid() != Some(parent) {
-                    return Err(std::io::Error::from_raw_os_error(libc::ESRCH));
-                }
+                die_with_parent(parent)?;
                 mark_descriptors_close_on_exec();
                 if let Some(cpus) = &cpus {
                     rustix::thread::sched_setaffinity(None, cpus)?;
@@ -462,6 +457,18 @@ fn signal_group(child: &Child, signal: Signal) {
     if let Some(pid) = Pid::from_raw(child.id() as i32) {
         let _ = rustix::process::kill_process_group(pid, signal);
     }
+}
+
+/// Between fork and exec: the child is SIGKILLed when `parent` (the
+/// thread that spawned it) dies. A parent that died before the signal was
+/// set would leave the child an orphan: it had better not start at all.
+/// Only async-signal-safe system calls.
+pub(crate) fn die_with_parent(parent: Pid) -> std::io::Result<()> {
+    rustix::process::set_parent_process_death_signal(Some(Signal::KILL))?;
+    if rustix::process::getppid() != Some(parent) {
+        return Err(std::io::Error::from_raw_os_error(libc::ESRCH));
+    }
+    Ok(())
 }
 
 /// iceoryx2 opens its files without close-on-exec, so a child would inherit
