@@ -57,9 +57,11 @@ fn apply_lines(text: &[u8], edits: &[LineEdit]) -> Vec<u8> {
                 lines.insert(i.index(n), line);
             }
             LineEdit::Swap(a, b) => lines.swap(a.index(n), b.index(n)),
+            // A line torn to nothing has nothing left to tear.
             LineEdit::Tear(i) => {
-                let last = lines.last_mut().unwrap();
-                last.truncate(i.index(last.len()));
+                if let Some(last) = lines.last_mut().filter(|l| !l.is_empty()) {
+                    last.truncate(i.index(last.len()));
+                }
             }
             LineEdit::Bytes(edit) => {
                 let joined = lines.concat();
