@@ -3,6 +3,7 @@
 use swarm_protocol::{AgentLog, RobotId, RobotSetup, RunConfig};
 
 use crate::params::Params;
+use crate::radio::{Message, Radio, SendError};
 
 /// A robot's view of where it is: who it is, the tick, the run's settings,
 /// its own setup and its `[[agent]]`'s parameters. The agent's loop keeps
@@ -23,6 +24,10 @@ pub struct Context {
     pub setup: RobotSetup,
     /// The `[[agent]]`'s `params`, the same for every run of the process.
     pub params: Params,
+    /// The messages this robot heard this tick, in the order (tick sent,
+    /// sender); empty in a run without `[radio]`.
+    pub inbox: Vec<Message>,
+    pub(crate) radio: Radio,
     /// What [`Context::log`] collected this tick, sent by the loop with
     /// the tick's command.
     pub(crate) values: AgentLog,
@@ -37,6 +42,7 @@ impl std::fmt::Debug for Context {
             .field("config", &self.config)
             .field("setup", &self.setup)
             .field("params", &self.params)
+            .field("inbox", &self.inbox)
             .finish_non_exhaustive()
     }
 }
@@ -51,8 +57,23 @@ impl Context {
             config: RunConfig::default(),
             setup: RobotSetup::default(),
             params,
+            inbox: Vec::new(),
+            radio: Radio::default(),
             values: AgentLog::new(),
         }
+    }
+
+    /// Broadcasts `payload` over the run's radio with this tick's command:
+    /// every live robot in range hears it at the next tick (MODEL.md "The
+    /// radio"), if the loss draws let it through. One message a tick, of
+    /// at most `radio.max_bytes`; a run without `[radio]` refuses it.
+    pub fn send(&mut self, payload: &[u8]) -> Result<(), SendError> {
+        self.radio.send(payload)
+    }
+
+    /// `[radio] max_bytes`, or None in a run without a radio.
+    pub fn radio_max_bytes(&self) -> Option<usize> {
+        self.radio.keys.as_ref().map(|k| k.max_bytes)
     }
 
     /// Logs `value` under `name` for this tick: it reaches the run's

@@ -31,6 +31,7 @@ mod context;
 mod controller;
 mod params;
 mod patience;
+mod radio;
 pub mod serve;
 mod wake_times;
 
@@ -41,6 +42,7 @@ pub use context::Context;
 pub use controller::{Controller, Decide, Decision};
 pub use glam::DVec3;
 pub use params::{PARAMS_VARIABLE, Param, Params, ParamsError};
+pub use radio::{Message, SendError};
 pub use serve::{AgentConfig, AgentError};
 pub use swarm_protocol::{RobotSetup, RunConfig};
 

@@ -11,20 +11,30 @@ use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::prelude::EventId;
 use swarm_model::{Delay, Spend};
-use swarm_protocol::services::{CommandPublisher, ConfigSubscriber, DetectionSubscriber, Ipc};
+use swarm_protocol::services::{
+    CommandPublisher, ConfigSubscriber, DetectionSubscriber, InboxSubscriber, Ipc, RadioPublisher,
+};
 use swarm_protocol::wait::wait;
-use swarm_protocol::{Command, Domain, RobotId, SenseControl, ServiceError, Services};
+use swarm_protocol::{
+    Command, Domain, RadioHeader, RobotId, SenseControl, ServiceError, Services, inbox,
+};
 
 use crate::context::Context;
 use crate::controller::{Controller, Decision};
 use crate::params::Params;
 use crate::patience::Patience;
+use crate::radio::Message;
 use crate::wake_times::WakeTimes;
 
 #[derive(Debug, thiserror::Error)]
 pub enum AgentError {
     #[error(transparent)]
     Service(#[from] ServiceError),
+    #[error("robot {id}: {source}")]
+    RadioEnv {
+        id: RobotId,
+        source: swarm_protocol::RadioEnvError,
+    },
     #[error("robot {id}: detections of run {run} came without that run's config")]
     NoConfig { id: RobotId, run: u64 },
     #[error("robot {id}: {what} failed: {source}")]
@@ -113,8 +123,63 @@ pub struct Connection {
     command: CommandPublisher,
     command_ready: Notifier<Ipc>,
     configs: ConfigSubscriber,
+    radio: Option<RadioPorts>,
     /// Owns the node: kept for as long as its ports.
     _services: Services,
+}
+
+/// A robot's radio ports, in a run with `[radio]`.
+struct RadioPorts {
+    keys: swarm_model::radio::RadioKeys,
+    outgoing: RadioPublisher,
+    inbox: InboxSubscriber,
+}
+
+impl RadioPorts {
+    /// The messages of `run`'s `tick` (the newest inbox sample of it; the
+    /// older ones missed their tick), into `out`.
+    fn read(
+        &self,
+        id: RobotId,
+        run: u64,
+        tick: u64,
+        out: &mut Vec<Message>,
+    ) -> Result<(), AgentError> {
+        out.clear();
+        while let Some(sample) = self
+            .inbox
+            .receive()
+            .map_err(|e| failed(id, "receiving its inbox", e))?
+        {
+            let header = sample.user_header();
+            if header.run != run || header.tick != tick {
+                continue;
+            }
+            out.clear();
+            out.extend(
+                inbox::records(sample.payload()).map(|(m, payload)| Message {
+                    sender: m.sender,
+                    payload: payload.to_vec(),
+                    tick: m.sent_tick,
+                    position: DVec3::from_array(m.relative_km),
+                }),
+            );
+        }
+        Ok(())
+    }
+
+    fn send(&self, id: RobotId, run: u64, tick: u64, payload: &[u8]) -> Result<(), AgentError> {
+        let mut sample = self
+            .outgoing
+            .loan_slice_uninit(payload.len())
+            .map_err(|e| failed(id, "loaning a radio message", e))?;
+        *sample.user_header_mut() = RadioHeader { run, tick };
+        sample
+            .write_from_slice(payload)
+            .send()
+            .map_err(|e| failed(id, "sending its radio message", e))?;
+        Ok(())
+    }
 }
 
 impl Connection {
@@ -133,6 +198,16 @@ impl Connection {
         let command = services.command_publisher(id)?;
         let command_ready = services.command_ready_notifier()?;
         let configs = services.config_subscriber()?;
+        let radio = match swarm_protocol::radio_from_env()
+            .map_err(|source| AgentError::RadioEnv { id, source })?
+        {
+            Some(keys) => Some(RadioPorts {
+                keys,
+                outgoing: services.radio_publisher(id)?,
+                inbox: services.inbox_subscriber(id)?,
+            }),
+            None => None,
+        };
         services
             .ready_notifier()?
             .notify_with_custom_event_id(EventId::new(id as usize))
@@ -144,6 +219,7 @@ impl Connection {
             command,
             command_ready,
             configs,
+            radio,
             _services: services,
         })
     }
@@ -167,9 +243,11 @@ impl Connection {
             command,
             command_ready,
             configs,
+            radio,
         } = self;
         let id = config.id;
         let mut context = Context::new(id, config.robots, config.params);
+        context.radio.keys = radio.as_ref().map(|r| r.keys.clone());
         let mut relative = Vec::with_capacity(config.robots as usize);
         let mut answered = 0;
         let mut run = 0;
@@ -240,6 +318,10 @@ impl Connection {
                     .map(|d| DVec3::from_array(d.relative_km)),
             );
             drop(sample);
+            if let Some(radio) = &radio {
+                radio.read(id, run, header.tick, &mut context.inbox)?;
+            }
+            context.radio.outgoing = None;
             let decision = match context.is_anchor() {
                 true => Decision::new(DVec3::ZERO, header.range_km),
                 false => controller.decide(&relative, header.range_km, &mut context),
@@ -266,6 +348,10 @@ impl Connection {
                 .values
                 .publish(&services, id, run, header.tick)
                 .map_err(|e| failed(id, "sending its values", e))?;
+            // The message before the command: the radar takes it with it.
+            if let (Some(radio), Some(payload)) = (&radio, context.radio.outgoing.take()) {
+                radio.send(id, run, header.tick, &payload)?;
+            }
             for c in first.into_iter().chain(more) {
                 command
                     .send_copy(c)

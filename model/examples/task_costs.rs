@@ -152,6 +152,7 @@ fn main() {
             max_range_km: 50.0,
             max_speed_km_s: 0.2,
             planar: false,
+            seed: 1,
         };
         for kind in ["uniform", "clusters", "chain"] {
             let mut row = Vec::new();
@@ -192,6 +193,8 @@ fn main() {
                         bodies: &bodies,
                         velocities: &velocities,
                         adjacency: &adjacency,
+                        radio: None,
+                        reported: &[],
                     };
                     let (cost, metrics) = timed(|| scorer.observe(&state));
                     std::hint::black_box(metrics);

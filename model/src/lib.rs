@@ -14,8 +14,7 @@
 //! - [`in_plane`]: what planar mode keeps of a motion or a noise;
 //! - [`ControllerKind`]: which controller a robot runs, and [`delay`]: how
 //!   long its controller is made to take;
-//! - [`radio`]: the radio medium, who hears whom and what gets through
-//!   (not yet wired to the processes);
+//! - [`radio`]: the radio medium, who hears whom and what gets through;
 //! - [`streams`]: the keyed random streams that keep a lockstep run
 //!   deterministic.
 //!

@@ -40,6 +40,8 @@ pub enum Purpose {
     /// The noise of sender `b`'s position as receiver `a` hears it at
     /// tick `tick`.
     RadioPosition = 10,
+    /// The value a task gives robot `a` at the start of a run (consensus).
+    TaskValue = 11,
 }
 
 /// SplitMix64's finaliser: a bijective 64-bit mix.

@@ -274,6 +274,9 @@ fn run_command(args: &RunArgs) -> Result<(), CliError> {
                 .with_task(scenario.task().metric_names())
                 .map_err(CliError::Output)?;
         }
+        if scenario.radio.is_some() {
+            folder = folder.with_radio().map_err(CliError::Output)?;
+        }
         sinks.push(Box::new(folder));
     }
     if let Some(file) = &args.record {

@@ -17,3 +17,16 @@ pub struct Command {
     pub velocity_km_s: Vec3,
     pub next_range_km: f64,
 }
+
+/// Header of a robot's outgoing radio message (`robot/{id}/radio`, only in
+/// a run with `[radio]`); the payload is the message's bytes, at most the
+/// run's `radio.max_bytes`. It names no sender: the medium stamps the
+/// sender with the service's robot, so no robot can speak for another.
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[repr(C)]
+#[type_name("swarm::RadioHeader")]
+pub struct RadioHeader {
+    pub run: u64,
+    /// The tick it is sent at: the tick of the command it goes with.
+    pub tick: u64,
+}

@@ -21,8 +21,9 @@ use crate::services::{
 };
 use crate::{
     AgentValue, AgentValuesHeader, BodyState, Command, CommandStatus, DeathNotice, DelaySpec,
-    Detection, DetectionHeader, Domain, FailureSpec, ForwardedCommand, FrameHeader,
-    PROTOCOL_VERSION, RobotSetup, RunConfig, RunTag, SenseControl, Steer, Steered, TickHeader,
+    Detection, DetectionHeader, Domain, FailureSpec, ForwardedCommand, FrameHeader, InboxHeader,
+    MessageHeader, PROTOCOL_VERSION, RADIO_VARIABLE, RadioHeader, RadioTally, RadioTallyHeader,
+    RobotSetup, RunConfig, RunTag, SenseControl, Steer, Steered, TickHeader,
 };
 
 /// Everything `swarm protocol --json` prints, for a run of `robots` robots.
@@ -41,6 +42,7 @@ pub struct Description {
     pub late_policy_codes: Codes,
     pub death_cause_codes: Codes,
     pub agent_values: AgentValueBounds,
+    pub radio: RadioBounds,
     pub domain: DomainDescription,
     pub agent_arguments: Vec<&'static str>,
     pub endianness: &'static str,
@@ -53,6 +55,20 @@ pub struct AgentValueBounds {
     pub max_values_per_tick: usize,
     pub max_names_per_robot: usize,
     pub max_name_bytes: usize,
+}
+
+/// The radio's limits and the inbox's layout (`[radio]` only; PROTOCOL.md
+/// "The radio").
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]
+pub struct RadioBounds {
+    /// The variable that carries `[radio]` as JSON; unset: no radio.
+    pub environment: &'static str,
+    pub default_max_bytes: usize,
+    pub largest_max_bytes: usize,
+    /// Each inbox record (a `swarm::MessageHeader`, then its payload) is
+    /// padded to a multiple of this many bytes.
+    pub record_align: usize,
+    pub inbox_initial_bytes: usize,
 }
 
 /// The attribute every service is created with and every opener requires.
@@ -182,7 +198,8 @@ pub fn types() -> Vec<TypeLayout> {
             position_km,
             id,
             placed,
-            delay
+            delay,
+            task_value
         }),
         layout!(DelaySpec {
             fixed_ms,
@@ -281,6 +298,28 @@ pub fn types() -> Vec<TypeLayout> {
             jammed,
             velocity_km_s,
         }),
+        layout!(RadioHeader { run, tick }),
+        layout!(InboxHeader {
+            run,
+            tick,
+            messages,
+            _reserved
+        }),
+        layout!(MessageHeader {
+            sender,
+            len,
+            sent_tick,
+            relative_km
+        }),
+        layout!(RadioTallyHeader { run, tick }),
+        layout!(RadioTally {
+            sent,
+            heard,
+            lost,
+            refused,
+            late,
+            _reserved
+        }),
         layout!(AgentValuesHeader {
             run,
             tick,
@@ -293,6 +332,8 @@ pub fn types() -> Vec<TypeLayout> {
             _reserved,
             name
         }),
+        // The radio's payloads are bytes.
+        TypeLayout::of::<u8>(Vec::new()),
         TypeLayout::of::<()>(Vec::new()),
     ]
 }
@@ -387,6 +428,9 @@ fn ends(service: Service) -> (&'static str, &'static str) {
         Service::Command(_) => ("robot {id}", "radar"),
         Service::Detections(_) => ("radar", "robot {id}"),
         Service::DetectionsReady(_) => ("radar", "robot {id}"),
+        Service::RadioTallies => ("radar", "orchestrator"),
+        Service::Radio(_) => ("robot {id}", "radar"),
+        Service::Inbox(_) => ("radar", "robot {id}"),
     }
 }
 
@@ -451,7 +495,10 @@ fn event_ids(service: Service, robots: u32) -> Vec<EventIdMeaning> {
         | Service::Steered
         | Service::AgentValues
         | Service::Command(_)
-        | Service::Detections(_) => Vec::new(),
+        | Service::Detections(_)
+        | Service::RadioTallies
+        | Service::Radio(_)
+        | Service::Inbox(_) => Vec::new(),
     }
 }
 
@@ -499,9 +546,11 @@ pub fn service(service: Service, robots: u32) -> ServiceDescription {
 }
 
 /// Every service of a run of `robots` robots, each per-robot one once (as
-/// robot 1's, with `{id}` in its name).
+/// robot 1's, with `{id}` in its name), the radio's last (a run has them
+/// only with `[radio]`).
 pub fn services(robots: u32) -> Vec<ServiceDescription> {
     Service::all(robots.max(1))
+        .chain(Service::radio(robots.max(1)))
         .filter(|s| s.robot().is_none_or(|id| id == 1))
         .map(|s| service(s, robots))
         .collect()
@@ -659,6 +708,13 @@ pub fn describe(robots: u32) -> Description {
             max_names_per_robot: MAX_NAMES_PER_ROBOT,
             max_name_bytes: MAX_NAME_BYTES,
         },
+        radio: RadioBounds {
+            environment: RADIO_VARIABLE,
+            default_max_bytes: swarm_model::radio::DEFAULT_MAX_BYTES,
+            largest_max_bytes: swarm_model::radio::MAX_MAX_BYTES,
+            record_align: 8,
+            inbox_initial_bytes: crate::services::INBOX_INITIAL_BYTES,
+        },
         domain: domain(),
         agent_arguments: AGENT_ARGUMENTS.to_vec(),
         endianness: if cfg!(target_endian = "little") {
@@ -730,7 +786,8 @@ mod tests {
 
     #[test]
     fn every_field_is_accounted_for_by_size_and_padding() {
-        for t in types() {
+        // A primitive (the radio's bytes) has no fields to account for.
+        for t in types().into_iter().filter(|t| t.name != "u8") {
             let mut end = 0usize;
             for f in &t.fields {
                 // Each field lies where C puts it: at the first offset after
@@ -752,6 +809,11 @@ mod tests {
             // The protocol's types spell their padding out (`_reserved`).
             assert_eq!(t.padding(), 0, "{} has implicit padding", t.name);
         }
+    }
+
+    /// The inbox's records are aligned to this.
+    fn d_align() -> usize {
+        describe(2).radio.record_align
     }
 
     #[test]
@@ -776,8 +838,14 @@ mod tests {
                 "swarm::Steer",
                 "swarm::Steered",
                 "swarm::BodyState",
+                "swarm::RadioHeader",
+                "swarm::InboxHeader",
+                "swarm::MessageHeader",
+                "swarm::RadioTallyHeader",
+                "swarm::RadioTally",
                 "swarm::AgentValuesHeader",
                 "swarm::AgentValue",
+                "u8",
                 "()",
             ]
         );
@@ -801,10 +869,14 @@ mod tests {
             .find(|t| t.name == "swarm::RobotSetup")
             .unwrap();
         assert_eq!(setup.fields[3].type_name, "swarm::DelaySpec");
-        assert_eq!(
-            (types[17].size, types[17].align, types[17].fields.len()),
-            (0, 1, 0)
-        );
+        let unit = types.last().unwrap();
+        assert_eq!((unit.size, unit.align, unit.fields.len()), (0, 1, 0));
+        let message = types
+            .iter()
+            .find(|t| t.name == "swarm::MessageHeader")
+            .unwrap();
+        assert_eq!(message.size, crate::inbox::HEADER_BYTES);
+        assert_eq!(message.size % d_align(), 0);
         // Every type a service carries is described.
         for s in services(3) {
             if let ServiceDescription::PubSub(p) = s {
@@ -818,6 +890,7 @@ mod tests {
     fn every_service_appears_once_per_robot_service_with_its_id_as_a_placeholder() {
         let described = services(5);
         let mut expected: Vec<String> = Service::all(5)
+            .chain(Service::radio(5))
             .map(|s| s.name_template().to_string())
             .collect();
         expected.sort();
@@ -825,7 +898,7 @@ mod tests {
         let mut names: Vec<String> = described.iter().map(|s| s.name().to_string()).collect();
         names.sort();
         assert_eq!(names, expected);
-        assert_eq!(described.len(), 16);
+        assert_eq!(described.len(), 19);
         for s in &described {
             let (per_robot, written_by, read_by) = match s {
                 ServiceDescription::PubSub(p) => (p.per_robot, p.written_by, p.read_by),
@@ -878,13 +951,15 @@ mod tests {
             let config = domain.iceoryx_config();
             let creator = Services::new("describer", &config, robots).unwrap();
             let _all = creator.create_all().unwrap();
+            let _radio = creator.create_radio().unwrap();
             let mut live = Vec::new();
             ipc::Service::list(&config, |details| {
                 live.push(details.static_details);
                 CallbackProgression::Continue
             })
             .unwrap();
-            assert_eq!(live.len(), Service::all(robots).count());
+            let every = || Service::all(robots).chain(Service::radio(robots));
+            assert_eq!(live.len(), every().count());
             let key = AttributeKey::new(VERSION_ATTRIBUTE.as_bytes()).unwrap();
             let layout_is = |detail: &TypeDetail, name: &str| {
                 let layout = d.type_layout(name).unwrap();
@@ -895,7 +970,7 @@ mod tests {
                     "{name}"
                 );
             };
-            for service in Service::all(robots) {
+            for service in every() {
                 let name = service.name();
                 let held = live
                     .iter()

@@ -16,7 +16,9 @@ pub mod orchestrator_to_all;
 pub mod orchestrator_to_world;
 pub mod process_args;
 pub mod radar_to_agent;
+pub mod radar_to_orchestrator;
 pub mod radar_to_world;
+pub mod radio_env;
 pub mod services;
 pub mod task_env;
 pub mod wait;
@@ -24,15 +26,19 @@ pub mod world_to_all;
 pub mod world_to_orchestrator;
 
 pub use agent_to_orchestrator::{AgentLog, AgentValue, AgentValuesHeader, BadName};
-pub use agent_to_radar::Command;
+pub use agent_to_radar::{Command, RadioHeader};
 pub use domain::{Domain, DomainError};
 pub use orchestrator_to_all::{
     AreaCenter, DeathNotice, DelaySpec, FailureKind, FailureSpec, RobotSetup, RunConfig, RunTag,
 };
 pub use orchestrator_to_world::{CENTER_ON_TARGET, Steer, SteerAction};
 pub use process_args::ProcessArgs;
-pub use radar_to_agent::{Detection, DetectionHeader, SenseControl};
+pub use radar_to_agent::{
+    Detection, DetectionHeader, InboxHeader, MessageHeader, SenseControl, inbox,
+};
+pub use radar_to_orchestrator::{RadioTally, RadioTallyHeader};
 pub use radar_to_world::{CommandStatus, ForwardedCommand, TickHeader};
+pub use radio_env::{RADIO_VARIABLE, RadioEnvError, radio_from_env};
 pub use services::{ServiceError, Services};
 pub use task_env::{TASK_VARIABLE, TaskEnvError, task_from_env};
 pub use world_to_all::{BodyState, FrameHeader, Latency, RunStatus};
@@ -42,7 +48,7 @@ pub use world_to_orchestrator::{SteerOutcome, Steered};
 /// created with this version as an attribute and opened only by processes
 /// that require the same one, so mismatched binaries fail at connect time
 /// instead of misreading shared memory.
-pub const PROTOCOL_VERSION: u32 = 6;
+pub const PROTOCOL_VERSION: u32 = 7;
 
 /// A 3D vector as it travels in shared memory (km or km/s).
 pub type Vec3 = [f64; 3];

@@ -93,6 +93,9 @@ pub struct RobotSetup {
     pub placed: u32,
     /// Its injected controller delay.
     pub delay: DelaySpec,
+    /// The value the run's task gives it at start (the consensus's initial
+    /// value; 0 for a task that gives none).
+    pub task_value: f64,
 }
 
 /// An injected controller delay as it travels (see `swarm_model::Delay`):

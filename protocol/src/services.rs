@@ -29,8 +29,9 @@ use iceoryx2::service::port_factory::{event, publish_subscribe};
 use crate::agent_to_orchestrator::MAX_VALUES_PER_TICK;
 use crate::{
     AgentValue, AgentValuesHeader, BodyState, Command, DeathNotice, Detection, DetectionHeader,
-    FailureSpec, ForwardedCommand, FrameHeader, PROTOCOL_VERSION, RobotId, RobotSetup, RunConfig,
-    RunTag, Steer, Steered, TickHeader,
+    FailureSpec, ForwardedCommand, FrameHeader, InboxHeader, PROTOCOL_VERSION, RadioHeader,
+    RadioTally, RadioTallyHeader, RobotId, RobotSetup, RunConfig, RunTag, Steer, Steered,
+    TickHeader,
 };
 
 /// The service type of every port: inter-process, shared memory.
@@ -59,6 +60,12 @@ pub type SteeredPublisher<S = Ipc> = Publisher<S, Steered, ()>;
 pub type SteeredSubscriber<S = Ipc> = Subscriber<S, Steered, ()>;
 pub type AgentValuesPublisher<S = Ipc> = Publisher<S, [AgentValue], AgentValuesHeader>;
 pub type AgentValuesSubscriber<S = Ipc> = Subscriber<S, [AgentValue], AgentValuesHeader>;
+pub type RadioPublisher<S = Ipc> = Publisher<S, [u8], RadioHeader>;
+pub type RadioSubscriber<S = Ipc> = Subscriber<S, [u8], RadioHeader>;
+pub type InboxPublisher<S = Ipc> = Publisher<S, [u8], InboxHeader>;
+pub type InboxSubscriber<S = Ipc> = Subscriber<S, [u8], InboxHeader>;
+pub type TalliesPublisher<S = Ipc> = Publisher<S, [RadioTally], RadioTallyHeader>;
+pub type TalliesSubscriber<S = Ipc> = Subscriber<S, [RadioTally], RadioTallyHeader>;
 
 /// Steering requests (and answers) that may wait unread: far more than a
 /// person or a script sends between two ticks.
@@ -87,6 +94,18 @@ pub const FRAME_BUFFER: usize = 512;
 /// finds the buffer full. One that sends more waits (the publisher's
 /// backpressure), and loses nothing.
 pub const AGENT_VALUES_BUFFER: usize = FRAME_BUFFER + 2;
+
+/// Radio tallies that may wait for the orchestrator: the radar publishes a
+/// tick's before the world steps, and the world cannot run more than
+/// [`FRAME_BUFFER`] frames ahead of the orchestrator, which drains them
+/// with every frame; never overflowing, so no tally is lost.
+pub const TALLIES_BUFFER: usize = FRAME_BUFFER + 2;
+
+/// The bytes an inbox sample starts with room for; its publisher doubles
+/// them when a tick's messages need more (iceoryx2's power-of-two
+/// allocation), so memory follows the traffic there is, not N − 1 messages
+/// of the largest size for every robot.
+pub const INBOX_INITIAL_BYTES: usize = 4096;
 
 /// The name of the attribute that carries [`PROTOCOL_VERSION`].
 pub const VERSION_ATTRIBUTE: &str = "swarm-protocol";
@@ -152,6 +171,12 @@ pub enum Service {
     Detections(RobotId),
     /// radar → robot i: detections are out.
     DetectionsReady(RobotId),
+    /// radar → orchestrator: what the radio did at a tick (`[radio]` only).
+    RadioTallies,
+    /// robot i → radar: its radio message of a tick (`[radio]` only).
+    Radio(RobotId),
+    /// radar → robot i: the messages it heard (`[radio]` only).
+    Inbox(RobotId),
 }
 
 /// How one service is sized.
@@ -276,6 +301,12 @@ impl Service {
         }))
     }
 
+    /// The services a run with `[radio]` has besides [`Service::all`]'s.
+    pub fn radio(robots: u32) -> impl Iterator<Item = Service> {
+        std::iter::once(Self::RadioTallies)
+            .chain((1..=robots).flat_map(|id| [Self::Radio(id), Self::Inbox(id)]))
+    }
+
     /// The service's name; a per-robot service's has `{id}` where the
     /// robot's id goes.
     pub fn name_template(self) -> &'static str {
@@ -296,13 +327,20 @@ impl Service {
             Self::Command(_) => "swarm/robot/{id}/command",
             Self::Detections(_) => "swarm/robot/{id}/detections",
             Self::DetectionsReady(_) => "swarm/robot/{id}/detections-ready",
+            Self::RadioTallies => "swarm/radar/radio",
+            Self::Radio(_) => "swarm/robot/{id}/radio",
+            Self::Inbox(_) => "swarm/robot/{id}/inbox",
         }
     }
 
     /// The robot a per-robot service is for.
     pub fn robot(self) -> Option<RobotId> {
         match self {
-            Self::Command(id) | Self::Detections(id) | Self::DetectionsReady(id) => Some(id),
+            Self::Command(id)
+            | Self::Detections(id)
+            | Self::DetectionsReady(id)
+            | Self::Radio(id)
+            | Self::Inbox(id) => Some(id),
             _ => None,
         }
     }
@@ -329,6 +367,9 @@ impl Service {
             Self::AgentValues => Some(Carries::slice::<AgentValue, AgentValuesHeader>()),
             Self::Command(_) => Some(Carries::single::<Command, ()>()),
             Self::Detections(_) => Some(Carries::slice::<Detection, DetectionHeader>()),
+            Self::RadioTallies => Some(Carries::slice::<RadioTally, RadioTallyHeader>()),
+            Self::Radio(_) => Some(Carries::slice::<u8, RadioHeader>()),
+            Self::Inbox(_) => Some(Carries::slice::<u8, InboxHeader>()),
             Self::FrameReady
             | Self::CommandsReady
             | Self::CommandReady
@@ -381,6 +422,22 @@ impl Service {
             // Sized for the worst case of N − 1 detections; a slice, so a
             // sample carries only the detections there are.
             Self::Detections(_) => pubsub(1, 2, 2, n.saturating_sub(1).max(1), true),
+            Self::RadioTallies => Spec::PubSub(PubSubSpec {
+                publishers: 1,
+                subscribers: 1,
+                nodes: 3,
+                max_buffer: TALLIES_BUFFER,
+                buffer: TALLIES_BUFFER,
+                max_slice_len: n.max(1),
+                safe_overflow: false,
+            }),
+            // Like a command: a robot that floods overwrites its own older
+            // messages and nobody else's. Sized for the largest limit a
+            // scenario may set; the medium refuses what is over the run's.
+            Self::Radio(_) => pubsub(2, 4, 4, swarm_model::radio::MAX_MAX_BYTES, true),
+            // A robot that never reads its inbox keeps the newest two:
+            // bounded, and the radar never waits for it.
+            Self::Inbox(_) => pubsub(1, 2, 2, INBOX_INITIAL_BYTES, true),
             Self::FrameReady | Self::CommandsReady | Self::DetectionsReady(_) => event(1, 1, 1),
             Self::CommandReady => event(n + 1, 1, deaths_event_id(robots)),
             Self::Ready => event(n + 2, 1, radar_ready_id(robots)),
@@ -640,6 +697,9 @@ impl<S: ServiceType + 'static> Services<S> {
                 Service::Detections(_) => pubsub.push(Box::new(
                     self.pubsub_slice::<Detection, DetectionHeader>(service)?,
                 )),
+                Service::RadioTallies | Service::Radio(_) | Service::Inbox(_) => {
+                    pubsub.push(self.radio_service(service)?)
+                }
                 Service::FrameReady
                 | Service::CommandsReady
                 | Service::CommandReady
@@ -652,6 +712,70 @@ impl<S: ServiceType + 'static> Services<S> {
             _pubsub: pubsub,
             _events: events,
         })
+    }
+
+    /// Creates the radio's services ([`Service::radio`]) and keeps them
+    /// open as [`Services::create_all`] does, for a run with `[radio]`.
+    pub fn create_radio(&self) -> Result<AllServices<S>, ServiceError> {
+        let pubsub = Service::radio(self.robots)
+            .map(|service| self.radio_service(service))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(AllServices {
+            _pubsub: pubsub,
+            _events: Vec::new(),
+        })
+    }
+
+    fn radio_service(&self, service: Service) -> Result<Box<dyn std::any::Any>, ServiceError> {
+        Ok(match service {
+            Service::RadioTallies => {
+                Box::new(self.pubsub_slice::<RadioTally, RadioTallyHeader>(service)?)
+            }
+            Service::Radio(_) => Box::new(self.pubsub_slice::<u8, RadioHeader>(service)?),
+            Service::Inbox(_) => Box::new(self.pubsub_slice::<u8, InboxHeader>(service)?),
+            _ => unreachable!("{} is not a radio service", service.name()),
+        })
+    }
+
+    // --- radio (`[radio]` only): robot → radar → robot, radar → orchestrator
+
+    pub fn radio_publisher(&self, id: RobotId) -> Result<RadioPublisher<S>, ServiceError> {
+        self.slice_publisher(Service::Radio(id), None, Some(1))
+    }
+
+    pub fn radio_subscriber(&self, id: RobotId) -> Result<RadioSubscriber<S>, ServiceError> {
+        self.slice_subscriber(Service::Radio(id), None)
+    }
+
+    /// Robot `id`'s inbox publisher: its samples start at
+    /// [`INBOX_INITIAL_BYTES`] and double as a tick's messages need.
+    pub fn inbox_publisher(&self, id: RobotId) -> Result<InboxPublisher<S>, ServiceError> {
+        let service = Service::Inbox(id);
+        self.pubsub_slice::<u8, InboxHeader>(service)?
+            .publisher_builder()
+            .initial_max_slice_len(INBOX_INITIAL_BYTES)
+            .allocation_strategy(AllocationStrategy::PowerOfTwo)
+            .max_loaned_samples(1)
+            .create()
+            .map_err(|e| port_err(service, e))
+    }
+
+    pub fn inbox_subscriber(&self, id: RobotId) -> Result<InboxSubscriber<S>, ServiceError> {
+        self.slice_subscriber(Service::Inbox(id), None)
+    }
+
+    /// The radar's tally publisher: it waits for a slow orchestrator
+    /// rather than lose a tally (the world waits for it as long).
+    pub fn tallies_publisher(&self) -> Result<TalliesPublisher<S>, ServiceError> {
+        self.slice_publisher(
+            Service::RadioTallies,
+            Some(BackpressureStrategy::RetryUntilDelivered),
+            None,
+        )
+    }
+
+    pub fn tallies_subscriber(&self) -> Result<TalliesSubscriber<S>, ServiceError> {
+        self.slice_subscriber(Service::RadioTallies, None)
     }
 
     // --- world frame: world → radar, orchestrator -------------------------

@@ -5,6 +5,7 @@
 
 pub mod cli;
 pub mod gather;
+pub mod medium;
 pub mod model;
 pub mod server;
 pub mod sweep;

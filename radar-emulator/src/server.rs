@@ -12,11 +12,13 @@ use iceoryx2::prelude::EventId;
 use iceoryx2::service::port_factory::PortFactory as _;
 use swarm_protocol::services::{
     CommandSubscriber, CommandsPublisher, ConfigSubscriber, DeathsSubscriber, DetectionPublisher,
-    DetectionService, FrameSubscriber, Ipc, deaths_event_id,
+    DetectionService, FrameSubscriber, InboxPublisher, Ipc, RadioSubscriber, TalliesPublisher,
+    deaths_event_id,
 };
 use swarm_protocol::{
     BodyState, Command, CommandStatus, DeathNotice, Detection, DetectionHeader, Domain,
-    ForwardedCommand, RobotId, RunStatus, SenseControl, ServiceError, Services, TickHeader,
+    ForwardedCommand, InboxHeader, RadioHeader, RadioTallyHeader, RobotId, RunStatus, SenseControl,
+    ServiceError, Services, TickHeader,
 };
 
 use swarm_model::Body;
@@ -26,6 +28,7 @@ use swarm_protocol::wait::wait;
 use swarm_protocol::world_to_all::monotonic_ns;
 
 use crate::gather::{Gathering, Ledger};
+use crate::medium::RadioMedium;
 use crate::model::{RadarParams, detect};
 use crate::sweep::{Sweep, worth_sweeping};
 
@@ -60,6 +63,8 @@ pub enum RadarError {
     },
     #[error("radar: frame of run {run} came without that run's config")]
     NoConfig { run: u64 },
+    #[error("radar: {0}")]
+    RadioEnv(#[from] swarm_protocol::RadioEnvError),
     #[error("radar: frame of tick {tick} has {got} robots, expected {expected}")]
     FrameSize {
         tick: u64,
@@ -81,6 +86,91 @@ struct RobotLink {
     detections: DetectionPublisher,
     wake: Notifier<Ipc>,
     commands: CommandSubscriber,
+}
+
+/// The radio's ports (`[radio]` only): each robot's outgoing messages and
+/// inbox, and the tallies to the orchestrator.
+struct RadioPorts {
+    medium: RadioMedium,
+    outgoing: Vec<RadioSubscriber>,
+    inboxes: Vec<InboxPublisher>,
+    tallies: TalliesPublisher,
+    /// One inbox's bytes, reused.
+    scratch: Vec<u8>,
+}
+
+impl RadioPorts {
+    fn open(services: &Services, medium: RadioMedium) -> Result<Self, ServiceError> {
+        let ids = 1..=services.robots();
+        Ok(Self {
+            medium,
+            outgoing: ids
+                .clone()
+                .map(|id| services.radio_subscriber(id))
+                .collect::<Result<_, _>>()?,
+            inboxes: ids
+                .map(|id| services.inbox_publisher(id))
+                .collect::<Result<_, _>>()?,
+            tallies: services.tallies_publisher()?,
+            scratch: Vec::new(),
+        })
+    }
+
+    /// Robot `index`'s inbox of `tick`, published (before its detections).
+    fn publish_inbox(
+        &mut self,
+        run: u64,
+        tick: u64,
+        bodies: &[Body],
+        index: usize,
+    ) -> Result<(), RadarError> {
+        let messages = self.medium.inbox(tick, bodies, index, &mut self.scratch);
+        let mut sample = self.inboxes[index]
+            .loan_slice_uninit(self.scratch.len())
+            .map_err(|e| failed("loaning an inbox sample", e))?;
+        *sample.user_header_mut() = InboxHeader {
+            run,
+            tick,
+            messages,
+            _reserved: 0,
+        };
+        sample
+            .write_from_slice(&self.scratch)
+            .send()
+            .map_err(|e| failed("sending an inbox", e))?;
+        Ok(())
+    }
+
+    /// Robot `index`'s messages waiting, taken for `tick`.
+    fn take_messages(&mut self, index: usize, tick: u64) -> Result<(), RadarError> {
+        let mut samples = Vec::new();
+        while let Some(sample) = self.outgoing[index]
+            .receive()
+            .map_err(|e| failed("receiving a radio message", e))?
+        {
+            samples.push(sample);
+        }
+        let messages = samples
+            .iter()
+            .map(|s| (*s.user_header(), s.payload()))
+            .collect::<Vec<(RadioHeader, &[u8])>>();
+        self.medium.take(index, tick, messages);
+        Ok(())
+    }
+
+    fn publish_tallies(&self, run: u64, tick: u64) -> Result<(), RadarError> {
+        let tallies = self.medium.tallies();
+        let mut sample = self
+            .tallies
+            .loan_slice_uninit(tallies.len())
+            .map_err(|e| failed("loaning a radio tally", e))?;
+        *sample.user_header_mut() = RadioTallyHeader { run, tick };
+        sample
+            .write_from_slice(tallies)
+            .send()
+            .map_err(|e| failed("sending a radio tally", e))?;
+        Ok(())
+    }
 }
 
 struct Radar {
@@ -116,6 +206,8 @@ struct Radar {
     observes: Vec<bool>,
     /// The frame's true states, as the model reads them.
     truth: Vec<Body>,
+    /// The radio medium, in a run with `[radio]`.
+    radio: Option<RadioPorts>,
 }
 
 /// Serves runs until the world shuts down, computing large ticks'
@@ -132,6 +224,13 @@ pub fn run(domain: &Domain, robots: u32, threads: usize) -> Result<u64, RadarErr
             })
         })
         .collect::<Result<Vec<_>, ServiceError>>()?;
+    let radio = match swarm_protocol::radio_from_env()? {
+        Some(keys) => Some(RadioPorts::open(
+            &services,
+            RadioMedium::new(keys, robots as usize),
+        )?),
+        None => None,
+    };
     let mut radar = Radar {
         run: 0,
         params: RadarParams {
@@ -157,6 +256,7 @@ pub fn run(domain: &Domain, robots: u32, threads: usize) -> Result<u64, RadarErr
         sweep: Sweep::new(robots as usize, threads),
         observes: vec![false; robots as usize],
         truth: Vec::with_capacity(robots as usize),
+        radio,
     };
     services
         .ready_notifier()?
@@ -205,6 +305,9 @@ impl Radar {
             drop(frame);
             let cutoff = (header.commands_due_ns > 0).then_some(header.commands_due_ns);
             let (commands, lost_wakeups) = self.gather(header.tick, owed, cutoff)?;
+            if let Some(radio) = &self.radio {
+                radio.publish_tallies(self.run, header.tick)?;
+            }
             self.forward(header.tick, &commands, lost_wakeups)?;
             sensed += 1;
         }
@@ -238,6 +341,11 @@ impl Radar {
         self.ledger = Ledger::new(self.links.len());
         self.lost_wakeups = 0;
         self.dead.fill(None);
+        if let Some(radio) = &mut self.radio {
+            radio
+                .medium
+                .start_run(run, config.seed, config.dt_s, config.radar_noise_km);
+        }
         Ok(())
     }
 
@@ -304,12 +412,19 @@ impl Radar {
         if swept {
             self.sweep.run(&self.params, tick, bodies, &self.observes);
         }
+        if let Some(radio) = &mut self.radio {
+            radio.medium.begin_tick(tick);
+        }
         let mut owed = vec![false; self.links.len()];
         for (index, link) in self.links.iter().enumerate() {
             if !self.observes[index] {
                 continue;
             }
             let id = index as RobotId + 1;
+            // The inbox goes first: the detections wake the robot.
+            if let Some(radio) = &mut self.radio {
+                radio.publish_inbox(self.run, tick, bodies, index)?;
+            }
             let list = if swept {
                 self.sweep.list(index)
             } else {
@@ -405,6 +520,12 @@ impl Radar {
             for &index in &notified {
                 if gathering.is_owed(index) {
                     let sent = queued(&self.links[index].commands)?;
+                    // A robot's message comes before its command.
+                    if let Some(radio) = &mut self.radio
+                        && !sent.is_empty()
+                    {
+                        radio.take_messages(index, tick)?;
+                    }
                     let answered = gathering.answer(index, sent, monotonic_ns());
                     // Found only because the wait ran out: its wake-up was lost.
                     if answered && !waited.woken {

@@ -9,7 +9,7 @@ use swarm_protocol::{Domain, RobotId, RunConfig};
 
 use swarm_model::task::Task;
 
-use crate::controllers::{ControllerKind, ControllerParams, decide_for_task};
+use crate::controllers::{ControllerKind, ControllerParams, consensus, decide_for_task};
 
 /// Robot `id`'s controller for a run, from the run's config alone (the
 /// anchor runs none).
@@ -37,6 +37,8 @@ pub fn controller_of(id: RobotId, config: &RunConfig) -> ControllerParams {
 pub struct Builtin {
     params: ControllerParams,
     task: Task,
+    /// The consensus's value, this run.
+    value: f64,
 }
 
 impl Builtin {
@@ -44,6 +46,7 @@ impl Builtin {
         Self {
             params: controller_of(0, &RunConfig::default()),
             task,
+            value: 0.0,
         }
     }
 }
@@ -58,10 +61,30 @@ impl Default for Builtin {
 impl Controller for Builtin {
     fn on_run(&mut self, context: &mut Context) {
         self.params = controller_of(context.id, &context.config);
+        self.value = context.setup.task_value;
     }
 
-    fn decide(&mut self, detections: &[DVec3], range_km: f64, _: &mut Context) -> Decision {
+    fn decide(&mut self, detections: &[DVec3], range_km: f64, context: &mut Context) -> Decision {
+        if let Task::Consensus(task) = &self.task {
+            self.talk(&task.value.clone(), context);
+        }
         decide_for_task(&self.task, &self.params, detections, range_km)
+    }
+}
+
+impl Builtin {
+    /// Consensus: the value updated on what was heard, reported under the
+    /// task's `value` name and sent. A run without a radio refuses the
+    /// message, and the value stays.
+    fn talk(&mut self, name: &str, context: &mut Context) {
+        let heard: Vec<(f64, f64)> = context
+            .inbox
+            .iter()
+            .filter_map(|m| consensus::decode(&m.payload))
+            .collect();
+        self.value = consensus::update(self.value, &heard);
+        context.log(name, self.value);
+        let _ = context.send(&consensus::encode(self.value, heard.len()));
     }
 }
 

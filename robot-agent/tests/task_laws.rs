@@ -38,6 +38,7 @@ pub fn simulate(
         max_range_km: 50.0,
         max_speed_km_s: 0.2,
         planar: false,
+        seed,
     };
     task.validate(&context).expect("the task is valid");
     let range = task.radar_range_km().expect("the law keeps a range");
@@ -65,6 +66,8 @@ pub fn simulate(
             bodies: &bodies,
             velocities: &velocities,
             adjacency: &adjacency,
+            radio: None,
+            reported: &[],
         }));
         for (body, d) in bodies.iter_mut().zip(&decisions) {
             body.position += d.velocity_km_s * params.dt_s + noise(&process);

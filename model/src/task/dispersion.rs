@@ -424,6 +424,8 @@ mod tests {
             bodies,
             velocities: &[],
             adjacency: &adjacency,
+            radio: None,
+            reported: &[],
         })
     }
 
@@ -437,6 +439,8 @@ mod tests {
             bodies: &b,
             velocities: &[],
             adjacency: &adjacency,
+            radio: None,
+            reported: &[],
         };
         let m = metrics(&tick, false);
         assert!((m.hull_volume - 36.0).abs() < 1e-6, "{m:?}");
@@ -454,6 +458,8 @@ mod tests {
                 bodies: &b[..4],
                 velocities: &[],
                 adjacency: &alone,
+                radio: None,
+                reported: &[],
             },
             false,
         );
@@ -476,6 +482,8 @@ mod tests {
             bodies: &b,
             velocities: &[],
             adjacency: &adjacency,
+            radio: None,
+            reported: &[],
         };
         assert_eq!(largest_hull(&tick, &labels, true), (0.0, 2));
         let nobody = metrics(
@@ -484,6 +492,8 @@ mod tests {
                 bodies: &[],
                 velocities: &[],
                 adjacency: &[],
+                radio: None,
+                reported: &[],
             },
             false,
         );
@@ -559,6 +569,8 @@ mod tests {
                     bodies: b,
                     velocities: &[],
                     adjacency: &adjacency,
+                    radio: None,
+                    reported: &[],
                 },
                 false,
             );

@@ -362,6 +362,8 @@ mod tests {
             bodies,
             velocities,
             adjacency: &[],
+            radio: None,
+            reported: &[],
         }
     }
 

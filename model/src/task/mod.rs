@@ -8,6 +8,8 @@
 //!   the run, in the world's step 0.
 //! - [`Flocking`]: Olfati-Saber's α-lattice; runs to the horizon.
 //! - [`Dispersion`]: spread out keeping k neighbours; runs to the horizon.
+//! - [`Consensus`]: agree on the average of values drawn at start, over
+//!   the radio; runs to the horizon.
 //!
 //! The orchestrator calls a [`Task`] and its [`TaskScorer`] and never
 //! matches on the kind: every match on it is in this file. Adding a task
@@ -20,10 +22,12 @@ use serde::{Deserialize, Serialize};
 
 use crate::{Body, ControllerKind};
 
+pub mod consensus;
 pub mod dispersion;
 pub mod flocking;
 pub mod rendezvous;
 
+pub use consensus::Consensus;
 pub use dispersion::Dispersion;
 pub use flocking::Flocking;
 pub use rendezvous::Rendezvous;
@@ -35,6 +39,7 @@ pub enum Task {
     Rendezvous(Rendezvous),
     Flocking(Flocking),
     Dispersion(Dispersion),
+    Consensus(Consensus),
 }
 
 impl Default for Task {
@@ -61,6 +66,8 @@ pub struct TaskContext {
     pub max_speed_km_s: f64,
     /// `[dynamics] planar`: robots keep their z, so coverage is an area.
     pub planar: bool,
+    /// The run's seed: a task's values drawn at start come from it.
+    pub seed: u64,
 }
 
 /// One tick as the orchestrator knows it, by index (id − 1).
@@ -74,6 +81,14 @@ pub struct TickState<'a> {
     pub velocities: &'a [DVec3],
     /// The true sensing graph ([`crate::graph::adjacency`] of `bodies`).
     pub adjacency: &'a [Vec<usize>],
+    /// The radio graph ([`crate::radio::Medium::graph`]), in a run with a
+    /// radio.
+    pub radio: Option<&'a [Vec<usize>]>,
+    /// What each robot reported of the task's value
+    /// ([`Task::reported_value`]) since the last tick: its own value
+    /// logged at the tick before (None: none); empty for a task that reads
+    /// none.
+    pub reported: &'a [Option<f64>],
 }
 
 impl TickState<'_> {
@@ -145,6 +160,7 @@ impl Task {
             Self::Rendezvous(_) => "rendezvous",
             Self::Flocking(_) => "flocking",
             Self::Dispersion(_) => "dispersion",
+            Self::Consensus(_) => "consensus",
         }
     }
 
@@ -161,6 +177,7 @@ impl Task {
             Self::Rendezvous(task) => task.validate(context),
             Self::Flocking(task) => task.validate(context),
             Self::Dispersion(task) => task.validate(context),
+            Self::Consensus(task) => task.validate(context),
         }
     }
 
@@ -174,6 +191,7 @@ impl Task {
             (Self::Rendezvous(_), kind) => kind.as_str(),
             (Self::Flocking(_), _) => "flocking",
             (Self::Dispersion(_), _) => "dispersion",
+            (Self::Consensus(_), _) => "consensus",
         }
     }
 
@@ -184,6 +202,7 @@ impl Task {
             Self::Rendezvous(_) => None,
             Self::Flocking(task) => Some(task.interaction_range_km()),
             Self::Dispersion(task) => Some(task.range_km),
+            Self::Consensus(task) => Some(task.range_km),
         }
     }
 
@@ -193,7 +212,7 @@ impl Task {
             Self::Rendezvous(_) => true,
             // Both run to the horizon, so that a failure after success,
             // and the recovery from it, are seen.
-            Self::Flocking(_) | Self::Dispersion(_) => false,
+            Self::Flocking(_) | Self::Dispersion(_) | Self::Consensus(_) => false,
         }
     }
 
@@ -204,6 +223,31 @@ impl Task {
             Self::Rendezvous(_) => rendezvous::METRICS,
             Self::Flocking(_) => flocking::METRICS,
             Self::Dispersion(_) => dispersion::METRICS,
+            Self::Consensus(_) => consensus::METRICS,
+        }
+    }
+
+    /// The name of the agent value (`context.log`) a robot reports the
+    /// task's value under, for a task that reads one (consensus: its
+    /// estimate).
+    pub fn reported_value(&self) -> Option<&str> {
+        match self {
+            Self::Consensus(task) => Some(&task.value),
+            Self::Rendezvous(_) | Self::Flocking(_) | Self::Dispersion(_) => None,
+        }
+    }
+
+    /// Whether the task needs the scenario's `[radio]`.
+    pub fn needs_radio(&self) -> bool {
+        matches!(self, Self::Consensus(_))
+    }
+
+    /// The value the task gives robot `id` at the start of a run (the
+    /// consensus's initial value; 0 for a task that gives none).
+    pub fn start_value(&self, seed: u64, id: u32) -> f64 {
+        match self {
+            Self::Consensus(task) => task.initial_value(seed, id),
+            Self::Rendezvous(_) | Self::Flocking(_) | Self::Dispersion(_) => 0.0,
         }
     }
 
@@ -213,6 +257,7 @@ impl Task {
             Self::Rendezvous(task) => Scorer::Rendezvous(task.scorer(context)),
             Self::Flocking(task) => Scorer::Flocking(task.scorer(context)),
             Self::Dispersion(task) => Scorer::Dispersion(task.scorer(context)),
+            Self::Consensus(task) => Scorer::Consensus(task.scorer(context)),
         })
     }
 }
@@ -228,6 +273,7 @@ enum Scorer {
     Rendezvous(rendezvous::Scorer),
     Flocking(flocking::Scorer),
     Dispersion(dispersion::Scorer),
+    Consensus(consensus::Scorer),
 }
 
 impl TaskScorer {
@@ -238,6 +284,7 @@ impl TaskScorer {
             Scorer::Rendezvous(s) => s.observe(tick).values().to_vec(),
             Scorer::Flocking(s) => s.observe(tick).values().to_vec(),
             Scorer::Dispersion(s) => s.observe(tick).values().to_vec(),
+            Scorer::Consensus(s) => s.observe(tick).values().to_vec(),
         }
     }
 
@@ -247,6 +294,7 @@ impl TaskScorer {
             Scorer::Rendezvous(s) => TaskSummary::Rendezvous(s.finish()),
             Scorer::Flocking(s) => TaskSummary::Flocking(s.finish()),
             Scorer::Dispersion(s) => TaskSummary::Dispersion(s.finish()),
+            Scorer::Consensus(s) => TaskSummary::Consensus(s.finish()),
         }
     }
 }
@@ -259,6 +307,7 @@ pub enum TaskSummary {
     Rendezvous(rendezvous::Summary),
     Flocking(flocking::Summary),
     Dispersion(dispersion::Summary),
+    Consensus(consensus::Summary),
 }
 
 impl TaskSummary {
@@ -268,6 +317,7 @@ impl TaskSummary {
             Self::Rendezvous(_) => "rendezvous",
             Self::Flocking(_) => "flocking",
             Self::Dispersion(_) => "dispersion",
+            Self::Consensus(_) => "consensus",
         }
     }
 
@@ -277,6 +327,7 @@ impl TaskSummary {
             Self::Rendezvous(s) => &s.outcome,
             Self::Flocking(s) => &s.outcome,
             Self::Dispersion(s) => &s.outcome,
+            Self::Consensus(s) => &s.outcome,
         }
     }
 }
@@ -385,6 +436,7 @@ mod tests {
             max_range_km: 50.0,
             max_speed_km_s: 0.2,
             planar: false,
+            seed: 1,
         }
     }
 
@@ -478,6 +530,8 @@ mod tests {
                     bodies,
                     velocities: &velocities,
                     adjacency: &adjacency[..bodies.len()],
+                    radio: None,
+                    reported: &[],
                 });
                 assert_eq!(values.len(), task.metric_names().len(), "{}", task.kind());
                 assert!(

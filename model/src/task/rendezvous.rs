@@ -117,6 +117,8 @@ mod tests {
             bodies,
             velocities: &[],
             adjacency: &[],
+            radio: None,
+            reported: &[],
         }
     }
 

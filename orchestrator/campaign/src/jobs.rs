@@ -172,6 +172,9 @@ impl Job<'_> {
             if !scenario.task().is_default() {
                 folder = folder.with_task(scenario.task().metric_names())?;
             }
+            if scenario.radio.is_some() {
+                folder = folder.with_radio()?;
+            }
             sinks.push(Box::new(folder));
         }
         if let Some(recorder) = self.recorder

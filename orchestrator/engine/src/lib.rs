@@ -15,6 +15,7 @@ pub mod limits;
 pub mod pool;
 pub mod procs;
 pub mod progress;
+pub mod radio;
 pub mod remote;
 pub mod scenario;
 pub mod score;

@@ -13,6 +13,7 @@ use swarm_model::task::{TaskScorer, TickState};
 
 use crate::Frame;
 use crate::connectivity::{SplitTracker, of_tick};
+use crate::radio::RadioScorer;
 use crate::scenario::Scenario;
 use crate::timing::TimingScorer;
 
@@ -87,6 +88,12 @@ pub struct Scorer {
     /// would read its metrics, so no tick computes them).
     task: Option<TaskScorer>,
     task_metrics: Vec<f64>,
+    /// The radio's graph and messages, in a run with `[radio]`.
+    radio: Option<RadioScorer>,
+    /// The task's value each robot reported since the last frame (a task
+    /// that reads one, [`swarm_model::task::Task::reported_value`]).
+    reported_name: Option<String>,
+    reported: Vec<Option<f64>>,
 }
 
 impl Scorer {
@@ -116,6 +123,35 @@ impl Scorer {
             task: (!scenario.task().is_default())
                 .then(|| scenario.task().scorer(&scenario.task_context())),
             task_metrics: Vec::new(),
+            radio: scenario
+                .medium()
+                .map(|medium| RadioScorer::new(medium, n, scenario.dt_s)),
+            reported_name: scenario.task().reported_value().map(str::to_owned),
+            reported: Vec::new(),
+        }
+    }
+
+    /// The agents' values the next frame completed: the task's own value,
+    /// if it reads one, is taken from them.
+    pub fn take_reported(&mut self, rows: &[swarm_results::AgentValueRow]) {
+        let Some(name) = &self.reported_name else {
+            return;
+        };
+        self.reported = vec![None; self.dead.len()];
+        for row in rows.iter().filter(|r| &r.name == name) {
+            if let Some(slot) = (row.robot as usize)
+                .checked_sub(1)
+                .and_then(|i| self.reported.get_mut(i))
+            {
+                *slot = Some(row.value);
+            }
+        }
+    }
+
+    /// The radar's radio tally of `tick` (`[radio]` only).
+    pub fn take_radio_tally(&mut self, tick: u64, tallies: &[swarm_protocol::RadioTally]) {
+        if let Some(radio) = &mut self.radio {
+            radio.take_tally(tick, tallies);
         }
     }
 
@@ -199,6 +235,13 @@ impl Scorer {
         // run; a deployment that starts apart and joins never split.
         self.split_ticks += u64::from(frame.status == RunStatus::Running && self.splits.is_open());
         self.adjacency = adjacency;
+        if let Some(radio) = &mut self.radio {
+            radio.observe(
+                frame.tick,
+                &frame.bodies,
+                frame.status == RunStatus::Running,
+            );
+        }
         // The velocities of the step into this tick: the world's, as
         // velocity.csv has them.
         if let Some(task) = &mut self.task {
@@ -207,7 +250,10 @@ impl Scorer {
                 bodies: &frame.bodies,
                 velocities: &frame.velocities,
                 adjacency: &self.adjacency,
+                radio: self.radio.as_ref().map(RadioScorer::graph),
+                reported: &self.reported,
             });
+            self.reported.clear();
         }
         let (timing, missed) = self.timing.observe(frame);
         Tick {
@@ -223,6 +269,7 @@ impl Scorer {
             velocities: &[],
             agent_values: &[],
             task_metrics: &self.task_metrics,
+            radio: self.radio.as_ref().map_or(&[], |r| r.completed()),
         }
     }
 
@@ -333,6 +380,7 @@ impl Scorer {
                 builtin: Some(scorer.finish()),
                 ..Default::default()
             }),
+            radio: self.radio.map(RadioScorer::finish),
         }
     }
 }

@@ -57,6 +57,7 @@ pub fn robot_setups(s: &Scenario) -> Vec<RobotSetup> {
                 id,
                 placed: u32::from(placed.is_some()),
                 delay: DelaySpec::from_delay(&s.delay_of(id)),
+                task_value: s.task().start_value(s.seed, id),
             }
         })
         .collect()

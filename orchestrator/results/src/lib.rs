@@ -11,6 +11,7 @@
 //! | `timing.csv` | [`TimingRow`] | `swarm run --out` |
 //! | `velocity.csv` | [`VelocityRow`] | `swarm run --out`, `swarm replay --velocity` |
 //! | `task.csv` | [`TaskWriter`]'s rows (a task other than the rendezvous) | `swarm run --out` |
+//! | `radio.csv` | [`RadioRow`] (a run with `[radio]`) | `swarm run --out` |
 //! | `agent_values.csv` | [`AgentValueRow`] | `swarm run --out`, `swarm replay --agent-values`, `swarm campaign --keep-agent-values` |
 //! | `scenario.toml` | the engine's `Scenario`, as TOML | `swarm run --out` |
 //! | `runs.jsonl` | [`RunRecord`] | `swarm campaign` |
@@ -21,6 +22,7 @@ pub mod atomic;
 pub mod campaign;
 pub mod connectivity;
 pub mod controllers;
+pub mod radio;
 pub mod run_folder;
 pub mod shown;
 pub mod summary;
@@ -41,6 +43,7 @@ pub use connectivity::{ConnectivityRow, ConnectivityWriter};
 pub use controllers::{ControllerGroup, RanBy};
 pub use csv_io::{CsvRow, RowWriter};
 pub use error::ResultsError;
+pub use radio::{RadioCounts, RadioRow, RadioSummary, RadioWriter};
 pub use run_folder::RunFolder;
 pub use summary::{DeathEvent, Intervention, JamEvent, Resilience, Split, Summary};
 pub use swarm_model::Corrections;
@@ -57,6 +60,7 @@ pub const SUMMARY_FILE: &str = "summary.json";
 pub const TRAJECTORY_FILE: &str = "trajectory.csv";
 pub const CONNECTIVITY_FILE: &str = "connectivity.csv";
 pub const TIMING_FILE: &str = "timing.csv";
+pub const RADIO_FILE: &str = "radio.csv";
 pub const SCENARIO_FILE: &str = "scenario.toml";
 pub const VELOCITY_FILE: &str = "velocity.csv";
 pub const AGENT_VALUES_FILE: &str = "agent_values.csv";

@@ -10,9 +10,9 @@ use std::io::Write;
 
 use crate::{
     AGENT_VALUES_FILE, AgentValuesWriter, AtomicFile, CONNECTIVITY_FILE, ConnectivityWriter,
-    ResultsError, SCENARIO_FILE, SUMMARY_FILE, Summary, TASK_FILE, TIMING_FILE, TRAJECTORY_FILE,
-    TaskWriter, Tick, TickSink, TimingWriter, TrajectoryWriter, VELOCITY_FILE, VelocityWriter,
-    commit_all,
+    RADIO_FILE, RadioWriter, ResultsError, SCENARIO_FILE, SUMMARY_FILE, Summary, TASK_FILE,
+    TIMING_FILE, TRAJECTORY_FILE, TaskWriter, Tick, TickSink, TimingWriter, TrajectoryWriter,
+    VELOCITY_FILE, VelocityWriter, commit_all,
 };
 
 /// The files a run folder holds when its run completed (and `task.csv`
@@ -40,6 +40,7 @@ pub struct RunFolder {
     velocity: VelocityWriter<AtomicFile>,
     agent_values: AgentValuesWriter<AtomicFile>,
     task: Option<TaskWriter<AtomicFile>>,
+    radio: Option<RadioWriter<AtomicFile>>,
 }
 
 impl RunFolder {
@@ -72,7 +73,15 @@ impl RunFolder {
                 AtomicFile::create(&agent_values)?,
             )?,
             task: None,
+            radio: None,
         })
+    }
+
+    /// Keeps `radio.csv` too (a run with `[radio]`).
+    pub fn with_radio(mut self) -> Result<Self, ResultsError> {
+        let path = self.dir.join(RADIO_FILE);
+        self.radio = Some(RadioWriter::new(&path, AtomicFile::create(&path)?)?);
+        Ok(self)
     }
 
     /// Keeps `task.csv` too, under the task's metric names.
@@ -106,6 +115,11 @@ impl TickSink for RunFolder {
         if let Some(task) = &mut self.task {
             task.write(tick.tick, tick.task_metrics)?;
         }
+        if let Some(radio) = &mut self.radio {
+            for row in tick.radio {
+                radio.write(row)?;
+            }
+        }
         Ok(())
     }
 
@@ -136,6 +150,9 @@ impl TickSink for RunFolder {
             self.velocity.into_inner()?,
             self.agent_values.into_inner()?,
         ];
+        if let Some(radio) = self.radio {
+            files.push(radio.into_inner()?);
+        }
         if let Some(task) = self.task {
             files.push(task.into_inner()?);
         }

@@ -172,6 +172,10 @@ pub struct Summary {
     /// command's (`[task] score`) beside them, or its error.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub task: Option<crate::TaskScores>,
+    /// The radio's splits over its own graph and its messages (a run with
+    /// `[radio]` only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radio: Option<crate::RadioSummary>,
 }
 
 /// One steering request the world applied.

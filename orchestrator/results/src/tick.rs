@@ -38,6 +38,10 @@ pub struct Tick<'a> {
     /// The task's metrics at this tick, in the order the task names them
     /// (`Task::metric_names`).
     pub task_metrics: &'a [f64],
+    /// The radio's rows this frame completed (`[radio]` only): tick k − 1's,
+    /// whose messages the radar counted before the world stepped, and at
+    /// the final tick that tick's too.
+    pub radio: &'a [crate::RadioRow],
 }
 
 /// An output written tick by tick and finished with the run's summary.

@@ -7,6 +7,7 @@
 //! (any task: the one place a task is mapped to its law).
 
 pub mod adaptive_range;
+pub mod consensus;
 pub mod dispersion;
 pub mod flocking;
 pub mod parallel_circumcenter;
@@ -96,6 +97,12 @@ pub fn decide_for_task(
             params.lambda_steps,
             params.max_range_km,
         ),
+        // The robots hold still; the law itself is in the messages
+        // (`consensus::update`, run by the agent with its inbox).
+        Task::Consensus(law) => Decision {
+            velocity_km_s: DVec3::ZERO,
+            next_range_km: law.range_km,
+        },
     }
 }
 

@@ -18,8 +18,8 @@ use iceoryx2::prelude::EventId;
 use swarm_protocol::domain::DomainLock;
 use swarm_protocol::services::{
     AgentValuesSubscriber, AllServices, ConfigPublisher, DeathsPublisher, FRAME_BUFFER,
-    FailuresPublisher, FrameSubscriber, Ipc, control, deaths_event_id, radar_ready_id,
-    world_ready_id,
+    FailuresPublisher, FrameSubscriber, Ipc, TalliesSubscriber, control, deaths_event_id,
+    radar_ready_id, world_ready_id,
 };
 use swarm_protocol::{DeathNotice, Domain, RunTag, Services};
 use swarm_results::{Summary, TickSink};
@@ -157,6 +157,8 @@ pub struct Pool {
     frames_in: FrameSubscriber,
     /// The agents' own values, drained with every frame.
     values_in: AgentValuesSubscriber,
+    /// The radar's radio tallies, drained with every frame (`[radio]`).
+    tallies_in: Option<TalliesSubscriber>,
     control: Notifier<Ipc>,
     configs: ConfigPublisher,
     failures_out: FailuresPublisher,
@@ -168,6 +170,7 @@ pub struct Pool {
     ready: Listener<Ipc>,
     /// Every service of the run, created before any child started.
     _all_services: AllServices,
+    _radio_services: Option<AllServices>,
     /// Owns the orchestrator's node: kept for as long as its ports.
     _services: Services,
     resources: Resources,
@@ -176,6 +179,8 @@ pub struct Pool {
     hosts: Vec<Host>,
     /// Every process's task, `SWARM_TASK` at spawn.
     task: Task,
+    /// Every process's radio, `SWARM_RADIO` at spawn.
+    radio: Option<swarm_model::radio::RadioKeys>,
     runs: u64,
     startup_s: f64,
     /// The last run completed: the processes can be shut down in order.
@@ -227,6 +232,11 @@ impl Pool {
         resources
             .supervisor
             .set_env(swarm_protocol::TASK_VARIABLE, scenario.task_json());
+        if let Some(radio) = scenario.radio_json() {
+            resources
+                .supervisor
+                .set_env(swarm_protocol::RADIO_VARIABLE, radio);
+        }
         // Our own processes start first, waiting behind the gate: forking
         // the orchestrator once it holds the run's services (8 descriptors
         // and 4 maps a robot) made start-up quadratic in N.
@@ -249,10 +259,22 @@ impl Pool {
         let all_services = services
             .create_all()
             .map_err(|e| name_a_full_shm(e.into()))?;
+        let radio_services = match scenario.radio {
+            Some(_) => Some(
+                services
+                    .create_radio()
+                    .map_err(|e| name_a_full_shm(e.into()))?,
+            ),
+            None => None,
+        };
         if crate::shm_fault::faulted() {
             return Err(RunError::SharedMemoryFull { tick: 0 });
         }
         let frames_in = services.frame_subscriber(FRAME_BUFFER)?;
+        let tallies_in = match scenario.radio {
+            Some(_) => Some(services.tallies_subscriber()?),
+            None => None,
+        };
         let values_in = services.agent_values_subscriber()?;
         let ready = services.ready_listener()?;
         let control = services.control_notifier()?;
@@ -298,6 +320,7 @@ impl Pool {
         Ok(Self {
             frames_in,
             values_in,
+            tallies_in,
             control,
             configs,
             failures_out,
@@ -305,12 +328,14 @@ impl Pool {
             radar_news,
             steer_ports: Some(steer_ports),
             _all_services: all_services,
+            _radio_services: radio_services,
             _services: services,
             resources,
             robots,
             agents: agents.to_vec(),
             hosts: hosts.to_vec(),
             task: scenario.task().clone(),
+            radio: scenario.radio.clone(),
             runs: 0,
             startup_s: started.elapsed().as_secs_f64(),
             usable: true,
@@ -329,6 +354,7 @@ impl Pool {
             && self.agents == scenario.agent
             && self.hosts == scenario.host
             && self.task == *scenario.task()
+            && self.radio == scenario.radio
     }
 
     /// Runs one scenario (of this pool's N) to completion, handing every
@@ -420,6 +446,13 @@ impl Pool {
                 while let Ok(Some(sample)) = self.values_in.receive() {
                     values.take(sample.user_header(), sample.payload(), frame.tick);
                 }
+                // The radar counts a tick's messages before the world steps:
+                // with frame k in, tick k − 1's tally is waiting.
+                while let Some(Ok(Some(sample))) = self.tallies_in.as_ref().map(|t| t.receive()) {
+                    if sample.user_header().run == run {
+                        scorer.take_radio_tally(sample.user_header().tick, sample.payload());
+                    }
+                }
                 // The world decided these deaths (a schedule, a deadline):
                 // the processes die for real now.
                 for (index, body) in frame.bodies.iter().enumerate() {
@@ -435,10 +468,12 @@ impl Pool {
                     None => &[],
                 };
                 steered_jams(&mut scorer, scenario, steered);
+                let completed = values.complete(frame.tick);
+                scorer.take_reported(completed);
                 let mut tick = scorer.observe(&frame, &how_died);
                 tick.interventions = steered;
                 tick.velocities = velocities.observe(&frame);
-                tick.agent_values = values.complete(frame.tick);
+                tick.agent_values = completed;
                 for sink in sinks.iter_mut() {
                     sink.tick(&tick)?;
                 }

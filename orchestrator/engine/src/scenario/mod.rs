@@ -107,6 +107,10 @@ pub struct Scenario {
     pub delay: DelayConfig,
     /// One robot's instead (`[[robot_delay]]`, with its `id`).
     pub robot_delay: Vec<DelayConfig>,
+    /// Messages between robots over an emulated radio (`[radio]`, MODEL.md
+    /// "The radio"); none without it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub radio: Option<swarm_model::radio::RadioKeys>,
 }
 
 /// Where robots start.
@@ -389,6 +393,7 @@ impl Scenario {
             max_range_km: self.radar.max_range_km,
             max_speed_km_s: self.dynamics.max_speed_km_s,
             planar: self.dynamics.planar,
+            seed: self.seed,
         }
     }
 
@@ -403,6 +408,21 @@ impl Scenario {
     /// What the swarm is asked to do (`[task]` without its score command).
     pub fn task(&self) -> &Task {
         &self.task_section.task
+    }
+
+    /// `[radio]` as every process gets it in `SWARM_RADIO` (PROTOCOL.md
+    /// "Environment"), when the scenario has one.
+    pub fn radio_json(&self) -> Option<String> {
+        self.radio
+            .as_ref()
+            .map(|r| serde_json::to_string(r).expect("[radio] serialises to JSON"))
+    }
+
+    /// The radio medium of this scenario's runs, when it has one.
+    pub fn medium(&self) -> Option<swarm_model::radio::Medium> {
+        self.radio
+            .as_ref()
+            .map(|r| r.medium(self.dt_s, self.radar.noise_km))
     }
 
     /// The task as every process gets it in `SWARM_TASK` (PROTOCOL.md
@@ -432,6 +452,7 @@ impl Default for Scenario {
             jam: Vec::new(),
             agent: Vec::new(),
             host: Vec::new(),
+            radio: None,
             delay: DelayConfig::default(),
             robot_delay: Vec::new(),
         }

@@ -180,6 +180,22 @@ impl Scenario {
         super::failures::validate_jams(&self.jam, self.failure.len(), &bounds)?;
         super::agents::validate_agents(&self.agent, self.robots)?;
         super::hosts::validate_hosts(&self.host, self.robots, self.max_time_s)?;
+        ensure(
+            !self.task().needs_radio() || self.radio.is_some(),
+            "task.kind",
+            self.task().kind(),
+            "this task's robots talk over the radio: add a [radio] (README \"Robots that talk\")",
+        )?;
+        if let Some(radio) = &self.radio {
+            let bounds = swarm_model::radio::RadioBounds {
+                robots: self.robots,
+                max_time_s: self.max_time_s,
+                dt_s: self.dt_s,
+            };
+            radio
+                .validate(&bounds)
+                .map_err(|e| super::error::invalid(&e.key, e.value, e.reason))?;
+        }
         self.task_section.validate_score()?;
         self.task()
             .validate(&self.task_context())

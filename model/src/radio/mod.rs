@@ -1,0 +1,463 @@
+//! The radio medium (MODEL.md "The radio"): who can hear a robot's
+//! broadcast at a tick, and which of its messages get through. Pure: the
+//! radar emulator, which acts as the medium, calls it with the tick's true
+//! state, and the orchestrator draws the same radio graph from the frames.
+//!
+//! A link i → j can carry a message at tick k when both robots are alive,
+//! neither is jammed or blacked out, and ‖u_j − u_i‖ ≤ R_i, the sender's
+//! radio range: a fixed `range_km`, or its radar range S_i(k) (the paper's
+//! power setting then decides who hears, as ARGoS's range-and-bearing
+//! sender does). A message is judged at the tick it arrives: sent at tick
+//! s, it arrives at s + 1 + `delay_ticks`, over the links of that tick.
+//! Over a link that can carry it, it is lost with `loss_probability` (a
+//! Bernoulli draw per link and message) and, with a path-loss model, when
+//! the power it arrives with is under the receiver's sensitivity
+//! (log-normal shadowing, gz-sim's RF model). Every draw comes from a
+//! keyed stream (sender, receiver, tick sent), so what gets through never
+//! depends on which process was faster, and a receiver hears its messages
+//! in the order (tick sent, sender id).
+
+mod air;
+mod keys;
+
+pub use air::{Air, InFlight};
+pub use keys::{BlackoutKeys, PathLossKeys, RadioBounds, RadioError, RadioKeys};
+
+use glam::DVec3;
+use rand::RngExt;
+use rand_distr::{Distribution, StandardNormal};
+
+use crate::Body;
+use crate::area::Sphere;
+use crate::streams::{Purpose, gaussian3, stream};
+
+/// A message's payload limit when the scenario sets none (bytes): ARGoS's
+/// 10 bytes are too few for the swarm algorithms it carries (its Buzz
+/// users raise them to about 100); 128 holds a 16-number state of f64s.
+pub const DEFAULT_MAX_BYTES: usize = 128;
+
+/// The largest payload limit a scenario may set (bytes): the robot's
+/// outgoing sample is sized for it.
+pub const MAX_MAX_BYTES: usize = 1024;
+
+/// The longest delivery delay a scenario may set (ticks): the medium holds
+/// every message in flight, so this bounds its memory.
+pub const MAX_DELAY_TICKS: u64 = 1000;
+
+/// Whose range decides who hears a sender.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum RadioRange {
+    /// The same radio range for every robot (km).
+    Fixed(f64),
+    /// The sender's radar range S_i(k) at the tick.
+    Radar,
+}
+
+/// Log-normal path loss: the power a message arrives with at distance d
+/// is P_tx − L₀ − 10·n·log10(d / 1 km) + σ·Z (dBm), Z a standard normal
+/// per link and message; it is heard when that is at least the
+/// sensitivity.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PathLoss {
+    pub tx_power_dbm: f64,
+    /// L₀, the loss at the reference distance of 1 km (dB).
+    pub reference_loss_db: f64,
+    /// n, the fading exponent (2 in free space).
+    pub exponent: f64,
+    /// σ of the shadowing (dB); 0 makes the model a sharp range.
+    pub sigma_db: f64,
+    pub sensitivity_dbm: f64,
+}
+
+impl PathLoss {
+    /// The power (dBm) a message sent over `distance_km` arrives with, for
+    /// a standard-normal shadowing draw `z`. Below 1 m the distance counts
+    /// as 1 m, so that coincident robots do not receive infinite power.
+    pub fn received_dbm(&self, distance_km: f64, z: f64) -> f64 {
+        let d = distance_km.max(1e-3);
+        self.tx_power_dbm - self.reference_loss_db - 10.0 * self.exponent * d.log10()
+            + self.sigma_db * z
+    }
+}
+
+/// A radio outage: from tick `from_tick` up to (not including)
+/// `until_tick`, the listed robots' radios, and those of the robots inside
+/// `sphere`, neither send nor hear (their radar is untouched).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Blackout {
+    pub from_tick: u64,
+    pub until_tick: u64,
+    /// Robot ids.
+    pub robots: Vec<u32>,
+    pub sphere: Option<Sphere>,
+}
+
+impl Blackout {
+    /// Whether robot `index`, at `position`, is blacked out at `tick`.
+    pub fn holds(&self, tick: u64, index: usize, position: DVec3) -> bool {
+        (self.from_tick..self.until_tick).contains(&tick)
+            && (self.robots.contains(&id(index)) || self.sphere.is_some_and(|s| s.holds(position)))
+    }
+}
+
+/// The medium's settings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Medium {
+    pub range: RadioRange,
+    /// A payload longer than this is refused, not cut (bytes).
+    pub max_bytes: usize,
+    pub loss_probability: f64,
+    pub path_loss: Option<PathLoss>,
+    /// The standard deviation (km, per axis) of the sender's relative
+    /// position a receiver gets with its message, as the radar's noise.
+    pub position_noise_km: f64,
+    /// Ticks a message spends in flight beyond the next tick.
+    pub delay_ticks: u64,
+    pub blackouts: Vec<Blackout>,
+}
+
+impl Default for Medium {
+    fn default() -> Self {
+        Self {
+            range: RadioRange::Radar,
+            max_bytes: DEFAULT_MAX_BYTES,
+            loss_probability: 0.0,
+            path_loss: None,
+            position_noise_km: 0.0,
+            delay_ticks: 0,
+            blackouts: Vec::new(),
+        }
+    }
+}
+
+/// One message heard: which of the tick's arrivals (an index into them)
+/// and where its sender seemed to be (relative to the receiver, km).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Heard {
+    pub message: usize,
+    pub relative_km: DVec3,
+}
+
+/// What one receiver got of a tick's arrivals.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Reception {
+    pub heard: Vec<Heard>,
+    /// Arrivals over a link that could carry them, lost to the loss draws.
+    pub lost: u32,
+}
+
+/// Why a payload was not sent.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Refused {
+    /// Longer than the medium's `max_bytes` (its length).
+    TooLong(usize),
+}
+
+impl Medium {
+    /// The sender's radio range at this tick (km).
+    pub fn range_of(&self, sender: &Body) -> f64 {
+        match self.range {
+            RadioRange::Fixed(km) => km,
+            RadioRange::Radar => sender.range_km,
+        }
+    }
+
+    /// Whether robot `index`'s radio is on at `tick`: alive, not jammed,
+    /// not blacked out.
+    pub fn is_on(&self, tick: u64, bodies: &[Body], index: usize) -> bool {
+        let body = &bodies[index];
+        body.is_alive()
+            && !body.jammed
+            && !self
+                .blackouts
+                .iter()
+                .any(|b| b.holds(tick, index, body.position))
+    }
+
+    /// Whether the link `from` → `to` (distinct robots, by index) can carry
+    /// a message at `tick`: the radio graph's rule.
+    pub fn can_carry(&self, tick: u64, bodies: &[Body], from: usize, to: usize) -> bool {
+        from != to
+            && self.is_on(tick, bodies, from)
+            && self.is_on(tick, bodies, to)
+            && (bodies[to].position - bodies[from].position).length()
+                <= self.range_of(&bodies[from])
+    }
+
+    /// The radio graph at `tick`: for each robot the robots its broadcast
+    /// can reach, in index order.
+    pub fn graph(&self, tick: u64, bodies: &[Body]) -> Vec<Vec<usize>> {
+        let on: Vec<bool> = (0..bodies.len())
+            .map(|i| self.is_on(tick, bodies, i))
+            .collect();
+        (0..bodies.len())
+            .map(|i| match on[i] {
+                false => Vec::new(),
+                true => (0..bodies.len())
+                    .filter(|&j| {
+                        j != i
+                            && on[j]
+                            && (bodies[j].position - bodies[i].position).length()
+                                <= self.range_of(&bodies[i])
+                    })
+                    .collect(),
+            })
+            .collect()
+    }
+
+    /// A payload the medium accepts, or why not: the medium never cuts a
+    /// message (a cut message would be a different one).
+    pub fn check_payload(&self, payload: &[u8]) -> Result<(), Refused> {
+        match payload.len() <= self.max_bytes {
+            true => Ok(()),
+            false => Err(Refused::TooLong(payload.len())),
+        }
+    }
+
+    /// The tick a message sent at `sent_tick` arrives at.
+    pub fn arrival_tick(&self, sent_tick: u64) -> u64 {
+        sent_tick + 1 + self.delay_ticks
+    }
+
+    /// What `receiver` gets at `tick` of the messages arriving then
+    /// (`arrivals`, in the order (tick sent, sender)): the ones its links
+    /// carry and the loss draws let through, in that order.
+    pub fn receive(
+        &self,
+        seed: u64,
+        tick: u64,
+        bodies: &[Body],
+        arrivals: &[InFlight],
+        receiver: usize,
+    ) -> Reception {
+        let mut reception = Reception::default();
+        if receiver >= bodies.len() || !self.is_on(tick, bodies, receiver) {
+            return reception;
+        }
+        let to = &bodies[receiver];
+        for (message, arrival) in arrivals.iter().enumerate() {
+            let i = arrival.sender;
+            if i >= bodies.len() || !self.can_carry(tick, bodies, i, receiver) {
+                continue;
+            }
+            if !self.gets_through(seed, arrival.sent_tick, &bodies[i], to, i, receiver) {
+                reception.lost += 1;
+                continue;
+            }
+            let mut noise = stream(seed, Purpose::RadioPosition, id(receiver), id(i), tick);
+            let e = gaussian3(&mut noise, self.position_noise_km);
+            reception.heard.push(Heard {
+                message,
+                relative_km: bodies[i].position - to.position + DVec3::from_array(e),
+            });
+        }
+        reception
+    }
+
+    /// The loss draws of one link for the message sent at `sent_tick`: the
+    /// Bernoulli loss, then the path loss, each from the link's own stream.
+    fn gets_through(
+        &self,
+        seed: u64,
+        sent_tick: u64,
+        from: &Body,
+        to: &Body,
+        i: usize,
+        j: usize,
+    ) -> bool {
+        if self.loss_probability == 0.0 && self.path_loss.is_none() {
+            return true;
+        }
+        let mut draws = stream(seed, Purpose::RadioLoss, id(i), id(j), sent_tick);
+        let lost = draws.random::<f64>() < self.loss_probability;
+        let faded = self.path_loss.is_some_and(|model| {
+            let z: f64 = StandardNormal.sample(&mut draws);
+            let d = (to.position - from.position).length();
+            model.received_dbm(d, z) < model.sensitivity_dbm
+        });
+        !lost && !faded
+    }
+}
+
+fn id(index: usize) -> u32 {
+    u32::try_from(index + 1).expect("robot ids fit u32")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::DeathCause;
+
+    fn at(x: f64, range_km: f64) -> Body {
+        Body::new(DVec3::new(x, 0.0, 0.0), range_km)
+    }
+
+    /// One message from each of `senders`, sent at tick 0.
+    fn from(senders: &[usize]) -> Vec<InFlight> {
+        senders
+            .iter()
+            .map(|&sender| InFlight {
+                sender,
+                sent_tick: 0,
+                payload: vec![sender as u8],
+            })
+            .collect()
+    }
+
+    fn heard_from(medium: &Medium, bodies: &[Body], arrivals: &[InFlight], r: usize) -> Vec<usize> {
+        medium
+            .receive(1, 1, bodies, arrivals, r)
+            .heard
+            .iter()
+            .map(|h| arrivals[h.message].sender)
+            .collect()
+    }
+
+    #[test]
+    fn the_senders_range_decides_who_hears() {
+        // Robot 0 reaches 5 km, robot 1 only 1 km: 0 → 1 at 3 km carries,
+        // 1 → 0 does not; robot 2 at 10 km is out of both.
+        let bodies = [at(0.0, 5.0), at(3.0, 1.0), at(10.0, 5.0)];
+        let radar = Medium::default();
+        assert_eq!(radar.graph(0, &bodies), vec![vec![1], vec![], vec![]]);
+        let fixed = Medium {
+            range: RadioRange::Fixed(7.5),
+            ..Medium::default()
+        };
+        assert_eq!(fixed.graph(0, &bodies), vec![vec![1], vec![0, 2], vec![1]]);
+        for i in 0..3 {
+            for j in 0..3 {
+                let in_graph = fixed.graph(0, &bodies)[i].contains(&j);
+                assert_eq!(fixed.can_carry(0, &bodies, i, j), in_graph);
+            }
+        }
+    }
+
+    #[test]
+    fn the_dead_the_jammed_and_the_blacked_out_neither_send_nor_hear() {
+        let mut bodies = [at(0.0, 5.0), at(1.0, 5.0), at(2.0, 5.0), at(3.0, 5.0)];
+        bodies[1].death = Some(DeathCause::Scheduled);
+        bodies[2].jammed = true;
+        let medium = Medium {
+            blackouts: vec![Blackout {
+                from_tick: 1,
+                until_tick: 3,
+                robots: vec![4],
+                sphere: None,
+            }],
+            ..Medium::default()
+        };
+        assert_eq!(medium.graph(1, &bodies), vec![Vec::<usize>::new(); 4]);
+        assert_eq!(medium.graph(0, &bodies)[0], [3]);
+        assert_eq!(medium.graph(3, &bodies)[3], [0]);
+        let arrivals = from(&[0, 1, 2, 3]);
+        for receiver in 0..4 {
+            assert!(heard_from(&medium, &bodies, &arrivals, receiver).is_empty());
+        }
+    }
+
+    #[test]
+    fn a_blackout_over_an_area_takes_the_robots_inside_at_the_tick() {
+        let bodies = [at(0.0, 5.0), at(1.0, 5.0), at(4.0, 5.0)];
+        let medium = Medium {
+            blackouts: vec![Blackout {
+                from_tick: 0,
+                until_tick: 10,
+                robots: Vec::new(),
+                sphere: Some(Sphere {
+                    center: DVec3::new(4.0, 0.0, 0.0),
+                    radius_km: 0.5,
+                }),
+            }],
+            ..Medium::default()
+        };
+        assert_eq!(medium.graph(5, &bodies), vec![vec![1], vec![0], vec![]]);
+        assert_eq!(medium.graph(10, &bodies)[2], [0, 1]);
+    }
+
+    #[test]
+    fn a_receiver_hears_in_arrival_order_only_those_that_sent() {
+        let bodies = [at(0.0, 5.0), at(1.0, 5.0), at(2.0, 5.0), at(3.0, 5.0)];
+        let medium = Medium::default();
+        let arrivals = from(&[0, 2, 3]);
+        assert_eq!(heard_from(&medium, &bodies, &arrivals, 1), [0, 2, 3]);
+        assert_eq!(heard_from(&medium, &bodies, &arrivals, 2), [0, 3]);
+        // Without noise the position is the true relative one.
+        let got = medium.receive(1, 1, &bodies, &arrivals, 1);
+        assert_eq!(got.heard[0].relative_km, DVec3::new(-1.0, 0.0, 0.0));
+    }
+
+    #[test]
+    fn loss_is_a_draw_per_link_and_message_whatever_the_order_asked() {
+        let bodies: Vec<Body> = (0..8).map(|i| at(f64::from(i) * 0.1, 5.0)).collect();
+        let medium = Medium {
+            loss_probability: 0.5,
+            position_noise_km: 0.01,
+            ..Medium::default()
+        };
+        let arrivals = from(&[0, 1, 2, 3, 4, 5, 6, 7]);
+        let forward: Vec<Reception> = (0..8)
+            .map(|r| medium.receive(9, 4, &bodies, &arrivals, r))
+            .collect();
+        let backward: Vec<Reception> = (0..8)
+            .rev()
+            .map(|r| medium.receive(9, 4, &bodies, &arrivals, r))
+            .collect();
+        assert!(forward.iter().eq(backward.iter().rev()));
+        // Half of the 56 links, near enough; every link is heard or lost.
+        let got: usize = forward.iter().map(|r| r.heard.len()).sum();
+        let lost: u32 = forward.iter().map(|r| r.lost).sum();
+        assert!((14..=42).contains(&got), "{got} of 56");
+        assert_eq!(got + lost as usize, 56);
+        // Messages sent at another tick draw anew.
+        let later: Vec<InFlight> = arrivals
+            .iter()
+            .map(|m| InFlight {
+                sent_tick: 1,
+                ..m.clone()
+            })
+            .collect();
+        let again: Vec<Reception> = (0..8)
+            .map(|r| medium.receive(9, 4, &bodies, &later, r))
+            .collect();
+        assert_ne!(forward, again);
+        let none = Medium {
+            loss_probability: 1.0,
+            ..medium.clone()
+        };
+        assert!((0..8).all(|r| none.receive(9, 4, &bodies, &arrivals, r).heard.is_empty()));
+    }
+
+    #[test]
+    fn path_loss_without_shadowing_is_a_sharp_range() {
+        // 0 dBm sent, 40 dB at 1 km, n = 2, sensitivity -60 dBm: heard up
+        // to 10 km (-40 - 20·log10(10) = -60), not beyond.
+        let model = PathLoss {
+            tx_power_dbm: 0.0,
+            reference_loss_db: 40.0,
+            exponent: 2.0,
+            sigma_db: 0.0,
+            sensitivity_dbm: -60.0,
+        };
+        assert!((model.received_dbm(10.0, 0.0) + 60.0).abs() < 1e-12);
+        assert_eq!(model.received_dbm(0.0, 0.0), model.received_dbm(1e-3, 0.0));
+        let medium = Medium {
+            range: RadioRange::Fixed(50.0),
+            path_loss: Some(model),
+            ..Medium::default()
+        };
+        let bodies = [at(0.0, 5.0), at(9.9, 5.0), at(10.1, 5.0)];
+        assert_eq!(heard_from(&medium, &bodies, &from(&[1, 2]), 0), [1]);
+    }
+
+    #[test]
+    fn a_payload_over_the_limit_is_refused_never_cut() {
+        let medium = Medium::default();
+        assert_eq!(medium.check_payload(&[0; DEFAULT_MAX_BYTES]), Ok(()));
+        assert_eq!(
+            medium.check_payload(&[0; DEFAULT_MAX_BYTES + 1]),
+            Err(Refused::TooLong(DEFAULT_MAX_BYTES + 1))
+        );
+        assert_eq!(medium.check_payload(&[]), Ok(()));
+    }
+}

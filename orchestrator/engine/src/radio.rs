@@ -1,0 +1,249 @@
+//! The radio of one run (`[radio]` only), scored tick by tick as frames
+//! arrive: each tick's radio graph (the model's [`Medium::graph`], the
+//! same rule the radar delivers by) and its components, the splits and
+//! recoveries over it, and the medium's tallies joined to their tick. Pure:
+//! frames and tallies in, rows and a [`RadioSummary`] out.
+
+use std::collections::VecDeque;
+
+use swarm_model::radio::Medium;
+use swarm_model::{Body, graph};
+use swarm_protocol::RadioTally;
+use swarm_results::{RadioCounts, RadioRow, RadioSummary};
+
+use crate::connectivity::SplitTracker;
+
+/// Tallies of ticks not yet joined to their row: the radar publishes a
+/// tick's before the world steps, so at most a couple wait.
+const WAITING_TALLIES: usize = 64;
+
+#[derive(Debug, Clone)]
+pub struct RadioScorer {
+    medium: Medium,
+    dt_s: f64,
+    splits: SplitTracker,
+    share_min: f64,
+    share_sum: f64,
+    observed: u64,
+    split_ticks: u64,
+    /// This tick's radio graph.
+    graph: Vec<Vec<usize>>,
+    /// The last tick's row, waiting for its tally.
+    pending: Option<RadioRow>,
+    tallies: VecDeque<(u64, Vec<RadioTally>)>,
+    by_robot: Vec<RadioCounts>,
+    completed: Vec<RadioRow>,
+}
+
+impl RadioScorer {
+    pub fn new(medium: Medium, robots: usize, dt_s: f64) -> Self {
+        Self {
+            medium,
+            dt_s,
+            splits: SplitTracker::new(dt_s),
+            share_min: 1.0,
+            share_sum: 0.0,
+            observed: 0,
+            split_ticks: 0,
+            graph: Vec::new(),
+            pending: None,
+            tallies: VecDeque::new(),
+            by_robot: vec![RadioCounts::default(); robots],
+            completed: Vec::new(),
+        }
+    }
+
+    /// The radar's tally of `tick`.
+    pub fn take_tally(&mut self, tick: u64, tallies: &[RadioTally]) {
+        if self.tallies.len() == WAITING_TALLIES {
+            self.tallies.pop_front();
+        }
+        self.tallies.push_back((tick, tallies.to_vec()));
+    }
+
+    /// The rows the last frame completed.
+    pub fn completed(&self) -> &[RadioRow] {
+        &self.completed
+    }
+
+    /// This tick's radio graph (out-neighbours by index).
+    pub fn graph(&self) -> &[Vec<usize>] {
+        &self.graph
+    }
+
+    /// The row of a radio graph at `tick`.
+    fn row(&self, tick: u64, bodies: &[Body], adjacency: &[Vec<usize>]) -> RadioRow {
+        let alive: Vec<bool> = bodies.iter().map(Body::is_alive).collect();
+        let labels = graph::weak_labels(adjacency, &alive);
+        RadioRow {
+            tick,
+            alive: alive.iter().filter(|&&a| a).count() as u32,
+            links: adjacency.iter().map(|out| out.len() as u32).sum(),
+            weak_components: graph::component_count(&labels) as u32,
+            strong_components: graph::strong_components(adjacency, &alive) as u32,
+            largest_share: graph::largest_component_share(&labels),
+            silenced: (0..bodies.len())
+                .filter(|&i| bodies[i].is_alive() && !self.medium.is_on(tick, bodies, i))
+                .count() as u32,
+            sent: 0,
+            heard: 0,
+            lost: 0,
+            refused: 0,
+            late: 0,
+        }
+    }
+
+    /// Takes the frame of `tick` (`running`: not the final one); returns the
+    /// rows it completed: the last tick's, its tally joined, and at the
+    /// final tick that one too (no message is sent at it).
+    pub fn observe(&mut self, tick: u64, bodies: &[Body], running: bool) -> &[RadioRow] {
+        self.observe_tick(tick, bodies, running);
+        &self.completed
+    }
+
+    fn observe_tick(&mut self, tick: u64, bodies: &[Body], running: bool) {
+        self.completed.clear();
+        if let Some(mut row) = self.pending.take() {
+            while self.tallies.front().is_some_and(|(t, _)| *t < row.tick) {
+                self.tallies.pop_front();
+            }
+            if let Some((t, tallies)) = self.tallies.front()
+                && *t == row.tick
+            {
+                for (counts, tally) in self.by_robot.iter_mut().zip(tallies) {
+                    counts.add(&counts_of(tally));
+                    row.sent += tally.sent;
+                    row.heard += tally.heard;
+                    row.lost += tally.lost;
+                    row.refused += tally.refused;
+                    row.late += tally.late;
+                }
+                self.tallies.pop_front();
+            }
+            self.completed.push(row);
+        }
+        self.graph = self.medium.graph(tick, bodies);
+        if tick == 0 && (0..bodies.len()).any(|i| !self.medium.is_on(0, bodies, i)) {
+            // Tick 0's failures, jams or blackouts struck the deployment
+            // itself: compare with it, every radio on.
+            let deployed: Vec<Body> = bodies
+                .iter()
+                .map(|b| Body::new(b.position, b.range_km))
+                .collect();
+            let plain = Medium {
+                blackouts: Vec::new(),
+                ..self.medium.clone()
+            };
+            let before = self.row(0, &deployed, &plain.graph(0, &deployed));
+            self.splits.before_first_tick(before.weak_components);
+        }
+        let row = self.row(tick, bodies, &self.graph);
+        self.splits.observe(&connectivity_of(&row));
+        self.share_min = self.share_min.min(row.largest_share);
+        self.share_sum += row.largest_share;
+        self.observed += 1;
+        self.split_ticks += u64::from(running && self.splits.is_open());
+        match running {
+            true => self.pending = Some(row),
+            false => self.completed.push(row),
+        }
+    }
+
+    pub fn finish(self) -> RadioSummary {
+        let scores = self.splits.scores();
+        let mut messages = RadioCounts::default();
+        let mut by_robot = std::collections::BTreeMap::new();
+        for (index, counts) in self.by_robot.iter().enumerate() {
+            messages.add(counts);
+            if *counts != RadioCounts::default() {
+                by_robot.insert((index + 1).to_string(), *counts);
+            }
+        }
+        RadioSummary {
+            split: scores.split,
+            recovered: scores.recovered,
+            time_to_recover_s: scores.time_to_recover_s,
+            splits: scores.splits,
+            largest_share_min: self.share_min,
+            largest_share_mean: match self.observed {
+                0 => 1.0,
+                n => self.share_sum / n as f64,
+            },
+            time_split_s: self.split_ticks as f64 * self.dt_s,
+            messages,
+            by_robot,
+        }
+    }
+}
+
+fn counts_of(tally: &RadioTally) -> RadioCounts {
+    RadioCounts {
+        sent: tally.sent.into(),
+        heard: tally.heard.into(),
+        lost: tally.lost.into(),
+        refused: tally.refused.into(),
+        late: tally.late.into(),
+    }
+}
+
+/// The split tracker reads a connectivity row's weak components.
+fn connectivity_of(row: &RadioRow) -> swarm_results::ConnectivityRow {
+    swarm_results::ConnectivityRow {
+        tick: row.tick,
+        alive: row.alive,
+        weak_components: row.weak_components,
+        strong_components: row.strong_components,
+        largest_share: row.largest_share,
+        jammed: row.silenced,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use swarm_model::DVec3;
+    use swarm_model::radio::RadioRange;
+
+    fn chain(dead_middle: bool) -> Vec<Body> {
+        let mut bodies: Vec<Body> = (0..3)
+            .map(|i| Body::new(DVec3::new(f64::from(i) * 2.0, 0.0, 0.0), 5.0))
+            .collect();
+        if dead_middle {
+            bodies[1].death = Some(swarm_model::DeathCause::Scheduled);
+        }
+        bodies
+    }
+
+    #[test]
+    fn rows_wait_for_their_tally_and_a_split_of_the_radio_graph_is_scored() {
+        let medium = Medium {
+            range: RadioRange::Fixed(2.5),
+            ..Medium::default()
+        };
+        let mut scorer = RadioScorer::new(medium, 3, 1.0);
+        assert!(scorer.observe(0, &chain(false), true).is_empty());
+        let tally = RadioTally {
+            sent: 1,
+            heard: 2,
+            ..RadioTally::default()
+        };
+        scorer.take_tally(0, &[tally; 3]);
+        let rows = scorer.observe(1, &chain(true), true).to_vec();
+        assert_eq!(rows.len(), 1);
+        assert_eq!(
+            (rows[0].tick, rows[0].links, rows[0].weak_components),
+            (0, 4, 1)
+        );
+        assert_eq!((rows[0].sent, rows[0].heard), (3, 6));
+        // The final tick: the last row without a tally, and its own.
+        let rows = scorer.observe(2, &chain(true), false).to_vec();
+        assert_eq!(rows.iter().map(|r| r.tick).collect::<Vec<_>>(), [1, 2]);
+        assert_eq!((rows[0].weak_components, rows[0].sent), (2, 0));
+        let summary = scorer.finish();
+        assert!(summary.split && !summary.recovered);
+        assert_eq!(summary.splits[0].tick, 1);
+        assert_eq!(summary.messages.sent, 3);
+        assert_eq!(summary.by_robot.len(), 3);
+        assert_eq!(summary.time_split_s, 1.0);
+    }
+}
