@@ -133,6 +133,9 @@ struct RadioPorts {
     keys: swarm_model::radio::RadioKeys,
     outgoing: RadioPublisher,
     inbox: InboxSubscriber,
+    /// An inbox that came before its tick (the radar ran ahead while the
+    /// robot read its detections): (run, tick, its messages).
+    ahead: std::cell::RefCell<Option<(u64, u64, Vec<Message>)>>,
 }
 
 impl RadioPorts {
@@ -146,24 +149,33 @@ impl RadioPorts {
         out: &mut Vec<Message>,
     ) -> Result<(), AgentError> {
         out.clear();
+        let mut ahead = self.ahead.borrow_mut();
+        match ahead.take() {
+            Some((r, t, messages)) if (r, t) == (run, tick) => *out = messages,
+            Some((r, t, messages)) if r == run && t > tick => *ahead = Some((r, t, messages)),
+            _ => {}
+        }
         while let Some(sample) = self
             .inbox
             .receive()
             .map_err(|e| failed(id, "receiving its inbox", e))?
         {
-            let header = sample.user_header();
-            if header.run != run || header.tick != tick {
+            let header = *sample.user_header();
+            if header.run != run || header.tick < tick {
                 continue;
             }
-            out.clear();
-            out.extend(
-                inbox::records(sample.payload()).map(|(m, payload)| Message {
+            let messages = inbox::records(sample.payload())
+                .map(|(m, payload)| Message {
                     sender: m.sender,
                     payload: payload.to_vec(),
                     tick: m.sent_tick,
                     position: DVec3::from_array(m.relative_km),
-                }),
-            );
+                })
+                .collect();
+            match header.tick == tick {
+                true => *out = messages,
+                false => *ahead = Some((run, header.tick, messages)),
+            }
         }
         Ok(())
     }
@@ -205,6 +217,7 @@ impl Connection {
                 keys,
                 outgoing: services.radio_publisher(id)?,
                 inbox: services.inbox_subscriber(id)?,
+                ahead: Default::default(),
             }),
             None => None,
         };
@@ -307,6 +320,9 @@ impl Connection {
                 context.config = new;
                 context.setup = setup;
                 context.tick = header.tick;
+                // Nothing of the last run is heard or sent in this one.
+                context.inbox.clear();
+                context.radio.outgoing = None;
                 controller.on_run(&mut context);
             }
             context.tick = header.tick;

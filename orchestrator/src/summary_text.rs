@@ -395,6 +395,7 @@ mod tests {
             interrupted: false,
             interventions: vec![],
             task: None,
+            radio: None,
         }
     }
 

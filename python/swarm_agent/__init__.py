@@ -11,7 +11,9 @@ A controller is one function::
 
 `context.params` holds the [[agent]]'s `params`, `context.task` the run's
 task (a dict with `kind`); `run_agent(decide,
-on_run=reset)` calls `reset(context)` at the start of every run.
+on_run=reset)` calls `reset(context)` at the start of every run. In a run
+with `[radio]`, `context.inbox` holds the messages heard this tick and
+`context.send(payload)` broadcasts one with this tick's command.
 
 See PROTOCOL.md for the wire protocol underneath, and `examples/python/`.
 """
@@ -22,7 +24,11 @@ from .agent import (
     ConnectError,
     Connection,
     Context,
+    Message,
+    RadioSendError,
+    parse_inbox,
     read_params,
+    read_radio,
     read_task,
     run_agent,
     serve,
@@ -37,11 +43,15 @@ __all__ = [
     "ConnectError",
     "Connection",
     "Context",
+    "Message",
     "PROTOCOL_VERSION",
+    "RadioSendError",
     "controllers",
     "parse_args",
+    "parse_inbox",
     "protocol",
     "read_params",
+    "read_radio",
     "read_task",
     "run_agent",
     "serve",

@@ -21,6 +21,8 @@ from .protocol import (
     Command,
     Detection,
     DetectionHeader,
+    InboxHeader,
+    RadioHeader,
     RobotSetup,
     RunConfig,
 )
@@ -34,27 +36,120 @@ class ConnectError(Exception):
     """The run's services refused this agent, or are not there."""
 
 
+class RadioSendError(ValueError):
+    """`context.send` refused a message: the run has no radio, the message
+    is over `radio.max_bytes`, or this tick's message is already sent."""
+
+
+class Message:
+    """One radio message heard: `sender` (its id, stamped by the medium,
+    never by the sender), `payload` (bytes), `tick` (the tick it was sent
+    at) and `position` ((x, y, z) in km: where its sender seemed to be at
+    this tick relative to this robot, noisy like a detection, which ties a
+    message to a detection)."""
+
+    __slots__ = ("sender", "payload", "tick", "position")
+
+    def __init__(self, sender, payload, tick, position):
+        self.sender = sender
+        self.payload = payload
+        self.tick = tick
+        self.position = position
+
+    def __repr__(self):
+        return (
+            f"Message(sender={self.sender!r}, payload={self.payload!r}, tick={self.tick!r}, "
+            f"position={self.position!r})"
+        )
+
+    def __eq__(self, other):
+        if not isinstance(other, Message):
+            return NotImplemented
+        return (self.sender, self.payload, self.tick, self.position) == (
+            other.sender,
+            other.payload,
+            other.tick,
+            other.position,
+        )
+
+    __hash__ = None
+
+
+def parse_inbox(data):
+    """The messages of an inbox sample's bytes (records of a MessageHeader
+    and its payload, each padded to 8 bytes), in order; a record cut short
+    ends the reading, as in Rust's `inbox::records`."""
+    return [
+        Message(h.sender, payload, h.sent_tick, (h.relative_km[0], h.relative_km[1], h.relative_km[2]))
+        for h, payload in protocol.records(data)
+    ]
+
+
 class Context:
     """What a controller may know besides its detections and its range:
     `id`, `tick`, `config` (the run's settings, a copy of the RunConfig
     header, with `.params`, the [[agent]]'s parameters: a dict, and
-    `.task`, the run's task: a dict with `kind` and its `[task]` keys) and
-    `setup` (this robot's start, its injected delay). A plain class, not a
-    dataclass: importing dataclasses (and inspect with it) was a fifth of
-    a Python agent's start-up CPU (BENCHMARKS.md "Python agents")."""
+    `.task`, the run's task: a dict with `kind` and its `[task]` keys),
+    `setup` (this robot's start, its injected delay, `task_value`), and in
+    a run with `[radio]` its radio: `inbox` (the Messages heard this tick,
+    in the order (tick sent, sender); empty without a radio), `send(payload)`
+    and `radio_max_bytes`. A plain class, not a dataclass: importing
+    dataclasses (and inspect with it) was a fifth of a Python agent's
+    start-up CPU (BENCHMARKS.md "Python agents")."""
 
-    __slots__ = ("id", "tick", "config", "setup", "_log")
+    __slots__ = ("id", "tick", "config", "setup", "inbox", "_log", "_radio_max_bytes", "_outgoing")
 
-    def __init__(self, id, tick, config, setup):
+    def __init__(self, id, tick, config, setup, inbox=None, radio_max_bytes=None):
         self.id = id
         self.tick = tick
         self.config = config
         self.setup = setup
+        #: The messages heard this tick (a list of Message).
+        self.inbox = [] if inbox is None else inbox
+        #: `[radio] max_bytes`, None in a run without a radio.
+        self._radio_max_bytes = radio_max_bytes
         #: What `log` collects this tick.
         self._log = AgentLog()
+        #: The message `send` gave this tick (bytes), or None.
+        self._outgoing = None
 
     def __repr__(self):
-        return f"Context(id={self.id!r}, tick={self.tick!r}, config={self.config!r}, setup={self.setup!r})"
+        return (
+            f"Context(id={self.id!r}, tick={self.tick!r}, config={self.config!r}, setup={self.setup!r}, "
+            f"inbox={self.inbox!r})"
+        )
+
+    @property
+    def radio_max_bytes(self):
+        """`[radio] max_bytes` (an int), or None in a run without a radio."""
+        return self._radio_max_bytes
+
+    def send(self, payload):
+        """Broadcasts `payload` (bytes, bytearray, memoryview or any other
+        bytes-like object) over the run's radio with this tick's command:
+        every live robot in range hears it at the next tick (MODEL.md "The
+        radio"), if the loss draws let it through. One message a tick, of
+        at most `radio_max_bytes` bytes. Raises TypeError for a payload that
+        is not bytes-like and RadioSendError (a ValueError) in a run without
+        `[radio]`, for a message over the limit, or for a second message in
+        the same tick. Only `decide` sends: a message given in `on_run`
+        goes with no command, and is dropped, as in a Rust agent."""
+        try:
+            data = bytes(memoryview(payload))
+        except TypeError:
+            raise TypeError(
+                f"context.send: a message is bytes-like (bytes, bytearray, memoryview), not {type(payload).__name__}"
+            ) from None
+        limit = self._radio_max_bytes
+        if limit is None:
+            raise RadioSendError("context.send: this run has no radio: the scenario has no [radio]")
+        if len(data) > limit:
+            raise RadioSendError(
+                f"context.send: a message of {len(data)} bytes is over the run's radio.max_bytes = {limit}"
+            )
+        if self._outgoing is not None:
+            raise RadioSendError("context.send: one message a tick: this tick's is already sent")
+        self._outgoing = data
 
     @property
     def is_anchor(self):
@@ -78,8 +173,8 @@ class Context:
 
     @property
     def task(self):
-        """The run's task (a dict: `kind`, "rendezvous", "flocking" or
-        "dispersion", and every `[task]` key of it, resolved), from
+        """The run's task (a dict: `kind`, "rendezvous", "flocking",
+        "dispersion" or "consensus", and every `[task]` key of it, resolved), from
         SWARM_TASK; the same for every run of the process."""
         return self.config.task
 
@@ -136,6 +231,37 @@ def read_task(environ=None):
     return task
 
 
+def read_radio(environ=None):
+    """The run's `[radio]`, from the SWARM_RADIO JSON object the orchestrator
+    gives every process of a run with a radio (a dict; `max_bytes` is
+    filled in with its default, 128, when the object has none), or None
+    when it is unset: the run has no radio, and no radio service exists."""
+    environ = os.environ if environ is None else environ
+    text = environ.get(protocol.RADIO_VARIABLE)
+    if text is None:
+        return None
+    import json
+
+    name = protocol.RADIO_VARIABLE
+    shown = text[:200]
+    try:
+        radio = json.loads(text)
+    except ValueError as e:
+        raise AgentParamsError(f"{name} is not [radio]'s JSON object ({e}): {shown}") from None
+    if not isinstance(radio, dict):
+        raise AgentParamsError(f"{name} is not [radio]'s JSON object (not an object): {shown}")
+    max_bytes = radio.setdefault("max_bytes", protocol.DEFAULT_MAX_BYTES)
+    if isinstance(max_bytes, bool) or not isinstance(max_bytes, int) or max_bytes < 0:
+        raise AgentParamsError(
+            f"{name} is not [radio]'s JSON object (max_bytes {max_bytes!r} is not a whole number of bytes): {shown}"
+        )
+    return radio
+
+
+#: Connection(args)'s radio when none is given: SWARM_RADIO's.
+_FROM_ENVIRONMENT = object()
+
+
 def _verifier():
     key = iox2.AttributeKey.new(protocol.VERSION_ATTRIBUTE)
     value = iox2.AttributeValue.new(str(protocol.PROTOCOL_VERSION))
@@ -178,7 +304,12 @@ def _service_facts(config, name):
 def _type_facts(t):
     if t is None:
         return ("()", 0, 1)
-    return (t.type_name(), ctypes.sizeof(t), ctypes.alignment(t))
+    if hasattr(t, "type_name"):
+        return (t.type_name(), ctypes.sizeof(t), ctypes.alignment(t))
+    # A primitive (the radio's u8): named as iceoryx2's bindings name it.
+    from iceoryx2.type_name import get_type_name
+
+    return (get_type_name(t), ctypes.sizeof(t), ctypes.alignment(t))
 
 
 def _copy_header(sample, header_type):
@@ -200,12 +331,25 @@ def quiet_iceoryx():
 class Connection:
     """One robot's ports in a run's domain, opened in the order the protocol
     asks (PROTOCOL.md "Start"): detections, their wake-up, the command and
-    its notifier, the run config; `ready()` then tells the orchestrator."""
+    its notifier, the run config and, in a run with `[radio]`, its radio
+    publisher and inbox subscriber; `ready()` then tells the orchestrator.
+    `radio` is the run's `[radio]` (a dict as `read_radio` returns it, or
+    None for none); by default SWARM_RADIO's."""
 
-    def __init__(self, args):
+    def __init__(self, args, radio=_FROM_ENVIRONMENT):
         quiet_iceoryx()
         self.args = args
         self.id = args.id
+        if radio is _FROM_ENVIRONMENT:
+            radio = read_radio()
+        #: The run's `[radio]` (a dict), or None.
+        self.radio = radio
+        #: `[radio] max_bytes`, or None without a radio.
+        self.radio_max_bytes = None if radio is None else radio.get("max_bytes", protocol.DEFAULT_MAX_BYTES)
+        self.outgoing = None
+        self.inbox = None
+        #: (run, tick, bytes) of an inbox that came before its tick.
+        self._inbox_ahead = None
         self.config = args.iceoryx_config()
         try:
             self.node = (
@@ -237,6 +381,22 @@ class Connection:
         self.configs = self._pubsub(
             protocol.CONFIG_SERVICE, iox2.Slice[RobotSetup], RunConfig
         ).subscriber_builder().create()
+        if radio is not None:
+            # As the Rust agent's: a publisher of messages up to the largest
+            # max_bytes a scenario may set (the medium refuses what is over
+            # the run's), one loaned at a time; the inbox subscriber before
+            # ready, since the radar publishes with no history.
+            self.outgoing = (
+                self._pubsub(protocol.radio_service(i), iox2.Slice[ctypes.c_uint8], RadioHeader)
+                .publisher_builder()
+                .initial_max_slice_len(protocol.LARGEST_MAX_BYTES)
+                .allocation_strategy(iox2.AllocationStrategy.Static)
+                .max_loaned_samples(1)
+                .create()
+            )
+            self.inbox = self._pubsub(
+                protocol.inbox_service(i), iox2.Slice[ctypes.c_uint8], InboxHeader
+            ).subscriber_builder().create()
         self._own_event = iox2.EventId.new(i)
 
     def _refused(self, name, error, payload, header):
@@ -337,6 +497,53 @@ class Connection:
                 found = (config, setup)
             sample.delete()
 
+    def inbox_messages(self, run, tick):
+        """Drains this robot's inbox: the Messages of the newest sample of
+        (run, tick) (older ones missed their tick), or [] (none, or a run
+        without a radio)."""
+        if self.inbox is None:
+            return []
+        newest = None
+        # An inbox of a later tick (the radar ran ahead while this robot
+        # read its detections) is kept for that tick, not thrown away.
+        ahead = self._inbox_ahead
+        if ahead is not None and (ahead[0], ahead[1]) == (run, tick):
+            newest = ahead[2]
+        if ahead is not None and (ahead[0] != run or ahead[1] <= tick):
+            self._inbox_ahead = None
+        while True:
+            sample = self.inbox.receive()
+            if sample is None:
+                break
+            header = _copy_header(sample, InboxHeader)
+            if header.run == run and header.tick >= tick:
+                # The element count is the byte count (a slice of u8).
+                data = ctypes.string_at(sample.payload_ptr, sample.header.number_of_elements)
+                if header.tick == tick:
+                    newest = data
+                else:
+                    self._inbox_ahead = (run, header.tick, data)
+            sample.delete()
+        if newest is None:
+            return []
+        return parse_inbox(newest)
+
+    def send_radio(self, run, tick, payload):
+        """Publishes one radio message for (run, tick) as it is, unchecked
+        (the medium refuses one over `radio.max_bytes` or beyond one a
+        tick, and counts it); it must go before the tick's command, which
+        the radar takes it with. For tests and other bindings: an agent
+        sends with `context.send`, which checks it and sends it in order."""
+        if self.outgoing is None:
+            raise RadioSendError(f"robot {self.id}: this run has no radio: the scenario has no [radio]")
+        data = bytes(memoryview(payload))
+        sample = self.outgoing.loan_slice_uninit(len(data))
+        header = RadioHeader(run=run, tick=tick)
+        ctypes.memmove(sample.user_header_ptr, ctypes.byref(header), ctypes.sizeof(header))
+        if data:
+            ctypes.memmove(sample.payload_ptr, data, len(data))
+        sample.assume_init().send()
+
     def send(self, run, tick, velocity_km_s, next_range_km):
         """Sends the command for (run, tick) and wakes the radar."""
         command = Command(
@@ -375,7 +582,7 @@ class Connection:
         this leaves its node for the orchestrator to remove)."""
         # Ports first, then the node (which the bindings release when the
         # last reference goes: it has no delete()).
-        for port in ("values", "configs", "command_ready", "command", "wake", "detections", "node"):
+        for port in ("inbox", "outgoing", "values", "configs", "command_ready", "command", "wake", "detections", "node"):
             obj = getattr(self, port, None)
             if obj is not None and hasattr(obj, "delete"):
                 obj.delete()
@@ -444,7 +651,10 @@ def serve(connection, decide, on_run=None, params=None, task=None):
     its current radar range S_i(k), and returns (velocity (vx, vy, vz) in
     km/s, next range S_i(k+1) in km). The anchor (`context.is_anchor`) runs
     no controller: it keeps still and keeps its range, as robot-agent's
-    does, without calling `decide`. `on_run(context)`, if given, is called
+    does, without calling `decide`. In a run with `[radio]`, `context.inbox`
+    holds the messages heard this tick, and the message `decide` gave to
+    `context.send` is published after it returns, after the tick's values
+    and before its command. `on_run(context)`, if given, is called
     at the start of every run the process serves, the first included,
     before that run's first `decide` (the anchor's too). `params` (a dict)
     becomes `context.config.params`, `task` (a dict) `context.config.task`."""
@@ -479,13 +689,33 @@ def serve(connection, decide, on_run=None, params=None, task=None):
             run = header.run
             patience.for_run(config)
             if on_run is not None:
-                on_run(Context(id=connection.id, tick=header.tick, config=config, setup=setup))
-        context = Context(id=connection.id, tick=header.tick, config=config, setup=setup)
+                on_run(
+                    Context(
+                        id=connection.id,
+                        tick=header.tick,
+                        config=config,
+                        setup=setup,
+                        radio_max_bytes=connection.radio_max_bytes,
+                    )
+                )
+        context = Context(
+            id=connection.id,
+            tick=header.tick,
+            config=config,
+            setup=setup,
+            inbox=connection.inbox_messages(run, header.tick),
+            radio_max_bytes=connection.radio_max_bytes,
+        )
         if context.is_anchor:
             velocity, next_range = (0.0, 0.0, 0.0), header.range_km
         else:
             velocity, next_range = decide(detections, header.range_km, context)
+        # The values first: the orchestrator takes a tick's values as
+        # complete when the next frame comes, which this command starts.
         connection.send_values(run, header.tick, context._log)
+        # The message before the command: the radar takes it with it.
+        if context._outgoing is not None:
+            connection.send_radio(run, header.tick, context._outgoing)
         connection.send(run, header.tick, velocity, next_range)
         times.record(woke)
         answered += 1
@@ -504,13 +734,14 @@ def prefer_batch_scheduling():
 
 def run_agent(decide, argv=None, *, on_run=None):
     """The whole agent: reads the protocol's arguments (`sys.argv`, or the
-    SWARM_* environment), the [[agent]]'s params (SWARM_PARAMS) and the
-    run's task (SWARM_TASK),
+    SWARM_* environment), the [[agent]]'s params (SWARM_PARAMS), the
+    run's task (SWARM_TASK) and its radio (SWARM_RADIO),
     connects, says ready, serves every run of the processes' life and
     leaves cleanly. `on_run(context)` is called at the start of every run,
     before its first `decide`: reset a controller's state there (campaigns
-    reuse the process across runs). Missing protocol arguments, bad params
-    and a connection the run refuses are printed and exit with status 2."""
+    reuse the process across runs). Missing protocol arguments, bad params,
+    task or radio, and a connection the run refuses are printed and exit
+    with status 2."""
     if callable(argv):
         raise TypeError("run_agent(decide, on_run=...): give the new-run hook by its name")
     phases = Phases()
@@ -520,7 +751,8 @@ def run_agent(decide, argv=None, *, on_run=None):
         args, _rest = parse_args(sys.argv[1:] if argv is None else argv)
         params = read_params()
         task = read_task()
-        connection = Connection(args)
+        radio = read_radio()
+        connection = Connection(args, radio=radio)
         connection.ready()
     except (AgentArgumentError, AgentParamsError, ConnectError) as e:
         print(f"swarm_agent: {e}", file=sys.stderr, flush=True)

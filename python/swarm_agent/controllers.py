@@ -5,6 +5,7 @@ Python agents gives the same trajectory bit for bit.
 Vectors are (x, y, z) tuples in km (or km/s)."""
 
 import math
+import struct
 
 
 def _length(v):
@@ -193,3 +194,39 @@ def dispersion_decide(detections, params, max_speed_km_s, dt_s, steps, max_range
     """(velocity, next range): the law's range, at most S_u."""
     velocity = dispersion_velocity(detections, params, max_speed_km_s, dt_s, steps)
     return velocity, min(params["range_km"], max_range_km)
+
+
+# Consensus (MODEL.md "Tasks: consensus"): average consensus with
+# Metropolis's weights over the radio, the same arithmetic, in the same
+# order, as robot-agent's controllers/consensus.rs. A message is 16 bytes:
+# the sender's value, then how many messages it heard, two little-endian
+# f64s; the robot holds still at the task's radar range.
+
+_CONSENSUS = struct.Struct("<dd")
+
+
+def consensus_encode(value, heard):
+    """A consensus message's 16 bytes: `value`, then `heard` (how many
+    messages this robot heard this tick), little-endian f64s."""
+    return _CONSENSUS.pack(value, float(heard))
+
+
+def consensus_decode(payload):
+    """A message's (value, count heard), or None when it is not 16 bytes
+    (a message of another law, which the robot ignores)."""
+    if len(payload) != _CONSENSUS.size:
+        return None
+    return _CONSENSUS.unpack(bytes(payload))
+
+
+def consensus_update(value, heard):
+    """x <- x + sum_j (x_j - x) / (1 + max(d, d_j)) over `heard`, the
+    decoded messages (x_j, d_j) in their order (d: how many this robot
+    heard). A sender that had heard nobody yet (d_j < 1, every robot's
+    first message) and a non-finite x_j or d_j do not count."""
+    d = float(len(heard))
+    nxt = value
+    for x, d_j in heard:
+        if math.isfinite(x) and math.isfinite(d_j) and d_j >= 1.0:
+            nxt += (x - value) / (1.0 + max(d, d_j))
+    return nxt

@@ -9,7 +9,7 @@ alignment, little-endian. `tests/test_layout.py` checks each one against
 import ctypes
 
 #: Bumped on the Rust side whenever a payload's layout or meaning changes.
-PROTOCOL_VERSION = 6
+PROTOCOL_VERSION = 7
 #: Every service carries the version under this attribute; openers require it.
 VERSION_ATTRIBUTE = "swarm-protocol"
 
@@ -121,6 +121,9 @@ class RobotSetup(_Payload):
         ("id", u32),
         ("placed", u32),
         ("delay", DelaySpec),
+        # The value the run's task gives it at start (the consensus's
+        # initial value; 0 for a task that gives none).
+        ("task_value", f64),
     ]
 
 
@@ -273,6 +276,125 @@ class AgentValue(_Payload):
     ]
 
 
+# The radio (`[radio]` only, MODEL.md "The radio"): robot i publishes its
+# message of a tick on `radio_service(i)` (a slice of u8, RadioHeader) just
+# before the tick's command; the radar, the medium, publishes the messages
+# robot i hears at a tick on `inbox_service(i)` (a slice of u8,
+# InboxHeader) just before that tick's detections.
+
+#: The environment variable the run's `[radio]` comes in, as one JSON
+#: object; unset: the run has no radio and no radio service exists.
+RADIO_VARIABLE = "SWARM_RADIO"
+#: `radio.max_bytes` when `[radio]` does not set it.
+DEFAULT_MAX_BYTES = 128
+#: The largest `radio.max_bytes` a scenario may set (the radio service's
+#: max slice length).
+LARGEST_MAX_BYTES = 1024
+#: Every record of an inbox starts at a multiple of this many bytes.
+RECORD_ALIGN = 8
+#: The bytes an inbox sample starts with room for (its publisher doubles them).
+INBOX_INITIAL_BYTES = 4096
+
+
+class RadioHeader(_Payload):
+    """robot -> radar: header of a robot's radio message; the payload is
+    the message's bytes (at most `radio.max_bytes`). It names no sender:
+    the medium stamps the sender with the service's robot."""
+
+    _type_name = "swarm::RadioHeader"
+    # tick: the tick it is sent at, the tick of the command it goes with.
+    _fields_ = [("run", u64), ("tick", u64)]
+
+
+class InboxHeader(_Payload):
+    """radar -> robot: header of a robot's inbox of tick `tick`; the
+    payload is `messages` records, each a MessageHeader then its `len`
+    bytes of payload, zero-padded to a multiple of RECORD_ALIGN bytes."""
+
+    _type_name = "swarm::InboxHeader"
+    _fields_ = [
+        ("run", u64),
+        ("tick", u64),
+        ("messages", u32),
+        ("_reserved", u32),
+    ]
+
+
+class MessageHeader(_Payload):
+    """One message heard, as a record of an inbox: the sender's id (stamped
+    by the medium), the payload's length, the tick it was sent at, and
+    where the sender seemed to be relative to the receiver (km, noisy)."""
+
+    _type_name = "swarm::MessageHeader"
+    _fields_ = [
+        ("sender", u32),
+        ("len", u32),
+        ("sent_tick", u64),
+        ("relative_km", Vec3),
+    ]
+
+
+class RadioTallyHeader(_Payload):
+    """radar -> orchestrator (an agent never opens it; mirrored for completeness)."""
+
+    _type_name = "swarm::RadioTallyHeader"
+    _fields_ = [("run", u64), ("tick", u64)]
+
+
+class RadioTally(_Payload):
+    """One robot's radio at one tick (an agent never opens it; mirrored for
+    completeness): messages sent, heard, lost, refused and late."""
+
+    _type_name = "swarm::RadioTally"
+    _fields_ = [
+        ("sent", u32),
+        ("heard", u32),
+        ("lost", u32),
+        ("refused", u32),
+        ("late", u32),
+        ("_reserved", u32),
+    ]
+
+
+#: A MessageHeader's bytes in an inbox record.
+MESSAGE_HEADER_BYTES = ctypes.sizeof(MessageHeader)
+
+
+def record_bytes(length):
+    """Bytes an inbox record of `length` bytes of payload takes: the header,
+    then the payload padded to a multiple of RECORD_ALIGN."""
+    return MESSAGE_HEADER_BYTES + -(-length // RECORD_ALIGN) * RECORD_ALIGN
+
+
+def push_record(out, sender, sent_tick, relative_km, payload):
+    """Appends one inbox record to the bytearray `out` (as the radar writes
+    them; for tests and other bindings)."""
+    payload = bytes(payload)
+    header = MessageHeader(sender=sender, len=len(payload), sent_tick=sent_tick, relative_km=Vec3(*relative_km))
+    out += bytes(header)
+    out += payload
+    out += bytes(record_bytes(len(payload)) - MESSAGE_HEADER_BYTES - len(payload))
+
+
+def records(data):
+    """The records of an inbox's bytes, in order, as (MessageHeader, payload
+    bytes) pairs; a record cut short ends the reading (as the Rust
+    `inbox::records`)."""
+    data = bytes(data)
+    out = []
+    at = 0
+    end = len(data)
+    while at + MESSAGE_HEADER_BYTES <= end:
+        header = MessageHeader.from_buffer_copy(data, at)
+        start = at + MESSAGE_HEADER_BYTES
+        stop = start + header.len
+        if stop > end:
+            break
+        out.append((header, data[start:stop]))
+        at += record_bytes(header.len)
+    return out
+
+
 #: Every payload and header of the protocol.
 PAYLOADS = [
     Command,
@@ -292,6 +414,11 @@ PAYLOADS = [
     BodyState,
     AgentValuesHeader,
     AgentValue,
+    RadioHeader,
+    InboxHeader,
+    MessageHeader,
+    RadioTallyHeader,
+    RadioTally,
 ]
 
 #: `DetectionHeader.control`.
@@ -332,3 +459,19 @@ CONFIG_SERVICE = "swarm/run/config"
 #: Every robot that logs -> orchestrator: a tick's own values (slice of
 #: AgentValue, AgentValuesHeader), just before the tick's command.
 AGENT_VALUES_SERVICE = "swarm/agents/values"
+
+#: radar -> orchestrator: what the radio did at a tick (`[radio]` only; an
+#: agent never opens it).
+RADIO_TALLIES_SERVICE = "swarm/radar/radio"
+
+
+def radio_service(robot_id):
+    """robot i -> radar: its radio message of a tick (slice of u8,
+    RadioHeader; `[radio]` only)."""
+    return f"swarm/robot/{robot_id}/radio"
+
+
+def inbox_service(robot_id):
+    """radar -> robot i: the messages it heard at a tick (slice of u8,
+    InboxHeader; `[radio]` only)."""
+    return f"swarm/robot/{robot_id}/inbox"

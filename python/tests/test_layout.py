@@ -42,6 +42,11 @@ def ctype_name(t):
     return {ctypes.c_uint64: "u64", ctypes.c_uint32: "u32", ctypes.c_uint8: "u8", ctypes.c_double: "f64"}[t]
 
 
+#: The primitive payloads the description lists (a slice of them is a
+#: service's payload), as the iceoryx2 bindings name a ctypes type.
+PRIMITIVES = {"u8": ctypes.c_uint8}
+
+
 class LayoutTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
@@ -56,7 +61,7 @@ class LayoutTest(unittest.TestCase):
         )
 
     def test_every_payload_has_the_rust_name_size_alignment_and_fields(self):
-        rust_payloads = {name for name in self.types if name != "()"}
+        rust_payloads = {name for name in self.types if name != "()" and name not in PRIMITIVES}
         ours = {t.type_name() for t in protocol.PAYLOADS}
         self.assertEqual(ours, rust_payloads, "a payload is missing on one side")
         for t in protocol.PAYLOADS:
@@ -69,6 +74,52 @@ class LayoutTest(unittest.TestCase):
                     for name, ft in t._fields_
                 ]
                 self.assertEqual(fields, rust["fields"])
+
+    def test_the_primitive_payloads_have_the_bindings_name_size_and_alignment(self):
+        from iceoryx2.type_name import get_type_name
+
+        described = {name for name, t in self.types.items() if not t["fields"] and not name.startswith("swarm::")}
+        self.assertEqual(described - {"()"}, set(PRIMITIVES))
+        for name, t in PRIMITIVES.items():
+            with self.subTest(type=name):
+                self.assertEqual(get_type_name(t), name)
+                rust = self.types[name]
+                self.assertEqual((ctypes.sizeof(t), ctypes.alignment(t)), (rust["size"], rust["align"]))
+
+    def test_the_radio_services_exist_with_these_types_and_limits(self):
+        services = {s["name"]: s for s in self.facts["services"]}
+        radio = services[protocol.radio_service("{id}")]
+        self.assertEqual(
+            (radio["pattern"], radio["payload"], radio["slice"], radio["user_header"]),
+            ("publish_subscribe", "u8", True, protocol.RadioHeader.type_name()),
+        )
+        self.assertEqual(radio["max_slice_len"], protocol.LARGEST_MAX_BYTES)
+        self.assertEqual((radio["publishers"], radio["subscribers"], radio["safe_overflow"]), (1, 2, True))
+        inbox = services[protocol.inbox_service("{id}")]
+        self.assertEqual(
+            (inbox["pattern"], inbox["payload"], inbox["slice"], inbox["user_header"]),
+            ("publish_subscribe", "u8", True, protocol.InboxHeader.type_name()),
+        )
+        self.assertEqual(inbox["max_slice_len"], protocol.INBOX_INITIAL_BYTES)
+        self.assertEqual((inbox["subscribers"], inbox["subscriber_buffer"], inbox["safe_overflow"]), (1, 2, True))
+        tallies = services[protocol.RADIO_TALLIES_SERVICE]
+        self.assertEqual(
+            (tallies["payload"], tallies["user_header"]),
+            (protocol.RadioTally.type_name(), protocol.RadioTallyHeader.type_name()),
+        )
+
+    def test_the_radio_facts_match(self):
+        self.assertEqual(
+            self.facts["radio"],
+            {
+                "environment": protocol.RADIO_VARIABLE,
+                "default_max_bytes": protocol.DEFAULT_MAX_BYTES,
+                "largest_max_bytes": protocol.LARGEST_MAX_BYTES,
+                "record_align": protocol.RECORD_ALIGN,
+                "inbox_initial_bytes": protocol.INBOX_INITIAL_BYTES,
+            },
+        )
+        self.assertEqual(protocol.MESSAGE_HEADER_BYTES, self.types["swarm::MessageHeader"]["size"])
 
     def test_the_services_an_agent_opens_exist_with_these_types(self):
         services = {s["name"]: s for s in self.facts["services"]}

@@ -74,7 +74,7 @@ impl Controller for Builtin {
 
 impl Builtin {
     /// Consensus: the value updated on what was heard, reported under the
-    /// task's `value` name and sent. A run without a radio refuses the
+    /// task's `value` name (and the messages heard, as `heard`) and sent. A run without a radio refuses the
     /// message, and the value stays.
     fn talk(&mut self, name: &str, context: &mut Context) {
         let heard: Vec<(f64, f64)> = context
@@ -84,6 +84,7 @@ impl Builtin {
             .collect();
         self.value = consensus::update(self.value, &heard);
         context.log(name, self.value);
+        context.log("heard", context.inbox.len() as f64);
         let _ = context.send(&consensus::encode(self.value, heard.len()));
     }
 }

@@ -22,6 +22,7 @@ mod planar;
 mod plots;
 mod protocol;
 mod python;
+mod radio;
 mod realtime;
 mod recordings;
 mod reruns;
