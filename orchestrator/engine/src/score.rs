@@ -270,6 +270,7 @@ impl Scorer {
             agent_values: &[],
             task_metrics: &self.task_metrics,
             radio: self.radio.as_ref().map_or(&[], |r| r.completed()),
+            radio_links: self.radio.as_ref().map(RadioScorer::graph),
         }
     }
 

@@ -42,6 +42,9 @@ pub struct Tick<'a> {
     /// whose messages the radar counted before the world stepped, and at
     /// the final tick that tick's too.
     pub radio: &'a [crate::RadioRow],
+    /// This tick's radio graph, each robot's out-neighbours by index (the
+    /// links that could carry a message), in a run with `[radio]`.
+    pub radio_links: Option<&'a [Vec<usize>]>,
 }
 
 /// An output written tick by tick and finished with the run's summary.
