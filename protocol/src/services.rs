@@ -983,6 +983,23 @@ pub fn send_agent_values<S: ServiceType>(
     Ok(())
 }
 
+/// Publishes `bytes` with `header` on a service of bytes (a radio message,
+/// an inbox): a loan of their length, filled, sent.
+pub fn send_bytes<S: ServiceType, H>(
+    publisher: &Publisher<S, [u8], H>,
+    header: H,
+    bytes: &[u8],
+) -> Result<(), Box<dyn Error + Send + Sync>>
+where
+    H: std::fmt::Debug + Default + ZeroCopySend,
+{
+    let sample = publisher.loan_slice_uninit(bytes.len())?;
+    let mut sample = sample.write_from_slice(bytes);
+    *sample.user_header_mut() = header;
+    sample.send()?;
+    Ok(())
+}
+
 fn open_err(service: Service, e: impl Error + Send + Sync + 'static) -> ServiceError {
     ServiceError::Open {
         service: service.name(),

@@ -29,7 +29,7 @@ pub struct RadioMedium {
 impl RadioMedium {
     pub fn new(keys: RadioKeys, robots: usize) -> Self {
         Self {
-            medium: keys.medium(1.0, 0.0),
+            medium: keys.medium(1.0, 0.0, false),
             keys,
             seed: 0,
             run: 0,
@@ -40,9 +40,10 @@ impl RadioMedium {
         }
     }
 
-    /// A new run: its seed, tick length and radar noise; nothing in flight.
-    pub fn start_run(&mut self, run: u64, seed: u64, dt_s: f64, radar_noise_km: f64) {
-        self.medium = self.keys.medium(dt_s, radar_noise_km);
+    /// A new run: its seed, tick length, radar noise and whether it is
+    /// planar; nothing in flight.
+    pub fn start_run(&mut self, run: u64, seed: u64, dt_s: f64, radar_noise_km: f64, planar: bool) {
+        self.medium = self.keys.medium(dt_s, radar_noise_km, planar);
         self.seed = seed;
         self.run = run;
         self.air.clear();
@@ -79,36 +80,63 @@ impl RadioMedium {
         tally.heard
     }
 
-    /// Robot `index`'s outgoing samples, oldest first, taken at `tick`:
-    /// this run's message of this tick is put in flight (one a tick, at
-    /// most `max_bytes`; the rest refused); one of an earlier tick came
-    /// after that tick's cutoff (realtime) and goes out as if sent now,
-    /// counted late. Samples of another run are ignored.
+    /// Robot `index`'s outgoing samples, oldest first, taken at `tick`.
+    /// At most one message of a robot goes in flight a tick: its message of
+    /// this tick (at most `max_bytes`), or else the newest of an earlier
+    /// tick that came after that tick's cutoff (realtime, or a robot that
+    /// sent after its command), which goes out as if sent now, counted
+    /// late; every other is refused. Samples of another run, or of a tick
+    /// not yet served, are ignored.
     pub fn take<'a>(
         &mut self,
         index: usize,
         tick: u64,
         samples: impl IntoIterator<Item = (RadioHeader, &'a [u8])>,
     ) {
+        let mut on_time: Option<&[u8]> = None;
+        let mut late: Option<(u64, &[u8])> = None;
+        let tally = &mut self.tallies[index];
         for (header, payload) in samples {
             if header.run != self.run || header.tick > tick {
                 continue;
             }
-            let tally = &mut self.tallies[index];
-            let on_time = header.tick == tick;
-            if (on_time && self.sent[index]) || self.medium.check_payload(payload).is_err() {
-                tally.refused += 1;
-                continue;
-            }
-            if on_time {
-                self.sent[index] = true;
-                tally.sent = 1;
-            } else {
+            if header.tick < tick {
                 tally.late += 1;
             }
+            let accepted = self.medium.check_payload(payload).is_ok()
+                && match header.tick == tick {
+                    true => !self.sent[index] && on_time.is_none(),
+                    false => true,
+                };
+            match (accepted, header.tick == tick) {
+                (false, _) => tally.refused += 1,
+                (true, true) => on_time = Some(payload),
+                (true, false) => {
+                    // A newer late one replaces an older.
+                    if late.replace((header.tick, payload)).is_some() {
+                        tally.refused += 1;
+                    }
+                }
+            }
+        }
+        let chosen = match (on_time, late) {
+            (Some(payload), late) => {
+                tally.refused += u32::from(late.is_some());
+                Some((tick, payload))
+            }
+            (None, Some(late)) if !self.sent[index] => Some(late),
+            (None, Some(_)) => {
+                tally.refused += 1;
+                None
+            }
+            (None, None) => None,
+        };
+        if let Some((sent_tick, payload)) = chosen {
+            self.sent[index] = true;
+            tally.sent = 1;
             let message = InFlight {
                 sender: index,
-                sent_tick: header.tick,
+                sent_tick,
                 payload: payload.to_vec(),
             };
             self.air.send(self.medium.arrival_tick(tick), message);
@@ -152,7 +180,7 @@ mod tests {
     #[test]
     fn a_message_sent_at_a_tick_is_heard_at_the_next_stamped_with_its_sender() {
         let mut radio = RadioMedium::new(RadioKeys::default(), 3);
-        radio.start_run(1, 7, 1.0, 0.0);
+        radio.start_run(1, 7, 1.0, 0.0, false);
         radio.begin_tick(0);
         radio.take(2, 0, [(header(1, 0), &b"hi"[..])]);
         assert_eq!(radio.tallies()[2].sent, 1);
@@ -174,7 +202,7 @@ mod tests {
             ..RadioKeys::default()
         };
         let mut radio = RadioMedium::new(keys, 3);
-        radio.start_run(2, 7, 1.0, 0.0);
+        radio.start_run(2, 7, 1.0, 0.0, false);
         radio.begin_tick(5);
         radio.take(
             0,
@@ -194,21 +222,26 @@ mod tests {
     }
 
     #[test]
-    fn a_late_message_goes_out_a_tick_later_counted() {
+    fn a_late_message_goes_out_a_tick_later_unless_one_of_the_tick_does() {
         let mut radio = RadioMedium::new(RadioKeys::default(), 3);
-        radio.start_run(1, 7, 1.0, 0.0);
+        radio.start_run(1, 7, 1.0, 0.0, false);
         radio.begin_tick(4);
-        radio.take(
-            1,
-            4,
-            [(header(1, 3), &b"late"[..]), (header(1, 4), &b"now"[..])],
-        );
+        radio.take(1, 4, [(header(1, 3), &b"late"[..])]);
         let tally = radio.tallies()[1];
         assert_eq!((tally.sent, tally.late, tally.refused), (1, 1, 0));
+        // One of the tick and a late one: the tick's goes, the late one is
+        // refused; one a tick, in flight or not.
+        radio.take(
+            2,
+            4,
+            [(header(1, 2), &b"old"[..]), (header(1, 4), &b"now"[..])],
+        );
+        let tally = radio.tallies()[2];
+        assert_eq!((tally.sent, tally.late, tally.refused), (1, 1, 1));
         radio.begin_tick(5);
         assert_eq!(
             heard(&mut radio, 5, 0),
-            [(2, 3, b"late".to_vec()), (2, 4, b"now".to_vec())]
+            [(2, 3, b"late".to_vec()), (3, 4, b"now".to_vec())]
         );
     }
 
@@ -219,7 +252,7 @@ mod tests {
             ..RadioKeys::default()
         };
         let mut radio = RadioMedium::new(keys, 3);
-        radio.start_run(1, 7, 1.0, 0.0);
+        radio.start_run(1, 7, 1.0, 0.0, false);
         for tick in 0..50 {
             radio.begin_tick(tick);
             let got = heard(&mut radio, tick, 0);

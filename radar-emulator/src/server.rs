@@ -342,9 +342,13 @@ impl Radar {
         self.lost_wakeups = 0;
         self.dead.fill(None);
         if let Some(radio) = &mut self.radio {
-            radio
-                .medium
-                .start_run(run, config.seed, config.dt_s, config.radar_noise_km);
+            radio.medium.start_run(
+                run,
+                config.seed,
+                config.dt_s,
+                config.radar_noise_km,
+                config.is_planar(),
+            );
         }
         Ok(())
     }

@@ -242,6 +242,41 @@ fn robots_on_a_second_host_give_the_one_host_run_byte_for_byte() {
 }
 
 #[test]
+fn a_robot_on_another_host_sends_and_hears_as_at_home() {
+    let dir = TempDir::new("hostsradio");
+    let token = token();
+    let host = Host::start("hostsr", &token, &[], dir.path());
+    // Consensus over a lossy, delayed radio: every value depends on every
+    // message, so one lost or late across the link would show.
+    let body = "robots = 10\nmax_time_s = 30\n[task]\nkind = \"consensus\"\nrange_km = 12.0\n\
+                [radio]\nloss_probability = 0.2\ndelay_ticks = 1\n";
+    let reference = one_host_run(dir.path(), body);
+    let file = scenario(
+        dir.path(),
+        "two.toml",
+        body,
+        &[("b", &host.address, "[\"6-10\"]")],
+    );
+    let out = dir.path().join("two");
+    let tag = fresh_tag("hostsradio");
+    let o = run_with_token(&tag, &token, &file, &out, &[]);
+    assert!(o.status.success(), "{}\nhost: {}", stderr(&o), host.log());
+    assert_same_run(&reference, &out);
+    for file in ["radio.csv", "task.csv", "agent_values.csv"] {
+        assert!(
+            read(&reference.join(file)) == read(&out.join(file)),
+            "{file} differs across hosts"
+        );
+    }
+    // Robots of the host heard and were heard.
+    let summary: serde_json::Value =
+        serde_json::from_str(&read(&out.join("summary.json"))).unwrap();
+    assert!(summary["radio"]["by_robot"]["8"]["heard"].as_u64().unwrap() > 0);
+    assert_clean(&tag);
+    host.stop();
+}
+
+#[test]
 fn robots_spread_over_three_hosts_give_the_one_host_run() {
     let dir = TempDir::new("hosts3");
     let token = token();

@@ -63,15 +63,15 @@ pub struct PathLossKeys {
 }
 
 impl Default for PathLossKeys {
-    /// A 20 dBm radio heard down to −90 dBm with 60 dB lost at 1 km and
-    /// free-space fading: heard to about 10 km on average.
+    /// A 20 dBm radio with 60 dB lost at 1 km and free-space fading,
+    /// heard down to −60 dBm: to 10 km exactly without shadowing.
     fn default() -> Self {
         Self {
             tx_power_dbm: 20.0,
             reference_loss_db: 60.0,
             exponent: 2.0,
             sigma_db: 0.0,
-            sensitivity_dbm: -70.0,
+            sensitivity_dbm: -60.0,
         }
     }
 }
@@ -208,9 +208,10 @@ impl RadioKeys {
         Ok(())
     }
 
-    /// The medium of a run with ticks of `dt_s` and a radar noise of
-    /// `radar_noise_km` (the keys validated).
-    pub fn medium(&self, dt_s: f64, radar_noise_km: f64) -> Medium {
+    /// The medium of a run with ticks of `dt_s`, a radar noise of
+    /// `radar_noise_km` and, when `planar`, robots in their plane (the
+    /// keys validated).
+    pub fn medium(&self, dt_s: f64, radar_noise_km: f64, planar: bool) -> Medium {
         let ticks = |t: f64| (t / dt_s).round() as u64;
         Medium {
             range: self.range_km.map_or(RadioRange::Radar, RadioRange::Fixed),
@@ -225,6 +226,7 @@ impl RadioKeys {
             }),
             position_noise_km: self.position_noise_km.unwrap_or(radar_noise_km),
             delay_ticks: self.delay_ticks,
+            planar,
             blackouts: self
                 .blackout
                 .iter()
@@ -319,7 +321,7 @@ mod tests {
 
     #[test]
     fn defaults_follow_the_radar_with_128_bytes_and_no_loss() {
-        let medium = RadioKeys::default().medium(1.0, 0.05);
+        let medium = RadioKeys::default().medium(1.0, 0.05, false);
         assert_eq!(medium.range, RadioRange::Radar);
         assert_eq!(medium.max_bytes, 128);
         assert_eq!(medium.position_noise_km, 0.05);
@@ -370,7 +372,7 @@ mod tests {
         let medium = keys(
             r#"{"range_km":4.0,"blackout":[{"at_s":2.0,"until_s":6.0,"robots":[3],"center_km":[1,2,3],"radius_km":0.5}]}"#,
         )
-        .medium(2.0, 0.0);
+        .medium(2.0, 0.0, false);
         assert_eq!(medium.range, RadioRange::Fixed(4.0));
         let b = &medium.blackouts[0];
         assert_eq!((b.from_tick, b.until_tick, &b.robots[..]), (1, 3, &[3][..]));

@@ -113,6 +113,8 @@ pub struct Medium {
     pub position_noise_km: f64,
     /// Ticks a message spends in flight beyond the next tick.
     pub delay_ticks: u64,
+    /// Planar mode: the position noise keeps to the plane, as the radar's.
+    pub planar: bool,
     pub blackouts: Vec<Blackout>,
 }
 
@@ -125,6 +127,7 @@ impl Default for Medium {
             path_loss: None,
             position_noise_km: 0.0,
             delay_ticks: 0,
+            planar: false,
             blackouts: Vec::new(),
         }
     }
@@ -245,10 +248,13 @@ impl Medium {
                 continue;
             }
             let mut noise = stream(seed, Purpose::RadioPosition, id(receiver), id(i), tick);
-            let e = gaussian3(&mut noise, self.position_noise_km);
+            let mut e = DVec3::from_array(gaussian3(&mut noise, self.position_noise_km));
+            if self.planar {
+                e = crate::in_plane(e);
+            }
             reception.heard.push(Heard {
                 message,
-                relative_km: bodies[i].position - to.position + DVec3::from_array(e),
+                relative_km: bodies[i].position - to.position + e,
             });
         }
         reception

@@ -44,6 +44,8 @@ pub struct RemotePlan {
     pub lockstep: bool,
     /// The run's task, `SWARM_TASK` for the hosts' robots too.
     pub task: String,
+    /// `[radio]` as the robots get it, `SWARM_RADIO`'s JSON object.
+    pub radio: Option<String>,
 }
 
 /// Reaches hosts. Shared by every pool of a campaign.

@@ -262,6 +262,7 @@ mod tests {
             iceoryx_log: "Fatal".into(),
             lockstep: true,
             task: r#"{"kind":"rendezvous"}"#.into(),
+            radio: None,
         }
     }
 

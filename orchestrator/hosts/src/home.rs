@@ -19,12 +19,13 @@ use iceoryx2::prelude::EventId;
 use swarm_engine::remote::{HostError, HostEvent, RemoteHosts, RemotePlan, Transport};
 use swarm_engine::scenario::{Host, agent_of};
 use swarm_protocol::services::{
-    AgentValuesPublisher, CommandPublisher, ConfigSubscriber, DetectionSubscriber, Ipc,
+    AgentValuesPublisher, CommandPublisher, ConfigSubscriber, DetectionSubscriber, InboxSubscriber,
+    Ipc, RadioPublisher,
 };
 use swarm_protocol::wait::wait_any;
 use swarm_protocol::{
-    AgentValue, AgentValuesHeader, Command, DetectionHeader, Domain, SenseControl, ServiceError,
-    Services,
+    AgentValue, AgentValuesHeader, Command, DetectionHeader, Domain, RadioHeader, SenseControl,
+    ServiceError, Services,
 };
 use zenoh::Wait;
 
@@ -55,6 +56,7 @@ impl Transport for ZenohTransport {
         }
         Ok(Box::new(ZenohHosts {
             n: plan.robots,
+            radio: plan.radio.is_some(),
             links,
             events: crossbeam::channel::unbounded(),
         }))
@@ -144,6 +146,7 @@ impl HostLink {
             iceoryx_log: plan.iceoryx_log.clone(),
             lockstep: plan.lockstep,
             task: plan.task.clone(),
+            radio: plan.radio.clone(),
         };
         let keys = RunKeys::new(run_key, &host.name);
         let down = session::publisher(&session, &keys.down)
@@ -216,6 +219,8 @@ fn ask(session: &zenoh::Session, open: &Open) -> Result<OpenReply, String> {
 /// A run's hosts, connected.
 struct ZenohHosts {
     n: u32,
+    /// The run has a radio: its messages and inboxes cross too.
+    radio: bool,
     links: Vec<HostLink>,
     events: (Sender<HostEvent>, Receiver<HostEvent>),
 }
@@ -230,6 +235,7 @@ impl RemoteHosts for ZenohHosts {
                 robots: link.robots.clone(),
                 domain: domain.clone(),
                 n: self.n,
+                radio: self.radio,
                 down: link.down.clone(),
                 gone: link.gone.clone(),
                 closing: link.closing.clone(),
@@ -252,6 +258,7 @@ impl RemoteHosts for ZenohHosts {
                 robots: link.robots.clone(),
                 domain: domain.clone(),
                 n: self.n,
+                radio: self.radio,
                 events: self.events.0.clone(),
                 gone: link.gone.clone(),
                 closing: link.closing.clone(),
@@ -311,6 +318,7 @@ struct Outbound {
     robots: Vec<u32>,
     domain: Domain,
     n: u32,
+    radio: bool,
     down: Arc<zenoh::pubsub::Publisher<'static>>,
     gone: Arc<Mutex<BTreeSet<u32>>>,
     closing: Arc<AtomicBool>,
@@ -326,6 +334,8 @@ struct OutPorts {
     /// went, so the radar sees it leave.
     detections: Vec<Option<DetectionSubscriber>>,
     wakes: Vec<Listener<Ipc>>,
+    /// Per robot, its inbox, in a run with a radio.
+    inboxes: Vec<InboxSubscriber>,
     /// Owns the node: dropped last.
     _services: Services,
 }
@@ -352,10 +362,19 @@ impl Outbound {
             detections.push(Some(services.detections_subscriber(id)?));
             wakes.push(services.detections_ready_listener(id)?);
         }
+        let inboxes = match self.radio {
+            true => self
+                .robots
+                .iter()
+                .map(|&id| services.inbox_subscriber(id))
+                .collect::<Result<_, _>>()?,
+            false => Vec::new(),
+        };
         Ok(OutPorts {
             configs: services.config_subscriber()?,
             detections,
             wakes,
+            inboxes,
             _services: services,
         })
     }
@@ -392,10 +411,15 @@ impl Outbound {
                     continue;
                 };
                 while let Ok(Some(sample)) = subscriber.receive() {
+                    // The inbox came before its detections.
+                    let inbox = ports.inboxes.get(index).and_then(|inbox| {
+                        inbox_of(inbox, sample.user_header().run, sample.user_header().tick)
+                    });
                     batch.push(RobotDetections {
                         id: self.robots[index],
                         header: wire::bytes_of(sample.user_header()),
                         detections: wire::bytes_of_slice(sample.payload()),
+                        inbox,
                     });
                 }
             }
@@ -481,6 +505,7 @@ struct Inbound {
     robots: Vec<u32>,
     domain: Domain,
     n: u32,
+    radio: bool,
     events: Sender<HostEvent>,
     gone: Arc<Mutex<BTreeSet<u32>>>,
     closing: Arc<AtomicBool>,
@@ -494,6 +519,8 @@ type UpSubscriber =
 /// The inbound thread's ports: it writes what the host's robots would.
 struct InPorts {
     commands: Vec<CommandPublisher>,
+    /// Per robot, its radio messages' publisher (a run with a radio).
+    radios: Vec<RadioPublisher>,
     /// Each robot's values publisher, opened at its first values (as the
     /// robot itself would): index as `robots`.
     values: Vec<std::cell::OnceCell<AgentValuesPublisher>>,
@@ -523,8 +550,17 @@ impl Inbound {
             .iter()
             .map(|&id| services.command_publisher(id))
             .collect::<Result<_, _>>()?;
+        let radios = match self.radio {
+            true => self
+                .robots
+                .iter()
+                .map(|&id| services.radio_publisher(id))
+                .collect::<Result<_, _>>()?,
+            false => Vec::new(),
+        };
         Ok(InPorts {
             commands,
+            radios,
             values: self.robots.iter().map(|_| Default::default()).collect(),
             command_ready: services.command_ready_notifier()?,
             ready: services.ready_notifier()?,
@@ -619,6 +655,19 @@ impl Inbound {
         for sample in batch.values {
             self.publish_values(ports, &sample.header, &sample.values);
         }
+        // A robot's message goes before its command: the radar takes it
+        // with the command.
+        for message in batch.messages {
+            let (Some(index), Some(header)) = (
+                self.robots.iter().position(|&r| r == message.id),
+                wire::value_of::<RadioHeader>(&message.header),
+            ) else {
+                continue;
+            };
+            if let Some(publisher) = ports.radios.get(index) {
+                let _ = swarm_protocol::services::send_bytes(publisher, header, &message.payload);
+            }
+        }
         for (id, bytes) in batch.commands {
             let (Some(index), Some(command)) = (
                 self.robots.iter().position(|&r| r == id),
@@ -676,4 +725,20 @@ impl Inbound {
             why,
         });
     }
+}
+
+/// A host robot's inbox of `run`'s `tick` as bytes, if the radar published
+/// one (the newest of that tick; others are dropped: they missed it).
+fn inbox_of(inbox: &InboxSubscriber, run: u64, tick: u64) -> Option<wire::RobotInbox> {
+    let mut found = None;
+    while let Ok(Some(sample)) = inbox.receive() {
+        let header = sample.user_header();
+        if header.run == run && header.tick == tick {
+            found = Some(wire::RobotInbox {
+                header: wire::bytes_of(header),
+                records: sample.payload().to_vec(),
+            });
+        }
+    }
+    found
 }

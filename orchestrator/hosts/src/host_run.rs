@@ -18,16 +18,18 @@ use swarm_engine::RunOptions;
 use swarm_engine::scenario::{Agent, agent_of};
 use swarm_engine::supervisor::{Role, Supervisor, describe};
 use swarm_protocol::services::{
-    AgentValuesSubscriber, CommandSubscriber, ConfigPublisher, DetectionPublisher, Ipc,
+    AgentValuesSubscriber, CommandSubscriber, ConfigPublisher, DetectionPublisher, InboxPublisher,
+    Ipc, RadioSubscriber,
 };
 use swarm_protocol::wait::wait_any;
 use swarm_protocol::{
-    Detection, DetectionHeader, Domain, RobotSetup, RunConfig, SenseControl, ServiceError, Services,
+    Detection, DetectionHeader, Domain, InboxHeader, RobotSetup, RunConfig, SenseControl,
+    ServiceError, Services,
 };
 use zenoh::Wait;
 
 use crate::session::{self, HEARTBEAT, LEASE, RunKeys, STARTUP_LEASE};
-use crate::wire::{self, CommandBatch, Down, Open, RobotValues, Up};
+use crate::wire::{self, CommandBatch, Down, Open, RobotInbox, RobotMessage, RobotValues, Up};
 
 /// How long an accepted run waits for home to start it.
 const START_WAIT: Duration = Duration::from_secs(30);
@@ -164,9 +166,13 @@ struct Robots {
     ready: Listener<Ipc>,
     command_ready: Listener<Ipc>,
     commands: Vec<CommandSubscriber>,
+    /// The robots' radio messages (a run with a radio), forwarded before
+    /// their commands.
+    radios: Vec<RadioSubscriber>,
     /// The robots' own values, forwarded with their commands.
     values: AgentValuesSubscriber,
     _all: swarm_protocol::services::AllServices,
+    _radio: Option<swarm_protocol::services::AllServices>,
     _services: Services,
     supervisor: Supervisor,
     domain: Domain,
@@ -186,6 +192,9 @@ impl Robots {
         // The task as home gives it: its robots parse it, and refuse a
         // wrong one naming it.
         supervisor.set_env(swarm_protocol::TASK_VARIABLE, open.task.clone());
+        if let Some(radio) = &open.radio {
+            supervisor.set_env(swarm_protocol::RADIO_VARIABLE, radio.clone());
+        }
         if run.pin {
             // SAFETY: a plain query of the calling thread's CPU.
             let cpu = unsafe { libc::sched_getcpu() };
@@ -221,17 +230,30 @@ impl Robots {
             Services::new("host", &domain.iceoryx_config(), open.n).map_err(|e| fail(&e))?;
         domain.restrict_shm().map_err(|e| fail(&e))?;
         let all = services.create_all().map_err(|e| fail(&e))?;
+        let radio = match open.radio {
+            Some(_) => Some(services.create_radio().map_err(|e| fail(&e))?),
+            None => None,
+        };
         let ports = (|| -> Result<_, ServiceError> {
             let commands = open
                 .robots
                 .iter()
                 .map(|&id| services.command_subscriber(id))
                 .collect::<Result<Vec<_>, _>>()?;
+            let radios = match open.radio {
+                Some(_) => open
+                    .robots
+                    .iter()
+                    .map(|&id| services.radio_subscriber(id))
+                    .collect::<Result<Vec<_>, _>>()?,
+                None => Vec::new(),
+            };
             Ok((
                 services.ready_listener()?,
                 services.command_ready_listener()?,
                 commands,
                 services.agent_values_subscriber()?,
+                radios,
             ))
         })()
         .map_err(|e| fail(&e))?;
@@ -240,7 +262,9 @@ impl Robots {
             command_ready: ports.1,
             commands: ports.2,
             values: ports.3,
+            radios: ports.4,
             _all: all,
+            _radio: radio,
             _services: services,
             supervisor,
             domain,
@@ -366,6 +390,16 @@ impl Robots {
                 if !(answered.contains(&ids[index]) || quiet) {
                     continue;
                 }
+                // A robot's message came before its command.
+                if let Some(radio) = self.radios.get(index) {
+                    while let Ok(Some(sample)) = radio.receive() {
+                        batch.messages.push(RobotMessage {
+                            id: ids[index],
+                            header: wire::bytes_of(sample.user_header()),
+                            payload: sample.payload().to_vec(),
+                        });
+                    }
+                }
                 while let Ok(Some(sample)) = subscriber.receive() {
                     batch
                         .commands
@@ -420,6 +454,8 @@ struct Publisher {
 struct PublisherPorts {
     configs: ConfigPublisher,
     detections: Vec<DetectionPublisher>,
+    /// Per robot, its inbox (a run with a radio).
+    inboxes: Vec<InboxPublisher>,
     wakes: Vec<Notifier<Ipc>>,
     _services: Services,
 }
@@ -452,6 +488,9 @@ impl Publisher {
                 }
                 Ok(Down::Detections(batch)) => {
                     for d in batch {
+                        if let Some(inbox) = &d.inbox {
+                            self.publish_inbox(&ports, d.id, inbox);
+                        }
                         self.publish_detections(&ports, d.id, &d.header, &d.detections);
                     }
                 }
@@ -474,9 +513,19 @@ impl Publisher {
             detections.push(services.detections_publisher(id)?);
             wakes.push(services.detections_ready_notifier(id)?);
         }
+        let inboxes = match self.open.radio {
+            Some(_) => self
+                .open
+                .robots
+                .iter()
+                .map(|&id| services.inbox_publisher(id))
+                .collect::<Result<_, _>>()?,
+            None => Vec::new(),
+        };
         Ok(PublisherPorts {
             configs: services.config_publisher()?,
             detections,
+            inboxes,
             wakes,
             _services: services,
         })
@@ -493,6 +542,19 @@ impl Publisher {
             let mut sample = sample.write_from_slice(&setups);
             *sample.user_header_mut() = header;
             let _ = sample.send();
+        }
+    }
+
+    /// A robot's inbox, as the radar published it at home.
+    fn publish_inbox(&self, ports: &PublisherPorts, id: u32, inbox: &RobotInbox) {
+        let (Some(index), Some(header)) = (
+            self.open.robots.iter().position(|&r| r == id),
+            wire::value_of::<InboxHeader>(&inbox.header),
+        ) else {
+            return;
+        };
+        if let Some(publisher) = ports.inboxes.get(index) {
+            let _ = swarm_protocol::services::send_bytes(publisher, header, &inbox.records);
         }
     }
 

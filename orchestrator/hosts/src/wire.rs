@@ -9,8 +9,8 @@
 use iceoryx2::prelude::ZeroCopySend;
 use serde::{Deserialize, Serialize};
 use swarm_protocol::{
-    AgentValue, AgentValuesHeader, Command, Detection, DetectionHeader, PROTOCOL_VERSION,
-    RobotSetup, RunConfig,
+    AgentValue, AgentValuesHeader, Command, Detection, DetectionHeader, InboxHeader,
+    PROTOCOL_VERSION, RadioHeader, RobotSetup, RunConfig,
 };
 
 /// A payload type as both sides must see it.
@@ -40,6 +40,8 @@ pub fn type_details() -> Vec<TypeDetail> {
         detail::<Command>(),
         detail::<AgentValuesHeader>(),
         detail::<AgentValue>(),
+        detail::<RadioHeader>(),
+        detail::<InboxHeader>(),
     ]
 }
 
@@ -74,6 +76,9 @@ pub struct Open {
     pub lockstep: bool,
     /// The run's task as its robots get it, `SWARM_TASK`'s JSON object.
     pub task: String,
+    /// The run's radio as its robots get it, `SWARM_RADIO`'s JSON object
+    /// (none: the run has no radio).
+    pub radio: Option<String>,
 }
 
 impl Open {
@@ -112,6 +117,28 @@ pub struct RobotDetections {
     pub header: Vec<u8>,
     #[serde(with = "serde_bytes")]
     pub detections: Vec<u8>,
+    /// Its inbox of the same tick, published before the detections (a run
+    /// with a radio; else empty).
+    pub inbox: Option<RobotInbox>,
+}
+
+/// One robot's inbox sample, as bytes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RobotInbox {
+    #[serde(with = "serde_bytes")]
+    pub header: Vec<u8>,
+    #[serde(with = "serde_bytes")]
+    pub records: Vec<u8>,
+}
+
+/// One radio message of a host's robot, as bytes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RobotMessage {
+    pub id: u32,
+    #[serde(with = "serde_bytes")]
+    pub header: Vec<u8>,
+    #[serde(with = "serde_bytes")]
+    pub payload: Vec<u8>,
 }
 
 /// home → host.
@@ -153,11 +180,13 @@ pub struct CommandBatch {
     /// `(id, Command bytes)`.
     pub commands: Vec<(u32, Vec<u8>)>,
     pub values: Vec<RobotValues>,
+    /// Their radio messages, which go before their commands.
+    pub messages: Vec<RobotMessage>,
 }
 
 impl CommandBatch {
     pub fn is_empty(&self) -> bool {
-        self.commands.is_empty() && self.values.is_empty()
+        self.commands.is_empty() && self.values.is_empty() && self.messages.is_empty()
     }
 }
 
@@ -276,6 +305,7 @@ mod tests {
             iceoryx_log: "Fatal".into(),
             lockstep: true,
             task: r#"{"kind":"rendezvous"}"#.into(),
+            radio: None,
         };
         assert_eq!(open.incompatibility(), None);
         open.types[0].size += 8;

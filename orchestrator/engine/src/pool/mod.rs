@@ -900,6 +900,7 @@ fn connect_hosts(
         iceoryx_log: swarm_protocol::iceoryx_log::current_name().to_string(),
         lockstep: scenario.clock.mode == crate::scenario::ClockMode::Lockstep,
         task: scenario.task_json(),
+        radio: scenario.radio_json(),
     };
     Ok(Some(transport.connect(&plan)?))
 }

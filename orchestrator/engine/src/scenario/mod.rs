@@ -422,7 +422,7 @@ impl Scenario {
     pub fn medium(&self) -> Option<swarm_model::radio::Medium> {
         self.radio
             .as_ref()
-            .map(|r| r.medium(self.dt_s, self.radar.noise_km))
+            .map(|r| r.medium(self.dt_s, self.radar.noise_km, self.dynamics.planar))
     }
 
     /// The task as every process gets it in `SWARM_TASK` (PROTOCOL.md
