@@ -24,6 +24,8 @@ pub struct RadioMedium {
     tallies: Vec<RadioTally>,
     /// Per robot, whether it has sent its message of the tick.
     sent: Vec<bool>,
+    /// Per robot, whether its radio is on at the tick being served.
+    on: Vec<bool>,
 }
 
 impl RadioMedium {
@@ -37,6 +39,7 @@ impl RadioMedium {
             arriving: Vec::new(),
             tallies: vec![RadioTally::default(); robots],
             sent: vec![false; robots],
+            on: Vec::new(),
         }
     }
 
@@ -49,10 +52,12 @@ impl RadioMedium {
         self.air.clear();
     }
 
-    /// Tick `tick` begins: the messages arriving now are taken out of the
-    /// air, and every robot's tally starts at zero.
-    pub fn begin_tick(&mut self, tick: u64) {
+    /// Tick `tick` begins, with the robots in `bodies`: the messages
+    /// arriving now are taken out of the air, and every robot's tally
+    /// starts at zero.
+    pub fn begin_tick(&mut self, tick: u64, bodies: &[Body]) {
         self.arriving = self.air.arriving(tick);
+        self.on = self.medium.radios_on(tick, bodies);
         self.tallies.fill(RadioTally::default());
         self.sent.fill(false);
     }
@@ -61,9 +66,9 @@ impl RadioMedium {
     /// (cleared first); returns how many messages it heard.
     pub fn inbox(&mut self, tick: u64, bodies: &[Body], receiver: usize, out: &mut Vec<u8>) -> u32 {
         out.clear();
-        let reception = self
-            .medium
-            .receive(self.seed, tick, bodies, &self.arriving, receiver);
+        let reception =
+            self.medium
+                .receive(self.seed, tick, bodies, &self.on, &self.arriving, receiver);
         for heard in &reception.heard {
             let message = &self.arriving[heard.message];
             let header = MessageHeader {
@@ -181,17 +186,17 @@ mod tests {
     fn a_message_sent_at_a_tick_is_heard_at_the_next_stamped_with_its_sender() {
         let mut radio = RadioMedium::new(RadioKeys::default(), 3);
         radio.start_run(1, 7, 1.0, 0.0, false);
-        radio.begin_tick(0);
+        radio.begin_tick(0, &bodies());
         radio.take(2, 0, [(header(1, 0), &b"hi"[..])]);
         assert_eq!(radio.tallies()[2].sent, 1);
         assert!(heard(&mut radio, 0, 0).is_empty());
-        radio.begin_tick(1);
+        radio.begin_tick(1, &bodies());
         assert_eq!(heard(&mut radio, 1, 0), [(3, 0, b"hi".to_vec())]);
         assert_eq!(heard(&mut radio, 1, 1), [(3, 0, b"hi".to_vec())]);
         // Not to itself.
         assert!(heard(&mut radio, 1, 2).is_empty());
         assert_eq!(radio.tallies()[0].heard, 1);
-        radio.begin_tick(2);
+        radio.begin_tick(2, &bodies());
         assert!(heard(&mut radio, 2, 0).is_empty());
     }
 
@@ -203,7 +208,7 @@ mod tests {
         };
         let mut radio = RadioMedium::new(keys, 3);
         radio.start_run(2, 7, 1.0, 0.0, false);
-        radio.begin_tick(5);
+        radio.begin_tick(5, &bodies());
         radio.take(
             0,
             5,
@@ -217,7 +222,7 @@ mod tests {
         );
         let tally = radio.tallies()[0];
         assert_eq!((tally.sent, tally.refused, tally.late), (1, 2, 0));
-        radio.begin_tick(6);
+        radio.begin_tick(6, &bodies());
         assert_eq!(heard(&mut radio, 6, 1), [(1, 5, b"ok".to_vec())]);
     }
 
@@ -225,7 +230,7 @@ mod tests {
     fn a_late_message_goes_out_a_tick_later_unless_one_of_the_tick_does() {
         let mut radio = RadioMedium::new(RadioKeys::default(), 3);
         radio.start_run(1, 7, 1.0, 0.0, false);
-        radio.begin_tick(4);
+        radio.begin_tick(4, &bodies());
         radio.take(1, 4, [(header(1, 3), &b"late"[..])]);
         let tally = radio.tallies()[1];
         assert_eq!((tally.sent, tally.late, tally.refused), (1, 1, 0));
@@ -238,7 +243,7 @@ mod tests {
         );
         let tally = radio.tallies()[2];
         assert_eq!((tally.sent, tally.late, tally.refused), (1, 1, 1));
-        radio.begin_tick(5);
+        radio.begin_tick(5, &bodies());
         assert_eq!(
             heard(&mut radio, 5, 0),
             [(2, 3, b"late".to_vec()), (3, 4, b"now".to_vec())]
@@ -254,7 +259,7 @@ mod tests {
         let mut radio = RadioMedium::new(keys, 3);
         radio.start_run(1, 7, 1.0, 0.0, false);
         for tick in 0..50 {
-            radio.begin_tick(tick);
+            radio.begin_tick(tick, &bodies());
             let got = heard(&mut radio, tick, 0);
             match tick {
                 0..=2 => assert!(got.is_empty()),

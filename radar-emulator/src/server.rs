@@ -417,7 +417,7 @@ impl Radar {
             self.sweep.run(&self.params, tick, bodies, &self.observes);
         }
         if let Some(radio) = &mut self.radio {
-            radio.medium.begin_tick(tick);
+            radio.medium.begin_tick(tick, bodies);
         }
         let mut owed = vec![false; self.links.len()];
         for (index, link) in self.links.iter().enumerate() {

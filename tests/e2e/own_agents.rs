@@ -21,10 +21,16 @@ fn read(path: &Path) -> String {
 /// The example Rust agent (`examples/rust/centroid.rs`), built by `cargo
 /// test` as an example of the swarm-agent crate.
 fn centroid_agent() -> PathBuf {
+    example_binary("centroid-agent")
+}
+
+/// An example agent of the swarm-agent crate, built by `cargo test`.
+pub(crate) fn example_binary(name: &str) -> PathBuf {
     let path = Path::new(SWARM)
         .parent()
         .unwrap()
-        .join("examples/centroid-agent");
+        .join("examples")
+        .join(name);
     assert!(
         path.exists(),
         "{} is missing: `cargo build --release --examples -p swarm-agent` builds it",

@@ -342,3 +342,60 @@ command = ["python3", {:?}]
         }
     }
 }
+
+#[test]
+fn the_robots_that_talk_recipe_elects_two_leaders_under_the_jam_and_one_after() {
+    let dir = TempDir::new("radio-recipe");
+    let example = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/radio/talk.toml");
+    let out = dir.path().join("talk");
+    let tag = fresh_tag("radio-recipe");
+    let args = [
+        "run",
+        example.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ];
+    let o = crate::python::with_python_on_path(swarm(&tag, &args))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_clean(&tag);
+    let summary = json_of(&o);
+    assert_eq!(summary["radio"]["split"], true);
+    assert_eq!(summary["radio"]["recovered"], true);
+    let leaders = |tick: u64| -> std::collections::BTreeSet<String> {
+        read(&out.join("agent_values.csv"))
+            .lines()
+            .filter_map(|l| {
+                let f: Vec<&str> = l.split(',').collect();
+                (f[0] == tick.to_string() && f[2] == "leader" && !["6", "7"].contains(&f[1]))
+                    .then(|| f[3].to_string())
+            })
+            .collect()
+    };
+    // Mid-jam (robots 6 and 7 silenced) the two sides know two leaders;
+    // at the end everyone knows robot 1.
+    assert_eq!(leaders(25).len(), 2, "{:?}", leaders(25));
+    assert_eq!(leaders(59).into_iter().collect::<Vec<_>>(), ["1.0"]);
+}
+
+#[test]
+fn a_rust_agent_on_run_agent_sends_full_messages_and_hears_everyone() {
+    let dir = TempDir::new("radio-chatter");
+    let chatter = crate::own_agents::example_binary("chatter-agent");
+    let text = format!(
+        "{LINE}{}[[agent]]\nrobots = [\"1-6\"]\ncommand = [{:?}]\nparams = {{ log = true }}\n",
+        placed(6),
+        chatter.display().to_string()
+    );
+    let summary = run(dir.path(), "chatter", &text);
+    let heard = heard(&dir.path().join("chatter"));
+    for tick in 1..20u64 {
+        for robot in 1..=6 {
+            assert_eq!(heard[&(tick, robot)], 5.0, "robot {robot} at {tick}");
+        }
+    }
+    assert_eq!(summary["radio"]["messages"]["sent"], 6 * 20);
+    assert_eq!(summary["radio"]["messages"]["refused"], 0);
+}

@@ -187,12 +187,17 @@ impl Medium {
                 <= self.range_of(&bodies[from])
     }
 
+    /// Which robots' radios are on at `tick` ([`Medium::is_on`] of each).
+    pub fn radios_on(&self, tick: u64, bodies: &[Body]) -> Vec<bool> {
+        (0..bodies.len())
+            .map(|i| self.is_on(tick, bodies, i))
+            .collect()
+    }
+
     /// The radio graph at `tick`: for each robot the robots its broadcast
     /// can reach, in index order.
     pub fn graph(&self, tick: u64, bodies: &[Body]) -> Vec<Vec<usize>> {
-        let on: Vec<bool> = (0..bodies.len())
-            .map(|i| self.is_on(tick, bodies, i))
-            .collect();
+        let on = self.radios_on(tick, bodies);
         (0..bodies.len())
             .map(|i| match on[i] {
                 false => Vec::new(),
@@ -224,23 +229,28 @@ impl Medium {
 
     /// What `receiver` gets at `tick` of the messages arriving then
     /// (`arrivals`, in the order (tick sent, sender)): the ones its links
-    /// carry and the loss draws let through, in that order.
+    /// carry and the loss draws let through, in that order. `on` is the
+    /// tick's [`Medium::radios_on`], computed once for every receiver.
     pub fn receive(
         &self,
         seed: u64,
         tick: u64,
         bodies: &[Body],
+        on: &[bool],
         arrivals: &[InFlight],
         receiver: usize,
     ) -> Reception {
         let mut reception = Reception::default();
-        if receiver >= bodies.len() || !self.is_on(tick, bodies, receiver) {
+        if on.get(receiver) != Some(&true) {
             return reception;
         }
         let to = &bodies[receiver];
         for (message, arrival) in arrivals.iter().enumerate() {
             let i = arrival.sender;
-            if i >= bodies.len() || !self.can_carry(tick, bodies, i, receiver) {
+            let carries = i != receiver
+                && on.get(i) == Some(&true)
+                && (to.position - bodies[i].position).length() <= self.range_of(&bodies[i]);
+            if !carries {
                 continue;
             }
             if !self.gets_through(seed, arrival.sent_tick, &bodies[i], to, i, receiver) {
@@ -312,7 +322,7 @@ mod tests {
 
     fn heard_from(medium: &Medium, bodies: &[Body], arrivals: &[InFlight], r: usize) -> Vec<usize> {
         medium
-            .receive(1, 1, bodies, arrivals, r)
+            .receive(1, 1, bodies, &medium.radios_on(1, bodies), arrivals, r)
             .heard
             .iter()
             .map(|h| arrivals[h.message].sender)
@@ -389,7 +399,7 @@ mod tests {
         assert_eq!(heard_from(&medium, &bodies, &arrivals, 1), [0, 2, 3]);
         assert_eq!(heard_from(&medium, &bodies, &arrivals, 2), [0, 3]);
         // Without noise the position is the true relative one.
-        let got = medium.receive(1, 1, &bodies, &arrivals, 1);
+        let got = medium.receive(1, 1, &bodies, &medium.radios_on(1, &bodies), &arrivals, 1);
         assert_eq!(got.heard[0].relative_km, DVec3::new(-1.0, 0.0, 0.0));
     }
 
@@ -403,11 +413,11 @@ mod tests {
         };
         let arrivals = from(&[0, 1, 2, 3, 4, 5, 6, 7]);
         let forward: Vec<Reception> = (0..8)
-            .map(|r| medium.receive(9, 4, &bodies, &arrivals, r))
+            .map(|r| medium.receive(9, 4, &bodies, &[true; 8], &arrivals, r))
             .collect();
         let backward: Vec<Reception> = (0..8)
             .rev()
-            .map(|r| medium.receive(9, 4, &bodies, &arrivals, r))
+            .map(|r| medium.receive(9, 4, &bodies, &[true; 8], &arrivals, r))
             .collect();
         assert!(forward.iter().eq(backward.iter().rev()));
         // Half of the 56 links, near enough; every link is heard or lost.
@@ -424,14 +434,18 @@ mod tests {
             })
             .collect();
         let again: Vec<Reception> = (0..8)
-            .map(|r| medium.receive(9, 4, &bodies, &later, r))
+            .map(|r| medium.receive(9, 4, &bodies, &[true; 8], &later, r))
             .collect();
         assert_ne!(forward, again);
         let none = Medium {
             loss_probability: 1.0,
             ..medium.clone()
         };
-        assert!((0..8).all(|r| none.receive(9, 4, &bodies, &arrivals, r).heard.is_empty()));
+        assert!((0..8).all(|r| {
+            none.receive(9, 4, &bodies, &[true; 8], &arrivals, r)
+                .heard
+                .is_empty()
+        }));
     }
 
     #[test]
