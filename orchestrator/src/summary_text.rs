@@ -220,6 +220,21 @@ pub fn readable(s: &Summary) -> String {
             r.stranded
         ));
     }
+    if let Some(radio) = &s.radio {
+        let m = &radio.messages;
+        let graph = match (radio.split, radio.recovered, radio.time_to_recover_s) {
+            (false, ..) => "never split".to_string(),
+            (true, true, Some(t)) => format!(
+                "split {} time(s), recovered, the last after {t:.1} s",
+                radio.splits.len()
+            ),
+            (true, ..) => format!("split {} time(s), not recovered", radio.splits.len()),
+        };
+        text.push_str(&format!(
+            "  radio          {} sent, {} heard, {} lost, {} refused, {} late; its graph {graph}\n",
+            m.sent, m.heard, m.lost, m.refused, m.late
+        ));
+    }
     text
 }
 

@@ -1,9 +1,10 @@
 //! The paper's figures from a run's `--out` folder (Figures 2, 3 and 4,
-//! and the connectivity timeline), and a campaign's m(Tr) and m(S) against
+//! the connectivity timeline, the task's metrics and the radio), and a campaign's m(Tr) and m(S) against
 //! its grid axes, each as SVG and PNG drawn with `plotters`.
 //!
 //! Only the files a run or a campaign writes are read (summary.json,
-//! trajectory.csv, connectivity.csv; table.csv, campaign.toml), through the
+//! trajectory.csv, connectivity.csv, task.csv, radio.csv; table.csv,
+//! campaign.toml), through the
 //! results schema: the figures depend on nothing else.
 //!
 //! SVG text is laid out by whoever views the file, so SVG needs no font
@@ -27,8 +28,8 @@ mod run;
 use campaign::{Campaign, Metric, draw_campaign_panel};
 use files::render;
 use run::{
-    PANEL_HEIGHT, Run, draw_connectivity, draw_final_positions, draw_final_ranges, draw_scene,
-    draw_task, draw_trajectories,
+    PANEL_HEIGHT, RADIO_PANEL_HEIGHT, Run, draw_connectivity, draw_final_positions,
+    draw_final_ranges, draw_radio, draw_scene, draw_task, draw_trajectories,
 };
 
 /// Debian's fonts-dejavu-core: the font PNG text is drawn with.
@@ -69,10 +70,12 @@ pub enum PlotError {
 /// names another folder; returns the files written, the SVGs first:
 /// `figure2-trajectories`, `figure3-final-positions`, `figure4-final-ranges`,
 /// `scene`, when `connectivity.csv` exists, `connectivity`, and when
-/// `task.csv` exists (a task other than the rendezvous), `task`, each `.svg`
-/// and `.png`. `dir` may instead be a run's recording (`R.mcap`, from
-/// `swarm run --record`): the same figures from it alone, into the folder
-/// `R` beside it unless `out` names another.
+/// `task.csv` exists (a task other than the rendezvous), `task`, and when
+/// `radio.csv` exists (a run with `[radio]`), `radio`, each `.svg` and
+/// `.png`. `dir` may instead be a run's recording (`R.mcap`, from `swarm
+/// run --record`): the same figures from it alone (but `task`, which it
+/// does not read back), into the folder `R` beside it unless `out` names
+/// another.
 pub fn plot_run(dir: &Path, out: Option<&Path>) -> Result<Vec<PathBuf>, PlotError> {
     // A file, or a name that says it is a recording even if it is missing
     // (its error then names it as one).
@@ -98,6 +101,9 @@ fn run_figures(run: &Run) -> Vec<Figure<'_>> {
     }
     if let Some(table) = &run.task {
         figures.push(Figure::Task(run, table));
+    }
+    if let Some(radio) = &run.radio {
+        figures.push(Figure::Radio(run, radio));
     }
     figures
 }
@@ -135,6 +141,7 @@ enum Figure<'a> {
     FinalRanges(&'a Run),
     Connectivity(&'a Run, &'a [swarm_results::ConnectivityRow]),
     Task(&'a Run, &'a swarm_results::TaskTable),
+    Radio(&'a Run, &'a [swarm_results::RadioRow]),
     Scene(&'a Run),
     Campaign(&'a Campaign, Metric),
     Resilience(&'a Campaign),
@@ -148,6 +155,7 @@ impl Figure<'_> {
             Figure::FinalRanges(_) => "figure4-final-ranges",
             Figure::Connectivity(..) => "connectivity",
             Figure::Task(..) => "task",
+            Figure::Radio(..) => "radio",
             Figure::Scene(_) => "scene",
             Figure::Campaign(_, metric) => metric.stem(),
             Figure::Resilience(_) => Metric::Split.stem(),
@@ -159,6 +167,7 @@ impl Figure<'_> {
             Figure::Trajectories(_) | Figure::FinalPositions(_) | Figure::Scene(_) => SIZE_3D,
             Figure::FinalRanges(_) | Figure::Connectivity(..) => SIZE_2D,
             Figure::Task(_, table) => (SIZE_2D.0, PANEL_HEIGHT * table.names.len().max(1) as u32),
+            Figure::Radio(..) => (SIZE_2D.0, 2 * RADIO_PANEL_HEIGHT),
             Figure::Campaign(campaign, _) => {
                 let panels = campaign.panels().len() as u32;
                 (SIZE_2D.0, SIZE_2D.1 * panels.max(1))
@@ -178,6 +187,7 @@ impl Figure<'_> {
             Figure::FinalRanges(run) => draw_final_ranges(area, run),
             Figure::Connectivity(run, timeline) => draw_connectivity(area, run, timeline),
             Figure::Task(run, table) => draw_task(area, run, table),
+            Figure::Radio(run, radio) => draw_radio(area, run, radio),
             Figure::Scene(run) => draw_scene(area, run),
             Figure::Campaign(campaign, metric) => {
                 let panels = campaign.panels();

@@ -4,7 +4,10 @@
 //! `/links`, the SDK's protobuf `foxglove.SceneUpdate`), which its 3D panel
 //! draws without a plugin, and as the exact data (`/state`, CDR with its
 //! IDL schema), from which [`read`] rebuilds the trajectory bit for bit.
-//! `/events` (`foxglove.Log`) logs the deaths and the end. The scenario and
+//! `/events` (`foxglove.Log`) logs the deaths and the end. A run with
+//! `[radio]` adds `/radio` (radio.csv's rows, JSON) and `/radio/links`
+//! (the radio graph, a `foxglove.SceneUpdate` of its own, amber beside
+//! the sensing links' green); a run without has neither. The scenario and
 //! the summary ride along as metadata. Every time in the file is `tick·dt`,
 //! never wall time, so the same run gives the same file. Written through
 //! the Foxglove SDK, which also serves the same channels live.
@@ -41,12 +44,22 @@ pub const VELOCITY_TOPIC: &str = "/velocity";
 /// A task's metrics at every tick (only for a task other than the
 /// rendezvous): `{"tick": k, "deviation_energy": ..., ...}`, as task.csv.
 pub const TASK_TOPIC: &str = "/task";
+/// The radio's row of every tick (`[radio]` only), as `radio.csv`: `{"tick":
+/// k, "alive", "links", "weak_components", "strong_components",
+/// "largest_share", "silenced", "sent", "heard", "lost", "refused",
+/// "late"}`, at tick k's time. Tick k's row is complete (its messages
+/// counted) only at the frame after it, so it is logged then, at k·dt.
+pub const RADIO_TOPIC: &str = "/radio";
+/// The radio graph (`[radio]` only): the links that could carry a message
+/// at the tick, drawn as `/links` draws the sensing graph, in amber.
+pub const RADIO_LINKS_TOPIC: &str = "/radio/links";
 
 pub const SCENE_SCHEMA: &str = "foxglove.SceneUpdate";
 pub const LOG_SCHEMA: &str = "foxglove.Log";
 const TIMING_SCHEMA: &str = "swarm.TickTiming";
 const CONNECTIVITY_SCHEMA: &str = "swarm.Connectivity";
 const TASK_SCHEMA: &str = "swarm.TaskMetrics";
+const RADIO_SCHEMA: &str = "swarm.Radio";
 
 #[derive(Debug, thiserror::Error)]
 pub enum RecordingError {
@@ -87,6 +100,8 @@ pub struct Recording {
     pub velocities: Vec<swarm_results::VelocityRow>,
     /// From every `/agents/ID/values`, as `agent_values.csv` has it.
     pub agent_values: Vec<swarm_results::AgentValueRow>,
+    /// From `/radio`, as `radio.csv` has it (empty without `[radio]`).
+    pub radio: Vec<swarm_results::RadioRow>,
     /// (topic, schema name, message count), by channel id.
     pub channels: Vec<(String, String, u64)>,
 }

@@ -5,8 +5,8 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use super::{
-    CONNECTIVITY_TOPIC, Recording, RecordingError, STATE_TOPIC, VELOCITY_TOPIC, agent_values,
-    state, velocity,
+    CONNECTIVITY_TOPIC, RADIO_TOPIC, Recording, RecordingError, STATE_TOPIC, VELOCITY_TOPIC,
+    agent_values, state, velocity,
 };
 
 /// Reads a recording written by a [`Recorder`](super::Recorder); every error names the file.
@@ -52,6 +52,7 @@ pub fn read(path: &Path) -> Result<Recording, RecordingError> {
     let mut connectivity = Vec::new();
     let mut velocities = Vec::new();
     let mut values = Vec::new();
+    let mut radio = Vec::new();
     // An agent's values carry no tick: their time is tick·dt.
     let dt_ns = serde_json::from_str::<serde_json::Value>(&scenario_json)
         .ok()
@@ -94,6 +95,14 @@ pub fn read(path: &Path) -> Result<Recording, RecordingError> {
                 )
             })?;
             connectivity.push(row);
+        } else if topic == RADIO_TOPIC {
+            let row = serde_json::from_slice(&data).map_err(|e| {
+                invalid(
+                    format!("{RADIO_TOPIC} message {}", header.sequence),
+                    e.to_string(),
+                )
+            })?;
+            radio.push(row);
         } else if topic == VELOCITY_TOPIC {
             let rows = velocity::decode(&data)
                 .map_err(|e| invalid(format!("{VELOCITY_TOPIC} message {}", header.sequence), e))?;
@@ -136,6 +145,7 @@ pub fn read(path: &Path) -> Result<Recording, RecordingError> {
         connectivity,
         velocities,
         agent_values: values,
+        radio,
         channels,
     })
 }

@@ -1,7 +1,8 @@
 //! The Foxglove messages of a recording, as the SDK's typed schemas
 //! (protobuf): the robots and their range shells, the detection links, the
-//! log entries. Built from the results schema alone, so a recording and a
-//! live view show the same scene.
+//! radio links (a run with `[radio]`), the log entries. Built from the
+//! results schema alone, so a recording and a live view show the same
+//! scene.
 
 use foxglove::messages::{
     Color, Duration, LinePrimitive, Log, Point3, Pose, Quaternion, SceneEntity, SceneUpdate,
@@ -169,22 +170,61 @@ pub fn drawn_links(bodies: &[Body], adjacency: &[Vec<usize>]) -> Vec<(usize, usi
 /// One segment per drawn edge i→j of the true graph, bright at the
 /// observer i and faint at the robot it sees, so direction shows.
 pub fn links_scene(bodies: &[Body], adjacency: &[Vec<usize>], ns: u64) -> SceneUpdate {
+    lines_scene(bodies, adjacency, ns, &SENSING_LINES)
+}
+
+/// One segment per drawn edge i→j of the radio graph (`[radio]` only), in
+/// amber, wider and fainter than the sensing links so that a link of both
+/// graphs shows as a green line in an amber band; bright at the sender i,
+/// faint at the receiver j. Thinned past the same [`LINK_BUDGET`].
+pub fn radio_links_scene(bodies: &[Body], radio: &[Vec<usize>], ns: u64) -> SceneUpdate {
+    lines_scene(bodies, radio, ns, &RADIO_LINES)
+}
+
+/// How one graph's links are drawn.
+struct LineLook {
+    entity: &'static str,
+    rgb: (f64, f64, f64),
+    /// The alpha at the edge's source and at its target.
+    alpha: (f64, f64),
+    thickness: f64,
+}
+
+const SENSING_LINES: LineLook = LineLook {
+    entity: "links",
+    rgb: (0.3, 0.9, 0.4),
+    alpha: (0.9, 0.15),
+    thickness: 2.0,
+};
+
+/// The radio links' colour (amber), apart from the sensing links' green.
+const RADIO_LINK_RGB: (f64, f64, f64) = (1.0, 0.7, 0.1);
+
+const RADIO_LINES: LineLook = LineLook {
+    entity: "radio-links",
+    rgb: RADIO_LINK_RGB,
+    alpha: (0.6, 0.12),
+    thickness: 5.0,
+};
+
+fn lines_scene(bodies: &[Body], adjacency: &[Vec<usize>], ns: u64, look: &LineLook) -> SceneUpdate {
     let drawn = drawn_links(bodies, adjacency);
+    let (r, g, b) = look.rgb;
     let mut points = Vec::with_capacity(2 * drawn.len());
     let mut colors = Vec::with_capacity(2 * drawn.len());
     for (i, j) in drawn {
         points.push(point(bodies[i].position.to_array()));
         points.push(point(bodies[j].position.to_array()));
-        colors.push(color(0.3, 0.9, 0.4, 0.9));
-        colors.push(color(0.3, 0.9, 0.4, 0.15));
+        colors.push(color(r, g, b, look.alpha.0));
+        colors.push(color(r, g, b, look.alpha.1));
     }
     let line = LinePrimitive {
         r#type: line_primitive::Type::LineList as i32,
         pose: Some(pose([0.0; 3])),
-        thickness: 2.0,
+        thickness: look.thickness,
         scale_invariant: true,
         points,
-        color: Some(color(0.3, 0.9, 0.4, 0.9)),
+        color: Some(color(r, g, b, look.alpha.0)),
         colors,
         indices: vec![],
     };
@@ -192,7 +232,7 @@ pub fn links_scene(bodies: &[Body], adjacency: &[Vec<usize>], ns: u64) -> SceneU
         deletions: vec![],
         entities: vec![SceneEntity {
             lines: vec![line],
-            ..entity("links", ns)
+            ..entity(look.entity, ns)
         }],
     }
 }

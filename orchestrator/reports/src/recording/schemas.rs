@@ -1,11 +1,11 @@
-//! The JSON Schemas of `/timing` and `/connectivity` (the scenes and logs use the Foxglove
+//! The JSON Schemas of `/timing`, `/connectivity`, `/task` and `/radio` (the scenes and logs use the Foxglove
 //! SDK's protobuf schemas, `/state` its IDL). Foxglove derives its
 //! message-path datatypes from it, so every field has a `type` and every
 //! array its `items`.
 
 use serde_json::{Value, json};
 
-use super::{CONNECTIVITY_SCHEMA, TASK_SCHEMA, TIMING_SCHEMA};
+use super::{CONNECTIVITY_SCHEMA, RADIO_SCHEMA, TASK_SCHEMA, TIMING_SCHEMA};
 
 fn typed(name: &str) -> Value {
     json!({ "type": name })
@@ -63,6 +63,28 @@ pub(super) fn connectivity_schema() -> Value {
             ("strong_components", i()),
             ("largest_share", typed("number")),
             ("jammed", i()),
+        ],
+    )
+}
+
+/// `/radio`: radio.csv's row, field for field.
+pub(super) fn radio_schema() -> Value {
+    let i = || typed("integer");
+    object(
+        RADIO_SCHEMA,
+        vec![
+            ("tick", i()),
+            ("alive", i()),
+            ("links", i()),
+            ("weak_components", i()),
+            ("strong_components", i()),
+            ("largest_share", typed("number")),
+            ("silenced", i()),
+            ("sent", i()),
+            ("heard", i()),
+            ("lost", i()),
+            ("refused", i()),
+            ("late", i()),
         ],
     )
 }

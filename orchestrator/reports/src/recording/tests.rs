@@ -5,7 +5,7 @@ use foxglove::messages::{Log, SceneUpdate};
 use prost::Message as _;
 use swarm_model::{Body, Corrections, DVec3, DeathCause, graph};
 use swarm_results::{
-    AgentValueRow, ConnectivityRow, DeathEvent, Summary, Tick, TickSink, VelocityRow,
+    AgentValueRow, ConnectivityRow, DeathEvent, RadioRow, Summary, Tick, TickSink, VelocityRow,
 };
 
 use super::*;
@@ -112,6 +112,7 @@ fn summary() -> Summary {
         timing: None,
         interventions: Vec::new(),
         task: None,
+        radio: None,
     }
 }
 
@@ -125,6 +126,48 @@ fn info() -> RunInfo {
     }
 }
 
+/// The radio graph at a tick: every live robot linked both ways to every
+/// other live robot (denser than the true graph, which ranges limit).
+fn radio_graph(bodies: &[Body]) -> Vec<Vec<usize>> {
+    let live = |j: &usize| bodies[*j].is_alive();
+    (0..bodies.len())
+        .map(|i| match bodies[i].is_alive() {
+            true => (0..bodies.len()).filter(live).filter(|&j| j != i).collect(),
+            false => Vec::new(),
+        })
+        .collect()
+}
+
+/// radio.csv's row of `tick`: 2 messages sent by each live robot, one of
+/// them lost at tick 1, one refused at tick 2.
+fn radio_row(tick: u64) -> RadioRow {
+    let alive = if tick < 2 { 3 } else { 2 };
+    RadioRow {
+        tick,
+        alive,
+        links: alive * (alive - 1),
+        weak_components: 1,
+        strong_components: 1,
+        largest_share: 1.0,
+        silenced: u32::from(tick == 1),
+        sent: 2 * alive,
+        heard: if tick == 0 { 0 } else { 2 * alive - 1 },
+        lost: u32::from(tick == 1),
+        refused: u32::from(tick == 2),
+        late: 0,
+    }
+}
+
+/// The radio rows the frame of `tick` completes: tick − 1's, and at the
+/// final tick (3) its own too.
+fn radio_rows(tick: u64) -> Vec<RadioRow> {
+    let mut rows: Vec<RadioRow> = tick.checked_sub(1).map(radio_row).into_iter().collect();
+    if tick == 3 {
+        rows.push(radio_row(3));
+    }
+    rows
+}
+
 /// Records the run into `path` the way a run does, tick by tick.
 fn record(path: &Path) {
     record_with(path, info(), &[]);
@@ -132,6 +175,16 @@ fn record(path: &Path) {
 
 /// [`record`], with `info`, and `task_metrics` at every tick.
 fn record_with(path: &Path, info: RunInfo, task_metrics: &[f64]) {
+    record_run(path, info, task_metrics, false);
+}
+
+/// [`record`] of a run with `[radio]`.
+fn record_radio(path: &Path) {
+    record_run(path, info(), &[], true);
+}
+
+/// [`record_with`], with a radio when `radio`.
+fn record_run(path: &Path, info: RunInfo, task_metrics: &[f64], radio: bool) {
     let mut recorder: Box<dyn TickSink> = Box::new(Recorder::create(path, info).unwrap());
     let deaths = [death()];
     let steered = [swarm_results::Intervention {
@@ -144,6 +197,10 @@ fn record_with(path: &Path, info: RunInfo, task_metrics: &[f64]) {
     for (tick, bodies) in (0..).zip(ticks()) {
         let adjacency = graph::adjacency(&bodies);
         let (velocities, agent_values) = (velocities(tick), agent_values(tick));
+        let (radio_rows, radio_links) = match radio {
+            true => (radio_rows(tick), Some(radio_graph(&bodies))),
+            false => (Vec::new(), None),
+        };
         let row = ConnectivityRow {
             tick,
             alive: bodies.iter().filter(|b| b.is_alive()).count() as u32,
@@ -170,6 +227,8 @@ fn record_with(path: &Path, info: RunInfo, task_metrics: &[f64]) {
                 velocities: &velocities,
                 agent_values: &agent_values,
                 task_metrics,
+                radio: &radio_rows,
+                radio_links: radio_links.as_deref(),
             })
             .unwrap();
     }
@@ -543,4 +602,184 @@ fn a_tasks_metrics_are_a_topic_of_their_own_and_the_rendezvous_has_none() {
     assert_eq!(read(&file.1).unwrap().frames.len(), 4);
     let plain = written("task-none");
     assert!(messages(&std::fs::read(&plain.1).unwrap(), TASK_TOPIC).is_empty());
+}
+
+fn written_radio(name: &str) -> TempFile {
+    let file = TempFile::new(name);
+    record_radio(&file.1);
+    file
+}
+
+#[test]
+fn a_radio_run_has_its_rows_and_its_links_on_topics_of_their_own() {
+    let file = written_radio("radio");
+    let bytes = std::fs::read(&file.1).unwrap();
+
+    // /radio: radio.csv's rows, each at its own tick's time (tick 0's came
+    // with frame 1, tick 2's and 3's both with the final frame 3).
+    let radio = messages(&bytes, RADIO_TOPIC);
+    assert_eq!(radio.len(), 4);
+    let schema = radio[0].channel.schema.as_ref().unwrap();
+    assert_eq!(
+        (schema.name.as_str(), schema.encoding.as_str()),
+        ("swarm.Radio", "jsonschema")
+    );
+    assert_eq!(radio[0].channel.message_encoding, "json");
+    let schema: serde_json::Value = serde_json::from_slice(&schema.data).unwrap();
+    let fields: Vec<&str> = schema["required"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f.as_str().unwrap())
+        .collect();
+    assert_eq!(fields, <RadioRow as swarm_results::CsvRow>::HEADER);
+    for (tick, message) in (0..).zip(&radio) {
+        assert_eq!(message.log_time, tick * 500_000_000);
+        let json: serde_json::Value = serde_json::from_slice(&message.data).unwrap();
+        let object = json.as_object().unwrap();
+        // Every field the schema names, each of its type, and no other.
+        assert_eq!(object.len(), fields.len(), "{json}");
+        for field in &fields {
+            let kind = &schema["properties"][field]["type"];
+            let value = &object[*field];
+            match kind.as_str().unwrap() {
+                "integer" => assert!(value.is_u64(), "{field}: {json}"),
+                _ => assert!(value.is_f64(), "{field}: {json}"),
+            }
+        }
+        let row: RadioRow = serde_json::from_value(json).unwrap();
+        assert_eq!(row, radio_row(tick));
+    }
+    let counts: Vec<(u64, u64, u64, u64)> = radio
+        .iter()
+        .map(|m| {
+            let json: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+            let n = |f: &str| json[f].as_u64().unwrap();
+            (n("sent"), n("heard"), n("lost"), n("refused"))
+        })
+        .collect();
+    assert_eq!(
+        counts,
+        [(6, 0, 0, 0), (6, 5, 1, 0), (4, 3, 0, 1), (4, 3, 0, 0)]
+    );
+
+    // /radio/links: every tick's radio graph, apart from /links and in
+    // another colour.
+    let links = messages(&bytes, LINKS_TOPIC);
+    let radio_links = messages(&bytes, RADIO_LINKS_TOPIC);
+    assert_eq!(radio_links.len(), 4);
+    assert_eq!(radio_links[0].channel.message_encoding, "protobuf");
+    assert_eq!(
+        radio_links[0].channel.schema.as_ref().unwrap().name,
+        SCENE_SCHEMA
+    );
+    for ((tick, message), (sensing, bodies)) in
+        (0..).zip(&radio_links).zip(links.iter().zip(ticks()))
+    {
+        assert_eq!(message.log_time, tick * 500_000_000);
+        let scene = SceneUpdate::decode(&message.data[..]).unwrap();
+        let entity = &scene.entities[0];
+        assert_eq!(
+            (entity.id.as_str(), entity.frame_id.as_str()),
+            ("radio-links", "world")
+        );
+        let line = &entity.lines[0];
+        let edges: usize = radio_graph(&bodies).iter().map(Vec::len).sum();
+        // 3 live robots: 6 links; 2: 2.
+        assert_eq!(edges, if tick < 2 { 6 } else { 2 });
+        assert_eq!(line.r#type, 2, "LINE_LIST");
+        assert_eq!(line.points.len(), 2 * edges);
+        assert_eq!(line.colors.len(), 2 * edges);
+        let sensing = SceneUpdate::decode(&sensing.data[..]).unwrap();
+        let sensing = &sensing.entities[0];
+        assert_eq!(sensing.id, "links");
+        let (c, s) = (line.color.unwrap(), sensing.lines[0].color.unwrap());
+        assert_ne!((c.r, c.g, c.b), (s.r, s.g, s.b), "the same colour");
+    }
+
+    // Read back as radio.csv's rows; the rest as without a radio.
+    let recording = read(&file.1).unwrap();
+    let rows: Vec<RadioRow> = (0..4).map(radio_row).collect();
+    assert_eq!(recording.radio, rows);
+    assert_eq!(recording.frames.len(), 4);
+    let channels: Vec<(&str, &str, u64)> = recording
+        .channels
+        .iter()
+        .map(|(t, s, c)| (t.as_str(), s.as_str(), *c))
+        .filter(|(t, ..)| t.starts_with("/radio"))
+        .collect();
+    assert_eq!(
+        channels,
+        [
+            ("/radio/links", "foxglove.SceneUpdate", 4),
+            ("/radio", "swarm.Radio", 4),
+        ]
+    );
+    // The same run, the same bytes.
+    let again = written_radio("radio-again");
+    assert_eq!(bytes, std::fs::read(&again.1).unwrap());
+}
+
+#[test]
+fn a_run_without_a_radio_has_no_radio_topics() {
+    let plain = written("no-radio");
+    let bytes = std::fs::read(&plain.1).unwrap();
+    let index = mcap::Summary::read(&bytes).unwrap().unwrap();
+    let topics: Vec<&str> = index.channels.values().map(|c| c.topic.as_str()).collect();
+    assert!(
+        !topics.iter().any(|t| t.starts_with("/radio")),
+        "{topics:?}"
+    );
+    assert!(read(&plain.1).unwrap().radio.is_empty());
+}
+
+#[test]
+fn radio_links_beyond_the_budget_are_thinned_as_the_sensing_links() {
+    // 100 robots on a line, each in radio reach of every other: 9,900
+    // links, more than the budget; each draws its budget/N nearest.
+    let bodies: Vec<Body> = (0..100)
+        .map(|i| Body::new(DVec3::new(f64::from(i), 0.0, 0.0), 1.0))
+        .collect();
+    let radio = radio_graph(&bodies);
+    let scene = scene::radio_links_scene(&bodies, &radio, 0);
+    let line = &scene.entities[0].lines[0];
+    let drawn = scene::drawn_links(&bodies, &radio);
+    assert_eq!(drawn.len(), 100 * (scene::LINK_BUDGET / 100));
+    assert_eq!(line.points.len(), 2 * drawn.len());
+    // Robot 0's first link goes to its nearest, robot 1.
+    assert_eq!(line.points[1].x, 1.0);
+    // The sensing graph of these robots (1 km ranges) is within it: drawn
+    // whole, and the radio's is not.
+    let sensing = graph::adjacency(&bodies);
+    let edges: usize = sensing.iter().map(Vec::len).sum();
+    let scene = scene::links_scene(&bodies, &sensing, 0);
+    assert_eq!(scene.entities[0].lines[0].points.len(), 2 * edges);
+}
+
+#[test]
+fn a_radio_recording_plots_the_radio_figure() {
+    let file = written_radio("radio-plot");
+    let out = tempfile::tempdir().unwrap();
+    let files = crate::plot::plot_run(&file.1, Some(out.path())).unwrap();
+    let names: Vec<String> = files
+        .iter()
+        .map(|f| f.file_name().unwrap().to_string_lossy().into_owned())
+        .collect();
+    assert!(names.contains(&"radio.svg".to_string()), "{names:?}");
+    assert!(names.contains(&"radio.png".to_string()), "{names:?}");
+    let svg = std::fs::read_to_string(out.path().join("radio.svg")).unwrap();
+    // Beside the sensing graph of /connectivity, labelled in the legend.
+    assert!(
+        svg.contains("\nsensing\n") && svg.contains("\nrefused\n"),
+        "{svg}"
+    );
+    // Without a radio, no radio figure.
+    let plain = written("plain-plot");
+    let out = tempfile::tempdir().unwrap();
+    let files = crate::plot::plot_run(&plain.1, Some(out.path())).unwrap();
+    assert!(
+        files
+            .iter()
+            .all(|f| !f.ends_with("radio.svg") && !f.ends_with("radio.png"))
+    );
 }

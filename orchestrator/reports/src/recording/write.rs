@@ -15,12 +15,13 @@ use foxglove::{
 use swarm_model::area::Jam;
 use swarm_results::{AtomicFile, ResultsError, Summary, Tick, TickSink};
 
-use super::scene::{links_scene, log_entry, robots_scene};
-use super::schemas::{connectivity_schema, task_schema, tick_timing_schema};
+use super::scene::{links_scene, log_entry, radio_links_scene, robots_scene};
+use super::schemas::{connectivity_schema, radio_schema, task_schema, tick_timing_schema};
 use super::{
-    CONNECTIVITY_SCHEMA, CONNECTIVITY_TOPIC, EVENTS_TOPIC, LINKS_TOPIC, ROBOTS_TOPIC,
-    RecordedFrame, RecordedRobot, RecordingError, STATE_TOPIC, TASK_SCHEMA, TASK_TOPIC,
-    TIMING_SCHEMA, TIMING_TOPIC, VELOCITY_TOPIC, agent_values, state, velocity,
+    CONNECTIVITY_SCHEMA, CONNECTIVITY_TOPIC, EVENTS_TOPIC, LINKS_TOPIC, RADIO_LINKS_TOPIC,
+    RADIO_SCHEMA, RADIO_TOPIC, ROBOTS_TOPIC, RecordedFrame, RecordedRobot, RecordingError,
+    STATE_TOPIC, TASK_SCHEMA, TASK_TOPIC, TIMING_SCHEMA, TIMING_TOPIC, VELOCITY_TOPIC,
+    agent_values, state, velocity,
 };
 
 /// What a recording needs to know of its run besides the ticks.
@@ -54,11 +55,20 @@ pub struct SceneChannels {
     agents: BTreeMap<u32, Arc<RawChannel>>,
     /// `/task` and its metric names, for a task other than the rendezvous.
     task: Option<(Arc<RawChannel>, &'static [&'static str])>,
+    /// `/radio` and `/radio/links`, made at the first tick with a radio
+    /// (none in a run without `[radio]`).
+    radio: Option<RadioChannels>,
     context: Arc<Context>,
     dt_s: f64,
     anchor: u32,
     jams: Vec<Jam>,
     last_ns: u64,
+}
+
+/// A radio run's topics.
+struct RadioChannels {
+    rows: Arc<RawChannel>,
+    links: Channel<SceneUpdate>,
 }
 
 fn sdk_err(e: foxglove::FoxgloveError) -> String {
@@ -126,6 +136,7 @@ impl SceneChannels {
             velocity,
             agents: BTreeMap::new(),
             task,
+            radio: None,
             context: ctx.clone(),
             robots: ctx.channel_builder(ROBOTS_TOPIC).build(),
             links: ctx.channel_builder(LINKS_TOPIC).build(),
@@ -159,6 +170,14 @@ impl SceneChannels {
         self.robots.log_with_time(&robots, ns);
         self.links
             .log_with_time(&links_scene(tick.bodies, tick.adjacency, ns), ns);
+        if tick.radio_links.is_some() || !tick.radio.is_empty() {
+            self.make_radio_channels()?;
+        }
+        if let (Some(radio), Some(graph)) = (&self.radio, tick.radio_links) {
+            radio
+                .links
+                .log_with_time(&radio_links_scene(tick.bodies, graph, ns), ns);
+        }
         let frame = RecordedFrame {
             tick: tick.tick,
             robots: (1..)
@@ -205,6 +224,16 @@ impl SceneChannels {
                 PartialMetadata::with_log_time(ns),
             );
         }
+        if let Some(radio) = &self.radio {
+            // Each row at its own tick's time: frame k brings tick k − 1's,
+            // and the final frame its own too.
+            for row in tick.radio {
+                radio.rows.log_with_meta(
+                    &serde_json::to_vec(row).expect("JSON serialises"),
+                    PartialMetadata::with_log_time(self.log_time(row.tick)),
+                );
+            }
+        }
         if let Some(step) = tick.velocities.first().map(|r| r.tick) {
             self.velocity.log_with_meta(
                 &velocity::encode(step, tick.velocities),
@@ -247,6 +276,23 @@ impl SceneChannels {
             };
             self.events
                 .log_with_time(&log_entry(ns, log::Level::Warning, &text), ns);
+        }
+        Ok(())
+    }
+
+    /// Makes the radio's topics, the first time.
+    fn make_radio_channels(&mut self) -> Result<(), String> {
+        if self.radio.is_none() {
+            let schema = serde_json::to_vec_pretty(&radio_schema()).expect("JSON serialises");
+            let rows = self
+                .context
+                .channel_builder(RADIO_TOPIC)
+                .message_encoding("json")
+                .schema(Schema::new(RADIO_SCHEMA, "jsonschema", schema))
+                .build_raw()
+                .map_err(sdk_err)?;
+            let links = self.context.channel_builder(RADIO_LINKS_TOPIC).build();
+            self.radio = Some(RadioChannels { rows, links });
         }
         Ok(())
     }

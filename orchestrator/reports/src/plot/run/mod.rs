@@ -1,7 +1,8 @@
-//! A run's figures (Figures 2, 3 and 4 of the paper, and the connectivity
-//! timeline), one file each, and the reading of a run's `--out` folder they
-//! are drawn from: its `summary.json`, `trajectory.csv` and (when there)
-//! `connectivity.csv`, through the results schema.
+//! A run's figures (Figures 2, 3 and 4 of the paper, the connectivity
+//! timeline, and when there the task's metrics and the radio), one file
+//! each, and the reading of a run's `--out` folder they are drawn from: its
+//! `summary.json`, `trajectory.csv` and (when there) `connectivity.csv`,
+//! `task.csv` and `radio.csv`, through the results schema.
 
 use std::collections::BTreeMap;
 use std::error::Error;
@@ -12,8 +13,8 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use swarm_results::{
-    CONNECTIVITY_FILE, ConnectivityRow, ResultsError, SUMMARY_FILE, Summary, TASK_FILE,
-    TRAJECTORY_FILE, TaskTable, TrajectoryRow,
+    CONNECTIVITY_FILE, ConnectivityRow, RADIO_FILE, RadioRow, ResultsError, SUMMARY_FILE, Summary,
+    TASK_FILE, TRAJECTORY_FILE, TaskTable, TrajectoryRow,
 };
 
 use super::{PlotError, font, number, titled};
@@ -22,6 +23,7 @@ mod connectivity;
 mod figure2;
 mod figure3;
 mod figure4;
+mod radio;
 mod scene;
 mod task;
 
@@ -29,6 +31,7 @@ pub(super) use connectivity::draw_connectivity;
 pub(super) use figure2::draw_trajectories;
 pub(super) use figure3::draw_final_positions;
 pub(super) use figure4::draw_final_ranges;
+pub(super) use radio::{RADIO_PANEL_HEIGHT, draw_radio};
 pub(super) use scene::draw_scene;
 pub(super) use task::{PANEL_HEIGHT, draw_task};
 
@@ -40,6 +43,8 @@ pub(super) struct Run {
     pub(super) connectivity: Option<Vec<ConnectivityRow>>,
     /// `task.csv`, when the run's task was not the rendezvous.
     pub(super) task: Option<TaskTable>,
+    /// `radio.csv`, when the run had a radio.
+    pub(super) radio: Option<Vec<RadioRow>>,
 }
 
 impl Run {
@@ -78,12 +83,18 @@ impl Run {
             Err(e) if e.is_not_found() => None,
             Err(e) => return Err(e.into()),
         };
+        let radio = match swarm_results::radio::read(&dir.join(RADIO_FILE)) {
+            Ok(rows) => Some(rows),
+            Err(e) if e.is_not_found() => None,
+            Err(e) => return Err(e.into()),
+        };
         Ok(Self {
             summary,
             tracks,
             last_tick,
             connectivity,
             task,
+            radio,
         })
     }
 
@@ -99,6 +110,7 @@ impl Run {
             }
         }
         let connectivity = Some(recording.connectivity).filter(|rows| !rows.is_empty());
+        let radio = Some(recording.radio).filter(|rows| !rows.is_empty());
         Self {
             summary: recording.summary,
             tracks,
@@ -106,6 +118,7 @@ impl Run {
             connectivity,
             // A recording's /task is not read back (yet): plot the folder.
             task: None,
+            radio,
         }
     }
 
@@ -382,6 +395,8 @@ mod tests {
     use crate::plot::testing::{TempDir, check_files};
     use crate::plot::{SIZE_2D, SIZE_3D, plot_run};
 
+    use super::RADIO_PANEL_HEIGHT;
+
     /// The summary of the run below, as summary.json.
     fn summary() -> String {
         let json = serde_json::json!({
@@ -544,6 +559,109 @@ mod tests {
         plot_run(&solid.0, None).expect("plots");
         let text = std::fs::read_to_string(solid.0.join("figure2-trajectories.svg")).unwrap();
         assert!(text.contains("z (km)") && text.contains("[P]"));
+    }
+
+    /// radio.csv of the run above: the radio graph splits at tick 1 (a
+    /// radio silenced), a tick before the sensing graph, and rejoins at 3.
+    const RADIO: &str = "tick,alive,links,weak_components,strong_components,largest_share,\
+        silenced,sent,heard,lost,refused,late\n\
+        0,3,6,1,1,1.0,0,3,0,0,0,0\n\
+        1,3,2,2,2,0.667,1,3,4,1,0,0\n\
+        2,2,0,2,2,0.5,0,2,1,1,1,0\n\
+        3,2,2,1,1,1.0,0,2,2,0,0,0\n\
+        4,2,2,1,1,1.0,0,2,2,0,0,0\n";
+
+    const RADIO_SIZE: (u32, u32) = (SIZE_2D.0, 2 * RADIO_PANEL_HEIGHT);
+
+    /// The texts of an SVG file, each trimmed.
+    fn texts(path: &std::path::Path) -> Vec<String> {
+        let svg = std::fs::read_to_string(path).unwrap();
+        let doc = roxmltree::Document::parse(&svg).unwrap();
+        doc.descendants()
+            .filter(|n| n.has_tag_name("text"))
+            .map(|n| n.text().unwrap_or("").trim().to_owned())
+            .collect()
+    }
+
+    #[test]
+    fn a_run_with_a_radio_gets_the_radio_figure_beside_the_sensing_graph() {
+        let dir = run_dir("radio-run");
+        dir.write("radio.csv", RADIO);
+        let files = plot_run(&dir.0, None).expect("plots");
+        check_files(
+            &files,
+            &[
+                ("figure2-trajectories", SIZE_3D),
+                ("figure3-final-positions", SIZE_3D),
+                ("figure4-final-ranges", SIZE_2D),
+                ("scene", SIZE_3D),
+                ("connectivity", SIZE_2D),
+                ("radio", RADIO_SIZE),
+            ],
+        );
+        let texts = texts(&dir.0.join("radio.svg"));
+        for label in [
+            "Weak components of the radio and sensing graphs",
+            "radio",
+            "sensing",
+            "Messages per tick",
+            "sent",
+            "heard",
+            "lost",
+            "refused",
+            "radios silenced",
+            "a robot destroyed",
+        ] {
+            assert!(
+                texts.iter().any(|t| t == label),
+                "no {label:?} in {texts:?}"
+            );
+        }
+        // No message came late: no line for it.
+        assert!(!texts.iter().any(|t| t == "late"));
+        // The same bytes each time, into another folder as into the run's.
+        let out = TempDir::new("radio-out");
+        plot_run(&dir.0, Some(&out.0)).expect("plots");
+        for name in ["radio.svg", "radio.png"] {
+            assert_eq!(
+                std::fs::read(dir.0.join(name)).unwrap(),
+                std::fs::read(out.0.join(name)).unwrap(),
+                "{name}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_radio_without_connectivity_csv_draws_the_radio_graph_alone() {
+        let dir = run_dir("radio-alone");
+        std::fs::remove_file(dir.0.join("connectivity.csv")).unwrap();
+        let late = RADIO.replace("3,2,2,1,1,1.0,0,2,2,0,0,0", "3,2,2,1,1,1.0,0,2,1,0,0,1");
+        dir.write("radio.csv", &late);
+        let files = plot_run(&dir.0, None).expect("plots");
+        check_files(
+            &files,
+            &[
+                ("figure2-trajectories", SIZE_3D),
+                ("figure3-final-positions", SIZE_3D),
+                ("figure4-final-ranges", SIZE_2D),
+                ("scene", SIZE_3D),
+                ("radio", RADIO_SIZE),
+            ],
+        );
+        let texts = texts(&dir.0.join("radio.svg"));
+        let has = |label: &str| texts.iter().any(|t| t == label);
+        assert!(has("radio") && !has("sensing"), "{texts:?}");
+        // A message came late at tick 3: its line is drawn.
+        assert!(has("late"), "{texts:?}");
+    }
+
+    #[test]
+    fn a_bad_radio_csv_is_named() {
+        let dir = run_dir("radio-bad");
+        dir.write("radio.csv", &RADIO.replace("2,0,2,2,0.5", "2,0,2,two,0.5"));
+        let err = plot_run(&dir.0, None).unwrap_err().to_string();
+        let path = dir.0.join("radio.csv").display().to_string();
+        assert!(err.contains(&path), "{err}");
     }
 
     #[test]
