@@ -1,6 +1,7 @@
 //! The paper's figures from a run's `--out` folder (Figures 2, 3 and 4,
-//! the connectivity timeline, the task's metrics and the radio), and a campaign's m(Tr) and m(S) against
-//! its grid axes, each as SVG and PNG drawn with `plotters`.
+//! the connectivity timeline, the task's metrics and the radio), and a
+//! campaign's m(Tr) and m(S) against its grid axes, each as SVG and PNG
+//! drawn with `plotters`.
 //!
 //! Only the files a run or a campaign writes are read (summary.json,
 //! trajectory.csv, connectivity.csv, task.csv, radio.csv; table.csv,

@@ -1,7 +1,7 @@
-//! The JSON Schemas of `/timing`, `/connectivity`, `/task` and `/radio` (the scenes and logs use the Foxglove
-//! SDK's protobuf schemas, `/state` its IDL). Foxglove derives its
-//! message-path datatypes from it, so every field has a `type` and every
-//! array its `items`.
+//! The JSON Schemas of `/timing`, `/connectivity`, `/task` and `/radio`
+//! (the scenes and logs use the Foxglove SDK's protobuf schemas, `/state`
+//! its IDL). Foxglove derives its message-path datatypes from it, so every
+//! field has a `type` and every array its `items`.
 
 use serde_json::{Value, json};
 
