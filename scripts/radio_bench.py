@@ -23,7 +23,6 @@ import os
 import statistics
 import subprocess
 import tempfile
-import threading
 import time
 
 RADAR_10_KM = ["radar.initial_range_km=10", "controller.kind=R"]
@@ -40,17 +39,21 @@ def run(swarm, file, sets, out, watch=None):
     args = [swarm, "run", file, "--json", "--out", out]
     for s in sets:
         args += ["--set", s]
-    proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    peak = {"shm": 0, "radar_kb": 0}
-    if watch:
+    # Into files, not pipes: a large run's summary fills a pipe that the
+    # sampling loop below does not read.
+    with tempfile.TemporaryFile("w+") as out, tempfile.TemporaryFile("w+") as err:
+        proc = subprocess.Popen(args, stdout=out, stderr=err, text=True)
+        peak = {"shm": 0, "radar_kb": 0}
         while proc.poll() is None:
-            peak["shm"] = max(peak["shm"], shm_bytes())
-            peak["radar_kb"] = max(peak["radar_kb"], radar_hwm_kb())
+            if watch:
+                peak["shm"] = max(peak["shm"], shm_bytes())
+                peak["radar_kb"] = max(peak["radar_kb"], radar_hwm_kb())
             time.sleep(0.02)
-    stdout, stderr = proc.communicate()
-    if proc.returncode != 0:
-        raise SystemExit(f"swarm run failed ({proc.returncode}): {stderr}")
-    return json.loads(stdout), peak
+        out.seek(0)
+        err.seek(0)
+        if proc.returncode != 0:
+            raise SystemExit(f"swarm run failed ({proc.returncode}): {err.read()}")
+        return json.loads(out.read()), peak
 
 
 def shm_bytes():

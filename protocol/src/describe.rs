@@ -68,7 +68,9 @@ pub struct RadioBounds {
     /// Each inbox record (a `swarm::MessageHeader`, then its payload) is
     /// padded to a multiple of this many bytes.
     pub record_align: usize,
-    pub inbox_initial_bytes: usize,
+    /// An inbox sample has room for a record of `max_bytes` from each of
+    /// the N − 1 others.
+    pub inbox_records: &'static str,
 }
 
 /// The attribute every service is created with and every opener requires.
@@ -713,7 +715,7 @@ pub fn describe(robots: u32) -> Description {
             default_max_bytes: swarm_model::radio::DEFAULT_MAX_BYTES,
             largest_max_bytes: swarm_model::radio::MAX_MAX_BYTES,
             record_align: 8,
-            inbox_initial_bytes: crate::services::INBOX_INITIAL_BYTES,
+            inbox_records: "N - 1",
         },
         domain: domain(),
         agent_arguments: AGENT_ARGUMENTS.to_vec(),

@@ -101,11 +101,22 @@ pub const AGENT_VALUES_BUFFER: usize = FRAME_BUFFER + 2;
 /// with every frame; never overflowing, so no tally is lost.
 pub const TALLIES_BUFFER: usize = FRAME_BUFFER + 2;
 
-/// The bytes an inbox sample starts with room for; its publisher doubles
-/// them when a tick's messages need more (iceoryx2's power-of-two
-/// allocation), so memory follows the traffic there is, not N − 1 messages
-/// of the largest size for every robot.
-pub const INBOX_INITIAL_BYTES: usize = 4096;
+/// The bytes an inbox sample of a run of `robots` robots whose messages
+/// hold at most `max_bytes` may need: a message from each of the N − 1
+/// others, the most a tick can bring (one message a robot goes in flight
+/// a tick).
+pub fn inbox_bytes(robots: u32, max_bytes: usize) -> usize {
+    (robots.saturating_sub(1).max(1) as usize) * crate::inbox::record_bytes(max_bytes)
+}
+
+/// The largest inbox sample given its full size from the start. A fixed
+/// size keeps the radar's publisher off iceoryx2's resizable segments,
+/// which cost every sample (an N = 100 tick 2.5 times the radio-less one
+/// with them, 1.7 without: BENCHMARKS.md "The radio"); beyond it the
+/// segments are made as the traffic needs (doubling from this size), since
+/// N samples of N − 1 messages each (170 MB at N = 1,000) would be mapped
+/// and touched whether heard or not.
+pub const INBOX_FIXED_BYTES: usize = 64 * 1024;
 
 /// The name of the attribute that carries [`PROTOCOL_VERSION`].
 pub const VERSION_ATTRIBUTE: &str = "swarm-protocol";
@@ -437,7 +448,13 @@ impl Service {
             Self::Radio(_) => pubsub(2, 4, 4, swarm_model::radio::MAX_MAX_BYTES, true),
             // A robot that never reads its inbox keeps the newest two:
             // bounded, and the radar never waits for it.
-            Self::Inbox(_) => pubsub(1, 2, 2, INBOX_INITIAL_BYTES, true),
+            Self::Inbox(_) => pubsub(
+                1,
+                2,
+                2,
+                inbox_bytes(robots, swarm_model::radio::DEFAULT_MAX_BYTES),
+                true,
+            ),
             Self::FrameReady | Self::CommandsReady | Self::DetectionsReady(_) => event(1, 1, 1),
             Self::CommandReady => event(n + 1, 1, deaths_event_id(robots)),
             Self::Ready => event(n + 2, 1, radar_ready_id(robots)),
@@ -747,14 +764,22 @@ impl<S: ServiceType + 'static> Services<S> {
         self.slice_subscriber(Service::Radio(id), None)
     }
 
-    /// Robot `id`'s inbox publisher: its samples start at
-    /// [`INBOX_INITIAL_BYTES`] and double as a tick's messages need.
-    pub fn inbox_publisher(&self, id: RobotId) -> Result<InboxPublisher<S>, ServiceError> {
+    /// Robot `id`'s inbox publisher, its samples of [`inbox_bytes`] for
+    /// the run's `max_bytes` up to [`INBOX_FIXED_BYTES`], growing beyond.
+    pub fn inbox_publisher(
+        &self,
+        id: RobotId,
+        max_bytes: usize,
+    ) -> Result<InboxPublisher<S>, ServiceError> {
         let service = Service::Inbox(id);
+        let (bytes, strategy) = match inbox_bytes(self.robots, max_bytes) {
+            fits if fits <= INBOX_FIXED_BYTES => (fits, AllocationStrategy::Static),
+            _ => (INBOX_FIXED_BYTES, AllocationStrategy::PowerOfTwo),
+        };
         self.pubsub_slice::<u8, InboxHeader>(service)?
             .publisher_builder()
-            .initial_max_slice_len(INBOX_INITIAL_BYTES)
-            .allocation_strategy(AllocationStrategy::PowerOfTwo)
+            .initial_max_slice_len(bytes)
+            .allocation_strategy(strategy)
             .max_loaned_samples(1)
             .create()
             .map_err(|e| port_err(service, e))

@@ -292,8 +292,14 @@ DEFAULT_MAX_BYTES = 128
 LARGEST_MAX_BYTES = 1024
 #: Every record of an inbox starts at a multiple of this many bytes.
 RECORD_ALIGN = 8
-#: The bytes an inbox sample starts with room for (its publisher doubles them).
-INBOX_INITIAL_BYTES = 4096
+#: An inbox sample has room for a record from each of the N - 1 others.
+INBOX_RECORDS = "N - 1"
+
+
+def inbox_bytes(robots, max_bytes):
+    """The bytes of an inbox sample of a run of `robots` robots whose
+    messages hold at most `max_bytes` (the radar's publisher's size)."""
+    return max(robots - 1, 1) * record_bytes(max_bytes)
 
 
 class RadioHeader(_Payload):

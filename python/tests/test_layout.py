@@ -100,7 +100,8 @@ class LayoutTest(unittest.TestCase):
             (inbox["pattern"], inbox["payload"], inbox["slice"], inbox["user_header"]),
             ("publish_subscribe", "u8", True, protocol.InboxHeader.type_name()),
         )
-        self.assertEqual(inbox["max_slice_len"], protocol.INBOX_INITIAL_BYTES)
+        robots = self.facts["robots"]
+        self.assertEqual(inbox["max_slice_len"], protocol.inbox_bytes(robots, protocol.DEFAULT_MAX_BYTES))
         self.assertEqual((inbox["subscribers"], inbox["subscriber_buffer"], inbox["safe_overflow"]), (1, 2, True))
         tallies = services[protocol.RADIO_TALLIES_SERVICE]
         self.assertEqual(
@@ -116,7 +117,7 @@ class LayoutTest(unittest.TestCase):
                 "default_max_bytes": protocol.DEFAULT_MAX_BYTES,
                 "largest_max_bytes": protocol.LARGEST_MAX_BYTES,
                 "record_align": protocol.RECORD_ALIGN,
-                "inbox_initial_bytes": protocol.INBOX_INITIAL_BYTES,
+                "inbox_records": protocol.INBOX_RECORDS,
             },
         )
         self.assertEqual(protocol.MESSAGE_HEADER_BYTES, self.types["swarm::MessageHeader"]["size"])

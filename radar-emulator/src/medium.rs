@@ -148,6 +148,11 @@ impl RadioMedium {
         }
     }
 
+    /// `[radio] max_bytes`.
+    pub fn max_bytes(&self) -> usize {
+        self.keys.max_bytes
+    }
+
     /// The tick's tally, robot by robot.
     pub fn tallies(&self) -> &[RadioTally] {
         &self.tallies

@@ -102,6 +102,7 @@ struct RadioPorts {
 impl RadioPorts {
     fn open(services: &Services, medium: RadioMedium) -> Result<Self, ServiceError> {
         let ids = 1..=services.robots();
+        let max_bytes = medium.max_bytes();
         Ok(Self {
             medium,
             outgoing: ids
@@ -109,14 +110,15 @@ impl RadioPorts {
                 .map(|id| services.radio_subscriber(id))
                 .collect::<Result<_, _>>()?,
             inboxes: ids
-                .map(|id| services.inbox_publisher(id))
+                .map(|id| services.inbox_publisher(id, max_bytes))
                 .collect::<Result<_, _>>()?,
             tallies: services.tallies_publisher()?,
             scratch: Vec::new(),
         })
     }
 
-    /// Robot `index`'s inbox of `tick`, published (before its detections).
+    /// Robot `index`'s inbox of `tick`, published (before its detections)
+    /// when it heard anything: no sample of the tick is an empty inbox.
     fn publish_inbox(
         &mut self,
         run: u64,
@@ -125,6 +127,9 @@ impl RadioPorts {
         index: usize,
     ) -> Result<(), RadarError> {
         let messages = self.medium.inbox(tick, bodies, index, &mut self.scratch);
+        if messages == 0 {
+            return Ok(());
+        }
         let mut sample = self.inboxes[index]
             .loan_slice_uninit(self.scratch.len())
             .map_err(|e| failed("loaning an inbox sample", e))?;

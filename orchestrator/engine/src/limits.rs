@@ -13,6 +13,11 @@ use rustix::process::{Resource, Rlimit, getrlimit, setrlimit};
 pub const DESCRIPTORS_PER_ROBOT: u64 = 16;
 /// Memory maps of the radar per robot (9 measured at N = 1,000).
 pub const MAPS_PER_ROBOT: u64 = 10;
+/// What a radio adds per robot to the radar's descriptors and maps: a
+/// subscriber to the robot's messages and a publisher of its inbox (11
+/// descriptors and 11 maps measured at N = 500).
+pub const RADIO_DESCRIPTORS_PER_ROBOT: u64 = 12;
+pub const RADIO_MAPS_PER_ROBOT: u64 = 12;
 /// The radar's memory per ordered pair of robots (its samples for the
 /// worst case of every robot detecting every other).
 const RADAR_BYTES_PER_PAIR: u64 = 600;
@@ -30,10 +35,11 @@ pub struct LimitError {
     pub how: String,
 }
 
-/// Checks (and raises where it can) every limit a run of `robots` meets.
-/// Children inherit the raised resource limits.
-pub fn prepare(robots: u32) -> Result<(), LimitError> {
+/// Checks (and raises where it can) every limit a run of `robots` meets,
+/// with a radio when `radio`. Children inherit the raised resource limits.
+pub fn prepare(robots: u32, radio: bool) -> Result<(), LimitError> {
     let n = u64::from(robots);
+    let radio = u64::from(radio);
     let fail = |what, need, have, how: String| LimitError {
         robots,
         what,
@@ -41,7 +47,7 @@ pub fn prepare(robots: u32) -> Result<(), LimitError> {
         have,
         how,
     };
-    let descriptors = n * DESCRIPTORS_PER_ROBOT + BASE;
+    let descriptors = n * (DESCRIPTORS_PER_ROBOT + radio * RADIO_DESCRIPTORS_PER_ROBOT) + BASE;
     let have = raise(Resource::Nofile, descriptors);
     if have < descriptors {
         return Err(fail(
@@ -89,7 +95,7 @@ pub fn prepare(robots: u32) -> Result<(), LimitError> {
             "run fewer robots, or on a machine with more memory".into(),
         ));
     }
-    let maps = n * MAPS_PER_ROBOT + BASE;
+    let maps = n * (MAPS_PER_ROBOT + radio * RADIO_MAPS_PER_ROBOT) + BASE;
     if let Some(max) = read_number("/proc/sys/vm/max_map_count")
         && max < maps
     {
@@ -278,10 +284,10 @@ mod tests {
 
     #[test]
     fn a_small_run_fits_and_a_huge_one_is_refused_naming_the_limit() {
-        assert_eq!(prepare(20), Ok(()));
+        assert_eq!(prepare(20, true), Ok(()));
         // More descriptors than any kernel allows a process (nr_open is
         // at most 2^30), so no privilege can raise the limit this far.
-        let e = prepare(u32::MAX / 16).unwrap_err();
+        let e = prepare(u32::MAX / 16, false).unwrap_err();
         let text = e.to_string();
         assert!(text.contains("open file descriptors"), "{text}");
         assert!(text.contains("ulimit -Hn"), "{text}");

@@ -185,7 +185,8 @@ impl Robots {
         let fail = |e: &dyn std::fmt::Display| format!("could not set up its domain: {e}");
         // What N needs of this machine (descriptors above all: the bridge
         // holds ports for every robot of the host), raised or refused.
-        swarm_engine::limits::prepare(open.n).map_err(|e| format!("this machine's limits: {e}"))?;
+        swarm_engine::limits::prepare(open.n, open.radio.is_some())
+            .map_err(|e| format!("this machine's limits: {e}"))?;
         let domain = Domain::unique(None, Some(&run.domain_tag)).map_err(|e| fail(&e))?;
         let lock = domain.create_root().map_err(|e| fail(&e))?;
         let mut supervisor = Supervisor::new().map_err(|e| fail(&e))?;
@@ -513,12 +514,19 @@ impl Publisher {
             detections.push(services.detections_publisher(id)?);
             wakes.push(services.detections_ready_notifier(id)?);
         }
-        let inboxes = match self.open.radio {
-            Some(_) => self
+        // The host checked the radio's JSON when it took the request.
+        let max_bytes = self
+            .open
+            .radio
+            .as_deref()
+            .and_then(|text| swarm_protocol::radio_env::parse_radio(text).ok())
+            .map(|keys| keys.max_bytes);
+        let inboxes = match max_bytes {
+            Some(max_bytes) => self
                 .open
                 .robots
                 .iter()
-                .map(|&id| services.inbox_publisher(id))
+                .map(|&id| services.inbox_publisher(id, max_bytes))
                 .collect::<Result<_, _>>()?,
             None => Vec::new(),
         };

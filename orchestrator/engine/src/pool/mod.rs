@@ -210,7 +210,7 @@ impl Pool {
             options.domain_base.as_deref(),
             options.domain_tag.as_deref(),
         )?;
-        crate::limits::prepare(robots)?;
+        crate::limits::prepare(robots, scenario.radio.is_some())?;
         crate::limits::check_shared_memory(robots, Path::new(swarm_protocol::domain::SHM_DIR))?;
         crate::shm_fault::install();
         let mut resources = Resources {
