@@ -287,6 +287,11 @@ mod tests {
                 header: vec![4; 24],
                 values: vec![5; 48],
             }],
+            messages: vec![RobotMessage {
+                id: 11,
+                header: vec![6; 16],
+                payload: b"hello".to_vec(),
+            }],
         });
         assert_eq!(decode::<Up>(&encode(&up)).unwrap(), up);
         assert!(decode::<Down>(&[250, 1, 2]).is_err());

@@ -194,6 +194,8 @@ mod tests {
             velocities: &[],
             agent_values: &[],
             task_metrics: &[],
+            radio: &[],
+            radio_links: None,
         };
         folder.tick(&tick).unwrap();
         assert!(!dir.path().join(TRAJECTORY_FILE).exists());

@@ -374,6 +374,7 @@ pub(crate) mod tests {
             timing: None,
             interventions: Vec::new(),
             task: None,
+            radio: None,
         }
     }
 
