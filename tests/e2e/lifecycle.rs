@@ -115,8 +115,9 @@ fn a_sigkilled_orchestrator_takes_its_children_with_it() {
     });
     assert!(gone.is_ok(), "orphans: {:?}", gone.err());
     // The domain's files stay until the next run finds nobody holds their
-    // lock and removes them.
-    assert!(!leftovers_of(&tag).is_empty());
+    // lock and removes them: this test's next run, or any other test's
+    // run meanwhile (every run removes every stale domain of its user), so
+    // whether they are still there now is not this test's to say.
     let next = run_swarm("orphannext", &["run", "--set", "robots=2"]);
     assert_eq!(next.status.code(), Some(0), "{}", stderr(&next));
     assert_eq!(leftovers_of(&tag), Vec::<std::path::PathBuf>::new());
