@@ -1062,8 +1062,24 @@ mod tests {
         );
         assert_eq!(
             (size_of::<RobotSetup>(), align_of::<RobotSetup>()),
-            (104, 8)
+            (112, 8)
         );
+        assert_eq!(
+            (size_of::<RadioHeader>(), align_of::<RadioHeader>()),
+            (16, 8)
+        );
+        assert_eq!(
+            (size_of::<InboxHeader>(), align_of::<InboxHeader>()),
+            (24, 8)
+        );
+        assert_eq!(
+            (
+                size_of::<crate::MessageHeader>(),
+                align_of::<crate::MessageHeader>()
+            ),
+            (40, 8)
+        );
+        assert_eq!((size_of::<RadioTally>(), align_of::<RadioTally>()), (24, 4));
         assert_eq!((size_of::<DelaySpec>(), align_of::<DelaySpec>()), (72, 8));
         assert_eq!((size_of::<Detection>(), align_of::<Detection>()), (24, 8));
         assert_eq!(
