@@ -31,7 +31,7 @@ fn main() {
             .collect();
         let mut radio = RadioMedium::new(RadioKeys::default(), n);
         radio.start_run(1, 1, 1.0, 0.05, false);
-        let payload = vec![0xA5u8; 128];
+        let payload = [0xA5u8; 128];
         let mut out = Vec::new();
         let ticks = if n <= 100 { 200 } else { 20 };
         let (mut takes, mut inboxes, mut heard, mut bytes) = (Vec::new(), Vec::new(), 0u64, 0u64);
