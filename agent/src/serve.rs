@@ -181,16 +181,14 @@ impl RadioPorts {
     }
 
     fn send(&self, id: RobotId, run: u64, tick: u64, payload: &[u8]) -> Result<(), AgentError> {
-        let mut sample = self
-            .outgoing
-            .loan_slice_uninit(payload.len())
-            .map_err(|e| failed(id, "loaning a radio message", e))?;
-        *sample.user_header_mut() = RadioHeader { run, tick };
-        sample
-            .write_from_slice(payload)
-            .send()
-            .map_err(|e| failed(id, "sending its radio message", e))?;
-        Ok(())
+        let header = RadioHeader { run, tick };
+        swarm_protocol::services::send_bytes(&self.outgoing, header, payload).map_err(|source| {
+            AgentError::Io {
+                id,
+                what: "sending its radio message",
+                source,
+            }
+        })
     }
 }
 

@@ -130,20 +130,18 @@ impl RadioPorts {
         if messages == 0 {
             return Ok(());
         }
-        let mut sample = self.inboxes[index]
-            .loan_slice_uninit(self.scratch.len())
-            .map_err(|e| failed("loaning an inbox sample", e))?;
-        *sample.user_header_mut() = InboxHeader {
+        let header = InboxHeader {
             run,
             tick,
             messages,
             _reserved: 0,
         };
-        sample
-            .write_from_slice(&self.scratch)
-            .send()
-            .map_err(|e| failed("sending an inbox", e))?;
-        Ok(())
+        swarm_protocol::services::send_bytes(&self.inboxes[index], header, &self.scratch).map_err(
+            |source| RadarError::Io {
+                what: "sending an inbox",
+                source,
+            },
+        )
     }
 
     /// Robot `index`'s messages waiting, taken for `tick`.

@@ -180,9 +180,15 @@ impl Medium {
     /// Whether the link `from` → `to` (distinct robots, by index) can carry
     /// a message at `tick`: the radio graph's rule.
     pub fn can_carry(&self, tick: u64, bodies: &[Body], from: usize, to: usize) -> bool {
+        self.carries(bodies, &self.radios_on(tick, bodies), from, to)
+    }
+
+    /// The link rule given the tick's radios (`on`, [`Medium::radios_on`]):
+    /// distinct robots, both radios on, the receiver in the sender's range.
+    fn carries(&self, bodies: &[Body], on: &[bool], from: usize, to: usize) -> bool {
         from != to
-            && self.is_on(tick, bodies, from)
-            && self.is_on(tick, bodies, to)
+            && on.get(from) == Some(&true)
+            && on.get(to) == Some(&true)
             && (bodies[to].position - bodies[from].position).length()
                 <= self.range_of(&bodies[from])
     }
@@ -199,16 +205,10 @@ impl Medium {
     pub fn graph(&self, tick: u64, bodies: &[Body]) -> Vec<Vec<usize>> {
         let on = self.radios_on(tick, bodies);
         (0..bodies.len())
-            .map(|i| match on[i] {
-                false => Vec::new(),
-                true => (0..bodies.len())
-                    .filter(|&j| {
-                        j != i
-                            && on[j]
-                            && (bodies[j].position - bodies[i].position).length()
-                                <= self.range_of(&bodies[i])
-                    })
-                    .collect(),
+            .map(|i| {
+                (0..bodies.len())
+                    .filter(|&j| self.carries(bodies, &on, i, j))
+                    .collect()
             })
             .collect()
     }
@@ -247,10 +247,7 @@ impl Medium {
         let to = &bodies[receiver];
         for (message, arrival) in arrivals.iter().enumerate() {
             let i = arrival.sender;
-            let carries = i != receiver
-                && on.get(i) == Some(&true)
-                && (to.position - bodies[i].position).length() <= self.range_of(&bodies[i]);
-            if !carries {
+            if i >= bodies.len() || !self.carries(bodies, on, i, receiver) {
                 continue;
             }
             if !self.gets_through(seed, arrival.sent_tick, &bodies[i], to, i, receiver) {

@@ -8,18 +8,30 @@ use swarm_results::{ConnectivityRow, Split};
 /// The true graph at `tick` (out-neighbours by index) and its components
 /// among the live robots.
 pub fn of_tick(tick: u64, bodies: &[Body]) -> (ConnectivityRow, Vec<Vec<usize>>) {
-    let alive: Vec<bool> = bodies.iter().map(Body::is_alive).collect();
     let adjacency = graph::adjacency(bodies);
-    let labels = graph::weak_labels(&adjacency, &alive);
-    let row = ConnectivityRow {
+    let jammed = bodies.iter().filter(|b| b.jammed).count() as u32;
+    (row_of(tick, bodies, &adjacency, jammed), adjacency)
+}
+
+/// The components of a graph (`adjacency`, out-neighbours by index) among
+/// the live robots at `tick`, with `jammed` robots silenced: the sensing
+/// graph's row, or the radio graph's ([`crate::radio`]).
+pub fn row_of(
+    tick: u64,
+    bodies: &[Body],
+    adjacency: &[Vec<usize>],
+    jammed: u32,
+) -> ConnectivityRow {
+    let alive: Vec<bool> = bodies.iter().map(Body::is_alive).collect();
+    let labels = graph::weak_labels(adjacency, &alive);
+    ConnectivityRow {
         tick,
         alive: alive.iter().filter(|&&a| a).count() as u32,
         weak_components: graph::component_count(&labels) as u32,
-        strong_components: graph::strong_components(&adjacency, &alive) as u32,
+        strong_components: graph::strong_components(adjacency, &alive) as u32,
         largest_share: graph::largest_component_share(&labels),
-        jammed: bodies.iter().filter(|b| b.jammed).count() as u32,
-    };
-    (row, adjacency)
+        jammed,
+    }
 }
 
 /// A run's splits and whether it recovered from them.

@@ -6,12 +6,12 @@
 
 use std::collections::VecDeque;
 
+use swarm_model::Body;
 use swarm_model::radio::Medium;
-use swarm_model::{Body, graph};
 use swarm_protocol::RadioTally;
-use swarm_results::{RadioCounts, RadioRow, RadioSummary};
+use swarm_results::{ConnectivityRow, RadioCounts, RadioRow, RadioSummary};
 
-use crate::connectivity::SplitTracker;
+use crate::connectivity::{SplitTracker, row_of};
 
 /// Tallies of ticks not yet joined to their row: the radar publishes a
 /// tick's before the world steps, so at most a couple wait.
@@ -71,26 +71,33 @@ impl RadioScorer {
         &self.graph
     }
 
-    /// The row of a radio graph at `tick`.
-    fn row(&self, tick: u64, bodies: &[Body], adjacency: &[Vec<usize>]) -> RadioRow {
-        let alive: Vec<bool> = bodies.iter().map(Body::is_alive).collect();
-        let labels = graph::weak_labels(adjacency, &alive);
-        RadioRow {
+    /// The radio graph's components at `tick` (as the sensing graph's,
+    /// its silenced robots as the jammed), and its row.
+    fn row(
+        &self,
+        tick: u64,
+        bodies: &[Body],
+        adjacency: &[Vec<usize>],
+    ) -> (ConnectivityRow, RadioRow) {
+        let silenced = (0..bodies.len())
+            .filter(|&i| bodies[i].is_alive() && !self.medium.is_on(tick, bodies, i))
+            .count() as u32;
+        let c = row_of(tick, bodies, adjacency, silenced);
+        let row = RadioRow {
             tick,
-            alive: alive.iter().filter(|&&a| a).count() as u32,
+            alive: c.alive,
             links: adjacency.iter().map(|out| out.len() as u32).sum(),
-            weak_components: graph::component_count(&labels) as u32,
-            strong_components: graph::strong_components(adjacency, &alive) as u32,
-            largest_share: graph::largest_component_share(&labels),
-            silenced: (0..bodies.len())
-                .filter(|&i| bodies[i].is_alive() && !self.medium.is_on(tick, bodies, i))
-                .count() as u32,
+            weak_components: c.weak_components,
+            strong_components: c.strong_components,
+            largest_share: c.largest_share,
+            silenced,
             sent: 0,
             heard: 0,
             lost: 0,
             refused: 0,
             late: 0,
-        }
+        };
+        (c, row)
     }
 
     /// Takes the frame of `tick` (`running`: not the final one); returns the
@@ -134,11 +141,11 @@ impl RadioScorer {
                 blackouts: Vec::new(),
                 ..self.medium.clone()
             };
-            let before = self.row(0, &deployed, &plain.graph(0, &deployed));
+            let (before, _) = self.row(0, &deployed, &plain.graph(0, &deployed));
             self.splits.before_first_tick(before.weak_components);
         }
-        let row = self.row(tick, bodies, &self.graph);
-        self.splits.observe(&connectivity_of(&row));
+        let (connectivity, row) = self.row(tick, bodies, &self.graph);
+        self.splits.observe(&connectivity);
         self.share_min = self.share_min.min(row.largest_share);
         self.share_sum += row.largest_share;
         self.observed += 1;
@@ -183,18 +190,6 @@ fn counts_of(tally: &RadioTally) -> RadioCounts {
         lost: tally.lost.into(),
         refused: tally.refused.into(),
         late: tally.late.into(),
-    }
-}
-
-/// The split tracker reads a connectivity row's weak components.
-fn connectivity_of(row: &RadioRow) -> swarm_results::ConnectivityRow {
-    swarm_results::ConnectivityRow {
-        tick: row.tick,
-        alive: row.alive,
-        weak_components: row.weak_components,
-        strong_components: row.strong_components,
-        largest_share: row.largest_share,
-        jammed: row.silenced,
     }
 }
 

@@ -49,25 +49,11 @@ where
         .light_line_style(BLACK.mix(0.04))
         .draw()?;
     let step = |value: fn(&ConnectivityRow) -> u32| {
-        let mut points = Vec::with_capacity(2 * timeline.len());
-        for (i, c) in timeline.iter().enumerate() {
-            if i > 0 {
-                points.push((c.tick as f64, f64::from(value(&timeline[i - 1]))));
-            }
-            points.push((c.tick as f64, f64::from(value(c))));
-        }
-        points
+        super::steps(timeline, |c| c.tick, |c| f64::from(value(c)))
     };
     // Jammed ticks shaded behind the lines, one band per run of them.
     let purple = RGBColor(130, 30, 160);
-    let mut bands: Vec<(f64, f64)> = Vec::new();
-    for c in timeline.iter().filter(|c| c.jammed > 0) {
-        let x = c.tick as f64;
-        match bands.last_mut() {
-            Some((_, end)) if *end + 1.0 >= x => *end = x + 1.0,
-            _ => bands.push((x, x + 1.0)),
-        }
-    }
+    let bands = super::shaded_ticks(timeline.iter().filter(|c| c.jammed > 0).map(|c| c.tick));
     chart.draw_series(bands.iter().map(|&(from, to)| {
         Rectangle::new(
             [(from, 0.0), (to.min(last), top)],

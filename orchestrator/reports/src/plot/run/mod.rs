@@ -356,6 +356,37 @@ where
     Ok(chart)
 }
 
+/// A step line of `value` over `rows`: each value held until the next tick.
+pub(super) fn steps<R>(
+    rows: &[R],
+    tick: impl Fn(&R) -> u64,
+    value: impl Fn(&R) -> f64,
+) -> Vec<(f64, f64)> {
+    let mut points = Vec::with_capacity(2 * rows.len());
+    for (i, r) in rows.iter().enumerate() {
+        let x = tick(r) as f64;
+        if i > 0 {
+            points.push((x, value(&rows[i - 1])));
+        }
+        points.push((x, value(r)));
+    }
+    points
+}
+
+/// The bands [from, to) of consecutive `ticks` (increasing), each tick
+/// one wide: what a figure shades (jammed or silenced ticks).
+pub(super) fn shaded_ticks(ticks: impl Iterator<Item = u64>) -> Vec<(f64, f64)> {
+    let mut bands: Vec<(f64, f64)> = Vec::new();
+    for tick in ticks {
+        let x = tick as f64;
+        match bands.last_mut() {
+            Some((_, end)) if *end + 1.0 >= x => *end = x + 1.0,
+            _ => bands.push((x, x + 1.0)),
+        }
+    }
+    bands
+}
+
 /// Labels only at whole numbers (robot ids, ticks), none between.
 pub(super) fn whole(v: &f64) -> String {
     if (v - v.round()).abs() < 1e-6 {

@@ -8,7 +8,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use swarm_results::{ConnectivityRow, RadioRow};
 
-use super::{Run, whole};
+use super::{Run, shaded_ticks, steps, whole};
 use crate::plot::{DrawResult, LEGEND_WIDTH, Mark, draw_legend, font, number};
 
 /// Height of each of the two panels (px).
@@ -18,19 +18,6 @@ pub(crate) const RADIO_PANEL_HEIGHT: u32 = 320;
 const RADIO: RGBColor = RGBColor(220, 130, 0);
 const SILENCED: RGBColor = RGBColor(130, 30, 160);
 const GREY: RGBColor = RGBColor(110, 110, 110);
-
-/// A step line of `value` over `rows`: each value held until the next tick.
-fn steps<R>(rows: &[R], tick: impl Fn(&R) -> u64, value: impl Fn(&R) -> f64) -> Vec<(f64, f64)> {
-    let mut points = Vec::with_capacity(2 * rows.len());
-    for (i, r) in rows.iter().enumerate() {
-        let x = tick(r) as f64;
-        if i > 0 {
-            points.push((x, value(&rows[i - 1])));
-        }
-        points.push((x, value(r)));
-    }
-    points
-}
 
 pub(crate) fn draw_radio<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
@@ -76,14 +63,7 @@ where
         .draw()?;
     // Ticks with a radio silenced (jammed or blacked out), one band per
     // run of them.
-    let mut bands: Vec<(f64, f64)> = Vec::new();
-    for r in radio.iter().filter(|r| r.silenced > 0) {
-        let x = r.tick as f64;
-        match bands.last_mut() {
-            Some((_, end)) if *end + 1.0 >= x => *end = x + 1.0,
-            _ => bands.push((x, x + 1.0)),
-        }
-    }
+    let bands = shaded_ticks(radio.iter().filter(|r| r.silenced > 0).map(|r| r.tick));
     chart.draw_series(bands.iter().map(|&(from, to)| {
         Rectangle::new(
             [(from, 0.0), (to.min(last), top)],
