@@ -87,12 +87,29 @@ fn next_text(socket: &mut Socket) -> Value {
     }
 }
 
-/// The server's info and every channel advertised (the server sends them
-/// in the order it likes).
-fn handshake(socket: &mut Socket, topics: usize) -> (Value, Vec<Value>) {
+/// The topics of a run without a radio or task of its own.
+const EVERY_TOPIC: [&str; 7] = [
+    "/robots",
+    "/state",
+    "/links",
+    "/events",
+    "/connectivity",
+    "/timing",
+    "/velocity",
+];
+
+/// The server's info and the channels advertised until every topic in
+/// `needed` is among them (the server sends them in the order it likes,
+/// and a run may have more topics than a test needs).
+fn handshake(socket: &mut Socket, needed: &[&str]) -> (Value, Vec<Value>) {
     let mut info = None;
-    let mut channels = Vec::new();
-    while info.is_none() || channels.len() < topics {
+    let mut channels: Vec<Value> = Vec::new();
+    let missing = |channels: &[Value]| {
+        needed
+            .iter()
+            .any(|topic| !channels.iter().any(|c| c["topic"] == *topic))
+    };
+    while info.is_none() || missing(&channels) {
         let m = next_text(socket);
         match m["op"].as_str() {
             Some("serverInfo") => info = Some(m),
@@ -157,13 +174,13 @@ fn a_viewer_sees_the_run_live_and_changes_nothing_whether_connected_stalled_or_g
 
     // A viewer that subscribes to everything and then never reads: stalled.
     let mut stalled = connect(&addr);
-    let (_, all) = handshake(&mut stalled, 6);
+    let (_, all) = handshake(&mut stalled, &EVERY_TOPIC);
     for (i, c) in all.iter().enumerate() {
         subscribe(&mut stalled, 100 + i as u32, &c["id"]);
     }
 
     let mut viewer = connect(&addr);
-    let (info, channels) = handshake(&mut viewer, 6);
+    let (info, channels) = handshake(&mut viewer, &EVERY_TOPIC);
     assert_eq!(info["name"], "swarm run");
     let robots = channel(&channels, "/robots");
     assert_eq!(robots["schemaName"], "foxglove.SceneUpdate");
@@ -367,7 +384,7 @@ fn a_recording_is_served_live_at_simulated_speed() {
     let mut child = command.spawn().unwrap();
     let (addr, rest) = live_addr(&mut child);
     let mut viewer = connect(&addr);
-    let (_, channels) = handshake(&mut viewer, 6);
+    let (_, channels) = handshake(&mut viewer, &["/state"]);
     let state = channel(&channels, "/state");
     subscribe(&mut viewer, 7, &state["id"]);
     let (first, _) = next_data(&mut viewer, 7);
