@@ -14,7 +14,8 @@
 //! ```
 //!
 //! In a run without `[radio]` its messages are refused and it only keeps
-//! still.
+//! still; with `params = { mute = true }` it sends nothing (what the radio
+//! costs when nobody talks).
 
 use std::process::ExitCode;
 
@@ -26,7 +27,8 @@ fn main() -> ExitCode {
             if context.params.bool_or("log", false) {
                 context.log("heard", context.inbox.len() as f64);
             }
-            if let Some(max) = context.radio_max_bytes() {
+            let mute = context.params.bool_or("mute", false);
+            if let Some(max) = context.radio_max_bytes().filter(|_| !mute) {
                 let mut message = Vec::with_capacity(max);
                 message.extend_from_slice(&context.id.to_le_bytes());
                 message.extend_from_slice(&context.tick.to_le_bytes());

@@ -42,6 +42,8 @@ pub enum Purpose {
     RadioPosition = 10,
     /// The value a task gives robot `a` at the start of a run (consensus).
     TaskValue = 11,
+    /// The latency of sender `a`'s message sent at tick `tick` (`[radio.latency]`).
+    RadioLatency = 12,
 }
 
 /// SplitMix64's finaliser: a bijective 64-bit mix.

@@ -30,7 +30,7 @@ fn main() {
             })
             .collect();
         let mut radio = RadioMedium::new(RadioKeys::default(), n);
-        radio.start_run(1, 1, 1.0, 0.05, false);
+        radio.start_run(1, 1, (1.0, 1000.0), 0.05, false);
         let payload = [0xA5u8; 128];
         let mut out = Vec::new();
         let ticks = if n <= 100 { 200 } else { 20 };

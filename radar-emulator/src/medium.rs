@@ -31,7 +31,7 @@ pub struct RadioMedium {
 impl RadioMedium {
     pub fn new(keys: RadioKeys, robots: usize) -> Self {
         Self {
-            medium: keys.medium(1.0, 0.0, false),
+            medium: keys.medium(1.0, 1000.0, 0.0, false),
             keys,
             seed: 0,
             run: 0,
@@ -43,10 +43,18 @@ impl RadioMedium {
         }
     }
 
-    /// A new run: its seed, tick length, radar noise and whether it is
-    /// planar; nothing in flight.
-    pub fn start_run(&mut self, run: u64, seed: u64, dt_s: f64, radar_noise_km: f64, planar: bool) {
-        self.medium = self.keys.medium(dt_s, radar_noise_km, planar);
+    /// A new run: its seed, tick (dt_s, and its length in ms, dt_s /
+    /// time_scale), radar noise and whether it is planar; nothing in flight.
+    pub fn start_run(
+        &mut self,
+        run: u64,
+        seed: u64,
+        tick: (f64, f64),
+        radar_noise_km: f64,
+        planar: bool,
+    ) {
+        let (dt_s, tick_ms) = tick;
+        self.medium = self.keys.medium(dt_s, tick_ms, radar_noise_km, planar);
         self.seed = seed;
         self.run = run;
         self.air.clear();
@@ -144,7 +152,9 @@ impl RadioMedium {
                 sent_tick,
                 payload: payload.to_vec(),
             };
-            self.air.send(self.medium.arrival_tick(tick), message);
+            // From the tick it goes out: a late one goes out now.
+            let arrival = self.medium.arrival_tick(self.seed, index, tick);
+            self.air.send(arrival, message);
         }
     }
 
@@ -190,7 +200,7 @@ mod tests {
     #[test]
     fn a_message_sent_at_a_tick_is_heard_at_the_next_stamped_with_its_sender() {
         let mut radio = RadioMedium::new(RadioKeys::default(), 3);
-        radio.start_run(1, 7, 1.0, 0.0, false);
+        radio.start_run(1, 7, (1.0, 1000.0), 0.0, false);
         radio.begin_tick(0, &bodies());
         radio.take(2, 0, [(header(1, 0), &b"hi"[..])]);
         assert_eq!(radio.tallies()[2].sent, 1);
@@ -212,7 +222,7 @@ mod tests {
             ..RadioKeys::default()
         };
         let mut radio = RadioMedium::new(keys, 3);
-        radio.start_run(2, 7, 1.0, 0.0, false);
+        radio.start_run(2, 7, (1.0, 1000.0), 0.0, false);
         radio.begin_tick(5, &bodies());
         radio.take(
             0,
@@ -234,7 +244,7 @@ mod tests {
     #[test]
     fn a_late_message_goes_out_a_tick_later_unless_one_of_the_tick_does() {
         let mut radio = RadioMedium::new(RadioKeys::default(), 3);
-        radio.start_run(1, 7, 1.0, 0.0, false);
+        radio.start_run(1, 7, (1.0, 1000.0), 0.0, false);
         radio.begin_tick(4, &bodies());
         radio.take(1, 4, [(header(1, 3), &b"late"[..])]);
         let tally = radio.tallies()[1];
@@ -262,7 +272,7 @@ mod tests {
             ..RadioKeys::default()
         };
         let mut radio = RadioMedium::new(keys, 3);
-        radio.start_run(1, 7, 1.0, 0.0, false);
+        radio.start_run(1, 7, (1.0, 1000.0), 0.0, false);
         for tick in 0..50 {
             radio.begin_tick(tick, &bodies());
             let got = heard(&mut radio, tick, 0);

@@ -348,7 +348,7 @@ impl Radar {
             radio.medium.start_run(
                 run,
                 config.seed,
-                config.dt_s,
+                (config.dt_s, config.dt_s / config.time_scale * 1000.0),
                 config.radar_noise_km,
                 config.is_planar(),
             );

@@ -233,6 +233,10 @@ fn bad_radio_keys_exit_2_naming_them() {
         ("radio.range=\"sonar\"", "radio.range"),
         ("radio.delay_ticks=-1", "delay_ticks"),
         ("radio.colour=1", "colour"),
+        ("radio.latency.fixed_ms=-3", "radio.latency.fixed_ms"),
+        ("radio.latency.how=\"busy\"", "radio.latency.how"),
+        ("radio.latency.distribution=\"pareto\"", "distribution"),
+        ("radio.latency.sigma=11", "radio.latency.sigma"),
     ];
     for (set, key) in cases {
         let tag = fresh_tag("radio-bad");
@@ -398,4 +402,77 @@ fn a_rust_agent_on_run_agent_sends_full_messages_and_hears_everyone() {
     }
     assert_eq!(summary["radio"]["messages"]["sent"], 6 * 20);
     assert_eq!(summary["radio"]["messages"]["refused"], 0);
+}
+
+#[test]
+fn a_latency_delays_messages_by_the_ticks_it_spans_and_repeats_byte_for_byte() {
+    let dir = TempDir::new("radio-latency");
+    // A tick lasts dt_s / time_scale = 10 ms; every message takes 25 ms and
+    // more: at least two whole ticks beyond the next.
+    let text = format!(
+        "{LINE}{}[clock]\ntime_scale = 100.0\n[radio.latency]\nfixed_ms = 25.0\n\
+         distribution = \"exponential\"\nmean_ms = 10.0\n",
+        placed(6)
+    );
+    let a = run(dir.path(), "a", &text);
+    run(dir.path(), "b", &text);
+    for file in ["radio.csv", "agent_values.csv", "task.csv"] {
+        assert_eq!(
+            read(&dir.path().join("a").join(file)),
+            read(&dir.path().join("b").join(file)),
+            "{file}"
+        );
+    }
+    let heard = heard(&dir.path().join("a"));
+    for robot in 1..=6 {
+        for tick in 0..3 {
+            assert_eq!(heard[&(tick, robot)], 0.0, "robot {robot} at {tick}");
+        }
+    }
+    // Without a latency every robot hears its five neighbours every tick;
+    // with one, a tick's messages spread over later ticks.
+    let ticks: Vec<f64> = (3..20).map(|tick| heard[&(tick, 1)]).collect();
+    assert!(ticks.iter().any(|&h| h != 5.0), "{ticks:?}");
+    assert!(ticks.iter().all(|&h| h <= 15.0), "{ticks:?}");
+    let messages = &a["radio"]["messages"];
+    assert_eq!(messages["lost"], 0, "a latency loses nothing");
+    assert!(
+        messages["heard"].as_u64().unwrap() < 6 * 5 * 19,
+        "the last ticks' messages are still in the air at the end: {messages}"
+    );
+}
+
+#[test]
+fn in_realtime_a_message_sent_late_goes_out_a_tick_later_counted_late() {
+    let _machine = crate::harness::machine_lock();
+    let dir = TempDir::new("radio-late");
+    // 50 ms ticks; robot 6 answers 75 ms after its detections, every tick.
+    let text = format!(
+        "{LINE}{}[clock]\nmode = \"realtime\"\ntime_scale = 20.0\n\
+         [[robot_delay]]\nid = 6\nfixed_ms = 75.0\n",
+        placed(6)
+    );
+    let summary = run(dir.path(), "late", &text);
+    let by_robot = &summary["radio"]["by_robot"];
+    let late_of = |id: &str| by_robot[id]["late"].as_u64().unwrap_or(0);
+    assert!(late_of("6") >= 5, "robot 6's messages late: {by_robot}");
+    let others: u64 = ["1", "2", "3", "4", "5"].iter().map(|id| late_of(id)).sum();
+    assert!(others < late_of("6"), "{by_robot}");
+    // Late, its messages still go out, and are heard.
+    assert!(by_robot["6"]["sent"].as_u64().unwrap() >= late_of("6"));
+    let heard = heard(&dir.path().join("late"));
+    assert!(
+        (1..20).any(|tick| heard.get(&(tick, 1)) == Some(&5.0)),
+        "robot 1 hears robot 6's late messages: {heard:?}"
+    );
+    let rows = read(&dir.path().join("late/radio.csv"));
+    let late_column: u64 = rows
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(11).unwrap().parse::<u64>().unwrap())
+        .sum();
+    assert_eq!(
+        late_column,
+        summary["radio"]["messages"]["late"].as_u64().unwrap()
+    );
 }

@@ -300,3 +300,89 @@ fn a_realtime_pause_shifts_the_clock_and_is_not_charged_as_misses() {
     assert_eq!(summary["deaths"][0]["robot"], 5);
     assert_clean(&tag);
 }
+
+#[test]
+fn a_steered_jam_silences_the_radio_too_and_is_replayed() {
+    let _machine = machine_lock();
+    let dir = TempDir::new("steerradio");
+    let tag = fresh_tag("steerradio");
+    let run = start(
+        &tag,
+        &dir,
+        &[
+            "robots=8",
+            "max_time_s=400",
+            "task.kind=consensus",
+            "task.range_km=30",
+            "radio.range_km=40",
+        ],
+    );
+    // A jam over the whole workspace, ended a few ticks later.
+    std::thread::sleep(Duration::from_millis(300));
+    control_ok(&tag, "jam 10,10,10 30");
+    std::thread::sleep(Duration::from_millis(300));
+    control_ok(&tag, "unjam 1");
+    std::thread::sleep(Duration::from_millis(300));
+    control_ok(&tag, "stop");
+    let out = wait_with_deadline(run, Duration::from_secs(60));
+    assert!(out.status.success(), "{}", stderr(&out));
+    let summary = json_of(&out);
+    let steps = whats(&summary);
+    let (jam, unjam) = (steps[0].0, steps[1].0);
+    assert!(unjam > jam, "{steps:?}");
+    // radio.csv: tick, alive, links, …, silenced (6), sent, heard (8).
+    let rows: Vec<Vec<u64>> = std::fs::read_to_string(dir.path().join("radio.csv"))
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| {
+            l.split(',')
+                .enumerate()
+                .filter(|(i, _)| *i != 5)
+                .map(|(_, f)| f.parse().unwrap())
+                .collect()
+        })
+        .collect();
+    // (without the largest share: silenced is 5, sent 6, heard 7 here)
+    let last = rows.len() as u64 - 1;
+
+    for row in &rows {
+        let (tick, silenced, sent, heard) = (row[0], row[5], row[6], row[7]);
+        let jammed = (jam..unjam).contains(&tick);
+        assert_eq!(silenced, if jammed { 8 } else { 0 }, "tick {tick}: {row:?}");
+        // Every robot sends every tick but the last (a jam cuts links, not
+        // what a robot asks of its radio), and a message is judged when it
+        // arrives: none over the jam's ticks, every one after (the final
+        // tick, where no robot decides, has no inbox).
+        if tick < last {
+            assert_eq!(sent, 8, "tick {tick}: {row:?}");
+        }
+        let expected = match tick {
+            0 => 0,
+            t if t == last => 0,
+            _ if jammed => 0,
+            _ => 8 * 7,
+        };
+        assert_eq!(heard, expected, "tick {tick}: {row:?}");
+    }
+    assert_replays(&dir, &summary);
+    let replayed = TempDir::new("steerradioagain");
+    let again = swarm(
+        &fresh_tag("steerradioagain"),
+        &[
+            "run",
+            dir.path().join("scenario.toml").to_str().unwrap(),
+            "--out",
+            replayed.path().to_str().unwrap(),
+        ],
+    )
+    .output()
+    .unwrap();
+    assert!(again.status.success(), "{}", stderr(&again));
+    assert!(
+        std::fs::read(dir.path().join("radio.csv")).unwrap()
+            == std::fs::read(replayed.path().join("radio.csv")).unwrap(),
+        "radio.csv differs when scenario.toml is run again"
+    );
+    assert_clean(&tag);
+}

@@ -9,6 +9,7 @@ use super::{
     Blackout, DEFAULT_MAX_BYTES, MAX_DELAY_TICKS, MAX_MAX_BYTES, Medium, PathLoss, RadioRange,
 };
 use crate::area::Sphere;
+use crate::delay::{DelayKeys, DelaySpend};
 
 /// The largest distance a radio key may hold (km), as the jams' bound.
 const MAX_DISTANCE_KM: f64 = 1_000_000.0;
@@ -26,6 +27,9 @@ pub struct RadioKeys {
     pub max_bytes: usize,
     pub loss_probability: f64,
     pub delay_ticks: u64,
+    /// `[radio.latency]`: a message's latency (ms), the keys of `[delay]`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub latency: Option<DelayKeys>,
     /// Noise of the sender's position a receiver gets (km, per axis);
     /// unset: the radar's noise.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -44,6 +48,7 @@ impl Default for RadioKeys {
             max_bytes: DEFAULT_MAX_BYTES,
             loss_probability: 0.0,
             delay_ticks: 0,
+            latency: None,
             position_noise_km: None,
             path_loss: None,
             blackout: Vec::new(),
@@ -170,6 +175,9 @@ impl RadioKeys {
             self.delay_ticks,
             "must be 0 to 1000 (ticks a message spends in flight)",
         )?;
+        if let Some(latency) = &self.latency {
+            validate_latency(latency, b)?;
+        }
         if let Some(noise) = self.position_noise_km {
             finite("position_noise_km", noise)?;
             ensure(
@@ -208,10 +216,10 @@ impl RadioKeys {
         Ok(())
     }
 
-    /// The medium of a run with ticks of `dt_s`, a radar noise of
-    /// `radar_noise_km` and, when `planar`, robots in their plane (the
-    /// keys validated).
-    pub fn medium(&self, dt_s: f64, radar_noise_km: f64, planar: bool) -> Medium {
+    /// The medium of a run with ticks of `dt_s` lasting `tick_ms` (dt_s /
+    /// time_scale), a radar noise of `radar_noise_km` and, when `planar`,
+    /// robots in their plane (the keys validated).
+    pub fn medium(&self, dt_s: f64, tick_ms: f64, radar_noise_km: f64, planar: bool) -> Medium {
         let ticks = |t: f64| (t / dt_s).round() as u64;
         Medium {
             range: self.range_km.map_or(RadioRange::Radar, RadioRange::Fixed),
@@ -226,6 +234,8 @@ impl RadioKeys {
             }),
             position_noise_km: self.position_noise_km.unwrap_or(radar_noise_km),
             delay_ticks: self.delay_ticks,
+            latency: self.latency.as_ref().map(|l| l.delay(dt_s)),
+            tick_ms,
             planar,
             blackouts: self
                 .blackout
@@ -242,6 +252,28 @@ impl RadioKeys {
                 .collect(),
         }
     }
+}
+
+/// `[radio.latency]`: `[delay]`'s keys and bounds, but no `id` (it is
+/// every message's) and no `how` (no process spends it).
+fn validate_latency(latency: &DelayKeys, b: &RadioBounds) -> Result<(), RadioError> {
+    ensure(
+        latency.id.is_none(),
+        "latency.id",
+        latency.id.unwrap_or(0),
+        "[radio.latency] is every message's: it has no id",
+    )?;
+    ensure(
+        latency.how == DelaySpend::Sleep,
+        "latency.how",
+        "\"busy\"",
+        "a message's latency is spent in the air, not by a process: no how",
+    )?;
+    latency.check(b.max_time_s).map_err(|e| RadioError {
+        key: format!("radio.latency.{}", e.name),
+        value: e.value,
+        reason: e.reason,
+    })
 }
 
 fn validate_blackout(i: usize, b: &BlackoutKeys, bounds: &RadioBounds) -> Result<(), RadioError> {
@@ -321,7 +353,7 @@ mod tests {
 
     #[test]
     fn defaults_follow_the_radar_with_128_bytes_and_no_loss() {
-        let medium = RadioKeys::default().medium(1.0, 0.05, false);
+        let medium = RadioKeys::default().medium(1.0, 1000.0, 0.05, false);
         assert_eq!(medium.range, RadioRange::Radar);
         assert_eq!(medium.max_bytes, 128);
         assert_eq!(medium.position_noise_km, 0.05);
@@ -338,6 +370,14 @@ mod tests {
             (r#"{"max_bytes":2000}"#, "radio.max_bytes"),
             (r#"{"loss_probability":1.5}"#, "radio.loss_probability"),
             (r#"{"delay_ticks":5000}"#, "radio.delay_ticks"),
+            (r#"{"latency":{"fixed_ms":-1.0}}"#, "radio.latency.fixed_ms"),
+            (
+                r#"{"latency":{"spike_probability":2.0}}"#,
+                "radio.latency.spike_probability",
+            ),
+            (r#"{"latency":{"how":"busy"}}"#, "radio.latency.how"),
+            (r#"{"latency":{"id":3}}"#, "radio.latency.id"),
+            (r#"{"latency":{"from_s":500.0}}"#, "radio.latency.from_s"),
             (r#"{"position_noise_km":-1.0}"#, "radio.position_noise_km"),
             (
                 r#"{"path_loss":{"exponent":0.0}}"#,
@@ -372,7 +412,7 @@ mod tests {
         let medium = keys(
             r#"{"range_km":4.0,"blackout":[{"at_s":2.0,"until_s":6.0,"robots":[3],"center_km":[1,2,3],"radius_km":0.5}]}"#,
         )
-        .medium(2.0, 0.0, false);
+        .medium(2.0, 2000.0, 0.0, false);
         assert_eq!(medium.range, RadioRange::Fixed(4.0));
         let b = &medium.blackouts[0];
         assert_eq!((b.from_tick, b.until_tick, &b.robots[..]), (1, 3, &[3][..]));

@@ -8,7 +8,9 @@
 //! radio range: a fixed `range_km`, or its radar range S_i(k) (the paper's
 //! power setting then decides who hears, as ARGoS's range-and-bearing
 //! sender does). A message is judged at the tick it arrives: sent at tick
-//! s, it arrives at s + 1 + `delay_ticks`, over the links of that tick.
+//! s, it arrives at s + 1 + `delay_ticks` + ⌊L / P⌋, over the links of
+//! that tick, where L is the message's latency drawn from `[radio.latency]`
+//! (ms; none by default) and P the tick's length, dt_s / time_scale.
 //! Over a link that can carry it, it is lost with `loss_probability` (a
 //! Bernoulli draw per link and message) and, with a path-loss model, when
 //! the power it arrives with is under the receiver's sensitivity
@@ -113,6 +115,11 @@ pub struct Medium {
     pub position_noise_km: f64,
     /// Ticks a message spends in flight beyond the next tick.
     pub delay_ticks: u64,
+    /// A message's latency (ms, drawn per message), when it has one.
+    pub latency: Option<crate::Delay>,
+    /// A tick's length in ms, dt_s / time_scale: the latency's unit of
+    /// delivery.
+    pub tick_ms: f64,
     /// Planar mode: the position noise keeps to the plane, as the radar's.
     pub planar: bool,
     pub blackouts: Vec<Blackout>,
@@ -127,6 +134,8 @@ impl Default for Medium {
             path_loss: None,
             position_noise_km: 0.0,
             delay_ticks: 0,
+            latency: None,
+            tick_ms: 1000.0,
             planar: false,
             blackouts: Vec::new(),
         }
@@ -222,9 +231,20 @@ impl Medium {
         }
     }
 
-    /// The tick a message sent at `sent_tick` arrives at.
-    pub fn arrival_tick(&self, sent_tick: u64) -> u64 {
-        sent_tick + 1 + self.delay_ticks
+    /// The tick the message robot `sender` (by index) sent at `sent_tick`
+    /// arrives at: the next, plus `delay_ticks`, plus the ticks its latency
+    /// spans whole (a latency under a tick still arrives at the next, as a
+    /// tick's messages go out at its start), at most [`MAX_DELAY_TICKS`]
+    /// after the next in all.
+    pub fn arrival_tick(&self, seed: u64, sender: usize, sent_tick: u64) -> u64 {
+        let latency_ticks = match &self.latency {
+            Some(latency) => {
+                let ms = latency.at_with(seed, Purpose::RadioLatency, id(sender), sent_tick);
+                (ms / self.tick_ms).floor().min(MAX_DELAY_TICKS as f64) as u64
+            }
+            None => 0,
+        };
+        sent_tick + 1 + (self.delay_ticks + latency_ticks).min(MAX_DELAY_TICKS)
     }
 
     /// What `receiver` gets at `tick` of the messages arriving then
@@ -315,6 +335,47 @@ mod tests {
                 payload: vec![sender as u8],
             })
             .collect()
+    }
+
+    #[test]
+    fn a_latency_adds_the_ticks_it_spans_whole_seeded_and_capped() {
+        let fixed = |ms: f64| Medium {
+            latency: Some(crate::Delay {
+                fixed_ms: ms,
+                ..crate::Delay::default()
+            }),
+            tick_ms: 10.0,
+            delay_ticks: 2,
+            ..Medium::default()
+        };
+        // Under a tick: the next tick (plus delay_ticks), as without one.
+        assert_eq!(fixed(9.9).arrival_tick(1, 0, 5), 8);
+        assert_eq!(fixed(10.0).arrival_tick(1, 0, 5), 9);
+        assert_eq!(fixed(35.0).arrival_tick(1, 0, 5), 11);
+        // An hour at 10 ms a tick: capped, delay_ticks included.
+        assert_eq!(
+            fixed(3_600_000.0).arrival_tick(1, 0, 5),
+            5 + 1 + MAX_DELAY_TICKS
+        );
+        let random = Medium {
+            latency: Some(crate::Delay {
+                random: crate::RandomDelay::Exponential { mean_ms: 20.0 },
+                ..crate::Delay::default()
+            }),
+            tick_ms: 10.0,
+            ..Medium::default()
+        };
+        let arrivals: Vec<u64> = (0..200).map(|t| random.arrival_tick(3, 4, t) - t).collect();
+        // The same seed, sender and tick: the same draw; another seed: others.
+        let again: Vec<u64> = (0..200).map(|t| random.arrival_tick(3, 4, t) - t).collect();
+        let other: Vec<u64> = (0..200).map(|t| random.arrival_tick(4, 4, t) - t).collect();
+        assert_eq!(arrivals, again);
+        assert_ne!(arrivals, other);
+        // Exponential, mean two ticks: about e^-1 of them within a tick of
+        // the next, and some far later.
+        let next = arrivals.iter().filter(|&&d| d == 1).count();
+        assert!((40..=120).contains(&next), "{next} of 200 at the next tick");
+        assert!(arrivals.iter().any(|&d| d >= 5), "{arrivals:?}");
     }
 
     fn heard_from(medium: &Medium, bodies: &[Body], arrivals: &[InFlight], r: usize) -> Vec<usize> {

@@ -27,9 +27,9 @@ pub use load::{
     folder_of, from_table, from_toml_str, gives_agents, load, read_table, set_key, working_dir,
 };
 pub use robot_ids::RobotIds;
+use swarm_model::Delay;
 pub use swarm_model::task::Task;
 pub use swarm_model::{ClockMode, ControllerKind, LatePolicy};
-use swarm_model::{Delay, RandomDelay, Spend};
 pub use task_section::{DEFAULT_SCORE_TIMEOUT_S, MAX_SCORE_TIMEOUT_S, TaskSection};
 
 /// Most robots in one run: every robot is a process, and the radar's
@@ -57,9 +57,7 @@ pub const MAX_TIME_S: f64 = 1e9;
 /// The longest realtime tick, dt_s / clock.time_scale (s): a day. Past it
 /// the wall-clock schedule in ns would overflow.
 pub const MAX_TICK_PERIOD_S: f64 = 86_400.0;
-/// The largest lognormal delay shape (`sigma`): e^(10·z) already spans the
-/// hour every delay is capped at.
-pub const MAX_DELAY_SIGMA: f64 = 10.0;
+pub use swarm_model::delay::MAX_DELAY_SIGMA;
 
 // Float fields need no helper to accept TOML integers (`noise_km = 1`):
 // serde's own `f64` visitor takes integers too (tested below).
@@ -200,98 +198,9 @@ impl Default for Clock {
 
 /// An injected controller delay (`[delay]` for every robot, `[[robot_delay]]`
 /// with an `id` for one robot instead): fixed + random + a rare spike, spent
-/// in the robot's process between its detections and its command.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct DelayConfig {
-    /// Only in `[[robot_delay]]`: the robot this delay is for.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub id: Option<u32>,
-    /// "sleep" (the process sleeps) or "busy" (it spins on its core).
-    pub how: DelaySpend,
-    pub fixed_ms: f64,
-    /// "none", "normal" (mean_ms, std_ms), "lognormal" (median_ms, sigma)
-    /// or "exponential" (mean_ms).
-    pub distribution: DelayDistribution,
-    pub mean_ms: f64,
-    pub std_ms: f64,
-    pub median_ms: f64,
-    pub sigma: f64,
-    /// A spike of `spike_ms` at a tick with this probability.
-    pub spike_probability: f64,
-    pub spike_ms: f64,
-    /// Delays start at this time (s).
-    pub from_s: f64,
-}
-
-impl Default for DelayConfig {
-    fn default() -> Self {
-        Self {
-            id: None,
-            how: DelaySpend::Sleep,
-            fixed_ms: 0.0,
-            distribution: DelayDistribution::None,
-            mean_ms: 0.0,
-            std_ms: 0.0,
-            median_ms: 0.0,
-            sigma: 0.0,
-            spike_probability: 0.0,
-            spike_ms: 0.0,
-            from_s: 0.0,
-        }
-    }
-}
-
-/// Serialized "sleep", "busy".
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum DelaySpend {
-    #[default]
-    Sleep,
-    Busy,
-}
-
-/// Serialized "none", "normal", "lognormal", "exponential".
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum DelayDistribution {
-    #[default]
-    None,
-    Normal,
-    Lognormal,
-    Exponential,
-}
-
-impl DelayConfig {
-    /// The model's delay, its start in ticks of `dt_s`.
-    pub fn delay(&self, dt_s: f64) -> Delay {
-        let random = match self.distribution {
-            DelayDistribution::None => RandomDelay::None,
-            DelayDistribution::Normal => RandomDelay::Normal {
-                mean_ms: self.mean_ms,
-                std_ms: self.std_ms,
-            },
-            DelayDistribution::Lognormal => RandomDelay::LogNormal {
-                median_ms: self.median_ms,
-                sigma: self.sigma,
-            },
-            DelayDistribution::Exponential => RandomDelay::Exponential {
-                mean_ms: self.mean_ms,
-            },
-        };
-        Delay {
-            fixed_ms: self.fixed_ms,
-            random,
-            spike_probability: self.spike_probability,
-            spike_ms: self.spike_ms,
-            from_tick: (self.from_s / dt_s).round() as u64,
-            spend: match self.how {
-                DelaySpend::Sleep => Spend::Sleep,
-                DelaySpend::Busy => Spend::Busy,
-            },
-        }
-    }
-}
+/// in the robot's process between its detections and its command. The keys
+/// are the model's, shared with a host's `delay` and `[radio.latency]`.
+pub use swarm_model::delay::{DelayDistribution, DelayKeys as DelayConfig, DelaySpend};
 
 /// A robot placed by hand, for designed deployments.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -420,9 +329,15 @@ impl Scenario {
 
     /// The radio medium of this scenario's runs, when it has one.
     pub fn medium(&self) -> Option<swarm_model::radio::Medium> {
-        self.radio
-            .as_ref()
-            .map(|r| r.medium(self.dt_s, self.radar.noise_km, self.dynamics.planar))
+        self.radio.as_ref().map(|r| {
+            let tick_ms = self.tick_period_s() * 1000.0;
+            r.medium(
+                self.dt_s,
+                tick_ms,
+                self.radar.noise_km,
+                self.dynamics.planar,
+            )
+        })
     }
 
     /// The task as every process gets it in `SWARM_TASK` (PROTOCOL.md

@@ -2,8 +2,8 @@
 
 use super::error::{ensure, non_negative, positive};
 use super::{
-    MAX_DELAY_SIGMA, MAX_DISTANCE_KM, MAX_HORIZON_TICKS, MAX_LAMBDA_STEPS, MAX_ROBOTS,
-    MAX_SPEED_KM_S, MAX_TICK_PERIOD_S, MAX_TIME_S, Scenario, ScenarioError,
+    MAX_DISTANCE_KM, MAX_HORIZON_TICKS, MAX_LAMBDA_STEPS, MAX_ROBOTS, MAX_SPEED_KM_S,
+    MAX_TICK_PERIOD_S, MAX_TIME_S, Scenario, ScenarioError,
 };
 
 /// A refusal of `value` at `key` above `max` (in `unit`), the bound of its
@@ -21,13 +21,7 @@ pub(super) fn at_most(key: &str, value: f64, max: f64, unit: &str) -> Result<(),
 }
 
 /// A number as a user would write it: 1e308, not its 309 digits.
-pub(super) fn shown(value: f64) -> String {
-    if value != 0.0 && !(1e-6..1e6).contains(&value.abs()) {
-        format!("{value:e}")
-    } else {
-        value.to_string()
-    }
-}
+pub(super) use swarm_model::delay::shown;
 
 impl Scenario {
     /// Number of steps in the horizon, T / dt rounded (meaningful once validated).
@@ -295,65 +289,13 @@ impl Scenario {
     }
 }
 
-/// A delay's parameters: finite, not negative, a probability within [0, 1].
+/// A delay's parameters within their bounds ([`DelayConfig::check`]), or
+/// the first that is not, named under `key`.
 pub(super) fn validate_delay(
     key: &str,
     d: &super::DelayConfig,
     max_time_s: f64,
 ) -> Result<(), ScenarioError> {
-    let durations = [
-        ("fixed_ms", d.fixed_ms),
-        ("mean_ms", d.mean_ms),
-        ("std_ms", d.std_ms),
-        ("median_ms", d.median_ms),
-        ("sigma", d.sigma),
-        ("spike_ms", d.spike_ms),
-        ("from_s", d.from_s),
-    ];
-    for (name, value) in durations {
-        ensure(
-            value.is_finite() && value >= 0.0,
-            &format!("{key}.{name}"),
-            value,
-            "must be a finite number >= 0",
-        )?;
-    }
-    ensure(
-        (0.0..=1.0).contains(&d.spike_probability),
-        &format!("{key}.spike_probability"),
-        d.spike_probability,
-        "a probability is within [0, 1]",
-    )?;
-    ensure(
-        d.from_s <= max_time_s,
-        &format!("{key}.from_s"),
-        d.from_s,
-        format!("must be a time within the run, 0 to max_time_s = {max_time_s}"),
-    )?;
-    ensure(
-        d.sigma <= MAX_DELAY_SIGMA,
-        &format!("{key}.sigma"),
-        d.sigma,
-        format!("a lognormal's shape must be at most {MAX_DELAY_SIGMA}"),
-    )?;
-    // An hour a tick is no controller's delay, and the wait would overflow.
-    // Named by the part that weighs most (the std counts ten times).
-    let parts = [
-        ("fixed_ms", d.fixed_ms, d.fixed_ms),
-        ("mean_ms", d.mean_ms, d.mean_ms),
-        ("median_ms", d.median_ms, d.median_ms),
-        ("std_ms", d.std_ms, 10.0 * d.std_ms),
-        ("spike_ms", d.spike_ms, d.spike_ms),
-    ];
-    let largest: f64 = parts.iter().map(|p| p.2).sum();
-    let (name, value, _) = parts
-        .into_iter()
-        .max_by(|a, b| a.2.total_cmp(&b.2))
-        .expect("five parts");
-    ensure(
-        largest <= swarm_model::delay::MAX_DELAY_MS,
-        &format!("{key}.{name}"),
-        shown(value),
-        "a controller delay of more than an hour a tick is not one",
-    )
+    d.check(max_time_s)
+        .map_err(|e| super::error::invalid(&format!("{key}.{}", e.name), e.value, e.reason))
 }
