@@ -128,6 +128,32 @@ pub struct Connection {
     _services: Services,
 }
 
+/// Writes an inbox's records over `out`'s first messages (pushing more when
+/// it has fewer); returns how many: `out`'s messages beyond are stale.
+fn fill(out: &mut Vec<Message>, records: &[u8]) -> usize {
+    let mut count = 0;
+    for (header, payload) in inbox::records(records) {
+        let position = DVec3::from_array(header.relative_km);
+        match out.get_mut(count) {
+            Some(message) => {
+                message.sender = header.sender;
+                message.payload.clear();
+                message.payload.extend_from_slice(payload);
+                message.tick = header.sent_tick;
+                message.position = position;
+            }
+            None => out.push(Message {
+                sender: header.sender,
+                payload: payload.to_vec(),
+                tick: header.sent_tick,
+                position,
+            }),
+        }
+        count += 1;
+    }
+    count
+}
+
 /// A robot's radio ports, in a run with `[radio]`.
 struct RadioPorts {
     keys: swarm_model::radio::RadioKeys,
@@ -148,10 +174,15 @@ impl RadioPorts {
         tick: u64,
         out: &mut Vec<Message>,
     ) -> Result<(), AgentError> {
-        out.clear();
+        // `out` is last tick's inbox: its messages' buffers are written over
+        // (no allocation a message once a robot hears as many as before).
+        let mut heard = 0;
         let mut ahead = self.ahead.borrow_mut();
         match ahead.take() {
-            Some((r, t, messages)) if (r, t) == (run, tick) => *out = messages,
+            Some((r, t, messages)) if (r, t) == (run, tick) => {
+                *out = messages;
+                heard = out.len();
+            }
             Some((r, t, messages)) if r == run && t > tick => *ahead = Some((r, t, messages)),
             _ => {}
         }
@@ -164,19 +195,16 @@ impl RadioPorts {
             if header.run != run || header.tick < tick {
                 continue;
             }
-            let messages = inbox::records(sample.payload())
-                .map(|(m, payload)| Message {
-                    sender: m.sender,
-                    payload: payload.to_vec(),
-                    tick: m.sent_tick,
-                    position: DVec3::from_array(m.relative_km),
-                })
-                .collect();
             match header.tick == tick {
-                true => *out = messages,
-                false => *ahead = Some((run, header.tick, messages)),
+                true => heard = fill(out, sample.payload()),
+                false => {
+                    let mut messages = Vec::new();
+                    fill(&mut messages, sample.payload());
+                    *ahead = Some((run, header.tick, messages));
+                }
             }
         }
+        out.truncate(heard);
         Ok(())
     }
 

@@ -7,7 +7,7 @@
 //! and no hop. The server moves the samples.
 
 use swarm_model::Body;
-use swarm_model::radio::{Air, InFlight, Medium, RadioKeys};
+use swarm_model::radio::{Air, InFlight, Medium, RadioKeys, Reception};
 use swarm_protocol::{MessageHeader, RadioHeader, RadioTally, inbox};
 
 /// The medium of one run.
@@ -26,6 +26,10 @@ pub struct RadioMedium {
     sent: Vec<bool>,
     /// Per robot, whether its radio is on at the tick being served.
     on: Vec<bool>,
+    /// One receiver's reception, its buffer reused for every receiver.
+    reception: Reception,
+    /// Payload buffers of messages delivered, reused for messages sent.
+    spare: Vec<Vec<u8>>,
 }
 
 impl RadioMedium {
@@ -40,6 +44,8 @@ impl RadioMedium {
             tallies: vec![RadioTally::default(); robots],
             sent: vec![false; robots],
             on: Vec::new(),
+            reception: Reception::default(),
+            spare: Vec::new(),
         }
     }
 
@@ -64,7 +70,8 @@ impl RadioMedium {
     /// arriving now are taken out of the air, and every robot's tally
     /// starts at zero.
     pub fn begin_tick(&mut self, tick: u64, bodies: &[Body]) {
-        self.arriving = self.air.arriving(tick);
+        let delivered = std::mem::replace(&mut self.arriving, self.air.arriving(tick));
+        self.spare.extend(delivered.into_iter().map(|m| m.payload));
         self.on = self.medium.radios_on(tick, bodies);
         self.tallies.fill(RadioTally::default());
         self.sent.fill(false);
@@ -74,9 +81,16 @@ impl RadioMedium {
     /// (cleared first); returns how many messages it heard.
     pub fn inbox(&mut self, tick: u64, bodies: &[Body], receiver: usize, out: &mut Vec<u8>) -> u32 {
         out.clear();
-        let reception =
-            self.medium
-                .receive(self.seed, tick, bodies, &self.on, &self.arriving, receiver);
+        let reception = &mut self.reception;
+        self.medium.receive_into(
+            self.seed,
+            tick,
+            bodies,
+            &self.on,
+            &self.arriving,
+            receiver,
+            reception,
+        );
         for heard in &reception.heard {
             let message = &self.arriving[heard.message];
             let header = MessageHeader {
@@ -147,10 +161,13 @@ impl RadioMedium {
         if let Some((sent_tick, payload)) = chosen {
             self.sent[index] = true;
             tally.sent = 1;
+            let mut buffer = self.spare.pop().unwrap_or_default();
+            buffer.clear();
+            buffer.extend_from_slice(payload);
             let message = InFlight {
                 sender: index,
                 sent_tick,
-                payload: payload.to_vec(),
+                payload: buffer,
             };
             // From the tick it goes out: a late one goes out now.
             let arrival = self.medium.arrival_tick(self.seed, index, tick);

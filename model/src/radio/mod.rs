@@ -209,6 +209,17 @@ impl Medium {
             .collect()
     }
 
+    /// Whether the radio graph at `tick` is the sensing graph: a sender
+    /// reaches as far as its radar and no blackout holds, so a link is
+    /// exactly a detection (the same pairs, the same comparison).
+    pub fn is_sensing_graph_at(&self, tick: u64) -> bool {
+        self.range == RadioRange::Radar
+            && !self
+                .blackouts
+                .iter()
+                .any(|b| (b.from_tick..b.until_tick).contains(&tick))
+    }
+
     /// The radio graph at `tick`: for each robot the robots its broadcast
     /// can reach, in index order.
     pub fn graph(&self, tick: u64, bodies: &[Body]) -> Vec<Vec<usize>> {
@@ -261,8 +272,27 @@ impl Medium {
         receiver: usize,
     ) -> Reception {
         let mut reception = Reception::default();
+        self.receive_into(seed, tick, bodies, on, arrivals, receiver, &mut reception);
+        reception
+    }
+
+    /// [`Medium::receive`] into `reception` (cleared first), whose buffer
+    /// serves every receiver of a tick.
+    #[allow(clippy::too_many_arguments)]
+    pub fn receive_into(
+        &self,
+        seed: u64,
+        tick: u64,
+        bodies: &[Body],
+        on: &[bool],
+        arrivals: &[InFlight],
+        receiver: usize,
+        reception: &mut Reception,
+    ) {
+        reception.heard.clear();
+        reception.lost = 0;
         if on.get(receiver) != Some(&true) {
-            return reception;
+            return;
         }
         let to = &bodies[receiver];
         for (message, arrival) in arrivals.iter().enumerate() {
@@ -284,7 +314,6 @@ impl Medium {
                 relative_km: bodies[i].position - to.position + e,
             });
         }
-        reception
     }
 
     /// The loss draws of one link for the message sent at `sent_tick`: the
@@ -335,6 +364,34 @@ mod tests {
                 payload: vec![sender as u8],
             })
             .collect()
+    }
+
+    proptest::proptest! {
+        /// The rule the orchestrator relies on to take the sensing graph as
+        /// the radio graph: following the radar, with no blackout, a link
+        /// is exactly a detection, whoever is dead or jammed.
+        #[test]
+        fn following_the_radar_the_radio_graph_is_the_sensing_graph(
+            robots in proptest::collection::vec(
+                (0.0..20.0f64, 0.0..20.0f64, 0.0..12.0f64, 0u8..6),
+                1..12,
+            )
+        ) {
+            let bodies: Vec<Body> = robots
+                .iter()
+                .map(|&(x, y, range, state)| {
+                    let mut body = Body::new(DVec3::new(x, y, 5.0), range);
+                    body.jammed = state == 1;
+                    if state == 2 {
+                        body.death = Some(DeathCause::Scheduled);
+                    }
+                    body
+                })
+                .collect();
+            let medium = Medium::default();
+            proptest::prop_assert!(medium.is_sensing_graph_at(3));
+            proptest::prop_assert_eq!(medium.graph(3, &bodies), crate::graph::adjacency(&bodies));
+        }
     }
 
     #[test]

@@ -72,17 +72,25 @@ impl RadioScorer {
     }
 
     /// The radio graph's components at `tick` (as the sensing graph's,
-    /// its silenced robots as the jammed), and its row.
+    /// its silenced robots as the jammed), and its row; `sensing`, the
+    /// sensing graph's, when the radio graph is that graph.
     fn row(
         &self,
         tick: u64,
         bodies: &[Body],
         adjacency: &[Vec<usize>],
+        sensing: Option<&ConnectivityRow>,
     ) -> (ConnectivityRow, RadioRow) {
         let silenced = (0..bodies.len())
             .filter(|&i| bodies[i].is_alive() && !self.medium.is_on(tick, bodies, i))
             .count() as u32;
-        let c = row_of(tick, bodies, adjacency, silenced);
+        let c = match sensing {
+            Some(row) => ConnectivityRow {
+                jammed: silenced,
+                ..row.clone()
+            },
+            None => row_of(tick, bodies, adjacency, silenced),
+        };
         let row = RadioRow {
             tick,
             alive: c.alive,
@@ -100,15 +108,28 @@ impl RadioScorer {
         (c, row)
     }
 
-    /// Takes the frame of `tick` (`running`: not the final one); returns the
-    /// rows it completed: the last tick's, its tally joined, and at the
-    /// final tick that one too (no message is sent at it).
-    pub fn observe(&mut self, tick: u64, bodies: &[Body], running: bool) -> &[RadioRow] {
-        self.observe_tick(tick, bodies, running);
+    /// Takes the frame of `tick` (`running`: not the final one) and its
+    /// sensing graph's row and adjacency; returns the rows it completed:
+    /// the last tick's, its tally joined, and at the final tick that one
+    /// too (no message is sent at it).
+    pub fn observe(
+        &mut self,
+        tick: u64,
+        bodies: &[Body],
+        running: bool,
+        sensing: (&ConnectivityRow, &[Vec<usize>]),
+    ) -> &[RadioRow] {
+        self.observe_tick(tick, bodies, running, sensing);
         &self.completed
     }
 
-    fn observe_tick(&mut self, tick: u64, bodies: &[Body], running: bool) {
+    fn observe_tick(
+        &mut self,
+        tick: u64,
+        bodies: &[Body],
+        running: bool,
+        sensing: (&ConnectivityRow, &[Vec<usize>]),
+    ) {
         self.completed.clear();
         if let Some(mut row) = self.pending.take() {
             while self.tallies.front().is_some_and(|(t, _)| *t < row.tick) {
@@ -129,7 +150,14 @@ impl RadioScorer {
             }
             self.completed.push(row);
         }
-        self.graph = self.medium.graph(tick, bodies);
+        // Following the radar with no blackout at the tick, the radio graph
+        // is the sensing graph (the same rule, MODEL.md "The radio"): taken,
+        // not computed again, with its components.
+        let same_as_sensing = self.medium.is_sensing_graph_at(tick);
+        self.graph = match same_as_sensing {
+            true => sensing.1.to_vec(),
+            false => self.medium.graph(tick, bodies),
+        };
         if tick == 0 && (0..bodies.len()).any(|i| !self.medium.is_on(0, bodies, i)) {
             // Tick 0's failures, jams or blackouts struck the deployment
             // itself: compare with it, every radio on.
@@ -141,10 +169,15 @@ impl RadioScorer {
                 blackouts: Vec::new(),
                 ..self.medium.clone()
             };
-            let (before, _) = self.row(0, &deployed, &plain.graph(0, &deployed));
+            let (before, _) = self.row(0, &deployed, &plain.graph(0, &deployed), None);
             self.splits.before_first_tick(before.weak_components);
         }
-        let (connectivity, row) = self.row(tick, bodies, &self.graph);
+        let (connectivity, row) = self.row(
+            tick,
+            bodies,
+            &self.graph,
+            same_as_sensing.then_some(sensing.0),
+        );
         self.splits.observe(&connectivity);
         self.share_min = self.share_min.min(row.largest_share);
         self.share_sum += row.largest_share;
@@ -209,6 +242,51 @@ mod tests {
         bodies
     }
 
+    /// Observes `bodies` at `tick` as the scorer does, with its sensing graph.
+    fn observe(
+        scorer: &mut RadioScorer,
+        tick: u64,
+        bodies: &[Body],
+        running: bool,
+    ) -> Vec<RadioRow> {
+        let (row, adjacency) = crate::connectivity::of_tick(tick, bodies);
+        scorer
+            .observe(tick, bodies, running, (&row, &adjacency))
+            .to_vec()
+    }
+
+    #[test]
+    fn following_the_radar_the_radio_rows_are_the_sensing_graphs_unless_a_blackout_holds() {
+        use swarm_model::radio::Blackout;
+        // Robot 3 reaches nobody (range 1), 1 and 2 reach each other.
+        let mut bodies = chain(false);
+        bodies[2].range_km = 1.0;
+        bodies[2].position.x = 9.0;
+        let blackout = Blackout {
+            from_tick: 1,
+            until_tick: 2,
+            robots: vec![1],
+            sphere: None,
+        };
+        let medium = Medium {
+            blackouts: vec![blackout],
+            ..Medium::default()
+        };
+        let mut scorer = RadioScorer::new(medium, 3, 1.0);
+        for tick in 0..3 {
+            observe(&mut scorer, tick, &bodies, true);
+            let graph = scorer.medium.graph(tick, &bodies);
+            assert_eq!(scorer.graph(), &graph[..], "tick {tick}");
+            let (_, row) = scorer.row(tick, &bodies, &graph, None);
+            assert_eq!(scorer.pending.as_ref(), Some(&row), "tick {tick}");
+        }
+        // Taken from the sensing graph but at the blackout's tick (robot 1
+        // off), where it is computed: the same graphs and rows either way.
+        assert!(scorer.medium.is_sensing_graph_at(0));
+        assert!(!scorer.medium.is_sensing_graph_at(1));
+        assert!(scorer.medium.is_sensing_graph_at(2));
+    }
+
     #[test]
     fn rows_wait_for_their_tally_and_a_split_of_the_radio_graph_is_scored() {
         let medium = Medium {
@@ -216,14 +294,14 @@ mod tests {
             ..Medium::default()
         };
         let mut scorer = RadioScorer::new(medium, 3, 1.0);
-        assert!(scorer.observe(0, &chain(false), true).is_empty());
+        assert!(observe(&mut scorer, 0, &chain(false), true).is_empty());
         let tally = RadioTally {
             sent: 1,
             heard: 2,
             ..RadioTally::default()
         };
         scorer.take_tally(0, &[tally; 3]);
-        let rows = scorer.observe(1, &chain(true), true).to_vec();
+        let rows = observe(&mut scorer, 1, &chain(true), true);
         assert_eq!(rows.len(), 1);
         assert_eq!(
             (rows[0].tick, rows[0].links, rows[0].weak_components),
@@ -231,7 +309,7 @@ mod tests {
         );
         assert_eq!((rows[0].sent, rows[0].heard), (3, 6));
         // The final tick: the last row without a tally, and its own.
-        let rows = scorer.observe(2, &chain(true), false).to_vec();
+        let rows = observe(&mut scorer, 2, &chain(true), false);
         assert_eq!(rows.iter().map(|r| r.tick).collect::<Vec<_>>(), [1, 2]);
         assert_eq!((rows[0].weak_components, rows[0].sent), (2, 0));
         let summary = scorer.finish();

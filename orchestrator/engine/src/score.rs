@@ -236,10 +236,12 @@ impl Scorer {
         self.split_ticks += u64::from(frame.status == RunStatus::Running && self.splits.is_open());
         self.adjacency = adjacency;
         if let Some(radio) = &mut self.radio {
+            let sensing = (&connectivity, &self.adjacency[..]);
             radio.observe(
                 frame.tick,
                 &frame.bodies,
                 frame.status == RunStatus::Running,
+                sensing,
             );
         }
         // The velocities of the step into this tick: the world's, as
