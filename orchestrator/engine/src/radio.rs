@@ -87,7 +87,7 @@ impl RadioScorer {
         let c = match sensing {
             Some(row) => ConnectivityRow {
                 jammed: silenced,
-                ..row.clone()
+                ..*row
             },
             None => row_of(tick, bodies, adjacency, silenced),
         };
