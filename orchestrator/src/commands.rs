@@ -208,11 +208,13 @@ fn run_command(args: &RunArgs) -> Result<(), CliError> {
     options.radar_threads = args.radar_threads;
     // Each `[[agent]]`'s whole output, as it comes (kept if the run fails).
     options.agent_logs = args.out.as_ref().map(|dir| dir.join("agents"));
-    let cores = std::thread::available_parallelism().map_or(1, usize::from);
-    if let Some(cpu) = args.cpus.iter().find(|&&c| c >= cores) {
+    // A CPU of the machine may still be outside what this process was
+    // given (a Slurm task's, a container's cpuset): pinning there fails.
+    let allowed = swarm_engine::supervisor::allowed_cpus();
+    if let Some(cpu) = args.cpus.iter().find(|c| !allowed.contains(c)) {
         return Err(CliError::Cpus {
             cpu: *cpu,
-            last: cores - 1,
+            allowed: cpu_list(&allowed),
         });
     }
     options.cpus = if !args.cpus.is_empty() {
@@ -580,4 +582,23 @@ fn protocol_command(args: &ProtocolArgs) -> Result<(), CliError> {
         print!("{}", description.text());
     }
     Ok(())
+}
+
+/// CPUs as `taskset` lists them: `0-3,6`.
+fn cpu_list(cpus: &[usize]) -> String {
+    let mut ranges: Vec<(usize, usize)> = Vec::new();
+    for &cpu in cpus {
+        match ranges.last_mut() {
+            Some((_, end)) if *end + 1 == cpu => *end = cpu,
+            _ => ranges.push((cpu, cpu)),
+        }
+    }
+    ranges
+        .iter()
+        .map(|&(a, b)| match a == b {
+            true => a.to_string(),
+            false => format!("{a}-{b}"),
+        })
+        .collect::<Vec<_>>()
+        .join(",")
 }

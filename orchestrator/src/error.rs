@@ -44,8 +44,8 @@ pub enum CliError {
     },
     #[error("bad --domain-tag {0:?}: use 1 to 10 lowercase letters or digits")]
     DomainTag(String),
-    #[error("bad --cpus: CPU {cpu} does not exist; this machine has CPUs 0 to {last}")]
-    Cpus { cpu: usize, last: usize },
+    #[error("bad --cpus: CPU {cpu} is not one this process may use; it may use CPUs {allowed}")]
+    Cpus { cpu: usize, allowed: String },
     #[error(transparent)]
     Run(#[from] RunError),
     /// `swarm run` interrupted after its first tick: its outputs hold the

@@ -7,6 +7,7 @@ mod agents;
 mod bench;
 mod bounds;
 mod campaigns;
+mod cpusets;
 mod deployments;
 mod failures;
 mod golden;

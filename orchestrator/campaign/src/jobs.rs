@@ -47,18 +47,20 @@ pub(crate) struct Job<'a> {
 /// Each job's run options: with a core for each job, each job's processes
 /// stay on its core (a wake-up across cores costs this VM ~45 µs against
 /// ~3 µs on one, and a small run's tick is mostly wake-ups: BENCHMARKS.md).
+/// Job j's core is the j-th of `cpus`, the CPUs this process may use (its
+/// affinity mask: a Slurm task's, a container's cpuset), never CPU j.
 pub(crate) fn job_options(
     run_options: &RunOptions,
     jobs: usize,
     pin_jobs: bool,
-    cores: usize,
+    cpus: &[usize],
 ) -> Vec<RunOptions> {
-    let pinned = pin_jobs && jobs <= cores;
+    let pinned = pin_jobs && jobs <= cpus.len();
     (0..jobs)
         .map(|j| {
             let mut o = run_options.clone();
             if pinned {
-                o.cpus = vec![j];
+                o.cpus = vec![cpus[j]];
                 o.radar_threads = 1;
             }
             o
@@ -209,6 +211,24 @@ fn fault(error: &RunError) -> Fault {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn jobs_are_pinned_to_the_cpus_the_process_was_given_in_their_order() {
+        let options = RunOptions::new(std::path::PathBuf::from("swarm"));
+        let pinned: Vec<Vec<usize>> = job_options(&options, 2, true, &[4, 6])
+            .into_iter()
+            .map(|o| o.cpus)
+            .collect();
+        assert_eq!(pinned, [vec![4], vec![6]]);
+        // More jobs than CPUs given, or pinning not chosen: nobody pinned.
+        for (jobs, pin) in [(3, true), (2, false)] {
+            assert!(
+                job_options(&options, jobs, pin, &[4, 6])
+                    .iter()
+                    .all(|o| o.cpus.is_empty())
+            );
+        }
+    }
 
     #[test]
     fn a_failure_is_the_robots_only_when_an_agent_program_could_not_start() {

@@ -115,7 +115,7 @@ pub fn run(
         &run_options,
         jobs.min(total.max(1)),
         options.pin_jobs,
-        cores,
+        &swarm_engine::supervisor::allowed_cpus(),
     );
 
     let mut log =

@@ -424,6 +424,18 @@ pub fn cpu_set(cpus: &[usize]) -> Option<rustix::thread::CpuSet> {
     })
 }
 
+/// The CPUs this process may use, in order (its main thread's affinity:
+/// a Slurm task's, a container's cpuset); every CPU the machine counts
+/// when the mask cannot be read.
+pub fn allowed_cpus() -> Vec<usize> {
+    match process_cpus() {
+        Some(set) => (0..rustix::thread::CpuSet::MAX_CPU)
+            .filter(|&cpu| set.is_set(cpu))
+            .collect(),
+        None => (0..std::thread::available_parallelism().map_or(1, usize::from)).collect(),
+    }
+}
+
 /// Every CPU this process may use: its main thread's, not the calling
 /// thread's (a campaign's job thread is pinned to the job's core).
 fn process_cpus() -> Option<rustix::thread::CpuSet> {
