@@ -254,6 +254,11 @@ pub struct CampaignArgs {
     /// Finish the campaign recorded in --out DIR, skipping its finished runs.
     #[arg(long, requires = "out")]
     pub resume: bool,
+    /// Resume the campaign in --out DIR if DIR holds one, start it there
+    /// otherwise: one command for a scheduler's first attempt and its
+    /// requeues (Slurm's `scontrol requeue`, a rerun of an array task).
+    #[arg(long, requires = "out", conflicts_with = "resume")]
+    pub resume_or_start: bool,
     /// Record every run of these cells (indices in table order, from 0) as
     /// MCAP files in DIR/recordings/.
     #[arg(long, value_delimiter = ',', value_name = "CELL")]

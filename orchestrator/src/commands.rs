@@ -404,7 +404,13 @@ fn campaign_command(args: &CampaignArgs) -> Result<(), CliError> {
         runs: args.runs,
         jobs: args.jobs,
         out: args.out.clone(),
-        resume: args.resume,
+        // What a campaign writes first: its folder holds one once it exists.
+        resume: args.resume
+            || (args.resume_or_start
+                && args
+                    .out
+                    .as_ref()
+                    .is_some_and(|dir| dir.join(CAMPAIGN_FILE).exists())),
         record_cells: args.record_cells.clone(),
         keep_agent_values: args.keep_agent_values,
         fresh_processes: args.fresh_processes,
@@ -444,7 +450,45 @@ fn campaign_command(args: &CampaignArgs) -> Result<(), CliError> {
         );
     }
     print!("{}", finished.table_md);
-    Ok(())
+    let mut resume = String::from("swarm campaign");
+    if let Some(file) = &args.campaign {
+        resume += &format!(" {}", file.display());
+    }
+    if let Some(runs) = args.runs {
+        resume += &format!(" --runs {runs}");
+    }
+    if let Some(jobs) = args.jobs {
+        resume += &format!(" --jobs {jobs}");
+    }
+    if let Some(shard) = args.shard {
+        resume += &format!(" --shard {shard}");
+    }
+    resume += &format!(" --out {} --resume", finished.dir.display());
+    failed_runs(
+        "swarm campaign",
+        &finished.failures,
+        format!("its tables are written; run them again with: {resume}"),
+    )
+}
+
+/// Exit 3 when runs failed outside the robots, so that a scheduler sees it
+/// (its tables are written all the same); a warning when only the robots'
+/// own programs failed, which is a result, not a fault.
+fn failed_runs(
+    what: &'static str,
+    failures: &swarm_results::Failures,
+    hint: String,
+) -> Result<(), CliError> {
+    let Some(failed) = failures.describe() else {
+        return Ok(());
+    };
+    match failures.infrastructure {
+        0 => {
+            eprintln!("{what}: warning: {failed}");
+            Ok(())
+        }
+        _ => Err(CliError::FailedRuns { failed, hint }),
+    }
 }
 
 fn merge_command(args: &MergeArgs) -> Result<(), CliError> {
@@ -472,7 +516,11 @@ fn merge_command(args: &MergeArgs) -> Result<(), CliError> {
         );
     }
     print!("{}", merged.table_md);
-    Ok(())
+    failed_runs(
+        "swarm campaign merge",
+        &merged.failures,
+        "the merged tables are written; run the failed runs again with --resume in the shards they came from, then merge again".into(),
+    )
 }
 
 fn plot_command(args: &PlotArgs) -> Result<(), CliError> {

@@ -44,6 +44,10 @@ pub enum CliError {
     },
     #[error("bad --domain-tag {0:?}: use 1 to 10 lowercase letters or digits")]
     DomainTag(String),
+    /// A campaign (or a merge) whose tables are written but some of whose
+    /// runs failed outside the robots: a scheduler must see it.
+    #[error("{failed}; {hint}")]
+    FailedRuns { failed: String, hint: String },
     #[error("bad --cpus: CPU {cpu} is not one this process may use; it may use CPUs {allowed}")]
     Cpus { cpu: usize, allowed: String },
     #[error(transparent)]
@@ -143,7 +147,7 @@ impl CliError {
             // A recording, a figure's folder: a bad input file.
             Self::Plot(_) | Self::Recording(_) => BAD_INPUT,
             Self::Run(RunError::Interrupted { .. }) | Self::Interrupted { .. } => INTERRUPTED,
-            Self::Run(_) | Self::Output(_) => RUN_FAILED,
+            Self::Run(_) | Self::Output(_) | Self::FailedRuns { .. } => RUN_FAILED,
             Self::Campaign(CampaignError::Interrupted { .. }) => INTERRUPTED,
             Self::Campaign(e) if e.is_bad_input() => BAD_INPUT,
             Self::Campaign(_) => RUN_FAILED,

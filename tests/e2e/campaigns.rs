@@ -368,7 +368,17 @@ fn a_run_whose_radar_dies_is_recorded_as_failed_and_the_campaign_goes_on() {
     .expect("a radar of the campaign appeared");
     send("KILL", victim);
     let result = wait_with_deadline(child, Duration::from_secs(120));
-    assert!(result.status.success(), "{}", stderr(&result));
+    // Its tables are written, and a scheduler sees that a run failed
+    // outside the robots: exit 3, how many, why, and how to run it again.
+    let err = stderr(&result);
+    assert_eq!(result.status.code(), Some(3), "{err}");
+    assert!(
+        err.contains("1 run failed: 1 outside the robots (the first: ")
+            && err.contains("run them again with: swarm campaign ")
+            && err.contains("--jobs 1 --out ")
+            && err.contains("--resume"),
+        "{err}"
+    );
     let records = lines(&out.path().join("runs.jsonl"));
     assert_eq!(records.len(), 48, "every run recorded once");
     let failed: Vec<_> = records.iter().filter(|r| r["status"] == "failed").collect();
@@ -1257,4 +1267,76 @@ fn a_campaigns_own_metrics_are_tabulated_from_its_runs_and_come_back_on_resume()
         "{err}"
     );
     assert!(!dir.path().join("out").exists());
+}
+
+#[test]
+fn resume_or_start_starts_a_campaign_then_finishes_it_when_run_again_as_a_requeue_would() {
+    let out = TempDir::new("requeue");
+    let args = ["--jobs", "1", "--resume-or-start"];
+    let first = campaign("split-campaign.toml", out.path(), &args)
+        .output()
+        .unwrap();
+    assert!(first.status.success(), "{}", stderr(&first));
+    let jsonl = out.path().join("runs.jsonl");
+    let whole = records_without_wall_time(out.path());
+    let table = table_without_wall_time(out.path());
+    // A task killed after two runs, requeued: the same command again.
+    let text = std::fs::read_to_string(&jsonl).unwrap();
+    let kept: String = text.lines().take(2).map(|l| format!("{l}\n")).collect();
+    std::fs::write(&jsonl, kept).unwrap();
+    let again = campaign("split-campaign.toml", out.path(), &args)
+        .output()
+        .unwrap();
+    assert!(again.status.success(), "{}", stderr(&again));
+    assert!(
+        stderr(&again).contains("2 recorded, 4 to run"),
+        "{}",
+        stderr(&again)
+    );
+    assert_eq!(records_without_wall_time(out.path()), whole);
+    assert_eq!(table_without_wall_time(out.path()), table);
+    // Without it, a second start into the folder is refused.
+    let plain = campaign("split-campaign.toml", out.path(), &["--jobs", "1"])
+        .output()
+        .unwrap();
+    assert_eq!(plain.status.code(), Some(2), "{}", stderr(&plain));
+}
+
+#[test]
+fn a_merge_of_shards_with_runs_failed_outside_the_robots_writes_its_tables_and_exits_3() {
+    let root = TempDir::new("mergefailed");
+    let shards: Vec<std::path::PathBuf> = (1..=2)
+        .map(|i| {
+            let dir = root.path().join(format!("shard{i}"));
+            let shard = format!("{i}/2");
+            let r = campaign(
+                "split-campaign.toml",
+                &dir,
+                &["--jobs", "1", "--shard", &shard],
+            )
+            .output()
+            .unwrap();
+            assert!(r.status.success(), "{}", stderr(&r));
+            dir
+        })
+        .collect();
+    // Shard 1's first run failed with its radar, as a campaign records it.
+    let jsonl = shards[0].join("runs.jsonl");
+    let records = lines(&jsonl);
+    let mut text: Vec<String> = std::fs::read_to_string(&jsonl)
+        .unwrap()
+        .lines()
+        .map(str::to_owned)
+        .collect();
+    text[0] = failed_record(&records[0], Some("infrastructure"));
+    std::fs::write(&jsonl, text.join("\n") + "\n").unwrap();
+    let out = root.path().join("merged");
+    let r = merge(&out, &[&shards[0], &shards[1]], &[]);
+    let err = stderr(&r);
+    assert_eq!(r.status.code(), Some(3), "{err}");
+    assert!(
+        err.contains("1 run failed: 1 outside the robots (the first: radar-emulator"),
+        "{err}"
+    );
+    assert!(out.join("table.md").exists(), "the tables are written");
 }

@@ -53,6 +53,8 @@ pub struct Merged {
     /// Runs merged, and the campaign's.
     pub runs: usize,
     pub total: usize,
+    /// The merged runs that failed, by fault.
+    pub failures: swarm_results::Failures,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -403,6 +405,7 @@ pub fn merge(options: &MergeOptions) -> Result<Merged, MergeError> {
     // A partial merge's table says what it lacks.
     let part = (!missing.is_empty()).then(|| partial_part(campaign, runs, &missing, out));
     let tables = tables(campaign, &records, part.as_deref()).map_err(MergeError::Write)?;
+    let failures = swarm_results::Failures::of(&records);
     write_all_or_none(&tables.files(&tmp)).map_err(MergeError::Write)?;
     let table_md = tables.md;
     for name in RUN_FOLDERS {
@@ -457,6 +460,7 @@ pub fn merge(options: &MergeOptions) -> Result<Merged, MergeError> {
         missing,
         runs,
         total: campaign.total_runs(),
+        failures,
     })
 }
 

@@ -67,6 +67,8 @@ pub struct Finished {
     /// How the runs of this invocation went (none if all were recorded
     /// already).
     pub throughput: Option<Throughput>,
+    /// The campaign's (or shard's) failed runs, by fault.
+    pub failures: swarm_results::Failures,
 }
 
 /// The runs this invocation made, and where their time went.
@@ -191,6 +193,9 @@ pub fn run(
         if let Some(runs) = options.runs {
             resume += &format!(" --runs {runs}");
         }
+        if let Some(jobs) = options.jobs {
+            resume += &format!(" --jobs {jobs}");
+        }
         if let Some(shard) = shard {
             resume += &format!(" --shard {shard}");
         }
@@ -216,6 +221,7 @@ pub fn run(
     Ok(Finished {
         dir,
         table_md: tables.md,
+        failures: swarm_results::Failures::of(&records),
         throughput: (ran > 0).then_some(Throughput {
             runs: ran,
             elapsed_s,

@@ -56,6 +56,70 @@ pub enum Fault {
     Infrastructure,
 }
 
+/// A campaign's failed runs by fault, and the first of each's reason.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Failures {
+    /// Failed outside the robots (`--resume` runs them again).
+    pub infrastructure: usize,
+    pub infrastructure_reason: Option<String>,
+    /// Failed with the robots' own programs (or by an older binary, whose
+    /// records say no fault).
+    pub robots: usize,
+    pub robots_reason: Option<String>,
+}
+
+impl Failures {
+    pub fn of<'a>(records: impl IntoIterator<Item = &'a RunRecord>) -> Self {
+        let mut failures = Self::default();
+        for record in records {
+            if let RunOutcome::Failed { reason, fault, .. } = &record.outcome {
+                let (count, first) = match fault {
+                    Some(Fault::Infrastructure) => (
+                        &mut failures.infrastructure,
+                        &mut failures.infrastructure_reason,
+                    ),
+                    _ => (&mut failures.robots, &mut failures.robots_reason),
+                };
+                *count += 1;
+                first.get_or_insert_with(|| reason.clone());
+            }
+        }
+        failures
+    }
+
+    /// What a scheduler is told, when any run failed: `N runs failed: M
+    /// outside the robots (the first: …), K with the robots' programs (…)`.
+    pub fn describe(&self) -> Option<String> {
+        let total = self.infrastructure + self.robots;
+        let mut parts = Vec::new();
+        if self.infrastructure > 0 {
+            parts.push(format!(
+                "{} outside the robots (the first: {})",
+                self.infrastructure,
+                self.infrastructure_reason
+                    .as_deref()
+                    .unwrap_or("no reason recorded")
+            ));
+        }
+        if self.robots > 0 {
+            parts.push(format!(
+                "{} with the robots' own programs (the first: {})",
+                self.robots,
+                self.robots_reason
+                    .as_deref()
+                    .unwrap_or("no reason recorded")
+            ));
+        }
+        (total > 0).then(|| {
+            format!(
+                "{total} run{} failed: {}",
+                if total == 1 { "" } else { "s" },
+                parts.join("; ")
+            )
+        })
+    }
+}
+
 impl RunRecord {
     /// Whether `--resume` runs it again: it failed outside the robots.
     pub fn failed_outside_the_robots(&self) -> bool {

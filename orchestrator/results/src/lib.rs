@@ -38,7 +38,7 @@ mod error;
 
 pub use agent_values::{AgentValueRow, AgentValuesFile, AgentValuesWriter, DroppedValues};
 pub use atomic::{AtomicFile, check_outputs, commit_all, output_target, prepare_dir, write_atomic};
-pub use campaign::{CellRow, Fault, MetricCell, RunOutcome, RunRecord};
+pub use campaign::{CellRow, Failures, Fault, MetricCell, RunOutcome, RunRecord};
 pub use connectivity::{ConnectivityRow, ConnectivityWriter};
 pub use controllers::{ControllerGroup, RanBy};
 pub use csv_io::{CsvRow, RowWriter};
