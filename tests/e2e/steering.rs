@@ -226,11 +226,29 @@ fn bad_requests_are_refused_naming_what_is_wrong_and_the_run_goes_on() {
         ("step 2", "pause it first"),
         ("unjam 1", "steering has started no jam"),
         ("fly away", "\"fly away\" is not a request"),
+        // What the run's replay would refuse, refused before it is done.
+        ("kill random 50", "failure[1].count = 50: must be 1..=6"),
+        ("jam 10,10,10 5000000", "jam[0].radius_km"),
+        ("kill area 10,10,10 2000000", "failure[1].radius_km"),
+        ("kill area robot 3 2000000", "failure[1].radius_km"),
     ] {
         let (code, _, err) = control(&tag, words);
         assert_eq!(code, 2, "{words}: {err}");
         assert!(err.contains(named), "{words}: {err}");
     }
+    // Held, a jam cannot end at the tick it started: its record would be
+    // a jam of no tick.
+    control_ok(&tag, "pause");
+    control_ok(&tag, "jam 10,10,10 5");
+    let (code, _, err) = control(&tag, "unjam 1");
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("would not replay") && err.contains("until_s"),
+        "{err}"
+    );
+    control_ok(&tag, "step 1");
+    std::thread::sleep(Duration::from_millis(300));
+    control_ok(&tag, "unjam 1");
     let (code, _, err) = control("Bad!", "pause");
     assert_eq!(code, 2, "{err}");
     control_ok(&tag, "stop");
@@ -238,7 +256,19 @@ fn bad_requests_are_refused_naming_what_is_wrong_and_the_run_goes_on() {
     assert!(out.status.success(), "{}", stderr(&out));
     let summary = json_of(&out);
     let names: Vec<String> = whats(&summary).into_iter().map(|(_, w)| w).collect();
-    assert_eq!(names, ["kill 2", "stop"], "refusals change nothing");
+    assert_eq!(
+        names,
+        [
+            "kill 2",
+            "pause",
+            "jam 10,10,10 5",
+            "step 1",
+            "unjam 1",
+            "stop"
+        ],
+        "refusals change nothing"
+    );
+    assert_replays(&dir, &summary);
     // After the end: nobody to ask.
     let (code, _, err) = control(&tag, "kill 1");
     assert_eq!(code, 3, "{err}");

@@ -431,6 +431,8 @@ impl Pool {
                     workspace_km: scenario.workspace.size_km,
                     lockstep: scenario.clock.mode == crate::scenario::ClockMode::Lockstep,
                     destroyed: &destroyed,
+                    scenario,
+                    tick: last_tick.unwrap_or(0),
                 };
                 steerer.poll(&view, &self.control);
             }

@@ -83,6 +83,11 @@ pub struct RunView<'a> {
     pub lockstep: bool,
     /// Index = id − 1: destroyed as far as the frames drained so far say.
     pub destroyed: &'a [bool],
+    /// The run's scenario: a request is sent only if the scenario that
+    /// replays it ([`replay`]) passes its validation.
+    pub scenario: &'a crate::scenario::Scenario,
+    /// The newest tick of the frames drained so far.
+    pub tick: u64,
 }
 
 struct Pending {
@@ -281,7 +286,39 @@ impl Steerer {
             }
             _ => {}
         }
+        self.replays(&request, view)?;
         Ok(request)
+    }
+
+    /// Whether the record `request` would leave replays: the scenario of
+    /// the interventions so far and this one, at the tick it would take,
+    /// passes
+    /// the scenario's own validation. So a request is refused exactly when
+    /// its replay would be (a count beyond N, a radius beyond the bound, a
+    /// jam ended at the tick it started).
+    fn replays(&self, request: &Request, view: &RunView) -> Result<(), String> {
+        let leaves_a_record =
+            request.is_kill() || matches!(request, Request::Jam { .. } | Request::Unjam(_));
+        if !leaves_a_record {
+            return Ok(());
+        }
+        // The world applies a request at its next tick: held before tick
+        // N (frames up to N − 1 out), at N, where the pause was recorded.
+        let last = self.interventions.last().map_or(0, |i| i.tick);
+        let tick = last.max(view.tick + 1);
+        let mut interventions = self.interventions.clone();
+        interventions.push(Intervention {
+            tick,
+            what: request.to_string(),
+            by: String::new(),
+            destroyed: None,
+            // A robot's place, known once the world answers: the centre
+            // of the workspace stands for it here.
+            center_km: Some([view.workspace_km / 2.0; 3]),
+        });
+        replay(view.scenario, &interventions)
+            .validate()
+            .map_err(|e| format!("{request}: its record would not replay: {e}"))
     }
 
     fn send(&mut self, request: Request, ask: Ask, wake: &Notifier<Ipc>) {
