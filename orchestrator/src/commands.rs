@@ -65,8 +65,25 @@ fn host_command(args: &HostArgs) -> Result<(), CliError> {
         // Measured here, as `swarm run` measures its machine.
         pin_small_runs: crate::placement::calibration(&executable()?).is_some_and(|c| c.pin()),
     };
+    let unspecified = args
+        .listen
+        .parse::<std::net::SocketAddr>()
+        .is_ok_and(|a| a.ip().is_unspecified());
+    if unspecified {
+        eprintln!(
+            "{}",
+            every_interface("swarm host", "--listen", &args.listen)
+        );
+    }
     let said = |line: &str| eprintln!("swarm host: {line}");
     swarm_hosts::serve(&options, interrupt_flag(), &said).map_err(CliError::Host)
+}
+
+/// The warning for an address that binds every interface of the machine.
+fn every_interface(command: &str, option: &str, address: &str) -> String {
+    format!(
+        "{command}: warning: {option} {address} accepts connections on every network interface of this machine; give the address of the one interface that should reach it"
+    )
 }
 
 fn executable() -> Result<PathBuf, CliError> {
@@ -99,6 +116,9 @@ fn start_live(
     control: Option<(live::ControlHandler, String)>,
 ) -> Result<LiveServer, CliError> {
     let addr = live::parse_addr(addr)?;
+    if addr.ip().is_unspecified() {
+        eprintln!("{}", every_interface(name, "--live", &addr.to_string()));
+    }
     crate::sdk_log::install();
     Ok(LiveServer::start(addr, name, control)?)
 }

@@ -350,6 +350,21 @@ fn a_bad_address_or_a_port_in_use_is_refused_before_anything_starts() {
         stderr(&out)
     );
     assert_clean(&tag);
+    // Every interface: said before binding (here on a port in use on
+    // 127.0.0.1, so that nothing is ever bound beyond loopback).
+    let port = taken.local_addr().unwrap().port();
+    let every = format!("0.0.0.0:{port}");
+    let tag = fresh_tag("liveevery");
+    let out = swarm(&tag, &["run", "--live", &every]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains(&format!(
+            "swarm run: warning: --live {every} accepts connections on every network interface"
+        )),
+        "{}",
+        stderr(&out)
+    );
+    assert_clean(&tag);
 }
 
 #[test]

@@ -70,13 +70,13 @@ pub fn serve(
 ) -> Result<(), DaemonError> {
     let token = match &options.token_file {
         Some(path) => token::from_file(path),
-        None => token::from_env().map_err(|_| {
-            format!(
-                "no token: set {} or give --token-file (the orchestrator sets the same {})",
-                token::ENV,
-                token::ENV
-            )
-        }),
+        // Set but unusable: say why, as a token file's refusal does.
+        None if std::env::var_os(token::ENV).is_some() => token::from_env(),
+        None => Err(format!(
+            "no token: set {} or give --token-file (the orchestrator sets the same {})",
+            token::ENV,
+            token::ENV
+        )),
     }
     .map_err(DaemonError)?;
     let allowed: Vec<Vec<String>> = options
@@ -151,7 +151,8 @@ pub fn serve(
                     OpenReply::Ready
                 }
                 Err(reason) => {
-                    said(&format!("refused a run: {reason}"));
+                    // Quoted: the reason holds what came over the network.
+                    said(&format!("refused a run: {}", one_line(&reason)));
                     OpenReply::Refused(reason)
                 }
             },
@@ -163,6 +164,17 @@ pub fn serve(
         said(&format!("{name} ended: {why}"));
     }
     Ok(())
+}
+
+/// `text` on one line, its control characters escaped (`\n`, `\u{1b}`):
+/// a newline in a request's command cannot forge a line of the log.
+fn one_line(text: &str) -> String {
+    text.chars()
+        .map(|c| match c.is_control() {
+            true => c.escape_default().to_string(),
+            false => c.to_string(),
+        })
+        .collect()
 }
 
 fn write_private(path: &std::path::Path, text: &str) -> Result<(), DaemonError> {
@@ -264,6 +276,28 @@ mod tests {
             task: r#"{"kind":"rendezvous"}"#.into(),
             radio: None,
         }
+    }
+
+    #[test]
+    fn a_refusal_from_the_network_stays_on_one_line_of_the_log() {
+        let forged = "robot 3's program `a\nswarm host: run r1 (2 robots of host \"x\") accepted`";
+        let line = one_line(forged);
+        assert!(
+            !line.contains('\n') && line.contains("`a\\nswarm host"),
+            "{line}"
+        );
+        assert_eq!(one_line("plain `python3 a.py` é"), "plain `python3 a.py` é");
+        // A refused open with such a command gives a reason that holds it.
+        let mut open = open("{}");
+        open.agents[0].command = vec!["a\nforged".into()];
+        let refused = accept(open, &[], std::path::Path::new("/tmp"), "t")
+            .err()
+            .unwrap();
+        assert!(
+            refused.contains('\n'),
+            "the reason keeps the bytes: {refused}"
+        );
+        assert!(!one_line(&refused).contains('\n'));
     }
 
     #[test]
