@@ -416,3 +416,64 @@ fn a_steered_jam_silences_the_radio_too_and_is_replayed() {
     );
     assert_clean(&tag);
 }
+
+/// The control socket of the run tagged `tag`, once it exists.
+fn control_socket(tag: &str) -> std::path::PathBuf {
+    let roots = swarm_protocol::domain::roots_dir(None);
+    let end = Instant::now() + Duration::from_secs(30);
+    loop {
+        let found = std::fs::read_dir(&roots)
+            .into_iter()
+            .flatten()
+            .flatten()
+            .filter(|e| swarm_protocol::domain::has_tag(&e.file_name().to_string_lossy(), tag))
+            .map(|e| e.path().join("control.sock"))
+            .find(|p| p.exists());
+        if let Some(path) = found {
+            return path;
+        }
+        assert!(Instant::now() < end, "no control socket for {tag}");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+#[test]
+fn a_silent_client_delays_no_request_and_an_overlong_line_is_refused() {
+    use std::io::{BufRead, Read, Write};
+    use std::os::unix::net::UnixStream;
+    let _machine = machine_lock();
+    let dir = TempDir::new("steersilent");
+    let tag = fresh_tag("steersilent");
+    let run = start(&tag, &dir, &["robots=4", "max_time_s=400"]);
+    let socket = control_socket(&tag);
+    // A client that connects, says half a word and nothing more.
+    let mut silent = UnixStream::connect(&socket).unwrap();
+    silent.write_all(b"pau").unwrap();
+    // Asked meanwhile, a request is answered while the silent one still
+    // waits for its line (it would be refused 5 s after it connected).
+    let paused = control_ok(&tag, "pause");
+    assert!(paused.starts_with("paused before tick"), "{paused}");
+    silent.set_nonblocking(true).unwrap();
+    let mut byte = [0u8; 1];
+    match silent.read(&mut byte) {
+        Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => {}
+        other => panic!("the silent client was answered first: {other:?}"),
+    }
+    drop(silent);
+    // A line longer than the bound is refused, read no further.
+    let mut long = UnixStream::connect(&socket).unwrap();
+    let line = vec![b'x'; 1 << 20];
+    let _ = long.write_all(&line);
+    let mut answer = String::new();
+    std::io::BufReader::new(&long)
+        .read_line(&mut answer)
+        .unwrap();
+    assert!(
+        answer.contains("a request is a line of at most 4096 bytes"),
+        "{answer}"
+    );
+    control_ok(&tag, "stop");
+    let out = wait_with_deadline(run, Duration::from_secs(60));
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_clean(&tag);
+}

@@ -3,11 +3,11 @@
 //! which `swarm control TAG …` asks. One request a connection: a line of
 //! words in, the answer as one line of JSON out.
 
-use std::io::{BufRead, BufReader, Write};
+use std::io::{BufRead, BufReader, Read, Write};
 use std::os::unix::net::{UnixListener, UnixStream};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::thread::JoinHandle;
 use std::time::Duration;
 
@@ -21,6 +21,13 @@ pub const CONTROL_SOCKET: &str = "control.sock";
 /// The longest a request waits for the run's answer (a paused world
 /// answers at once; a busy tick of N = 1,000 takes tens of ms).
 const ANSWER_WAIT: Duration = Duration::from_secs(30);
+
+/// The longest request line read (bytes): the longest request is tens.
+pub const MAX_REQUEST_BYTES: u64 = 4096;
+
+/// Connections served at once, each on a thread of its own, so that a
+/// client that says nothing delays no other; one more is refused at once.
+const AT_ONCE: usize = 16;
 
 /// Serving the socket until dropped.
 pub struct ControlSocket {
@@ -61,34 +68,62 @@ impl Drop for ControlSocket {
 }
 
 fn serve(listener: &UnixListener, ask: &Sender<Ask>, stop: &AtomicBool) {
+    let serving = Arc::new(AtomicUsize::new(0));
     loop {
         let accepted = listener.accept();
         if stop.load(Ordering::Relaxed) {
             return;
         }
-        match accepted {
-            Ok((stream, _)) => answer_one(stream, ask),
-            Err(_) => std::thread::sleep(Duration::from_millis(50)),
+        let Ok((stream, _)) = accepted else {
+            std::thread::sleep(Duration::from_millis(50));
+            continue;
+        };
+        if serving.fetch_add(1, Ordering::AcqRel) >= AT_ONCE {
+            serving.fetch_sub(1, Ordering::AcqRel);
+            let busy = format!("{AT_ONCE} requests are being served: ask again");
+            write_answer(&stream, &Answer::refused(busy));
+            continue;
+        }
+        let (ask, done) = (ask.clone(), serving.clone());
+        let spawned = std::thread::Builder::new()
+            .name("control-request".into())
+            .spawn(move || {
+                answer_one(&stream, &ask);
+                done.fetch_sub(1, Ordering::AcqRel);
+            });
+        if spawned.is_err() {
+            serving.fetch_sub(1, Ordering::AcqRel);
         }
     }
 }
 
-/// Reads one request, asks the run, writes its answer.
-fn answer_one(stream: UnixStream, ask: &Sender<Ask>) {
+/// Reads one request (a line of at most [`MAX_REQUEST_BYTES`]), asks the
+/// run, writes its answer.
+fn answer_one(stream: &UnixStream, ask: &Sender<Ask>) {
     let _ = stream.set_read_timeout(Some(Duration::from_secs(5)));
-    let answer = match peer(&stream) {
+    let answer = match peer(stream) {
         Err(why) => Answer::refused(why),
         Ok(pid) => {
             let mut line = String::new();
-            match BufReader::new(&stream).read_line(&mut line) {
+            let read = BufReader::new(stream.take(MAX_REQUEST_BYTES)).read_line(&mut line);
+            match read {
+                Ok(_) if !line.ends_with('\n') && line.len() as u64 == MAX_REQUEST_BYTES => {
+                    Answer::refused(format!(
+                        "a request is a line of at most {MAX_REQUEST_BYTES} bytes"
+                    ))
+                }
                 Ok(_) => ask_run(ask, line.trim(), format!("swarm control (pid {pid})")),
                 Err(e) => Answer::refused(format!("could not read the request: {e}")),
             }
         }
     };
-    let mut text = serde_json::to_string(&answer).expect("an answer serialises");
+    write_answer(stream, &answer);
+}
+
+fn write_answer(stream: &UnixStream, answer: &Answer) {
+    let mut text = serde_json::to_string(answer).expect("an answer serialises");
     text.push('\n');
-    let _ = (&stream).write_all(text.as_bytes());
+    let _ = (&*stream).write_all(text.as_bytes());
 }
 
 /// The peer's pid, if it is this user (the folder already keeps others
