@@ -741,6 +741,26 @@ fn swarm_host_refuses_a_missing_or_public_token() {
         .unwrap();
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("no token"), "{}", stderr(&o));
+    // Set but unusable: named for what it is, not as no token.
+    for (token, why) in [
+        (
+            "short",
+            "SWARM_HOST_TOKEN: a token has at least 16 characters",
+        ),
+        (
+            "0123456789:abcdef0123",
+            "SWARM_HOST_TOKEN: a token has no spaces, colons or control characters",
+        ),
+    ] {
+        let o = command(SWARM)
+            .args(["host", "--listen", "127.0.0.1:0"])
+            .env("SWARM_HOST_TOKEN", token)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        assert!(stderr(&o).contains(why), "{token}: {}", stderr(&o));
+        assert!(!stderr(&o).contains("no token"), "{}", stderr(&o));
+    }
     let file = dir.path().join("token");
     std::fs::write(&file, "0123456789abcdef0123\n").unwrap();
     use std::os::unix::fs::PermissionsExt;
@@ -1000,4 +1020,53 @@ fn agent_values_of_robots_on_a_host_reach_home_as_on_one_machine() {
     }
     assert_clean(&tag);
     host.stop();
+}
+
+#[test]
+fn the_hosts_token_is_in_no_process_a_run_starts() {
+    let _machine = crate::harness::machine_lock();
+    let tag = fresh_tag("tokenenv");
+    let token = "0123456789abcdef0123456789abcdef";
+    // A run long enough to look at: paced at 20 ticks a second.
+    let mut c = swarm(
+        &tag,
+        &[
+            "run",
+            "--set",
+            "robots=3",
+            "--set",
+            "max_time_s=400",
+            "--live",
+            "0",
+            "--live-rate",
+            "20",
+        ],
+    );
+    c.env("SWARM_HOST_TOKEN", token);
+    let run = crate::harness::spawn(c);
+    let children = crate::harness::wait_for(std::time::Duration::from_secs(30), || {
+        let children = crate::harness::children_of(run.id());
+        match children.len() >= 5 {
+            true => Ok(children),
+            false => Err(()),
+        }
+    })
+    .expect("the world, the radar and three robots started");
+    for (pid, cmdline) in &children {
+        let environ = std::fs::read(format!("/proc/{pid}/environ")).unwrap_or_default();
+        let text = String::from_utf8_lossy(&environ);
+        assert!(
+            !text.split('\0').any(|v| v.starts_with("SWARM_HOST_TOKEN=")),
+            "{cmdline} (pid {pid}) has the token"
+        );
+    }
+    let own = std::fs::read(format!("/proc/{}/environ", run.id())).unwrap();
+    assert!(
+        String::from_utf8_lossy(&own).contains("SWARM_HOST_TOKEN="),
+        "the orchestrator itself keeps it (it speaks to the hosts)"
+    );
+    crate::harness::send("TERM", run.id());
+    let out = crate::harness::wait_with_deadline(run, std::time::Duration::from_secs(60));
+    assert_eq!(out.status.code(), Some(130), "{}", stderr(&out));
+    assert_clean(&tag);
 }

@@ -8,6 +8,11 @@
 //! takes its detections and publishes its commands, and says it is ready),
 //! so the world, the radar and the scoring never know where it runs.
 
+/// The environment variable that holds the token a run's home and its
+/// hosts share: the orchestrator's and `swarm host`'s alone, never given to
+/// a process they start.
+pub const HOST_TOKEN_ENV: &str = "SWARM_HOST_TOKEN";
+
 use std::sync::Arc;
 
 use swarm_protocol::Domain;

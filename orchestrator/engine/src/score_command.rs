@@ -70,6 +70,7 @@ pub fn run_score(
         command.pre_exec(move || crate::supervisor::die_with_parent(parent));
     }
     let mut child = command
+        .env_remove(crate::remote::HOST_TOKEN_ENV)
         .args(args)
         // It runs elsewhere: a relative `--out` would name another folder.
         .arg(std::path::absolute(run_dir).unwrap_or_else(|_| run_dir.to_path_buf()))

@@ -232,6 +232,8 @@ impl Supervisor {
             }
         }
         command
+            // The hosts' token is this process's secret: no child needs it.
+            .env_remove(crate::remote::HOST_TOKEN_ENV)
             // Every child logs iceoryx2's text at this process's level.
             .env(
                 swarm_protocol::iceoryx_log::ENV,

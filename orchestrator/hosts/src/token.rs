@@ -6,7 +6,7 @@ use std::os::unix::fs::MetadataExt;
 use std::path::Path;
 
 /// The environment variable that holds the token.
-pub const ENV: &str = "SWARM_HOST_TOKEN";
+pub const ENV: &str = swarm_engine::remote::HOST_TOKEN_ENV;
 
 /// The shortest token taken: a guessable one would let anyone on the
 /// network start the host's programs.
