@@ -470,24 +470,13 @@ fn campaign_command(args: &CampaignArgs) -> Result<(), CliError> {
         );
     }
     print!("{}", finished.table_md);
-    let mut resume = String::from("swarm campaign");
-    if let Some(file) = &args.campaign {
-        resume += &format!(" {}", file.display());
-    }
-    if let Some(runs) = args.runs {
-        resume += &format!(" --runs {runs}");
-    }
-    if let Some(jobs) = args.jobs {
-        resume += &format!(" --jobs {jobs}");
-    }
-    if let Some(shard) = args.shard {
-        resume += &format!(" --shard {shard}");
-    }
-    resume += &format!(" --out {} --resume", finished.dir.display());
     failed_runs(
         "swarm campaign",
         &finished.failures,
-        format!("its tables are written; run them again with: {resume}"),
+        format!(
+            "its tables are written; run them again with: {}",
+            finished.resume
+        ),
     )
 }
 

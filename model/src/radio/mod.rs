@@ -260,24 +260,10 @@ impl Medium {
 
     /// What `receiver` gets at `tick` of the messages arriving then
     /// (`arrivals`, in the order (tick sent, sender)): the ones its links
-    /// carry and the loss draws let through, in that order. `on` is the
-    /// tick's [`Medium::radios_on`], computed once for every receiver.
-    pub fn receive(
-        &self,
-        seed: u64,
-        tick: u64,
-        bodies: &[Body],
-        on: &[bool],
-        arrivals: &[InFlight],
-        receiver: usize,
-    ) -> Reception {
-        let mut reception = Reception::default();
-        self.receive_into(seed, tick, bodies, on, arrivals, receiver, &mut reception);
-        reception
-    }
-
-    /// [`Medium::receive`] into `reception` (cleared first), whose buffer
-    /// serves every receiver of a tick.
+    /// carry and the loss draws let through, in that order, into
+    /// `reception` (cleared first, its buffer serving every receiver of a
+    /// tick). `on` is the tick's [`Medium::radios_on`], computed once for
+    /// every receiver.
     #[allow(clippy::too_many_arguments)]
     pub fn receive_into(
         &self,
@@ -349,6 +335,23 @@ fn id(index: usize) -> u32 {
 mod tests {
     use super::*;
     use crate::DeathCause;
+
+    impl Medium {
+        /// [`Medium::receive_into`] a reception of its own.
+        fn receive(
+            &self,
+            seed: u64,
+            tick: u64,
+            bodies: &[Body],
+            on: &[bool],
+            arrivals: &[InFlight],
+            receiver: usize,
+        ) -> Reception {
+            let mut reception = Reception::default();
+            self.receive_into(seed, tick, bodies, on, arrivals, receiver, &mut reception);
+            reception
+        }
+    }
 
     fn at(x: f64, range_km: f64) -> Body {
         Body::new(DVec3::new(x, 0.0, 0.0), range_km)

@@ -69,6 +69,8 @@ pub struct Finished {
     pub throughput: Option<Throughput>,
     /// The campaign's (or shard's) failed runs, by fault.
     pub failures: swarm_results::Failures,
+    /// The command that runs its failed runs again.
+    pub resume: String,
 }
 
 /// The runs this invocation made, and where their time went.
@@ -188,18 +190,19 @@ pub fn run(
     }
     let elapsed_s = started.elapsed().as_secs_f64();
     let ran = records.len() - before;
+    // The command that finishes the campaign (or runs its failed runs again).
+    let mut resume = format!("swarm campaign {}", campaign.source.display());
+    if let Some(runs) = options.runs {
+        resume += &format!(" --runs {runs}");
+    }
+    if let Some(jobs) = options.jobs {
+        resume += &format!(" --jobs {jobs}");
+    }
+    if let Some(shard) = shard {
+        resume += &format!(" --shard {shard}");
+    }
+    resume += &format!(" --out {} --resume", dir.display());
     if interrupted.load(Ordering::Relaxed) {
-        let mut resume = format!("swarm campaign {}", campaign.source.display());
-        if let Some(runs) = options.runs {
-            resume += &format!(" --runs {runs}");
-        }
-        if let Some(jobs) = options.jobs {
-            resume += &format!(" --jobs {jobs}");
-        }
-        if let Some(shard) = shard {
-            resume += &format!(" --shard {shard}");
-        }
-        resume += &format!(" --out {} --resume", dir.display());
         return Err(CampaignError::Interrupted { ran, total, resume });
     }
     // Every run is recorded: the records go in table order, whatever order
@@ -222,6 +225,7 @@ pub fn run(
         dir,
         table_md: tables.md,
         failures: swarm_results::Failures::of(&records),
+        resume,
         throughput: (ran > 0).then_some(Throughput {
             runs: ran,
             elapsed_s,

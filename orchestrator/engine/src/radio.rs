@@ -26,8 +26,9 @@ pub struct RadioScorer {
     share_sum: f64,
     observed: u64,
     split_ticks: u64,
-    /// This tick's radio graph.
-    graph: Vec<Vec<usize>>,
+    /// This tick's radio graph when it is not the sensing graph (none: it
+    /// is, and the scorer's sensing graph serves for both).
+    graph: Option<Vec<Vec<usize>>>,
     /// The last tick's row, waiting for its tally.
     pending: Option<RadioRow>,
     tallies: VecDeque<(u64, Vec<RadioTally>)>,
@@ -45,7 +46,7 @@ impl RadioScorer {
             share_sum: 0.0,
             observed: 0,
             split_ticks: 0,
-            graph: Vec::new(),
+            graph: None,
             pending: None,
             tallies: VecDeque::new(),
             by_robot: vec![RadioCounts::default(); robots],
@@ -66,9 +67,10 @@ impl RadioScorer {
         &self.completed
     }
 
-    /// This tick's radio graph (out-neighbours by index).
-    pub fn graph(&self) -> &[Vec<usize>] {
-        &self.graph
+    /// This tick's radio graph (out-neighbours by index), given the tick's
+    /// sensing graph.
+    pub fn graph<'a>(&'a self, sensing: &'a [Vec<usize>]) -> &'a [Vec<usize>] {
+        self.graph.as_deref().unwrap_or(sensing)
     }
 
     /// The radio graph's components at `tick` (as the sensing graph's,
@@ -154,10 +156,7 @@ impl RadioScorer {
         // is the sensing graph (the same rule, MODEL.md "The radio"): taken,
         // not computed again, with its components.
         let same_as_sensing = self.medium.is_sensing_graph_at(tick);
-        self.graph = match same_as_sensing {
-            true => sensing.1.to_vec(),
-            false => self.medium.graph(tick, bodies),
-        };
+        self.graph = (!same_as_sensing).then(|| self.medium.graph(tick, bodies));
         if tick == 0 && (0..bodies.len()).any(|i| !self.medium.is_on(0, bodies, i)) {
             // Tick 0's failures, jams or blackouts struck the deployment
             // itself: compare with it, every radio on.
@@ -175,7 +174,7 @@ impl RadioScorer {
         let (connectivity, row) = self.row(
             tick,
             bodies,
-            &self.graph,
+            self.graph(sensing.1),
             same_as_sensing.then_some(sensing.0),
         );
         self.splits.observe(&connectivity);
@@ -276,7 +275,8 @@ mod tests {
         for tick in 0..3 {
             observe(&mut scorer, tick, &bodies, true);
             let graph = scorer.medium.graph(tick, &bodies);
-            assert_eq!(scorer.graph(), &graph[..], "tick {tick}");
+            let sensing = swarm_model::graph::adjacency(&bodies);
+            assert_eq!(scorer.graph(&sensing), &graph[..], "tick {tick}");
             let (_, row) = scorer.row(tick, &bodies, &graph, None);
             assert_eq!(scorer.pending.as_ref(), Some(&row), "tick {tick}");
         }

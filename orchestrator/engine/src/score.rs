@@ -252,7 +252,7 @@ impl Scorer {
                 bodies: &frame.bodies,
                 velocities: &frame.velocities,
                 adjacency: &self.adjacency,
-                radio: self.radio.as_ref().map(RadioScorer::graph),
+                radio: self.radio.as_ref().map(|r| r.graph(&self.adjacency)),
                 reported: &self.reported,
             });
             self.reported.clear();
@@ -272,7 +272,7 @@ impl Scorer {
             agent_values: &[],
             task_metrics: &self.task_metrics,
             radio: self.radio.as_ref().map_or(&[], |r| r.completed()),
-            radio_links: self.radio.as_ref().map(RadioScorer::graph),
+            radio_links: self.radio.as_ref().map(|r| r.graph(&self.adjacency)),
         }
     }
 
